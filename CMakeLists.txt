@@ -1,0 +1,23 @@
+cmake_minimum_required(VERSION 3.25)
+project(ddem VERSION 0.1.0 LANGUAGES CXX)
+
+# ddem: calibration of bonded-disc DEM / DDEM models of elastic solids.
+# Data flow, one library per stage (src/<stage>): core -> sample -> physics -> solve
+#   -> measure -> experiment -> io -> cli.  Dependencies point one way only.
+
+option(DDEM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(DDEM_BUILD_TESTS "Build the Catch2 test suite" ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+include(cmake/ddem_dependencies.cmake)
+include(cmake/ddem_target.cmake)
+
+add_subdirectory(src)
+
+if(DDEM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,17 @@
+# Every dependency is a Debian 12 package; a missing one is reported with the package to install.
+macro(ddem_require package debian_package)
+  find_package(${package} ${ARGN} CONFIG QUIET)
+  if(NOT ${package}_FOUND)
+    message(FATAL_ERROR "ddem needs ${package}: install it with  apt-get install ${debian_package}")
+  endif()
+endmacro()
+
+ddem_require(Eigen3 libeigen3-dev 3.4)
+ddem_require(nlohmann_json nlohmann-json3-dev 3.10)
+ddem_require(CLI11 libcli11-dev)
+ddem_require(NLopt libnlopt-cxx-dev)
+if(DDEM_BUILD_TESTS)
+  ddem_require(Catch2 catch2 2)
+endif()
+
+find_package(Git QUIET)

@@ -1,0 +1,31 @@
+#pragma once
+// Subcommands of the ddem executable: each registers its options into an args struct owned by
+// main() and runs from it.
+#include <CLI/CLI.hpp>
+#include <string>
+
+namespace ddem::cli {
+
+constexpr int kExitOk = 0;
+constexpr int kExitInternal = 1;
+constexpr int kExitInput = 2;
+constexpr int kExitNumerical = 3;
+
+struct RunArgs {
+  std::string scene;
+  std::string out;
+  bool quiet = false;
+};
+CLI::App* add_run(CLI::App& app, RunArgs& args);  ///< ddem run SCENE.json [-o DIR]
+int run(const RunArgs& args);
+
+struct BenchArgs {
+  std::string seed_sample = "../shared/data/seed682.json";
+  std::string out;
+  double seconds = 2.0;
+  bool quick = false;
+};
+CLI::App* add_bench(CLI::App& app, BenchArgs& args);  ///< ddem bench [...]
+int bench(const BenchArgs& args);
+
+}  // namespace ddem::cli

@@ -1,0 +1,41 @@
+// ddem: command-line entry point. Subcommands live in cli/<name>.cpp; this file only wires them.
+//
+// Exit codes (documented in README.md):
+//   0 success, 1 internal error (a bug: please report), 2 invalid input, 3 numerical failure.
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "cli/commands.hpp"
+#include "core/error.hpp"
+#include "core/version.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"ddem: calibrate bonded-disc DEM and DDEM models of elastic solids"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("ddem ") + ddem::version() + " (git " +
+                                        ddem::git_revision() + ")");
+  ddem::cli::RunArgs run_args;
+  ddem::cli::BenchArgs bench_args;
+  CLI::App* run = ddem::cli::add_run(app, run_args);
+  CLI::App* bench = ddem::cli::add_bench(app, bench_args);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : ddem::cli::kExitInput;
+  }
+  try {
+    if (run->parsed()) return ddem::cli::run(run_args);
+    if (bench->parsed()) return ddem::cli::bench(bench_args);
+    return ddem::cli::kExitInternal;
+  } catch (const ddem::InputError& e) {
+    for (const auto& line : e.problems()) std::cerr << line << "\n";
+    return ddem::cli::kExitInput;
+  } catch (const ddem::NumericalError& e) {
+    std::cerr << "numerical failure: " << e.what() << "\n";
+    return ddem::cli::kExitNumerical;
+  } catch (const std::exception& e) {
+    std::cerr << "internal error: " << e.what() << "\n";
+    return ddem::cli::kExitInternal;
+  }
+}

@@ -1,0 +1,104 @@
+// ddem run SCENE.json [-o DIR]: one explicit dynamic run, outputs written whole or not at all.
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "cli/commands.hpp"
+#include "core/error.hpp"
+#include "io/output_dir.hpp"
+#include "io/provenance.hpp"
+#include "io/scene_json.hpp"
+#include "io/vtk.hpp"
+
+namespace ddem::cli {
+namespace {
+
+class Writer final : public SceneObserver {
+ public:
+  Writer(const OutputDir& dir, bool bonds, bool quiet) : dir_(dir), bonds_(bonds), quiet_(quiet) {}
+  void snapshot(const System& s, std::size_t index) override {
+    char name[64];
+    std::snprintf(name, sizeof name, "snapshot_%04zu.vtp", index);
+    write_vtp_snapshot(s, dir_.file(name), bonds_);
+    entries.emplace_back(s.time, name);
+  }
+  void progress(std::int64_t step, std::int64_t total) override {
+    if (quiet_) return;
+    std::cerr << "ddem run: step " << step << " / " << total << " ("
+              << (100 * step) / std::max<std::int64_t>(1, total) << " %)\n";
+  }
+  std::vector<std::pair<double, std::string>> entries;
+
+ private:
+  const OutputDir& dir_;
+  bool bonds_, quiet_;
+};
+
+std::string default_out(const std::string& scene) {
+  return std::filesystem::path(scene).stem().string() + "-out";
+}
+
+}  // namespace
+
+int run(const RunArgs& args) {
+  SceneInput in = read_scene(args.scene);
+  const bool bonds = in.resolved["outputs"]["vtk_bonds"];
+  PreparedScene prepared = [&] {
+    try {
+      return prepare_scene(std::move(in.scene));
+    } catch (const InputError& e) {
+      std::vector<std::string> lines;
+      for (const auto& p : e.problems()) lines.push_back(args.scene + ": " + p);
+      throw InputError(lines);
+    }
+  }();
+  // Input is valid from here on: the output folder may be created.
+  OutputDir out(args.out.empty() ? default_out(args.scene) : args.out);
+  Writer writer(out, bonds, args.quiet);
+  const SceneResult result = run_scene(prepared, &writer);
+
+  const nlohmann::json prov = provenance("ddem run " + args.scene, {{"scene", args.scene}});
+  nlohmann::json resolved = in.resolved;
+  resolved["derived"] = {{"kt", prepared.scene.material.kt},
+                         {"dt", prepared.dt},
+                         {"dt_cr", prepared.critical.dt_cr},
+                         {"steps", prepared.steps},
+                         {"n_fixed", prepared.scene.sample.fixed.size()},
+                         {"probe_particles", prepared.probe_particles},
+                         {"sample_origin", prepared.scene.sample.origin}};
+  resolved["provenance"] = prov;
+  write_text_file(out.file("scene.resolved.json"), resolved.dump(2) + "\n");
+  nlohmann::json summary = summary_json(result);
+  summary["provenance"] = prov;
+  write_text_file(out.file("summary.json"), summary.dump(2) + "\n");
+  if (!result.probes.particles.empty())
+    write_text_file(out.file("probes.csv"), probes_csv(result.probes));
+  if (!result.energy.empty()) write_text_file(out.file("energy.csv"), energy_csv(result.energy));
+  if (!writer.entries.empty()) write_pvd(out.file("snapshots.pvd"), writer.entries);
+  out.commit();
+
+  std::cout << "ddem run " << args.scene << " -> " << out.final_path() << "\n"
+            << "  particles " << result.stats.n_particles << ", bonds " << result.stats.n_bonds
+            << ", porosity " << result.stats.porosity << ", Z " << result.stats.mean_coordination
+            << "\n"
+            << "  kernel " << result.kernel << ", dt " << result.dt << " s = "
+            << result.dt / result.critical.dt_cr << " dt_cr (dt_cr " << result.critical.dt_cr
+            << " s, " << result.critical.method << ")\n"
+            << "  steps " << result.steps << ", wall " << result.wall_seconds << " s, "
+            << result.particle_steps_per_second << " particle-steps/s, "
+            << result.bytes_per_particle << " bytes/particle\n";
+  if (result.final_energy)
+    std::cout << "  energy initial " << result.initial_energy->total() << " J, final "
+              << result.final_energy->total() << " J\n";
+  return kExitOk;
+}
+
+CLI::App* add_run(CLI::App& app, RunArgs& args) {
+  CLI::App* sub = app.add_subcommand("run", "Run a scene: ddem run SCENE.json [-o DIR]");
+  sub->add_option("scene", args.scene, "Scene file (schemas/scene.schema.json)")->required();
+  sub->add_option("-o,--out", args.out, "Output folder (default: <scene name>-out)");
+  sub->add_flag("-q,--quiet", args.quiet, "No progress lines");
+  return sub;
+}
+
+}  // namespace ddem::cli

@@ -1,0 +1,63 @@
+#include "experiment/initial_fields.hpp"
+
+#include <cmath>
+
+namespace ddem {
+namespace {
+// Stateless hash of (seed, index, component) -> uniform [-1, 1): reproducible, order independent.
+double hashed_unit(std::uint64_t seed, std::uint64_t index, std::uint64_t component) {
+  std::uint64_t z = seed * 0x9E3779B97F4A7C15ull + index * 0xD1B54A32D192ED03ull + component + 1;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  z ^= z >> 31;
+  return static_cast<double>(z >> 11) * 0x1.0p-52 - 1.0;
+}
+
+struct FieldVisitor {
+  std::size_t i;
+  double x, y;
+  double& fx;
+  double& fy;
+  void operator()(const CosinePulse& p) const {
+    const double s = x - p.x_start;
+    if (s < 0 || s > 0.5 * p.wavelength) return;
+    const double v = p.amplitude * (std::cos(2 * M_PI * s / p.wavelength) + 1);
+    (p.component == Axis::x ? fx : fy) += v;
+  }
+  void operator()(const AffineField& a) const {
+    const double dx = x - a.origin_x, dy = y - a.origin_y;
+    fx += a.gradient.xx * dx + a.gradient.xy * dy;
+    fy += a.gradient.yx * dx + a.gradient.yy * dy;
+  }
+  void operator()(const UniformField& u) const {
+    fx += u.x;
+    fy += u.y;
+  }
+  void operator()(const RandomField& r) const {
+    fx += r.amplitude * hashed_unit(r.seed, i, 0);
+    fy += r.amplitude * hashed_unit(r.seed, i, 1);
+  }
+};
+}  // namespace
+
+std::string_view to_string(Axis a) { return a == Axis::x ? "x" : "y"; }
+std::optional<Axis> parse_axis(std::string_view s) {
+  if (s == "x") return Axis::x;
+  if (s == "y") return Axis::y;
+  return std::nullopt;
+}
+
+void field_value(const Field& f, std::size_t i, double x, double y, double& fx, double& fy) {
+  std::visit(FieldVisitor{i, x, y, fx, fy}, f);
+}
+
+void apply_initial_fields(System& s, const std::vector<Field>& displacement,
+                          const std::vector<Field>& velocity) {
+  for (std::size_t i = 0; i < s.n_particles(); ++i) {
+    if (s.fixed[i]) continue;
+    for (const auto& f : displacement) field_value(f, i, s.x0[i], s.y0[i], s.x[i], s.y[i]);
+    for (const auto& f : velocity) field_value(f, i, s.x0[i], s.y0[i], s.vx[i], s.vy[i]);
+  }
+}
+
+}  // namespace ddem

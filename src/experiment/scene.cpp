@@ -1,0 +1,196 @@
+#include "experiment/scene.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "core/error.hpp"
+
+namespace ddem {
+namespace {
+
+std::string num(double v) {
+  std::ostringstream o;
+  o.precision(6);
+  o << v;
+  return o.str();
+}
+
+CellGradient lerp(const CellGradient& a, const CellGradient& b, double w) {
+  return {a.xx + w * (b.xx - a.xx), a.xy + w * (b.xy - a.xy), a.yx + w * (b.yx - a.yx),
+          a.yy + w * (b.yy - a.yy)};
+}
+
+bool finite_state(const System& s) {
+  for (std::size_t i = 0; i < s.n_particles(); ++i)
+    if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]) || !std::isfinite(s.vx[i]) ||
+        !std::isfinite(s.vy[i]))
+      return false;
+  return true;
+}
+
+std::int32_t nearest_particle(const Sample& s, double px, double py) {
+  std::int32_t best = 0;
+  double best_d2 = INFINITY;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const double d2 = (s.x[i] - px) * (s.x[i] - px) + (s.y[i] - py) * (s.y[i] - py);
+    if (d2 < best_d2) {
+      best_d2 = d2;
+      best = static_cast<std::int32_t>(i);
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+CellGradient CellMotion::at(double t) const {
+  if (times.empty()) return {};
+  if (t <= times.front()) return gradients.front();
+  if (t >= times.back()) return gradients.back();
+  const auto k = static_cast<std::size_t>(std::upper_bound(times.begin(), times.end(), t) -
+                                          times.begin());
+  const double w = (t - times[k - 1]) / (times[k] - times[k - 1]);
+  return lerp(gradients[k - 1], gradients[k], w);
+}
+
+PreparedScene prepare_scene(Scene scene) {
+  std::vector<std::string> problems;
+  Sample& sample = scene.sample;
+
+  for (const Edge e : scene.fixed_edges)
+    for (const auto i : particles_at_edge(sample, e, scene.edge_tolerance))
+      sample.fixed.push_back(i);
+  std::sort(sample.fixed.begin(), sample.fixed.end());
+  sample.fixed.erase(std::unique(sample.fixed.begin(), sample.fixed.end()), sample.fixed.end());
+
+  if (!scene.cell_motion.empty() && !(sample.box.periodic_x || sample.box.periodic_y))
+    problems.push_back("/boundary/cell_motion: needs a sample periodic in x or y");
+
+  PreparedScene p;
+  const auto n = static_cast<std::int64_t>(sample.size());
+  for (std::size_t k = 0; k < scene.probes.size(); ++k) {
+    const Probe& probe = scene.probes[k];
+    if (probe.particle) {
+      if (*probe.particle < 0 || *probe.particle >= n)
+        problems.push_back("/probes/" + std::to_string(k) + "/particle = " +
+                           std::to_string(*probe.particle) + ": no such particle; expected 0 to " +
+                           std::to_string(n - 1));
+      else
+        p.probe_particles.push_back(*probe.particle);
+    } else if (probe.near) {
+      p.probe_particles.push_back(nearest_particle(sample, probe.near->first, probe.near->second));
+    }
+  }
+  if (!problems.empty()) throw InputError(problems);
+
+  p.system = std::make_unique<System>(sample, scene.material);
+  System& s = *p.system;
+  p.critical = critical_time_step(s, scene.critical_step);
+  if (scene.dt) {
+    if (*scene.dt > p.critical.dt_cr)
+      throw InputError("/time/dt = " + num(*scene.dt) +
+                       ": above the critical time step dt_cr = " + num(p.critical.dt_cr) + " s (" +
+                       p.critical.method + "); use dt <= dt_cr, e.g. 0.8 dt_cr = " +
+                       num(0.8 * p.critical.dt_cr) + " s");
+    p.dt = *scene.dt;
+  } else {
+    p.dt = scene.safety * p.critical.dt_cr;
+  }
+  if (!std::isfinite(p.dt))
+    throw InputError("/time: the sample has no stiffness to set a time step; give time.dt");
+  p.steps = scene.steps ? *scene.steps
+                        : static_cast<std::int64_t>(std::ceil(*scene.duration / p.dt - 1e-9));
+  for (const double t : scene.snapshot_times)
+    p.snapshot_steps.push_back(std::min(p.steps, static_cast<std::int64_t>(std::llround(t / p.dt))));
+  std::sort(p.snapshot_steps.begin(), p.snapshot_steps.end());
+  p.snapshot_steps.erase(std::unique(p.snapshot_steps.begin(), p.snapshot_steps.end()),
+                         p.snapshot_steps.end());
+
+  if (!scene.cell_motion.empty()) s.set_cell(scene.cell_motion.at(0.0));
+  apply_initial_fields(s, scene.initial_displacement, scene.initial_velocity);
+  p.scene = std::move(scene);
+  return p;
+}
+
+SceneResult run_scene(PreparedScene& p, SceneObserver* observer) {
+  using Clock = std::chrono::steady_clock;
+  System& s = *p.system;
+  const Scene& scene = p.scene;
+  SceneResult r;
+  r.dt = p.dt;
+  r.critical = p.critical;
+  r.stats = compute_stats(scene.sample);
+  r.bulk_density = r.stats.bulk_density(scene.material.rho_p);
+
+  StepperOptions options;
+  options.dt = p.dt;
+  options.local_damping = scene.local_damping;
+  if (!scene.cell_motion.empty()) {
+    const CellMotion motion = scene.cell_motion;
+    options.cell_motion = [motion](double t) { return motion.at(t); };
+  }
+  auto stepper = make_stepper(s, options);
+  r.kernel = stepper->kernel();
+  r.bytes_per_particle = s.bytes_per_particle();
+  r.probes = make_probe_history(s, p.probe_particles);
+
+  // Event steps: probes, energies, snapshots. The loop advances straight to the next event.
+  const bool probing = !p.probe_particles.empty();
+  const std::int64_t pe = std::max<std::int64_t>(1, scene.probe_every);
+  const std::int64_t ee = scene.energy_every;
+  std::size_t next_snapshot = 0;
+  std::size_t snapshot_index = 0;
+  auto observe = [&]() {
+    const std::int64_t k = s.step;
+    if (probing && k % pe == 0) record(s, r.probes);
+    if (ee > 0 && (k % ee == 0 || k == p.steps)) r.energy.push_back({s.time, energies(s)});
+    while (next_snapshot < p.snapshot_steps.size() && p.snapshot_steps[next_snapshot] == k) {
+      r.snapshot_times.push_back(s.time);
+      if (observer) observer->snapshot(s, snapshot_index);
+      ++snapshot_index;
+      ++next_snapshot;
+    }
+  };
+  auto next_event = [&](std::int64_t k) {
+    std::int64_t next = p.steps;
+    if (probing) next = std::min(next, (k / pe + 1) * pe);
+    if (ee > 0) next = std::min(next, (k / ee + 1) * ee);
+    if (next_snapshot < p.snapshot_steps.size())
+      next = std::min(next, p.snapshot_steps[next_snapshot]);
+    return next;
+  };
+
+  if (ee > 0) r.initial_energy = energies(s);
+  observe();
+  const auto start = Clock::now();
+  auto last_report = start;
+  // Check finiteness at least every ~10^7 particle-steps so a blow-up is caught early.
+  const std::int64_t check_every = std::max<std::int64_t>(
+      1, 10000000 / std::max<std::int64_t>(1, static_cast<std::int64_t>(s.n_particles())));
+  while (s.step < p.steps) {
+    const std::int64_t target = std::min(next_event(s.step), s.step + check_every);
+    stepper->advance(target - s.step);
+    if (!finite_state(s))
+      throw NumericalError("state is not finite at step " + std::to_string(s.step) + " (t = " +
+                           num(s.time) + " s): unstable; dt = " + num(p.dt) + " s, dt_cr = " +
+                           num(p.critical.dt_cr) + " s");
+    observe();
+    const auto now = Clock::now();
+    if (observer && now - last_report > std::chrono::seconds(1)) {
+      observer->progress(s.step, p.steps);
+      last_report = now;
+    }
+  }
+  r.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  r.steps = s.step;
+  r.particle_steps_per_second =
+      r.wall_seconds > 0 ? static_cast<double>(s.n_particles()) * static_cast<double>(r.steps) /
+                               r.wall_seconds
+                         : 0.0;
+  if (ee > 0) r.final_energy = energies(s);
+  return r;
+}
+
+}  // namespace ddem

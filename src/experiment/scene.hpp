@@ -1,0 +1,109 @@
+#pragma once
+// A scene: one explicit dynamic run of a bonded-disc sample (`ddem run`), as a library call with
+// typed inputs and a typed result. No global state: safe to run many scenes in one process and
+// in parallel (each owns its System).
+//
+//   Scene --prepare_scene--> PreparedScene (system built, dt checked) --run_scene--> SceneResult
+//
+// prepare_scene does all the checking that needs the built sample (critical time step, probe
+// ids), so that a caller can refuse bad input before it writes anything.
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "experiment/initial_fields.hpp"
+#include "measure/energy.hpp"
+#include "measure/probes.hpp"
+#include "sample/edges.hpp"
+#include "sample/sample.hpp"
+#include "solve/critical_dt.hpp"
+#include "solve/stepper.hpp"
+
+namespace ddem {
+
+/// Piecewise-linear macroscopic displacement gradient of the periodic cell over time.
+struct CellMotion {
+  std::vector<double> times;               ///< increasing (s)
+  std::vector<CellGradient> gradients;     ///< one per time; held constant after the last
+  CellGradient at(double t) const;
+  bool empty() const { return times.empty(); }
+};
+
+struct Probe {
+  std::optional<std::int32_t> particle;    ///< a particle index, or
+  std::optional<std::pair<double, double>> near;  ///< the particle nearest this point
+};
+
+struct Scene {
+  Sample sample;
+  Material material;
+  // Boundary
+  std::vector<Edge> fixed_edges;  ///< particles at these edges are fixed (besides sample.fixed)
+  double edge_tolerance = 0;      ///< see sample/edges.hpp (m)
+  CellMotion cell_motion;
+  double local_damping = 0;
+  // Initial fields
+  std::vector<Field> initial_displacement, initial_velocity;
+  // Time
+  std::optional<double> duration;      ///< s; or
+  std::optional<std::int64_t> steps;   ///< a step count
+  std::optional<double> dt;            ///< s; default safety * dt_cr
+  double safety = 0.8;                 ///< dt = safety dt_cr when dt is not given
+  CriticalStepOptions critical_step;
+  // Measurements (each costs only when requested)
+  std::vector<Probe> probes;
+  std::int64_t probe_every = 1;         ///< steps between probe samples
+  std::int64_t energy_every = 0;        ///< steps between energy samples; 0: none
+  std::vector<double> snapshot_times;   ///< s; each rounded to the nearest step
+};
+
+/// Receives snapshots and progress while a scene runs (all optional).
+class SceneObserver {
+ public:
+  virtual ~SceneObserver() = default;
+  virtual void snapshot(const System& /*system*/, std::size_t /*index*/) {}
+  /// Called about once per second of wall time.
+  virtual void progress(std::int64_t /*step*/, std::int64_t /*total*/) {}
+};
+
+struct EnergySample {
+  double time = 0;
+  Energies energies;
+};
+
+struct SceneResult {
+  std::int64_t steps = 0;
+  double dt = 0;
+  CriticalStep critical;
+  std::string kernel;
+  SampleStats stats;
+  double bulk_density = 0;
+  double bytes_per_particle = 0;
+  double wall_seconds = 0;
+  double particle_steps_per_second = 0;
+  std::optional<Energies> initial_energy, final_energy;
+  ProbeHistory probes;
+  std::vector<EnergySample> energy;
+  std::vector<double> snapshot_times;  ///< actual times of the snapshots written
+};
+
+struct PreparedScene {
+  Scene scene;               ///< with fixed particles and probes resolved
+  std::unique_ptr<System> system;
+  CriticalStep critical;
+  double dt = 0;
+  std::int64_t steps = 0;
+  std::vector<std::int64_t> snapshot_steps;
+  std::vector<std::int32_t> probe_particles;
+};
+
+/// Builds the system, applies initial fields and checks what needs it. Throws InputError
+/// (lines "/json/pointer = value: rule", no file prefix) for a dt above dt_cr, bad probe ids, ...
+PreparedScene prepare_scene(Scene scene);
+
+/// Runs a prepared scene. Throws NumericalError when the state stops being finite.
+SceneResult run_scene(PreparedScene& prepared, SceneObserver* observer = nullptr);
+
+}  // namespace ddem

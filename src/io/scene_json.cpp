@@ -1,0 +1,276 @@
+#include "io/scene_json.hpp"
+
+#include <filesystem>
+#include <sstream>
+#include <stdexcept>
+
+#include "core/error.hpp"
+#include "io/json_file.hpp"
+#include "io/json_schema.hpp"
+#include "io/sample_json.hpp"
+#include "sample/hex_lattice.hpp"
+#include "sample/random_packing.hpp"
+#include "sample/tiling.hpp"
+
+namespace ddem {
+
+std::string_view embedded_schema(std::string_view name);  // generated from schemas/
+
+namespace {
+
+using nlohmann::json;
+
+CellGradient gradient_of(const json& g) {
+  return {g[0].get<double>(), g[1].get<double>(), g[2].get<double>(), g[3].get<double>()};
+}
+
+Field field_of(const json& f, const Sample& sample) {
+  if (f.contains("pulse")) {
+    const json& p = f["pulse"];
+    CosinePulse c;
+    c.component = *parse_axis(p["component"].get<std::string>());
+    c.amplitude = p["amplitude"];
+    c.wavelength = p["wavelength"];
+    c.x_start = p.contains("x_start") ? p["x_start"].get<double>() : sample.box.xlo;
+    return c;
+  }
+  if (f.contains("affine")) {
+    const json& a = f["affine"];
+    return AffineField{gradient_of(a["gradient"]), a["origin"][0], a["origin"][1]};
+  }
+  if (f.contains("uniform")) return UniformField{f["uniform"][0], f["uniform"][1]};
+  const json& r = f["random"];
+  return RandomField{r["amplitude"], r["seed"].get<std::uint64_t>()};
+}
+
+// Lines of an InputError raised by a lower stage, prefixed with where they came from.
+std::vector<std::string> prefixed(const InputError& e, const std::string& prefix) {
+  std::vector<std::string> out;
+  for (const auto& p : e.problems()) out.push_back(prefix + p);
+  return out;
+}
+
+Sample build_sample(const json& js, const std::string& file, const std::string& scene_dir) {
+  Sample s;
+  try {
+    if (js.contains("file")) {
+      std::filesystem::path p(js["file"].get<std::string>());
+      if (p.is_relative()) p = std::filesystem::path(scene_dir) / p;
+      s = read_sample_json(p.lexically_normal().string());  // its lines name its own file
+    } else if (js.contains("hex")) {
+      const json& h = js["hex"];
+      HexLatticeParams hp;
+      hp.nx = h["nx"];
+      hp.ny = h["ny"];
+      hp.radius = h["radius"];
+      hp.periodicity = h["periodic"] == "xy" ? HexPeriodicity::xy : HexPeriodicity::y_only;
+      s = make_hex_lattice(hp);
+    } else {
+      const json& r = js["random"];
+      RandomPackingParams rp;
+      rp.rmin = r["rmin"];
+      rp.rmax = r["rmax"];
+      rp.lx = r["lx"];
+      rp.ly = r["ly"];
+      rp.porosity = r["porosity"];
+      rp.periodic_x = r["periodic_x"];
+      rp.periodic_y = r["periodic_y"];
+      rp.seed = r["seed"].get<std::uint64_t>();
+      rp.n_particles = r["n_particles"].get<std::size_t>();
+      const std::string fit = r["fit"];
+      rp.fit = fit == "adjust_lx"     ? PorosityFit::adjust_lx
+               : fit == "scale_radii" ? PorosityFit::scale_radii
+                                      : PorosityFit::adjust_ly;
+      rp.bond_tolerance = r["bond_tolerance_rmin"].get<double>() * rp.rmin;
+      s = make_random_packing(rp);
+    }
+  } catch (const InputError& e) {
+    if (js.contains("file")) throw;
+    throw InputError(prefixed(e, file + ": /sample/" + (js.contains("hex") ? "hex" : "random") + ": "));
+  }
+  if (js.contains("tile")) {
+    const int nx = js["tile"][0], ny = js["tile"][1];
+    std::vector<std::string> problems;
+    if (nx > 1 && !s.box.periodic_x)
+      problems.push_back(file + ": /sample/tile/0 = " + std::to_string(nx) +
+                         ": the sample is not periodic in x; only 1 is allowed");
+    if (ny > 1 && !s.box.periodic_y)
+      problems.push_back(file + ": /sample/tile/1 = " + std::to_string(ny) +
+                         ": the sample is not periodic in y; only 1 is allowed");
+    if (!problems.empty()) throw InputError(problems);
+    s = tile(s, nx, ny);
+  }
+  return s;
+}
+
+std::string num(double v) {
+  std::ostringstream o;
+  o.precision(6);
+  o << v;
+  return o.str();
+}
+
+}  // namespace
+
+json schema(const std::string& name) {
+  const std::string_view text = embedded_schema(name);
+  if (text.empty()) throw std::logic_error("no embedded schema named " + name);
+  return json::parse(text);
+}
+
+SceneInput read_scene(const std::string& path) {
+  const std::string file = std::filesystem::path(path).filename().string();
+  const json raw = read_json_file(path);
+  const json sch = schema("scene");
+  {
+    std::vector<std::string> problems;
+    for (const auto& p : validate(raw, sch)) problems.push_back(format_problem(path, p));
+    if (!problems.empty()) throw InputError(problems);
+  }
+  SceneInput in;
+  in.path = path;
+  in.resolved = with_defaults(raw, sch);
+  const json& j = in.resolved;
+
+  // Semantic rules the schema cannot state.
+  std::vector<std::string> problems;
+  if (j["sample"].contains("random")) {
+    const json& r = j["sample"]["random"];
+    if (r["rmax"].get<double>() < r["rmin"].get<double>())
+      problems.push_back(path + ": /sample/random/rmax = " + num(r["rmax"]) +
+                         ": must be >= rmin = " + num(r["rmin"]));
+  }
+  if (j["boundary"].contains("cell_motion")) {
+    const json& cm = j["boundary"]["cell_motion"];
+    if (cm["times"].size() != cm["gradients"].size())
+      problems.push_back(path + ": /boundary/cell_motion/gradients: must have one entry per time (" +
+                         std::to_string(cm["times"].size()) + ")");
+    for (std::size_t k = 1; k < cm["times"].size(); ++k)
+      if (!(cm["times"][k].get<double>() > cm["times"][k - 1].get<double>()))
+        problems.push_back(path + ": /boundary/cell_motion/times/" + std::to_string(k) + " = " +
+                           num(cm["times"][k]) + ": times must increase");
+  }
+  if (!problems.empty()) throw InputError(problems);
+
+  const std::string dir = std::filesystem::path(path).parent_path().string();
+  Scene& sc = in.scene;
+  sc.sample = build_sample(j["sample"], path, dir.empty() ? "." : dir);
+
+  const json& m = j["material"];
+  sc.material.model = *parse_model(m["model"].get<std::string>());
+  sc.material.kn = m["kn"];
+  sc.material.kt = m.contains("kt") ? m["kt"].get<double>()
+                                    : m["kt_over_kn"].get<double>() * sc.material.kn;
+  sc.material.rho_p = m["rho_p"];
+  sc.material.thickness = m["thickness"];
+  sc.material.plane = *parse_plane(m["plane"].get<std::string>());
+  if (sc.material.model == Model::ddem)
+    throw InputError(path + ": /material/model = \"ddem\": not available yet (DDEM is a later "
+                            "issue); use \"dem\"");
+
+  const json& b = j["boundary"];
+  for (const auto& e : b["fixed_edges"]) sc.fixed_edges.push_back(*parse_edge(e.get<std::string>()));
+  double rmin = INFINITY;
+  for (const double r : sc.sample.r) rmin = std::min(rmin, r);
+  sc.edge_tolerance = b["edge_tolerance_rmin"].get<double>() * rmin;
+  if (b.contains("cell_motion")) {
+    const json& cm = b["cell_motion"];
+    for (std::size_t k = 0; k < cm["times"].size(); ++k) {
+      sc.cell_motion.times.push_back(cm["times"][k]);
+      sc.cell_motion.gradients.push_back(gradient_of(cm["gradients"][k]));
+    }
+  }
+  sc.local_damping = j["damping"]["local"];
+
+  for (const auto& f : j["initial"]["displacement"]) sc.initial_displacement.push_back(field_of(f, sc.sample));
+  for (const auto& f : j["initial"]["velocity"]) sc.initial_velocity.push_back(field_of(f, sc.sample));
+
+  const json& t = j["time"];
+  if (t.contains("duration")) sc.duration = t["duration"].get<double>();
+  if (t.contains("steps")) sc.steps = t["steps"].get<std::int64_t>();
+  if (t.contains("dt")) sc.dt = t["dt"].get<double>();
+  sc.safety = t["safety"];
+
+  const json& p = j["probes"];
+  for (const auto& id : p["particles"]) sc.probes.push_back(Probe{id.get<std::int32_t>(), {}});
+  for (const auto& pt : p["near"])
+    sc.probes.push_back(Probe{{}, std::make_pair(pt[0].get<double>(), pt[1].get<double>())});
+  sc.probe_every = p["every"];
+
+  const json& o = j["outputs"];
+  for (const auto& st : o["snapshots"]) sc.snapshot_times.push_back(st);
+  sc.energy_every = o["energy_every"];
+  return in;
+}
+
+json summary_json(const SceneResult& r) {
+  auto energy_json = [](const Energies& e) {
+    return json{{"kinetic", e.kinetic},       {"rotational", e.rotational},
+                {"normal", e.normal},         {"tangential", e.tangential},
+                {"total", e.total()}};
+  };
+  json s = {
+      {"steps", r.steps},
+      {"dt", r.dt},
+      {"dt_cr", r.critical.dt_cr},
+      {"dt_over_dt_cr", r.dt / r.critical.dt_cr},
+      {"critical_step",
+       {{"method", r.critical.method},
+        {"omega_max", r.critical.omega_max},
+        {"omega_bound", r.critical.omega_bound},
+        {"iterations", r.critical.iterations},
+        {"converged", r.critical.converged}}},
+      {"simulated_time", static_cast<double>(r.steps) * r.dt},
+      {"kernel", r.kernel},
+      {"sample",
+       {{"n_particles", r.stats.n_particles},
+        {"n_bonds", r.stats.n_bonds},
+        {"porosity", r.stats.porosity},
+        {"bulk_density", r.bulk_density},
+        {"mean_coordination", r.stats.mean_coordination},
+        {"under_two_bonds", r.stats.under_two_bonds.size()}}},
+      {"wall_seconds", r.wall_seconds},
+      {"particle_steps_per_second", r.particle_steps_per_second},
+      {"bytes_per_particle", r.bytes_per_particle},
+      {"snapshot_times", r.snapshot_times},
+  };
+  if (r.initial_energy) s["energy_initial"] = energy_json(*r.initial_energy);
+  if (r.final_energy) s["energy_final"] = energy_json(*r.final_energy);
+  if (!r.energy.empty()) {
+    double lo = INFINITY, hi = -INFINITY;
+    for (const auto& e : r.energy) {
+      lo = std::min(lo, e.energies.total());
+      hi = std::max(hi, e.energies.total());
+    }
+    s["energy_total_range"] = {lo, hi};
+  }
+  return s;
+}
+
+std::string probes_csv(const ProbeHistory& h) {
+  std::ostringstream o;
+  o.precision(12);
+  o << "t";
+  for (const auto p : h.particles)
+    for (const auto& q : h.quantities) o << ",p" << p << "_" << q;
+  o << "\n";
+  const std::size_t row = h.particles.size() * h.quantities.size();
+  for (std::size_t t = 0; t < h.time.size(); ++t) {
+    o << h.time[t];
+    for (std::size_t k = 0; k < row; ++k) o << "," << h.values[t * row + k];
+    o << "\n";
+  }
+  return o.str();
+}
+
+std::string energy_csv(const std::vector<EnergySample>& energy) {
+  std::ostringstream o;
+  o.precision(15);
+  o << "t,kinetic,rotational,normal,tangential,total\n";
+  for (const auto& e : energy)
+    o << e.time << "," << e.energies.kinetic << "," << e.energies.rotational << ","
+      << e.energies.normal << "," << e.energies.tangential << "," << e.energies.total() << "\n";
+  return o.str();
+}
+
+}  // namespace ddem

@@ -1,0 +1,35 @@
+#pragma once
+// Scene files (schemas/scene.schema.json) -> typed Scene (experiment/scene.hpp), and the
+// outputs of a run. Only io/ and cli/ know JSON.
+//
+// Reading: syntax -> schema (the embedded schema file: structure, types, limits, unknown keys)
+// -> defaults filled in from the schema -> semantic checks the schema cannot state -> sample
+// built (file read, or generated). Every problem is one line "FILE: /json/pointer = value: rule";
+// all problems of a stage are collected before InputError is thrown.
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "experiment/scene.hpp"
+
+namespace ddem {
+
+struct SceneInput {
+  Scene scene;
+  nlohmann::json resolved;  ///< the scene with every default filled in
+  std::string path;
+};
+
+/// The embedded schema by name ("scene"); throws std::logic_error when it does not exist.
+nlohmann::json schema(const std::string& name);
+
+SceneInput read_scene(const std::string& path);
+
+/// Summary of a run (steps, dt, dt_cr, energies, wall time, particle-steps per second, ...).
+nlohmann::json summary_json(const SceneResult& result);
+
+/// CSV texts: "t,<probe>_ux,..." and "t,kinetic,rotational,normal,tangential,total".
+std::string probes_csv(const ProbeHistory& history);
+std::string energy_csv(const std::vector<EnergySample>& energy);
+
+}  // namespace ddem

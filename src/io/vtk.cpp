@@ -1,0 +1,91 @@
+#include "io/vtk.hpp"
+
+#include <cstdio>
+#include <fstream>
+#include <stdexcept>
+
+namespace ddem {
+namespace {
+
+class Out {
+ public:
+  explicit Out(const std::string& path) : f_(path) {
+    if (!f_) throw std::runtime_error("cannot write " + path);
+    f_.precision(10);
+  }
+  template <class T>
+  Out& operator<<(const T& v) {
+    f_ << v;
+    return *this;
+  }
+
+ private:
+  std::ofstream f_;
+};
+
+template <class F>
+void data_array(Out& o, const char* name, int components, std::size_t n, F value) {
+  o << "<DataArray type=\"Float64\" Name=\"" << name << "\" NumberOfComponents=\"" << components
+    << "\" format=\"ascii\">\n";
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int c = 0; c < components; ++c) o << value(i, c) << (c + 1 < components ? " " : "\n");
+  }
+  o << "</DataArray>\n";
+}
+
+}  // namespace
+
+void write_vtp_snapshot(const System& s, const std::string& path, bool with_bonds) {
+  std::vector<std::size_t> lines;
+  if (with_bonds)
+    for (std::size_t b = 0; b < s.n_bonds(); ++b)
+      if (s.img_x[b] == 0 && s.img_y[b] == 0) lines.push_back(b);
+  const std::size_t n = s.n_particles();
+  Out o(path);
+  o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" "
+       "byte_order=\"LittleEndian\">\n<PolyData>\n"
+    << "<Piece NumberOfPoints=\"" << n << "\" NumberOfLines=\"" << lines.size() << "\">\n";
+  o << "<Points>\n";
+  data_array(o, "position", 3, n, [&](std::size_t i, int c) {
+    return c == 0 ? s.x[i] : c == 1 ? s.y[i] : 0.0;
+  });
+  o << "</Points>\n<PointData Scalars=\"radius\" Vectors=\"displacement\">\n";
+  data_array(o, "radius", 1, n, [&](std::size_t i, int) { return s.r[i]; });
+  data_array(o, "displacement", 3, n, [&](std::size_t i, int c) {
+    return c == 0 ? s.x[i] - s.x0[i] : c == 1 ? s.y[i] - s.y0[i] : 0.0;
+  });
+  data_array(o, "velocity", 3, n, [&](std::size_t i, int c) {
+    return c == 0 ? s.full_vx(i) : c == 1 ? s.full_vy(i) : 0.0;
+  });
+  if (s.has_rotation())
+    data_array(o, "rotation", 1, n, [&](std::size_t i, int) { return s.theta[i]; });
+  data_array(o, "fixed", 1, n, [&](std::size_t i, int) { return double(s.fixed[i]); });
+  data_array(o, "id", 1, n, [&](std::size_t i, int) { return double(i); });
+  o << "</PointData>\n";
+  if (!lines.empty()) {
+    std::vector<BondResponse> resp;
+    resp.reserve(lines.size());
+    for (const auto b : lines) resp.push_back(s.evaluate_bond(b));
+    o << "<CellData Scalars=\"normal_force\">\n";
+    data_array(o, "normal_force", 1, lines.size(),
+               [&](std::size_t k, int) { return s.kn * resp[k].h; });
+    data_array(o, "tangential_force", 1, lines.size(),
+               [&](std::size_t k, int) { return s.kt * resp[k].ut; });
+    o << "</CellData>\n<Lines>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
+    for (const auto b : lines) o << s.bi[b] << " " << s.bj[b] << "\n";
+    o << "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
+    for (std::size_t k = 0; k < lines.size(); ++k) o << 2 * (k + 1) << "\n";
+    o << "</DataArray>\n</Lines>\n";
+  }
+  o << "</Piece>\n</PolyData>\n</VTKFile>\n";
+}
+
+void write_pvd(const std::string& path, const std::vector<std::pair<double, std::string>>& entries) {
+  Out o(path);
+  o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\">\n<Collection>\n";
+  for (const auto& [t, file] : entries)
+    o << "<DataSet timestep=\"" << t << "\" file=\"" << file << "\"/>\n";
+  o << "</Collection>\n</VTKFile>\n";
+}
+
+}  // namespace ddem

@@ -1,0 +1,37 @@
+#include "measure/energy.hpp"
+
+namespace ddem {
+
+Energies energies(const System& s) {
+  Energies e;
+  for (std::size_t i = 0; i < s.n_particles(); ++i) {
+    if (s.fixed[i]) continue;
+    const double vx = s.full_vx(i), vy = s.full_vy(i);
+    e.kinetic += 0.5 * s.mass[i] * (vx * vx + vy * vy);
+    if (s.has_rotation()) {
+      const double w = s.full_omega(i);
+      e.rotational += 0.5 * w * w / s.inv_inertia[i];
+    }
+  }
+  for (std::size_t b = 0; b < s.n_bonds(); ++b) {
+    const BondResponse r = s.evaluate_bond(b);
+    e.normal += 0.5 * s.kn * r.h * r.h;
+    e.tangential += 0.5 * s.kt * r.ut * r.ut;
+  }
+  return e;
+}
+
+Momentum momentum(const System& s) {
+  Momentum m;
+  for (std::size_t i = 0; i < s.n_particles(); ++i) {
+    if (s.fixed[i]) continue;
+    const double px = s.mass[i] * s.full_vx(i), py = s.mass[i] * s.full_vy(i);
+    m.px += px;
+    m.py += py;
+    m.lz += s.x[i] * py - s.y[i] * px;
+    if (s.has_rotation()) m.lz += s.full_omega(i) / s.inv_inertia[i];
+  }
+  return m;
+}
+
+}  // namespace ddem

@@ -1,0 +1,31 @@
+#pragma once
+// Energy and momentum of a System at its current step (design.md §7: computed only when a scene
+// asks for them, never inside the time-step loop).
+//
+// Kinetic energies use the full-step velocities v_n = v_{n-1/2} + dt/2 f_n / m, so the total is
+// the leapfrog's energy at step n. For an undamped run it is not exactly constant: it oscillates
+// by O((omega dt)^2) around the conserved "shadow" energy, but has no secular drift.
+#include "solve/system.hpp"
+
+namespace ddem {
+
+struct Energies {
+  double kinetic = 0;     ///< sum m v^2 / 2 (J)
+  double rotational = 0;  ///< sum I omega^2 / 2
+  double normal = 0;      ///< sum kn h^2 / 2 over bonds
+  double tangential = 0;  ///< sum kt u_t^2 / 2 over bonds
+  double total() const { return kinetic + rotational + normal + tangential; }
+};
+
+/// Energies at the current step. Precondition: forces are those of the current configuration.
+Energies energies(const System& s);
+
+struct Momentum {
+  double px = 0, py = 0;  ///< linear momentum (kg m/s)
+  double lz = 0;          ///< angular momentum about the origin: sum (x p_y - y p_x) + I omega
+};
+
+/// Momentum at the current step (full-step velocities), free particles only.
+Momentum momentum(const System& s);
+
+}  // namespace ddem

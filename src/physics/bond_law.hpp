@@ -1,0 +1,103 @@
+#pragma once
+// The cohesive linear elastic bond (design.md §2; the seed's Eq. 3): the one place that states
+// the bond's kinematics, forces, moments, energy and linearisation. Change the bond model here.
+//
+// Kinematics of bond i -> j with current branch vector d (length L, n = d / L, t = (-n_y, n_x)):
+//   normal overlap      h   = r0 - L                       (h < 0 is tension; r0 stored at bonding)
+//   tangential slip     u_t = a_i (e_i x n) + a_j (e_j x n)
+// where e_i = R(theta_i) n0 is the bond's rest direction n0 carried along by the rotation of disc
+// i, "x" is the 2D cross product, and a_i = (r0 + r_i - r_j)/2, a_j = (r0 - r_i + r_j)/2 are the
+// contact-point arms (a_i + a_j = r0: the contact point sits mid-overlap).
+//
+// Why this total form: u_t is a function of the current configuration only, so
+//  * it is exactly objective: a rigid rotation of positions and discs leaves h and u_t unchanged;
+//  * the forces derive from the potential U = kn h^2 / 2 + kt u_t^2 / 2 (per unit thickness),
+//    so an undamped run conserves energy with no secular drift and conserves angular momentum;
+//  * to first order it is the design's incremental law du_t = (v_j - v_i).t dt - (a_i w_i +
+//    a_j w_j) dt with the contact-point arms (with arms r_i, r_j an overlapped bond would not be
+//    objective), and an initial displacement field is already "stored" in u_t.
+//
+// Forces and moments (-dU/dx, -dU/dtheta), F_n = kn h, F_t = kt u_t, c_i = e_i . n:
+//   f_i = -F_n n + F_t (a_i c_i + a_j c_j) / L t,   f_j = -f_i,
+//   M_i = F_t a_i c_i,   M_j = F_t a_j c_j.
+// At the rest state (c = 1, L = r0) this is the design's f_i = -F_n n + F_t t, M = F_t a.
+#include <cmath>
+
+namespace ddem {
+
+/// Contact-point arms of a bond: a_i + a_j = r0.
+inline double contact_arm_i(double ri, double rj, double r0) { return 0.5 * (r0 + ri - rj); }
+inline double contact_arm_j(double ri, double rj, double r0) { return 0.5 * (r0 - ri + rj); }
+
+/// Per-bond constants of the tangential law.
+struct TangentialRest {
+  double n0x, n0y;  ///< rest unit direction i -> j
+  double ai, aj;    ///< contact-point arms
+};
+
+/// Result of one bond evaluation: force on i (force on j is its negative) and moments.
+struct BondResponse {
+  double fx = 0, fy = 0;  ///< force on i (N)
+  double mi = 0, mj = 0;  ///< moments on i and j (N m), zero without tangential stiffness
+  double h = 0, ut = 0;   ///< normal overlap and tangential slip (m)
+};
+
+/// Normal-only bond (kt = 0: no tangential force, no moments, no rotation state).
+/// dx, dy: current branch vector; kn: stiffness times thickness.
+inline BondResponse bond_normal(double dx, double dy, double r0, double kn) {
+  BondResponse b;
+  const double len = std::sqrt(dx * dx + dy * dy);
+  const double inv_len = 1.0 / len;
+  const double nx = dx * inv_len, ny = dy * inv_len;  // same operations as bond_tangential
+  b.h = r0 - len;
+  const double fn = kn * b.h;
+  b.fx = -fn * nx;
+  b.fy = -fn * ny;
+  return b;
+}
+
+/// Bond with tangential stiffness. (ci, si) and (cj, sj) are cos/sin of the disc rotations.
+inline BondResponse bond_tangential(double dx, double dy, double r0, double kn, double kt,
+                                    const TangentialRest& rest, double ci, double si, double cj,
+                                    double sj) {
+  BondResponse b;
+  const double len = std::sqrt(dx * dx + dy * dy);
+  const double inv_len = 1.0 / len;
+  const double nx = dx * inv_len, ny = dy * inv_len;
+  // e = R(theta) n0
+  const double eix = ci * rest.n0x - si * rest.n0y, eiy = si * rest.n0x + ci * rest.n0y;
+  const double ejx = cj * rest.n0x - sj * rest.n0y, ejy = sj * rest.n0x + cj * rest.n0y;
+  const double cos_i = eix * nx + eiy * ny, cos_j = ejx * nx + ejy * ny;
+  const double sin_i = eix * ny - eiy * nx, sin_j = ejx * ny - ejy * nx;  // e x n
+  b.h = r0 - len;
+  b.ut = rest.ai * sin_i + rest.aj * sin_j;
+  const double fn = kn * b.h;
+  const double ft = kt * b.ut;
+  const double arm_i = rest.ai * cos_i, arm_j = rest.aj * cos_j;
+  const double ftt = ft * (arm_i + arm_j) * inv_len;
+  // t = (-ny, nx)
+  b.fx = -fn * nx - ftt * ny;
+  b.fy = -fn * ny + ftt * nx;
+  b.mi = ft * arm_i;
+  b.mj = ft * arm_j;
+  return b;
+}
+
+/// Strain energy of a bond (J per unit thickness times the thickness folded into kn, kt).
+inline double bond_energy(const BondResponse& b, double kn, double kt) {
+  return 0.5 * (kn * b.h * b.h + kt * b.ut * b.ut);
+}
+
+/// Linearisation about the rest state: with q = (u_i, v_i, theta_i, u_j, v_j, theta_j),
+///   du_n = g_n . q (stretch),  du_t = g_t . q (slip),  U = (kn du_n^2 + kt du_t^2) / 2,
+/// so the bond stiffness is K_b = kn g_n g_n^T + kt g_t g_t^T.
+struct LinearBond {
+  double gn[6];
+  double gt[6];
+};
+inline LinearBond linear_bond(const TangentialRest& rest) {
+  const double nx = rest.n0x, ny = rest.n0y, tx = -ny, ty = nx;
+  return LinearBond{{-nx, -ny, 0.0, nx, ny, 0.0}, {-tx, -ty, -rest.ai, tx, ty, -rest.aj}};
+}
+
+}  // namespace ddem

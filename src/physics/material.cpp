@@ -1,0 +1,45 @@
+#include "physics/material.hpp"
+
+#include <array>
+#include <cmath>
+#include <utility>
+
+namespace ddem {
+namespace {
+constexpr std::array<std::pair<Model, std::string_view>, 2> kModels{{
+    {Model::dem, "dem"}, {Model::ddem, "ddem"}}};
+constexpr std::array<std::pair<Plane, std::string_view>, 2> kPlanes{{
+    {Plane::plane_strain, "plane_strain"}, {Plane::plane_stress, "plane_stress"}}};
+
+template <class E, std::size_t N>
+std::string_view name_of(const std::array<std::pair<E, std::string_view>, N>& table, E e) {
+  for (const auto& [v, n] : table)
+    if (v == e) return n;
+  return "?";
+}
+template <class E, std::size_t N>
+std::optional<E> value_of(const std::array<std::pair<E, std::string_view>, N>& table,
+                          std::string_view s) {
+  for (const auto& [v, n] : table)
+    if (n == s) return v;
+  return std::nullopt;
+}
+template <class E, std::size_t N>
+std::vector<std::string> names_of(const std::array<std::pair<E, std::string_view>, N>& table) {
+  std::vector<std::string> out;
+  for (const auto& entry : table) out.emplace_back(entry.second);
+  return out;
+}
+}  // namespace
+
+double Material::mass(double r) const { return rho_p * M_PI * r * r * thickness; }
+double Material::inertia(double r) const { return 0.5 * mass(r) * r * r; }
+
+std::string_view to_string(Model m) { return name_of(kModels, m); }
+std::string_view to_string(Plane p) { return name_of(kPlanes, p); }
+std::optional<Model> parse_model(std::string_view s) { return value_of(kModels, s); }
+std::optional<Plane> parse_plane(std::string_view s) { return value_of(kPlanes, s); }
+std::vector<std::string> model_names() { return names_of(kModels); }
+std::vector<std::string> plane_names() { return names_of(kPlanes); }
+
+}  // namespace ddem

@@ -1,0 +1,42 @@
+#pragma once
+// Material of a bonded-disc scene: the micro parameters the project calibrates.
+//
+// Units (design.md §1): kn, kt are force per unit thickness per unit displacement, N/m/m = Pa,
+// so E/kn is dimensionless. A disc of radius r has mass m = rho_p pi r^2 t and moment of inertia
+// I = m r^2 / 2, t the thickness. Bond forces are kn t h and kt t u_t; t cancels in the dynamics
+// and only scales extensive outputs (forces, energies).
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace ddem {
+
+/// Particle model. One name per model, used by the JSON keyword and the code alike.
+enum class Model { dem, ddem };
+
+/// How 2D results are read as E and nu (design.md §1).
+enum class Plane { plane_strain, plane_stress };
+
+struct Material {
+  Model model = Model::dem;
+  double kn = 0;         ///< normal bond stiffness (Pa), > 0
+  double kt = 0;         ///< tangential bond stiffness (Pa), >= 0; kt = 0 means no rotations
+  double rho_p = 0;      ///< particle density (kg/m^3), > 0
+  double thickness = 1;  ///< out-of-plane thickness t (m), > 0
+  Plane plane = Plane::plane_strain;
+
+  double kt_over_kn() const { return kt / kn; }
+  double mass(double r) const;     ///< rho_p pi r^2 t
+  double inertia(double r) const;  ///< m r^2 / 2
+};
+
+// Enum <-> string conversions: the one place that lists the valid names.
+std::string_view to_string(Model m);
+std::string_view to_string(Plane p);
+std::optional<Model> parse_model(std::string_view s);
+std::optional<Plane> parse_plane(std::string_view s);
+std::vector<std::string> model_names();
+std::vector<std::string> plane_names();
+
+}  // namespace ddem

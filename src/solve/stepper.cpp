@@ -1,0 +1,176 @@
+#include "solve/stepper.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace ddem {
+namespace {
+
+template <bool kRotation, bool kDamping>
+class Kernel final : public Stepper {
+ public:
+  Kernel(System& s, const StepperOptions& o, const Features& f) : s_(s), opt_(o), features_(f) {}
+
+  std::string kernel() const override {
+    std::string name = kRotation ? "translation+rotation" : "translation";
+    if (kDamping) name += "+local_damping";
+    return name;
+  }
+  const Features& features() const override { return features_; }
+
+  void compute_forces() override {
+    if (opt_.cell_motion) s_.set_cell(opt_.cell_motion(s_.time));
+    double* fx = s_.fx.data();
+    double* fy = s_.fy.data();
+    const std::size_t n = s_.n_particles();
+    for (std::size_t i = 0; i < n; ++i) fx[i] = fy[i] = 0.0;
+    if constexpr (kRotation)
+      for (std::size_t i = 0; i < n; ++i) s_.torque[i] = 0.0;
+    bond_forces();
+  }
+
+  void advance(std::int64_t steps) override {
+    for (std::int64_t k = 0; k < steps; ++k) {
+      kick_drift();
+      ++s_.step;
+      s_.time = static_cast<double>(s_.step) * s_.dt;
+      if (opt_.cell_motion) s_.set_cell(opt_.cell_motion(s_.time));
+      bond_forces();
+    }
+  }
+
+ private:
+  static double damped(double f, double v, double alpha) {
+    // Cundall local damping: a force of magnitude alpha |f| opposing the velocity.
+    return f - alpha * std::abs(f) * ((v > 0) - (v < 0));
+  }
+
+  // v += dt f / m; x += dt v; then f = 0 ready for the bond loop (one pass over particles).
+  void kick_drift() {
+    const std::size_t n = s_.n_particles();
+    const double dt = s_.dt;
+    double* x = s_.x.data();
+    double* y = s_.y.data();
+    double* vx = s_.vx.data();
+    double* vy = s_.vy.data();
+    double* fx = s_.fx.data();
+    double* fy = s_.fy.data();
+    const double* im = s_.inv_mass.data();
+    const double alpha = opt_.local_damping;
+    for (std::size_t i = 0; i < n; ++i) {
+      double gx = fx[i], gy = fy[i];
+      if constexpr (kDamping) {
+        gx = damped(gx, vx[i], alpha);
+        gy = damped(gy, vy[i], alpha);
+      }
+      vx[i] += dt * gx * im[i];
+      vy[i] += dt * gy * im[i];
+      x[i] += dt * vx[i];
+      y[i] += dt * vy[i];
+      fx[i] = 0.0;
+      fy[i] = 0.0;
+    }
+    if constexpr (kRotation) {
+      double* th = s_.theta.data();
+      double* om = s_.omega.data();
+      double* tq = s_.torque.data();
+      double* c = s_.cos_theta.data();
+      double* sn = s_.sin_theta.data();
+      const double* ii = s_.inv_inertia.data();
+      for (std::size_t i = 0; i < n; ++i) {
+        double g = tq[i];
+        if constexpr (kDamping) g = damped(g, om[i], alpha);
+        om[i] += dt * g * ii[i];
+        th[i] += dt * om[i];
+        c[i] = std::cos(th[i]);
+        sn[i] = std::sin(th[i]);
+        tq[i] = 0.0;
+      }
+    }
+  }
+
+  void bond_forces() {
+    const std::size_t nb = s_.n_bonds();
+    const std::int32_t* bi = s_.bi.data();
+    const std::int32_t* bj = s_.bj.data();
+    const std::int8_t* ix = s_.img_x.data();
+    const std::int8_t* iy = s_.img_y.data();
+    const double* r0 = s_.r0.data();
+    const double* x = s_.x.data();
+    const double* y = s_.y.data();
+    double* fx = s_.fx.data();
+    double* fy = s_.fy.data();
+    const double a1x = s_.a1x, a1y = s_.a1y, a2x = s_.a2x, a2y = s_.a2y;
+    const double kn = s_.kn;
+    for (std::size_t b = 0; b < nb; ++b) {
+      const std::int32_t i = bi[b], j = bj[b];
+      const double dx = x[j] - x[i] + ix[b] * a1x + iy[b] * a2x;
+      const double dy = y[j] - y[i] + ix[b] * a1y + iy[b] * a2y;
+      BondResponse f;
+      if constexpr (kRotation) {
+        f = bond_tangential(dx, dy, r0[b], kn, s_.kt, s_.rest[b], s_.cos_theta[i], s_.sin_theta[i],
+                            s_.cos_theta[j], s_.sin_theta[j]);
+        s_.torque[i] += f.mi;
+        s_.torque[j] += f.mj;
+      } else {
+        f = bond_normal(dx, dy, r0[b], kn);
+      }
+      fx[i] += f.fx;
+      fy[i] += f.fy;
+      fx[j] -= f.fx;
+      fy[j] -= f.fy;
+    }
+  }
+
+  System& s_;
+  StepperOptions opt_;
+  Features features_;
+};
+
+template <bool kRotation>
+std::unique_ptr<Stepper> pick_damping(System& s, const StepperOptions& o, const Features& f) {
+  if (f.local_damping) return std::make_unique<Kernel<kRotation, true>>(s, o, f);
+  return std::make_unique<Kernel<kRotation, false>>(s, o, f);
+}
+
+}  // namespace
+
+Features required_features(const System& system, const StepperOptions& options) {
+  Features f;
+  f.rotation = system.has_rotation();
+  f.local_damping = options.local_damping > 0;
+  return f;
+}
+
+std::unique_ptr<Stepper> make_stepper(System& system, const StepperOptions& options) {
+  return make_stepper(system, options, required_features(system, options));
+}
+
+std::unique_ptr<Stepper> make_stepper(System& system, const StepperOptions& options,
+                                      const Features& features) {
+  const Features need = required_features(system, options);
+  if ((need.rotation && !features.rotation) || (need.local_damping && !features.local_damping))
+    throw std::logic_error("make_stepper: features lack what the system requires");
+  if (features.rotation && !system.has_rotation())
+    throw std::logic_error("make_stepper: rotation kernel needs rotation state (kt > 0)");
+  if (!(options.dt > 0)) throw std::logic_error("make_stepper: dt must be > 0");
+  if (options.local_damping < 0 || options.local_damping >= 1)
+    throw std::logic_error("make_stepper: local damping must be in [0, 1)");
+  system.dt = options.dt;
+
+  std::unique_ptr<Stepper> stepper = features.rotation ? pick_damping<true>(system, options, features)
+                                                       : pick_damping<false>(system, options, features);
+  // Full-step velocities in, half-step velocities out: v_{-1/2} = v_0 - dt/2 f_0 / m.
+  stepper->compute_forces();
+  const double h = 0.5 * options.dt;
+  for (std::size_t i = 0; i < system.n_particles(); ++i) {
+    system.vx[i] -= h * system.fx[i] * system.inv_mass[i];
+    system.vy[i] -= h * system.fy[i] * system.inv_mass[i];
+  }
+  if (system.has_rotation())
+    for (std::size_t i = 0; i < system.n_particles(); ++i)
+      system.omega[i] -= h * system.torque[i] * system.inv_inertia[i];
+  return stepper;
+}
+
+}  // namespace ddem

@@ -1,0 +1,56 @@
+#pragma once
+// Explicit central-difference (leapfrog) integration of a System.
+//
+// Per step:  v_{n+1/2} = v_{n-1/2} + dt f_n / m,  x_{n+1} = x_n + dt v_{n+1/2},  f_{n+1} = F(x_{n+1}),
+// and the same for rotations when the system has them. Fixed particles have inv_mass = 0.
+//
+// What a scene needs is derived once (Features) and dispatched once to a kernel compiled for
+// that combination (design.md §7): make_stepper picks one template instantiation; advance() is
+// one virtual call for any number of steps; the bond loop has no per-bond branch on features.
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "solve/system.hpp"
+
+namespace ddem {
+
+/// The compiled axes. Kept small on purpose: rotation (kt > 0) and damping (quasi-static runs).
+struct Features {
+  bool rotation = false;       ///< disc rotations and tangential bond forces
+  bool local_damping = false;  ///< Cundall's non-viscous local damping
+};
+
+struct StepperOptions {
+  double dt = 0;             ///< time step (s), > 0; the caller checks it against dt_cr
+  double local_damping = 0;  ///< Cundall coefficient alpha in [0, 1): f -= alpha |f| sign(v)
+  /// Prescribed cell gradient G(t) of a periodic sample (empty: the cell does not move).
+  std::function<CellGradient(double)> cell_motion;
+};
+
+/// Features a system and its options need (the one place where they are decided).
+Features required_features(const System& system, const StepperOptions& options);
+
+class Stepper {
+ public:
+  virtual ~Stepper() = default;
+  /// Advances `steps` steps. Afterwards x, f are at the new step n and v at n - 1/2.
+  virtual void advance(std::int64_t steps) = 0;
+  /// Recomputes the forces (and moments) of the current configuration.
+  virtual void compute_forces() = 0;
+  /// Name of the compiled combination, e.g. "translation+rotation" or "translation".
+  virtual std::string kernel() const = 0;
+  virtual const Features& features() const = 0;
+};
+
+/// Builds the stepper for `system` (which it references; the system must outlive it).
+/// Takes the system's velocities as the full-step velocities at t = system.time, computes the
+/// forces and shifts the velocities to the half step, so that advance() can start.
+/// `features` overrides required_features (tests use it to force a kernel); it must include
+/// everything required.
+std::unique_ptr<Stepper> make_stepper(System& system, const StepperOptions& options);
+std::unique_ptr<Stepper> make_stepper(System& system, const StepperOptions& options,
+                                      const Features& features);
+
+}  // namespace ddem

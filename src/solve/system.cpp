@@ -1,0 +1,92 @@
+#include "solve/system.hpp"
+
+#include <cmath>
+
+namespace ddem {
+
+System::System(const Sample& sample, const Material& material)
+    : box(sample.box), x0(sample.x), y0(sample.y), r(sample.r) {
+  const std::size_t n = r.size();
+  kn = material.kn * material.thickness;
+  kt = material.kt * material.thickness;
+  mass.resize(n);
+  inv_mass.resize(n);
+  fixed.assign(n, 0);
+  for (auto f : sample.fixed) fixed[static_cast<std::size_t>(f)] = 1;
+  for (std::size_t i = 0; i < n; ++i) {
+    mass[i] = material.mass(r[i]);
+    inv_mass[i] = fixed[i] ? 0.0 : 1.0 / mass[i];
+  }
+  x = x0;
+  y = y0;
+  vx.assign(n, 0.0);
+  vy.assign(n, 0.0);
+  fx.assign(n, 0.0);
+  fy.assign(n, 0.0);
+
+  const std::size_t nb = sample.bonds.size();
+  bi.resize(nb);
+  bj.resize(nb);
+  img_x.resize(nb);
+  img_y.resize(nb);
+  r0.resize(nb);
+  for (std::size_t b = 0; b < nb; ++b) {
+    const Bond& bond = sample.bonds[b];
+    bi[b] = bond.i;
+    bj[b] = bond.j;
+    img_x[b] = bond.img_x;
+    img_y[b] = bond.img_y;
+    r0[b] = bond.r0;
+  }
+  set_cell(CellGradient{});
+
+  if (kt > 0) {
+    theta.assign(n, 0.0);
+    omega.assign(n, 0.0);
+    torque.assign(n, 0.0);
+    cos_theta.assign(n, 1.0);
+    sin_theta.assign(n, 0.0);
+    inv_inertia.resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+      inv_inertia[i] = fixed[i] ? 0.0 : 1.0 / material.inertia(r[i]);
+    rest.resize(nb);
+    for (std::size_t b = 0; b < nb; ++b) {
+      double dx, dy;
+      branch(b, dx, dy);
+      const double len = std::sqrt(dx * dx + dy * dy);
+      const double ri = r[static_cast<std::size_t>(bi[b])], rj = r[static_cast<std::size_t>(bj[b])];
+      rest[b] = TangentialRest{dx / len, dy / len, contact_arm_i(ri, rj, r0[b]),
+                               contact_arm_j(ri, rj, r0[b])};
+    }
+  }
+}
+
+void System::set_cell(const CellGradient& g) {
+  cell = g;
+  const double lx = box.lx(), ly = box.ly();
+  a1x = (1 + g.xx) * lx;
+  a1y = g.yx * lx;
+  a2x = g.xy * ly;
+  a2y = (1 + g.yy) * ly;
+}
+
+BondResponse System::evaluate_bond(std::size_t b) const {
+  double dx, dy;
+  branch(b, dx, dy);
+  if (!has_rotation()) return bond_normal(dx, dy, r0[b], kn);
+  const auto i = static_cast<std::size_t>(bi[b]), j = static_cast<std::size_t>(bj[b]);
+  return bond_tangential(dx, dy, r0[b], kn, kt, rest[b], cos_theta[i], sin_theta[i],
+                         cos_theta[j], sin_theta[j]);
+}
+
+double System::bytes_per_particle() const {
+  auto bytes = [](const auto& v) { return v.size() * sizeof(v[0]); };
+  const double total =
+      bytes(x0) + bytes(y0) + bytes(r) + bytes(mass) + bytes(inv_mass) + bytes(fixed) + bytes(x) +
+      bytes(y) + bytes(vx) + bytes(vy) + bytes(fx) + bytes(fy) + bytes(theta) + bytes(omega) +
+      bytes(torque) + bytes(inv_inertia) + bytes(cos_theta) + bytes(sin_theta) + bytes(bi) +
+      bytes(bj) + bytes(img_x) + bytes(img_y) + bytes(r0) + bytes(rest);
+  return n_particles() ? total / static_cast<double>(n_particles()) : 0.0;
+}
+
+}  // namespace ddem

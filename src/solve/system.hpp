@@ -1,0 +1,80 @@
+#pragma once
+// The state the explicit stepper advances: a Sample and a Material laid out for speed.
+//
+// Layout: structure of arrays. Particles keep the sample's order (generators emit a spatial
+// order, so bonds touch nearby memory); bonds are sorted by (i, j) so the force loop walks i
+// monotonically. Arrays a scene does not need stay empty: no rotation arrays when kt = 0
+// (design.md §7). bytes_per_particle() reports the footprint.
+//
+// Time levels (leapfrog): after construction and after every Stepper::advance, positions x and
+// forces f are at step n, velocities v at n - 1/2. The full-step velocity
+// v_n = v_{n-1/2} + dt/2 f_n / m is derived on demand (full_step_velocity).
+#include <cstdint>
+#include <vector>
+
+#include "physics/bond_law.hpp"
+#include "physics/material.hpp"
+#include "sample/sample.hpp"
+
+namespace ddem {
+
+/// Macroscopic displacement gradient of the periodic cell, G = grad(u): images of a periodic
+/// sample sit at (I + G) (img_x Lx, img_y Ly).
+struct CellGradient {
+  double xx = 0, xy = 0, yx = 0, yy = 0;
+};
+
+struct System {
+  System(const Sample& sample, const Material& material);
+
+  std::size_t n_particles() const { return r.size(); }
+  std::size_t n_bonds() const { return bi.size(); }
+  bool has_rotation() const { return !theta.empty(); }
+  double bytes_per_particle() const;
+
+  // Reference configuration and constants
+  Box box;
+  std::vector<double> x0, y0, r;
+  std::vector<double> mass, inv_mass;  ///< inv_mass = 0 for fixed particles
+  std::vector<std::uint8_t> fixed;     ///< 1 where held at the reference position
+  double kn = 0, kt = 0;               ///< bond stiffnesses times thickness (N/m)
+
+  // Particle state (translation)
+  std::vector<double> x, y, vx, vy, fx, fy;
+  // Rotation state: only when kt > 0
+  std::vector<double> theta, omega, torque, inv_inertia, cos_theta, sin_theta;
+
+  // Bonds
+  std::vector<std::int32_t> bi, bj;
+  std::vector<std::int8_t> img_x, img_y;
+  std::vector<double> r0;
+  std::vector<TangentialRest> rest;  ///< only when kt > 0
+
+  // Periodic cell: image vectors a1 = (I + G)(Lx, 0), a2 = (I + G)(0, Ly)
+  CellGradient cell;
+  double a1x = 0, a1y = 0, a2x = 0, a2y = 0;
+  void set_cell(const CellGradient& g);
+
+  // Clock
+  std::int64_t step = 0;
+  double time = 0;
+  double dt = 0;
+
+  /// Branch vector of bond b in the current configuration.
+  void branch(std::size_t b, double& dx, double& dy) const {
+    const auto i = bi[b], j = bj[b];
+    dx = x[j] - x[i] + img_x[b] * a1x + img_y[b] * a2x;
+    dy = y[j] - y[i] + img_x[b] * a1y + img_y[b] * a2y;
+  }
+  /// Evaluates bond b in the current configuration (the physics of physics/bond_law.hpp).
+  BondResponse evaluate_bond(std::size_t b) const;
+
+  /// Full-step velocity of particle i at the current step (valid after forces are computed).
+  double full_vx(std::size_t i) const { return vx[i] + 0.5 * dt * fx[i] * inv_mass[i]; }
+  double full_vy(std::size_t i) const { return vy[i] + 0.5 * dt * fy[i] * inv_mass[i]; }
+  double full_omega(std::size_t i) const {
+    return omega[i] + 0.5 * dt * torque[i] * inv_inertia[i];
+  }
+};
+
+}  // namespace ddem

@@ -1,0 +1,31 @@
+# Tests mirror src/: tests/<stage>/test_*.cpp form one Catch2 executable per stage, so CTest
+# lists every case (catch_discover_tests). Slow cases carry the [slow] tag.
+include(Catch)
+
+add_library(ddem_test_main OBJECT catch_main.cpp)
+target_link_libraries(ddem_test_main PUBLIC Catch2::Catch2)
+ddem_settings(ddem_test_main)
+
+set(DDEM_TEST_DATA_DIR ${PROJECT_SOURCE_DIR}/tests/data)
+set(DDEM_SHARED_DIR ${PROJECT_SOURCE_DIR}/../shared)
+
+function(ddem_test_stage stage)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/test_*.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(test_${stage} ${sources})
+  target_link_libraries(test_${stage} PRIVATE ddem_test_main ddem_io Catch2::Catch2)
+  target_include_directories(test_${stage} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(test_${stage} PRIVATE
+    DDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    DDEM_SHARED_DIR="${DDEM_SHARED_DIR}"
+    DDEM_BINARY="$<TARGET_FILE:ddem>")
+  add_dependencies(test_${stage} ddem)
+  ddem_settings(test_${stage})
+  catch_discover_tests(test_${stage} TEST_PREFIX "${stage}: " PROPERTIES TIMEOUT 900)
+endfunction()
+
+foreach(stage core sample physics solve measure experiment io cli)
+  ddem_test_stage(${stage})
+endforeach()

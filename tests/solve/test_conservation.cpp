@@ -1,0 +1,93 @@
+// Conservation in undamped runs: no secular energy drift on the seed scene, and linear and
+// angular momentum of a free sample.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <string>
+
+#include "approx.hpp"
+#include "experiment/initial_fields.hpp"
+#include "io/sample_json.hpp"
+#include "measure/energy.hpp"
+#include "solve/critical_dt.hpp"
+#include "solve/stepper.hpp"
+
+using namespace ddem;
+
+namespace {
+Sample seed_sample() { return read_sample_json(std::string(DDEM_SHARED_DIR) + "/data/seed682.json"); }
+Material material(double a) {
+  Material m;
+  m.kn = 1e10;
+  m.kt = a * m.kn;
+  m.rho_p = 2000;
+  return m;
+}
+}  // namespace
+
+TEST_CASE("seed pulse, undamped, 1e5 steps at 0.8 dt_cr: no secular energy drift", "[slow]") {
+  for (const double a : {0.0, 0.5}) {
+    System s(seed_sample(), material(a));
+    apply_initial_fields(s, {CosinePulse{Axis::y, 1e-5, 0.01, s.box.xlo}}, {});
+    const CriticalStep cs = critical_time_step(s);
+    auto stepper = make_stepper(s, StepperOptions{0.8 * cs.dt_cr, 0, {}});
+    const int n = 100000, window = 1000;
+    double first = 0, last = 0, lo = INFINITY, hi = -INFINITY;
+    for (int k = 0; k < n; ++k) {
+      const double e = energies(s).total();
+      if (k < window) first += e / window;
+      if (k >= n - window) last += e / window;
+      lo = std::min(lo, e);
+      hi = std::max(hi, e);
+      stepper->advance(1);
+    }
+    const double drift = std::abs(last - first) / first;
+    const double oscillation = (hi - lo) / first;
+    // Reported, not hidden: the leapfrog's full-step energy oscillates about its conserved
+    // shadow energy by O((omega dt)^2) of the energy in the modes a random packing's non-affine
+    // response excites.
+    WARN("kt/kn = " << a << ": energy drift (window means) " << drift
+                    << ", bounded oscillation (max - min) / E " << oscillation);
+    // The forces derive from a potential and the scheme is symplectic: there is no secular
+    // drift, only round-off (~1e-16 per step, random-walk ~1e-13 after 1e5 steps) and the
+    // residual of averaging the bounded oscillation over 1e3 steps.
+    REQUIRE(drift < 1e-6);
+    REQUIRE(oscillation < 0.1);
+  }
+}
+
+TEST_CASE("free sample: linear and angular momentum are conserved") {
+  // The seed sample cut free: no periodic bonds, no fixed particles.
+  Sample free = seed_sample();
+  std::vector<Bond> inner;
+  for (const Bond& b : free.bonds)
+    if (b.img_x == 0 && b.img_y == 0) inner.push_back(b);
+  free.bonds = inner;
+  free.fixed.clear();
+  free.box.periodic_y = false;
+  for (const double a : {0.0, 0.5}) {
+    System s(free, material(a));
+    // Random velocities with a net drift and spin, plus the seed pulse.
+    apply_initial_fields(s, {CosinePulse{Axis::y, 1e-5, 0.01, s.box.xlo}},
+                         {RandomField{0.5, 11}, UniformField{0.3, -0.2}});
+    if (s.has_rotation())
+      for (std::size_t i = 0; i < s.n_particles(); ++i) s.omega[i] = 1e3 * std::sin(double(i));
+    const CriticalStep cs = critical_time_step(s);
+    auto stepper = make_stepper(s, StepperOptions{0.8 * cs.dt_cr, 0, {}});
+    const Momentum m0 = momentum(s);
+    double pscale = 0, lscale = 0;
+    for (std::size_t i = 0; i < s.n_particles(); ++i) {
+      pscale += s.mass[i] * std::hypot(s.full_vx(i), s.full_vy(i));
+      lscale += s.mass[i] * std::hypot(s.full_vx(i), s.full_vy(i)) * std::hypot(s.x[i], s.y[i]);
+    }
+    stepper->advance(20000);
+    const Momentum m1 = momentum(s);
+    // Every bond force pair is equal and opposite and its moments balance the couple of the
+    // pair (the potential is invariant under rigid motion), and the leapfrog conserves
+    // sum x_n x p_n exactly: only round-off remains, ~1e-16 per force sum over 2e4 steps
+    // (random walk ~1e-14 of the momentum scale); allow 1e-11.
+    INFO("kt/kn = " << a);
+    REQUIRE(std::abs(m1.px - m0.px) < 1e-11 * pscale);
+    REQUIRE(std::abs(m1.py - m0.py) < 1e-11 * pscale);
+    REQUIRE(std::abs(m1.lz - m0.lz) < 1e-11 * lscale);
+  }
+}

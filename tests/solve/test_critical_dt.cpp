@@ -1,0 +1,83 @@
+// Critical time step of a periodic hexagonal packing (design.md §2, derived):
+//   omega_max^2 m / kn = max(6 + 2 kt/kn, 24 kt/kn),
+// and the step it gives is sharp: 0.98 dt_cr stays bounded, 1.05 dt_cr blows up.
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "approx.hpp"
+#include "experiment/initial_fields.hpp"
+#include "measure/energy.hpp"
+#include "sample/hex_lattice.hpp"
+#include "solve/critical_dt.hpp"
+#include "solve/stepper.hpp"
+
+using namespace ddem;
+
+namespace {
+Sample hex_cell() {
+  HexLatticeParams p;
+  p.radius = 1e-4;
+  p.nx = 12;
+  p.ny = 12;
+  return make_hex_lattice(p);
+}
+Material material(double a) {
+  Material m;
+  m.kn = 1e10;
+  m.kt = a * m.kn;
+  m.rho_p = 2000;
+  return m;
+}
+// Largest total energy / initial energy over `steps` steps at dt = factor * dt_cr, from a
+// random initial velocity field that excites every mode.
+double energy_growth(double a, double factor, int steps) {
+  System s(hex_cell(), material(a));
+  const CriticalStep cs = critical_time_step(s);
+  const double v0 = 1e-6 * s.r[0] * cs.omega_max;  // displacement scale 1e-6 r
+  apply_initial_fields(s, {}, {RandomField{v0, 7}});
+  if (s.has_rotation())
+    for (std::size_t i = 0; i < s.n_particles(); ++i) s.omega[i] = v0 / s.r[0] * ((i % 3) - 1.0);
+  auto stepper = make_stepper(s, StepperOptions{factor * cs.dt_cr, 0, {}});
+  const double e0 = energies(s).total();
+  double worst = 1;
+  for (int k = 0; k < steps; ++k) {
+    stepper->advance(1);
+    const double e = energies(s).total();
+    if (!std::isfinite(e)) return INFINITY;
+    worst = std::max(worst, e / e0);
+    if (worst > 1e12) break;  // blown up
+  }
+  return worst;
+}
+}  // namespace
+
+TEST_CASE("critical time step of a periodic hexagonal packing") {
+  for (const double a : {0.0, 0.25, 0.5, 1.0}) {
+    System s(hex_cell(), material(a));
+    const CriticalStep cs = critical_time_step(s);
+    const double expected = std::max(6 + 2 * a, 24 * a);
+    const double got = cs.omega_max * cs.omega_max * s.mass[0] / s.kn;
+    INFO("kt/kn = " << a << ": method " << cs.method << ", " << cs.iterations << " iterations");
+    REQUIRE(cs.method == "power_iteration");
+    // The power iteration stops when its Rayleigh quotient changes by < 1e-7 per iteration;
+    // on this small lattice (a handful of distinct top eigenvalues) it is then within ~1e-5.
+    REQUIRE_CLOSE(got, expected, 1e-4);
+    // Gershgorin's bound holds and is not absurdly loose.
+    const double bound = cs.omega_bound * cs.omega_bound * s.mass[0] / s.kn;
+    REQUIRE(bound >= expected * (1 - 1e-12));
+    REQUIRE(bound <= 4 * expected);
+  }
+}
+
+TEST_CASE("a run at 0.98 dt_cr stays bounded, one at 1.05 dt_cr blows up", "[slow]") {
+  for (const double a : {0.0, 0.5, 1.0}) {
+    INFO("kt/kn = " << a);
+    // Bounded: below its stability limit the leapfrog conserves a shadow energy, and the
+    // full-step energy of a mode stays within 1 / (1 - (omega dt / 2)^2) <= 1 / (1 - 0.98^2) ~ 25
+    // of it; allow 100.
+    REQUIRE(energy_growth(a, 0.98, 4000) < 100);
+    // Above the limit the top mode grows by |lambda| ~ 1.9 per step (omega dt = 2.1), its energy
+    // by ~3.5 per step: 1e12 is passed within a few hundred of the 4000 steps.
+    REQUIRE(energy_growth(a, 1.05, 4000) > 1e12);
+  }
+}
