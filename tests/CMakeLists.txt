@@ -29,3 +29,12 @@ endfunction()
 foreach(stage core sample physics solve measure experiment io cli)
   ddem_test_stage(${stage})
 endforeach()
+
+# The scene schema read by an independent validator (python3-jsonschema) and by ddem agree.
+find_package(Python3 COMPONENTS Interpreter QUIET)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME "io: scene files: jsonschema and ddem agree"
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/io/check_scene_schema.py
+                   $<TARGET_FILE:ddem> ${PROJECT_SOURCE_DIR})
+  set_tests_properties("io: scene files: jsonschema and ddem agree" PROPERTIES SKIP_RETURN_CODE 77)
+endif()

@@ -15,6 +15,7 @@ struct RunArgs {
   std::string scene;
   std::string out;
   bool quiet = false;
+  bool check = false;  ///< validate and prepare only; write nothing
 };
 CLI::App* add_run(CLI::App& app, RunArgs& args);  ///< ddem run SCENE.json [-o DIR]
 int run(const RunArgs& args);

@@ -52,6 +52,12 @@ int run(const RunArgs& args) {
       throw InputError(lines);
     }
   }();
+  if (args.check) {
+    std::cout << args.scene << ": valid; " << prepared.system->n_particles() << " particles, "
+              << prepared.system->n_bonds() << " bonds, dt " << prepared.dt << " s (dt_cr "
+              << prepared.critical.dt_cr << " s), " << prepared.steps << " steps\n";
+    return kExitOk;
+  }
   // Input is valid from here on: the output folder may be created.
   OutputDir out(args.out.empty() ? default_out(args.scene) : args.out);
   Writer writer(out, bonds, args.quiet);
@@ -98,6 +104,8 @@ CLI::App* add_run(CLI::App& app, RunArgs& args) {
   sub->add_option("scene", args.scene, "Scene file (schemas/scene.schema.json)")->required();
   sub->add_option("-o,--out", args.out, "Output folder (default: <scene name>-out)");
   sub->add_flag("-q,--quiet", args.quiet, "No progress lines");
+  sub->add_flag("--check", args.check,
+                "Only validate the scene and build its sample (exit 0 or 2); write nothing");
   return sub;
 }
 

@@ -20,6 +20,14 @@ struct Energies {
 /// Energies at the current step. Precondition: forces are those of the current configuration.
 Energies energies(const System& s);
 
+/// The leapfrog's discrete energy at step n:
+///   I_n = sum m v_{n-1/2} . v_{n+1/2} / 2 + sum I w_{n-1/2} w_{n+1/2} / 2 + U(x_n)
+///       = kinetic + rotational + U - dt^2/8 sum (|f|^2 / m + M^2 / I).
+/// For a linear(ised) system it is exactly conserved by the central-difference scheme, so it
+/// shows a secular drift free of the bounded O((omega dt)^2) oscillation of the full-step energy.
+/// With the geometric nonlinearity of finite amplitudes it is conserved up to that nonlinearity.
+double leapfrog_invariant(const System& s);
+
 struct Momentum {
   double px = 0, py = 0;  ///< linear momentum (kg m/s)
   double lz = 0;          ///< angular momentum about the origin: sum (x p_y - y p_x) + I omega

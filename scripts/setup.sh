@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Installs ddem's build dependencies (Debian 12 packages) and builds it.
+# Usage: bash scripts/setup.sh [BUILD_DIR] [extra cmake args...]   (default build dir: build)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+packages=(g++ cmake make git libeigen3-dev libnlopt-cxx-dev nlohmann-json3-dev libcli11-dev catch2
+          gnuplot-nox python3 python3-jsonschema)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -q
+  apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi
+build=${1:-build}
+shift || true
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release "$@"
+cmake --build "$build" -j"$(nproc)"

@@ -1,0 +1,38 @@
+# One static library per stage of the data flow; each links only to the stages before it.
+
+# core/version.cpp is regenerated at every build so --version and provenance name the revision.
+set(DDEM_VERSION_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/version.cpp)
+add_custom_target(ddem_version_stamp
+  COMMAND ${CMAKE_COMMAND} -DOUT=${DDEM_VERSION_CPP} -DSRC=${PROJECT_SOURCE_DIR}
+          -DGIT=${GIT_EXECUTABLE} -DVERSION=${PROJECT_VERSION}
+          -P ${PROJECT_SOURCE_DIR}/cmake/version_stamp.cmake
+  BYPRODUCTS ${DDEM_VERSION_CPP}
+  COMMENT "Stamping git revision")
+
+# The scene schema is compiled into the binary: it is the one place that states the scene's
+# structure, limits and defaults, and io/ validates against it at run time.
+set(DDEM_SCHEMA_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/schemas.cpp)
+file(GLOB DDEM_SCHEMAS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/schemas/*.schema.json)
+add_custom_command(OUTPUT ${DDEM_SCHEMA_CPP}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${DDEM_SCHEMA_CPP} "-DSCHEMAS=${DDEM_SCHEMAS}"
+          -P ${PROJECT_SOURCE_DIR}/cmake/embed_schemas.cmake
+  DEPENDS ${DDEM_SCHEMAS} ${PROJECT_SOURCE_DIR}/cmake/embed_schemas.cmake
+  COMMENT "Embedding schemas")
+
+ddem_stage(core)
+target_sources(ddem_core PRIVATE ${DDEM_VERSION_CPP})
+add_dependencies(ddem_core ddem_version_stamp)
+ddem_stage(sample  DEPENDS ddem_core)
+ddem_stage(physics DEPENDS ddem_sample)
+ddem_stage(solve   DEPENDS ddem_physics Eigen3::Eigen)
+ddem_stage(measure DEPENDS ddem_solve)
+ddem_stage(experiment DEPENDS ddem_measure)
+ddem_stage(io      DEPENDS ddem_experiment nlohmann_json::nlohmann_json)
+target_sources(ddem_io PRIVATE ${DDEM_SCHEMA_CPP})
+
+add_executable(ddem cli/main.cpp)
+file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+target_sources(ddem PRIVATE ${cli_sources})
+target_link_libraries(ddem PRIVATE ddem_io CLI11::CLI11)
+ddem_settings(ddem)
+install(TARGETS ddem RUNTIME DESTINATION bin)

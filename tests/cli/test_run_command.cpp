@@ -1,0 +1,105 @@
+// `ddem run` end to end: a good scene writes its outputs; each bad scene gives one line per
+// problem (file, JSON path, value, rule), exit code 2, and leaves no output folder behind.
+#include <catch2/catch.hpp>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+struct Outcome {
+  int exit_code;
+  std::vector<std::string> err_lines;
+  std::string out;
+};
+
+std::string read(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+fs::path scratch() {
+  const fs::path d = fs::temp_directory_path() / ("ddem-test-run-" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  return d;
+}
+
+Outcome run(const std::string& scene, const fs::path& out_dir) {
+  const fs::path err = scratch() / "stderr.txt", out = scratch() / "stdout.txt";
+  const std::string cmd = std::string(DDEM_BINARY) + " run -q " + scene + " -o " +
+                          out_dir.string() + " >" + out.string() + " 2>" + err.string();
+  const int status = std::system(cmd.c_str());
+  Outcome o{WIFEXITED(status) ? WEXITSTATUS(status) : -1, {}, read(out)};
+  std::istringstream lines(read(err));
+  for (std::string l; std::getline(lines, l);) o.err_lines.push_back(l);
+  return o;
+}
+
+std::string scene(const std::string& name) {
+  return std::string(DDEM_SOURCE_DIR) + "/tests/data/scenes/" + name;
+}
+}  // namespace
+
+TEST_CASE("ddem run writes the resolved scene, summary, probes, energies and snapshots") {
+  const fs::path out = scratch() / "good-out";
+  fs::remove_all(out);
+  const Outcome o = run(scene("good.json"), out);
+  INFO(o.out);
+  REQUIRE(o.exit_code == 0);
+  for (const char* f : {"scene.resolved.json", "summary.json", "probes.csv", "energy.csv",
+                        "snapshot_0000.vtp", "snapshot_0001.vtp", "snapshots.pvd"})
+    REQUIRE(fs::exists(out / f));
+  REQUIRE_FALSE(fs::exists(out.string() + ".partial"));
+  const std::string summary = read(out / "summary.json");
+  REQUIRE(summary.find("\"particle_steps_per_second\"") != std::string::npos);
+  REQUIRE(summary.find("\"git_revision\"") != std::string::npos);
+  // defaults are echoed: the schema's default safety factor 0.8
+  REQUIRE(read(out / "scene.resolved.json").find("\"safety\": 0.8") != std::string::npos);
+  fs::remove_all(out);
+}
+
+TEST_CASE("bad scenes: one line per problem, exit code 2, no output folder") {
+  struct Case {
+    const char* file;
+    std::vector<std::string> expected;  // one substring per expected line, in order
+  };
+  const std::vector<Case> cases = {
+      {"bad-syntax.json", {"bad-syntax.json:3:52: syntax error"}},
+      {"bad-type.json", {"/material/kn = \"ten GPa\": must be a number"}},
+      {"bad-negative-stiffness.json", {"/material/kn = -1e10: must be > 0"}},
+      {"bad-unknown-key.json", {"/material/knn = 3: unknown key; expected one of: kn, kt, kt_over_kn, model, plane,"}},
+      {"bad-missing-field.json", {"/material/kn: missing required key"}},
+      {"bad-dt-above-critical.json", {"/time/dt = 1e-06: above the critical time step dt_cr ="}},
+      {"bad-several.json",
+       {"/material/kn = -1: must be > 0",
+        "/material/model = \"ddme\": unknown; expected one of: dem, ddem",
+        "/probes/every = 0: must be >= 1", "/time/safety = 1.5: must be <= 1"}},
+  };
+  for (const Case& c : cases) {
+    const fs::path out = scratch() / "bad-out";
+    fs::remove_all(out);
+    const Outcome o = run(scene(c.file), out);
+    INFO(c.file << ":\n" << [&] {
+      std::string all;
+      for (const auto& l : o.err_lines) all += l + "\n";
+      return all;
+    }());
+    REQUIRE(o.exit_code == 2);
+    REQUIRE(o.err_lines.size() == c.expected.size());
+    for (std::size_t k = 0; k < c.expected.size(); ++k) {
+      REQUIRE(o.err_lines[k].find(c.file) != std::string::npos);
+      REQUIRE(o.err_lines[k].find(c.expected[k]) != std::string::npos);
+    }
+    REQUIRE_FALSE(fs::exists(out));
+    REQUIRE_FALSE(fs::exists(out.string() + ".partial"));
+  }
+}
