@@ -20,6 +20,13 @@ struct RunArgs {
 CLI::App* add_run(CLI::App& app, RunArgs& args);  ///< ddem run SCENE.json [-o DIR]
 int run(const RunArgs& args);
 
+struct SampleArgs {
+  std::string scene;
+  std::string out;
+};
+CLI::App* add_sample(CLI::App& app, SampleArgs& args);  ///< ddem sample SCENE.json -o FILE
+int sample(const SampleArgs& args);
+
 struct BenchArgs {
   std::string seed_sample = "../shared/data/seed682.json";
   std::string out;

@@ -15,8 +15,10 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("ddem ") + ddem::version() + " (git " +
                                         ddem::git_revision() + ")");
   ddem::cli::RunArgs run_args;
+  ddem::cli::SampleArgs sample_args;
   ddem::cli::BenchArgs bench_args;
   CLI::App* run = ddem::cli::add_run(app, run_args);
+  CLI::App* sample = ddem::cli::add_sample(app, sample_args);
   CLI::App* bench = ddem::cli::add_bench(app, bench_args);
   try {
     app.parse(argc, argv);
@@ -26,6 +28,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (run->parsed()) return ddem::cli::run(run_args);
+    if (sample->parsed()) return ddem::cli::sample(sample_args);
     if (bench->parsed()) return ddem::cli::bench(bench_args);
     return ddem::cli::kExitInternal;
   } catch (const ddem::InputError& e) {

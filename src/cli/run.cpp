@@ -15,11 +15,11 @@ namespace {
 
 class Writer final : public SceneObserver {
  public:
-  Writer(const OutputDir& dir, bool bonds, bool quiet) : dir_(dir), bonds_(bonds), quiet_(quiet) {}
+  Writer(const OutputDir& dir, const VtkOptions& vtk, bool quiet) : dir_(dir), vtk_(vtk), quiet_(quiet) {}
   void snapshot(const System& s, std::size_t index) override {
     char name[64];
     std::snprintf(name, sizeof name, "snapshot_%04zu.vtp", index);
-    write_vtp_snapshot(s, dir_.file(name), bonds_);
+    write_vtp_snapshot(s, dir_.file(name), vtk_);
     entries.emplace_back(s.time, name);
   }
   void progress(std::int64_t step, std::int64_t total) override {
@@ -31,7 +31,8 @@ class Writer final : public SceneObserver {
 
  private:
   const OutputDir& dir_;
-  bool bonds_, quiet_;
+  VtkOptions vtk_;
+  bool quiet_;
 };
 
 std::string default_out(const std::string& scene) {
@@ -42,7 +43,7 @@ std::string default_out(const std::string& scene) {
 
 int run(const RunArgs& args) {
   SceneInput in = read_scene(args.scene);
-  const bool bonds = in.resolved["outputs"]["vtk_bonds"];
+  const VtkOptions vtk{in.resolved["outputs"]["vtk_bonds"], in.resolved["outputs"]["particle_strain"]};
   PreparedScene prepared = [&] {
     try {
       return prepare_scene(std::move(in.scene));
@@ -60,7 +61,7 @@ int run(const RunArgs& args) {
   }
   // Input is valid from here on: the output folder may be created.
   OutputDir out(args.out.empty() ? default_out(args.scene) : args.out);
-  Writer writer(out, bonds, args.quiet);
+  Writer writer(out, vtk, args.quiet);
   const SceneResult result = run_scene(prepared, &writer);
 
   const nlohmann::json prov = provenance("ddem run " + args.scene, {{"scene", args.scene}});

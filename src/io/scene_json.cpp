@@ -119,7 +119,6 @@ json schema(const std::string& name) {
 }
 
 SceneInput read_scene(const std::string& path) {
-  const std::string file = std::filesystem::path(path).filename().string();
   const json raw = read_json_file(path);
   const json sch = schema("scene");
   {
@@ -164,9 +163,14 @@ SceneInput read_scene(const std::string& path) {
   sc.material.rho_p = m["rho_p"];
   sc.material.thickness = m["thickness"];
   sc.material.plane = *parse_plane(m["plane"].get<std::string>());
-  if (sc.material.model == Model::ddem)
-    throw InputError(path + ": /material/model = \"ddem\": not available yet (DDEM is a later "
-                            "issue); use \"dem\"");
+  if (sc.material.model == Model::ddem) {
+    sc.material.ep = m.contains("ep") ? m["ep"].get<double>()
+                                      : sc.material.kn / m["kn_over_ep"].get<double>();
+    sc.material.nu_p = m["nu_p"];
+    sc.material.strain_scheme = *parse_strain_scheme(m["strain_scheme"].get<std::string>());
+    sc.material.particle_area = *parse_particle_area(m["particle_area"].get<std::string>());
+    if (m.contains("relaxation")) sc.material.relaxation = m["relaxation"].get<double>();
+  }
 
   const json& b = j["boundary"];
   for (const auto& e : b["fixed_edges"]) sc.fixed_edges.push_back(*parse_edge(e.get<std::string>()));
@@ -207,7 +211,7 @@ json summary_json(const SceneResult& r) {
   auto energy_json = [](const Energies& e) {
     return json{{"kinetic", e.kinetic},       {"rotational", e.rotational},
                 {"normal", e.normal},         {"tangential", e.tangential},
-                {"total", e.total()}};
+                {"particle", e.particle},     {"total", e.total()}};
   };
   json s = {
       {"steps", r.steps},
@@ -266,10 +270,11 @@ std::string probes_csv(const ProbeHistory& h) {
 std::string energy_csv(const std::vector<EnergySample>& energy) {
   std::ostringstream o;
   o.precision(15);
-  o << "t,kinetic,rotational,normal,tangential,total\n";
+  o << "t,kinetic,rotational,normal,tangential,particle,total\n";
   for (const auto& e : energy)
     o << e.time << "," << e.energies.kinetic << "," << e.energies.rotational << ","
-      << e.energies.normal << "," << e.energies.tangential << "," << e.energies.total() << "\n";
+      << e.energies.normal << "," << e.energies.tangential << "," << e.energies.particle << ","
+      << e.energies.total() << "\n";
   return o.str();
 }
 

@@ -35,9 +35,9 @@ void data_array(Out& o, const char* name, int components, std::size_t n, F value
 
 }  // namespace
 
-void write_vtp_snapshot(const System& s, const std::string& path, bool with_bonds) {
+void write_vtp_snapshot(const System& s, const std::string& path, const VtkOptions& options) {
   std::vector<std::size_t> lines;
-  if (with_bonds)
+  if (options.bonds)
     for (std::size_t b = 0; b < s.n_bonds(); ++b)
       if (s.img_x[b] == 0 && s.img_y[b] == 0) lines.push_back(b);
   const std::size_t n = s.n_particles();
@@ -59,6 +59,15 @@ void write_vtp_snapshot(const System& s, const std::string& path, bool with_bond
   });
   if (s.has_rotation())
     data_array(o, "rotation", 1, n, [&](std::size_t i, int) { return s.theta[i]; });
+  if (options.strain && s.has_strain()) {
+    data_array(o, "strain", 3, n, [&](std::size_t i, int c) {
+      return c == 2 ? 0.5 * s.strain[3 * i + 2] : s.strain[3 * i + c];  // tensor xy = gamma / 2
+    });
+    data_array(o, "stress", 3, n, [&](std::size_t i, int c) {
+      // tau sums r sym(n (x) f_i): compression negative already (f_i = -F_n n).
+      return s.tau[3 * i + c] / s.particle_area(i);
+    });
+  }
   data_array(o, "fixed", 1, n, [&](std::size_t i, int) { return double(s.fixed[i]); });
   data_array(o, "id", 1, n, [&](std::size_t i, int) { return double(i); });
   o << "</PointData>\n";

@@ -13,6 +13,7 @@ Energies energies(const System& s) {
       e.rotational += 0.5 * w * w / s.inv_inertia[i];
     }
   }
+  for (std::size_t k = 0; k < s.strain.size(); ++k) e.particle += 0.5 * s.strain[k] * s.tau[k];
   for (std::size_t b = 0; b < s.n_bonds(); ++b) {
     const BondResponse r = s.evaluate_bond(b);
     e.normal += 0.5 * s.kn * r.h * r.h;

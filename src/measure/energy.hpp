@@ -14,7 +14,10 @@ struct Energies {
   double rotational = 0;  ///< sum I omega^2 / 2
   double normal = 0;      ///< sum kn h^2 / 2 over bonds
   double tangential = 0;  ///< sum kt u_t^2 / 2 over bonds
-  double total() const { return kinetic + rotational + normal + tangential; }
+  /// DDEM particle strain energy sum A_i eps_i . sigma_i / 2 = sum eps_i . tau_i / 2 (sigma_i from
+  /// the last force evaluation; equal to A_i eps.C_p.eps / 2 when the strains are in balance).
+  double particle = 0;
+  double total() const { return kinetic + rotational + normal + tangential + particle; }
 };
 
 /// Energies at the current step. Precondition: forces are those of the current configuration.

@@ -23,6 +23,8 @@
 // At the rest state (c = 1, L = r0) this is the design's f_i = -F_n n + F_t t, M = F_t a.
 #include <cmath>
 
+#include "physics/ddem.hpp"
+
 namespace ddem {
 
 /// Contact-point arms of a bond: a_i + a_j = r0.
@@ -39,17 +41,31 @@ struct TangentialRest {
 struct BondResponse {
   double fx = 0, fy = 0;  ///< force on i (N)
   double mi = 0, mj = 0;  ///< moments on i and j (N m), zero without tangential stiffness
-  double h = 0, ut = 0;   ///< normal overlap and tangential slip (m)
+  double h = 0, ut = 0;   ///< normal overlap and tangential slip (m), DDEM: h_eff, ut_eff
+  double nx = 0, ny = 0;  ///< current unit direction i -> j
+};
+
+/// DDEM particle strains at the two ends of a bond (physics/ddem.hpp): Voigt strains and radii.
+struct EndStrains {
+  const double* ei = nullptr;
+  const double* ej = nullptr;
+  double ri = 0, rj = 0;
 };
 
 /// Normal-only bond (kt = 0: no tangential force, no moments, no rotation state).
-/// dx, dy: current branch vector; kn: stiffness times thickness.
-inline BondResponse bond_normal(double dx, double dy, double r0, double kn) {
+/// dx, dy: current branch vector; kn: stiffness times thickness. kStrain: DDEM, the particle
+/// strains move the contact (h_eff of physics/ddem.hpp).
+template <bool kStrain = false>
+inline BondResponse bond_normal(double dx, double dy, double r0, double kn,
+                                const EndStrains& st = {}) {
   BondResponse b;
   const double len = std::sqrt(dx * dx + dy * dy);
   const double inv_len = 1.0 / len;
   const double nx = dx * inv_len, ny = dy * inv_len;  // same operations as bond_tangential
+  b.nx = nx;
+  b.ny = ny;
   b.h = r0 - len;
+  if constexpr (kStrain) b.h += st.ri * strain_nn(nx, ny, st.ei) + st.rj * strain_nn(nx, ny, st.ej);
   const double fn = kn * b.h;
   b.fx = -fn * nx;
   b.fy = -fn * ny;
@@ -57,13 +73,17 @@ inline BondResponse bond_normal(double dx, double dy, double r0, double kn) {
 }
 
 /// Bond with tangential stiffness. (ci, si) and (cj, sj) are cos/sin of the disc rotations.
+/// kStrain: DDEM (h_eff, ut_eff of physics/ddem.hpp).
+template <bool kStrain = false>
 inline BondResponse bond_tangential(double dx, double dy, double r0, double kn, double kt,
                                     const TangentialRest& rest, double ci, double si, double cj,
-                                    double sj) {
+                                    double sj, const EndStrains& st = {}) {
   BondResponse b;
   const double len = std::sqrt(dx * dx + dy * dy);
   const double inv_len = 1.0 / len;
   const double nx = dx * inv_len, ny = dy * inv_len;
+  b.nx = nx;
+  b.ny = ny;
   // e = R(theta) n0
   const double eix = ci * rest.n0x - si * rest.n0y, eiy = si * rest.n0x + ci * rest.n0y;
   const double ejx = cj * rest.n0x - sj * rest.n0y, ejy = sj * rest.n0x + cj * rest.n0y;
@@ -71,6 +91,10 @@ inline BondResponse bond_tangential(double dx, double dy, double r0, double kn, 
   const double sin_i = eix * ny - eiy * nx, sin_j = ejx * ny - ejy * nx;  // e x n
   b.h = r0 - len;
   b.ut = rest.ai * sin_i + rest.aj * sin_j;
+  if constexpr (kStrain) {
+    b.h += st.ri * strain_nn(nx, ny, st.ei) + st.rj * strain_nn(nx, ny, st.ej);
+    b.ut -= st.ri * strain_tn(nx, ny, st.ei) + st.rj * strain_tn(nx, ny, st.ej);
+  }
   const double fn = kn * b.h;
   const double ft = kt * b.ut;
   const double arm_i = rest.ai * cos_i, arm_j = rest.aj * cos_j;

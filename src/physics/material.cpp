@@ -10,6 +10,12 @@ constexpr std::array<std::pair<Model, std::string_view>, 2> kModels{{
     {Model::dem, "dem"}, {Model::ddem, "ddem"}}};
 constexpr std::array<std::pair<Plane, std::string_view>, 2> kPlanes{{
     {Plane::plane_strain, "plane_strain"}, {Plane::plane_stress, "plane_stress"}}};
+constexpr std::array<std::pair<StrainScheme, std::string_view>, 3> kSchemes{{
+    {StrainScheme::block_jacobi, "block_jacobi"},
+    {StrainScheme::relaxed, "relaxed"},
+    {StrainScheme::lagged, "lagged"}}};
+constexpr std::array<std::pair<ParticleArea, std::string_view>, 2> kAreas{{
+    {ParticleArea::particle, "particle"}, {ParticleArea::porosity_scaled, "porosity_scaled"}}};
 
 template <class E, std::size_t N>
 std::string_view name_of(const std::array<std::pair<E, std::string_view>, N>& table, E e) {
@@ -37,6 +43,12 @@ double Material::inertia(double r) const { return 0.5 * mass(r) * r * r; }
 
 std::string_view to_string(Model m) { return name_of(kModels, m); }
 std::string_view to_string(Plane p) { return name_of(kPlanes, p); }
+std::string_view to_string(StrainScheme s) { return name_of(kSchemes, s); }
+std::string_view to_string(ParticleArea a) { return name_of(kAreas, a); }
+std::optional<StrainScheme> parse_strain_scheme(std::string_view s) { return value_of(kSchemes, s); }
+std::optional<ParticleArea> parse_particle_area(std::string_view s) { return value_of(kAreas, s); }
+std::vector<std::string> strain_scheme_names() { return names_of(kSchemes); }
+std::vector<std::string> particle_area_names() { return names_of(kAreas); }
 std::optional<Model> parse_model(std::string_view s) { return value_of(kModels, s); }
 std::optional<Plane> parse_plane(std::string_view s) { return value_of(kPlanes, s); }
 std::vector<std::string> model_names() { return names_of(kModels); }

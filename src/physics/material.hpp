@@ -15,8 +15,14 @@ namespace ddem {
 /// Particle model. One name per model, used by the JSON keyword and the code alike.
 enum class Model { dem, ddem };
 
-/// How 2D results are read as E and nu (design.md §1).
+/// How 2D results are read as E and nu (design.md §1), for the material and DDEM particles.
 enum class Plane { plane_strain, plane_stress };
+
+/// DDEM strain update scheme (physics/ddem.hpp, design.md §3 item 4).
+enum class StrainScheme { block_jacobi, relaxed, lagged };
+
+/// Area that normalises a DDEM particle's stress: its own (pi r^2 t) or that over (1 - n).
+enum class ParticleArea { particle, porosity_scaled };
 
 struct Material {
   Model model = Model::dem;
@@ -25,6 +31,12 @@ struct Material {
   double rho_p = 0;      ///< particle density (kg/m^3), > 0
   double thickness = 1;  ///< out-of-plane thickness t (m), > 0
   Plane plane = Plane::plane_strain;
+  // DDEM only (model == ddem)
+  double ep = 0;    ///< particle Young's modulus (Pa), > 0
+  double nu_p = 0;  ///< particle Poisson's ratio, in [0, 0.5]
+  StrainScheme strain_scheme = StrainScheme::block_jacobi;
+  ParticleArea particle_area = ParticleArea::particle;
+  std::optional<double> relaxation;  ///< beta of the relaxed scheme; default: safe_relaxation
 
   double kt_over_kn() const { return kt / kn; }
   double mass(double r) const;     ///< rho_p pi r^2 t
@@ -34,9 +46,15 @@ struct Material {
 // Enum <-> string conversions: the one place that lists the valid names.
 std::string_view to_string(Model m);
 std::string_view to_string(Plane p);
+std::string_view to_string(StrainScheme s);
+std::string_view to_string(ParticleArea a);
 std::optional<Model> parse_model(std::string_view s);
 std::optional<Plane> parse_plane(std::string_view s);
+std::optional<StrainScheme> parse_strain_scheme(std::string_view s);
+std::optional<ParticleArea> parse_particle_area(std::string_view s);
 std::vector<std::string> model_names();
 std::vector<std::string> plane_names();
+std::vector<std::string> strain_scheme_names();
+std::vector<std::string> particle_area_names();
 
 }  // namespace ddem

@@ -1,18 +1,20 @@
 #include "solve/stepper.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
 namespace ddem {
 namespace {
 
-template <bool kRotation, bool kDamping>
+template <bool kRotation, bool kStrain, bool kDamping>
 class Kernel final : public Stepper {
  public:
   Kernel(System& s, const StepperOptions& o, const Features& f) : s_(s), opt_(o), features_(f) {}
 
   std::string kernel() const override {
     std::string name = kRotation ? "translation+rotation" : "translation";
+    if (kStrain) name += "+strain";
     if (kDamping) name += "+local_damping";
     return name;
   }
@@ -26,7 +28,29 @@ class Kernel final : public Stepper {
     for (std::size_t i = 0; i < n; ++i) fx[i] = fy[i] = 0.0;
     if constexpr (kRotation)
       for (std::size_t i = 0; i < n; ++i) s_.torque[i] = 0.0;
+    if constexpr (kStrain) std::fill(s_.tau.begin(), s_.tau.end(), 0.0);
     bond_forces();
+  }
+
+  void update_strains() override {
+    if constexpr (kStrain) {
+      double* e = s_.strain.data();
+      double* tau = s_.tau.data();
+      const Mat3* m = s_.strain_m.data();
+      const Mat3* nn = s_.strain_n.data();
+      for (std::size_t i = 0; i < s_.n_particles(); ++i) {
+        double* ei = e + 3 * i;
+        double* ti = tau + 3 * i;
+        const Mat3& a = m[i];
+        const Mat3& b = nn[i];
+        const double e0 = a[0] * ti[0] + a[1] * ti[1] + a[2] * ti[2] + b[0] * ei[0] + b[1] * ei[1] + b[2] * ei[2];
+        const double e1 = a[3] * ti[0] + a[4] * ti[1] + a[5] * ti[2] + b[3] * ei[0] + b[4] * ei[1] + b[5] * ei[2];
+        const double e2 = a[6] * ti[0] + a[7] * ti[1] + a[8] * ti[2] + b[6] * ei[0] + b[7] * ei[1] + b[8] * ei[2];
+        ei[0] = e0;
+        ei[1] = e1;
+        ei[2] = e2;
+      }
+    }
   }
 
   void advance(std::int64_t steps) override {
@@ -36,6 +60,7 @@ class Kernel final : public Stepper {
       s_.time = static_cast<double>(s_.step) * s_.dt;
       if (opt_.cell_motion) s_.set_cell(opt_.cell_motion(s_.time));
       bond_forces();
+      if constexpr (kStrain) update_strains();
     }
   }
 
@@ -70,6 +95,7 @@ class Kernel final : public Stepper {
       fx[i] = 0.0;
       fy[i] = 0.0;
     }
+    if constexpr (kStrain) std::fill(s_.tau.begin(), s_.tau.end(), 0.0);
     if constexpr (kRotation) {
       double* th = s_.theta.data();
       double* om = s_.omega.data();
@@ -106,19 +132,26 @@ class Kernel final : public Stepper {
       const std::int32_t i = bi[b], j = bj[b];
       const double dx = x[j] - x[i] + ix[b] * a1x + iy[b] * a2x;
       const double dy = y[j] - y[i] + ix[b] * a1y + iy[b] * a2y;
+      EndStrains st;
+      if constexpr (kStrain) st = EndStrains{&s_.strain[3 * i], &s_.strain[3 * j], s_.r[i], s_.r[j]};
       BondResponse f;
       if constexpr (kRotation) {
-        f = bond_tangential(dx, dy, r0[b], kn, s_.kt, s_.rest[b], s_.cos_theta[i], s_.sin_theta[i],
-                            s_.cos_theta[j], s_.sin_theta[j]);
+        f = bond_tangential<kStrain>(dx, dy, r0[b], kn, s_.kt, s_.rest[b], s_.cos_theta[i],
+                                     s_.sin_theta[i], s_.cos_theta[j], s_.sin_theta[j], st);
         s_.torque[i] += f.mi;
         s_.torque[j] += f.mj;
       } else {
-        f = bond_normal(dx, dy, r0[b], kn);
+        f = bond_normal<kStrain>(dx, dy, r0[b], kn, st);
       }
       fx[i] += f.fx;
       fy[i] += f.fy;
       fx[j] -= f.fx;
       fy[j] -= f.fy;
+      if constexpr (kStrain) {
+        // Particle stress sums: both ends add r sym(n (x) f_i) (s_j = -r_j n, f_j = -f_i).
+        add_stress(&s_.tau[3 * i], st.ri, f.nx, f.ny, f.fx, f.fy);
+        add_stress(&s_.tau[3 * j], st.rj, f.nx, f.ny, f.fx, f.fy);
+      }
     }
   }
 
@@ -127,10 +160,40 @@ class Kernel final : public Stepper {
   Features features_;
 };
 
-template <bool kRotation>
+template <bool kRotation, bool kStrain>
 std::unique_ptr<Stepper> pick_damping(System& s, const StepperOptions& o, const Features& f) {
-  if (f.local_damping) return std::make_unique<Kernel<kRotation, true>>(s, o, f);
-  return std::make_unique<Kernel<kRotation, false>>(s, o, f);
+  if (f.local_damping) return std::make_unique<Kernel<kRotation, kStrain, true>>(s, o, f);
+  return std::make_unique<Kernel<kRotation, kStrain, false>>(s, o, f);
+}
+
+template <bool kRotation>
+std::unique_ptr<Stepper> pick_strain(System& s, const StepperOptions& o, const Features& f) {
+  if (f.strain) return pick_damping<kRotation, true>(s, o, f);
+  return pick_damping<kRotation, false>(s, o, f);
+}
+
+// Block-Jacobi sweeps with the configuration held: the strains of a static equilibrium.
+void equilibrate_strains(System& s, Stepper& stepper) {
+  const std::vector<Mat3> self = s.self_stiffness();
+  std::vector<Mat3> m(s.n_particles()), n(s.n_particles());
+  for (std::size_t i = 0; i < s.n_particles(); ++i)
+    strain_update_matrices(StrainScheme::block_jacobi, s.compliance, self[i], s.particle_area(i),
+                           0.0, m[i], n[i]);
+  std::swap(m, s.strain_m);
+  std::swap(n, s.strain_n);
+  for (int sweep = 0; sweep < 10000; ++sweep) {
+    const std::vector<double> before = s.strain;
+    stepper.compute_forces();
+    stepper.update_strains();
+    double change = 0, size = 0;
+    for (std::size_t k = 0; k < before.size(); ++k) {
+      change = std::max(change, std::abs(s.strain[k] - before[k]));
+      size = std::max(size, std::abs(s.strain[k]));
+    }
+    if (change <= 1e-14 * size) break;
+  }
+  std::swap(m, s.strain_m);
+  std::swap(n, s.strain_n);
 }
 
 }  // namespace
@@ -138,6 +201,7 @@ std::unique_ptr<Stepper> pick_damping(System& s, const StepperOptions& o, const 
 Features required_features(const System& system, const StepperOptions& options) {
   Features f;
   f.rotation = system.has_rotation();
+  f.strain = system.has_strain();
   f.local_damping = options.local_damping > 0;
   return f;
 }
@@ -149,17 +213,21 @@ std::unique_ptr<Stepper> make_stepper(System& system, const StepperOptions& opti
 std::unique_ptr<Stepper> make_stepper(System& system, const StepperOptions& options,
                                       const Features& features) {
   const Features need = required_features(system, options);
-  if ((need.rotation && !features.rotation) || (need.local_damping && !features.local_damping))
+  if ((need.rotation && !features.rotation) || (need.strain && !features.strain) ||
+      (need.local_damping && !features.local_damping))
     throw std::logic_error("make_stepper: features lack what the system requires");
   if (features.rotation && !system.has_rotation())
     throw std::logic_error("make_stepper: rotation kernel needs rotation state (kt > 0)");
+  if (features.strain && !system.has_strain())
+    throw std::logic_error("make_stepper: strain kernel needs a ddem system");
   if (!(options.dt > 0)) throw std::logic_error("make_stepper: dt must be > 0");
   if (options.local_damping < 0 || options.local_damping >= 1)
     throw std::logic_error("make_stepper: local damping must be in [0, 1)");
   system.dt = options.dt;
 
-  std::unique_ptr<Stepper> stepper = features.rotation ? pick_damping<true>(system, options, features)
-                                                       : pick_damping<false>(system, options, features);
+  std::unique_ptr<Stepper> stepper = features.rotation ? pick_strain<true>(system, options, features)
+                                                       : pick_strain<false>(system, options, features);
+  if (features.strain) equilibrate_strains(system, *stepper);
   // Full-step velocities in, half-step velocities out: v_{-1/2} = v_0 - dt/2 f_0 / m.
   stepper->compute_forces();
   const double h = 0.5 * options.dt;

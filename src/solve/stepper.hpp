@@ -16,9 +16,11 @@
 
 namespace ddem {
 
-/// The compiled axes. Kept small on purpose: rotation (kt > 0) and damping (quasi-static runs).
+/// The compiled axes. Kept small on purpose: rotation (kt > 0), DDEM particle strains, and
+/// damping (quasi-static runs).
 struct Features {
   bool rotation = false;       ///< disc rotations and tangential bond forces
+  bool strain = false;         ///< DDEM particle strains (physics/ddem.hpp)
   bool local_damping = false;  ///< Cundall's non-viscous local damping
 };
 
@@ -39,6 +41,8 @@ class Stepper {
   virtual void advance(std::int64_t steps) = 0;
   /// Recomputes the forces (and moments) of the current configuration.
   virtual void compute_forces() = 0;
+  /// One strain update eps <- M tau + N eps from the last force evaluation (DDEM only).
+  virtual void update_strains() = 0;
   /// Name of the compiled combination, e.g. "translation+rotation" or "translation".
   virtual std::string kernel() const = 0;
   virtual const Features& features() const = 0;
@@ -47,6 +51,9 @@ class Stepper {
 /// Builds the stepper for `system` (which it references; the system must outlive it).
 /// Takes the system's velocities as the full-step velocities at t = system.time, computes the
 /// forces and shifts the velocities to the half step, so that advance() can start.
+/// DDEM: first brings the particle strains into equilibrium with the initial configuration
+/// (block-Jacobi sweeps, whatever the scheme, until they change by < 1e-14 relative), so that a
+/// run starts from its own static strain state.
 /// `features` overrides required_features (tests use it to force a kernel); it must include
 /// everything required.
 std::unique_ptr<Stepper> make_stepper(System& system, const StepperOptions& options);

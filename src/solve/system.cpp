@@ -1,5 +1,6 @@
 #include "solve/system.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace ddem {
@@ -59,6 +60,45 @@ System::System(const Sample& sample, const Material& material)
                                contact_arm_j(ri, rj, r0[b])};
     }
   }
+
+  thickness = material.thickness;
+  if (material.model == Model::ddem) {
+    strain.assign(3 * n, 0.0);
+    tau.assign(3 * n, 0.0);
+    compliance = particle_compliance(material.ep, material.nu_p, material.plane);
+    if (material.particle_area == ParticleArea::porosity_scaled)
+      area_factor = 1.0 / (1.0 - compute_stats(sample).porosity);
+    const std::vector<Mat3> self = self_stiffness();
+    lagged_rho = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      lagged_rho = std::max(lagged_rho, lagged_spectral_radius(compliance, self[i]));
+    relaxation = material.relaxation ? *material.relaxation : safe_relaxation(lagged_rho);
+    strain_m.resize(n);
+    strain_n.resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+      strain_update_matrices(material.strain_scheme, compliance, self[i], particle_area(i),
+                             relaxation, strain_m[i], strain_n[i]);
+  }
+}
+
+void System::rest_direction(std::size_t b, double& nx, double& ny) const {
+  const auto i = static_cast<std::size_t>(bi[b]), j = static_cast<std::size_t>(bj[b]);
+  const double dx = x0[j] - x0[i] + img_x[b] * box.lx();
+  const double dy = y0[j] - y0[i] + img_y[b] * box.ly();
+  const double len = std::sqrt(dx * dx + dy * dy);
+  nx = dx / len;
+  ny = dy / len;
+}
+
+std::vector<Mat3> System::self_stiffness() const {
+  std::vector<Mat3> self(n_particles(), Mat3{});
+  for (std::size_t b = 0; b < n_bonds(); ++b) {
+    double nx, ny;
+    rest_direction(b, nx, ny);
+    for (const auto p : {static_cast<std::size_t>(bi[b]), static_cast<std::size_t>(bj[b])})
+      add_self_stiffness(self[p], r[p] * r[p] / particle_area(p), nx, ny, kn, kt);
+  }
+  return self;
 }
 
 void System::set_cell(const CellGradient& g) {
@@ -73,8 +113,14 @@ void System::set_cell(const CellGradient& g) {
 BondResponse System::evaluate_bond(std::size_t b) const {
   double dx, dy;
   branch(b, dx, dy);
-  if (!has_rotation()) return bond_normal(dx, dy, r0[b], kn);
   const auto i = static_cast<std::size_t>(bi[b]), j = static_cast<std::size_t>(bj[b]);
+  if (has_strain()) {
+    const EndStrains st{&strain[3 * i], &strain[3 * j], r[i], r[j]};
+    if (!has_rotation()) return bond_normal<true>(dx, dy, r0[b], kn, st);
+    return bond_tangential<true>(dx, dy, r0[b], kn, kt, rest[b], cos_theta[i], sin_theta[i],
+                                 cos_theta[j], sin_theta[j], st);
+  }
+  if (!has_rotation()) return bond_normal(dx, dy, r0[b], kn);
   return bond_tangential(dx, dy, r0[b], kn, kt, rest[b], cos_theta[i], sin_theta[i],
                          cos_theta[j], sin_theta[j]);
 }
@@ -85,7 +131,8 @@ double System::bytes_per_particle() const {
       bytes(x0) + bytes(y0) + bytes(r) + bytes(mass) + bytes(inv_mass) + bytes(fixed) + bytes(x) +
       bytes(y) + bytes(vx) + bytes(vy) + bytes(fx) + bytes(fy) + bytes(theta) + bytes(omega) +
       bytes(torque) + bytes(inv_inertia) + bytes(cos_theta) + bytes(sin_theta) + bytes(bi) +
-      bytes(bj) + bytes(img_x) + bytes(img_y) + bytes(r0) + bytes(rest);
+      bytes(bj) + bytes(img_x) + bytes(img_y) + bytes(r0) + bytes(rest) + bytes(strain) +
+      bytes(tau) + bytes(strain_m) + bytes(strain_n);
   return n_particles() ? total / static_cast<double>(n_particles()) : 0.0;
 }
 

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "physics/bond_law.hpp"
+#include "physics/ddem.hpp"
 #include "physics/material.hpp"
 #include "sample/sample.hpp"
 
@@ -30,6 +31,7 @@ struct System {
   std::size_t n_particles() const { return r.size(); }
   std::size_t n_bonds() const { return bi.size(); }
   bool has_rotation() const { return !theta.empty(); }
+  bool has_strain() const { return !strain.empty(); }
   double bytes_per_particle() const;
 
   // Reference configuration and constants
@@ -43,6 +45,20 @@ struct System {
   std::vector<double> x, y, vx, vy, fx, fy;
   // Rotation state: only when kt > 0
   std::vector<double> theta, omega, torque, inv_inertia, cos_theta, sin_theta;
+
+  // DDEM particle strains: only when the model is ddem (physics/ddem.hpp)
+  std::vector<double> strain;          ///< Voigt strain, 3 per particle
+  std::vector<double> tau;             ///< sum_c r n (x) f of the last force evaluation, 3 per particle
+  std::vector<Mat3> strain_m, strain_n;  ///< update eps <- M tau + N eps of the scheme
+  Mat3 compliance{};                   ///< particle compliance S_p
+  double area_factor = 1;              ///< A_i = area_factor pi r_i^2 t (1 or 1/(1-n))
+  double thickness = 1;
+  double lagged_rho = 0;               ///< largest lagged spectral radius estimate (ddem.hpp)
+  double relaxation = 0;               ///< beta used by the relaxed scheme
+  /// B_i of every particle from the rest geometry (physics/ddem.hpp).
+  std::vector<Mat3> self_stiffness() const;
+  /// Particle area A_i used to normalise its stress.
+  double particle_area(std::size_t i) const { return area_factor * M_PI * r[i] * r[i] * thickness; }
 
   // Bonds
   std::vector<std::int32_t> bi, bj;
@@ -66,6 +82,8 @@ struct System {
     dx = x[j] - x[i] + img_x[b] * a1x + img_y[b] * a2x;
     dy = y[j] - y[i] + img_x[b] * a1y + img_y[b] * a2y;
   }
+  /// Rest direction of bond b (reference configuration).
+  void rest_direction(std::size_t b, double& nx, double& ny) const;
   /// Evaluates bond b in the current configuration (the physics of physics/bond_law.hpp).
   BondResponse evaluate_bond(std::size_t b) const;
 

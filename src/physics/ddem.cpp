@@ -1,0 +1,66 @@
+#include "physics/ddem.hpp"
+
+#include <Eigen/Dense>
+#include <cmath>
+
+namespace ddem {
+namespace {
+using M3 = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
+M3 to_eigen(const Mat3& m) { return Eigen::Map<const M3>(m.data()); }
+Mat3 from_eigen(const M3& m) {
+  Mat3 out;
+  Eigen::Map<M3>(out.data()) = m;
+  return out;
+}
+}  // namespace
+
+Mat3 particle_compliance(double ep, double nu, Plane plane) {
+  const double g = 2 * (1 + nu) / ep;  // gamma_xy = 2 (1 + nu) / E sigma_xy, both readings
+  if (plane == Plane::plane_stress) return {1 / ep, -nu / ep, 0, -nu / ep, 1 / ep, 0, 0, 0, g};
+  const double a = (1 - nu * nu) / ep, b = -nu * (1 + nu) / ep;
+  return {a, b, 0, b, a, 0, 0, 0, g};
+}
+
+void add_self_stiffness(Mat3& b, double r2_over_area, double nx, double ny, double kn, double kt) {
+  // s = (r^2/A) [kn (n.e.n) n(x)n + kt (t.e.n) sym(n(x)t)]: columns are the images of the unit
+  // Voigt strains. n.e.n = (nx^2, ny^2, nx ny).e ; t.e.n = (-nx ny, nx ny, (nx^2 - ny^2)/2).e
+  const double pn[3] = {nx * nx, ny * ny, nx * ny};          // n(x)n in Voigt stress form
+  const double tx = -ny, ty = nx;
+  const double pt[3] = {nx * tx, ny * ty, 0.5 * (nx * ty + ny * tx)};  // sym(n(x)t)
+  const double gn[3] = {nx * nx, ny * ny, nx * ny};          // e -> n.e.n
+  const double gt[3] = {-nx * ny, nx * ny, 0.5 * (nx * nx - ny * ny)};  // e -> t.e.n
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c)
+      b[3 * r + c] += r2_over_area * (kn * pn[r] * gn[c] + kt * pt[r] * gt[c]);
+}
+
+void strain_update_matrices(StrainScheme scheme, const Mat3& compliance, const Mat3& self,
+                            double area, double beta, Mat3& m, Mat3& n) {
+  const M3 s = to_eigen(compliance);
+  switch (scheme) {
+    case StrainScheme::lagged:
+      m = from_eigen(s / area);
+      n = from_eigen(M3::Zero());
+      return;
+    case StrainScheme::relaxed:
+      m = from_eigen(beta * s / area);
+      n = from_eigen((1 - beta) * M3::Identity());
+      return;
+    case StrainScheme::block_jacobi: {
+      const M3 b = to_eigen(self);
+      const M3 inv = (M3::Identity() + s * b).inverse();  // I + S B: eigenvalues >= 1
+      m = from_eigen(inv * s / area);
+      n = from_eigen(inv * s * b);
+      return;
+    }
+  }
+}
+
+double lagged_spectral_radius(const Mat3& compliance, const Mat3& self) {
+  const M3 a = 2 * to_eigen(compliance) * to_eigen(self);
+  return a.eigenvalues().cwiseAbs().maxCoeff();
+}
+
+double safe_relaxation(double rho) { return 1 / (1 + rho); }
+
+}  // namespace ddem

@@ -1,0 +1,604 @@
+#include "solve/static_solver.hpp"
+
+#include <Eigen/OrderingMethods>
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+#include <string>
+
+#include "core/error.hpp"
+
+namespace ddem {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// Why LDL^T (SimplicialLDLT) with AMD: once the zero-energy modes are removed K is symmetric
+// positive definite, so a symmetric factorisation without pivoting is stable and needs half the
+// storage and work of LU; LDL^T avoids square roots and exposes every pivot d_k, which is how a
+// floppy cluster left in the network is detected (LLT only fails on a non-positive pivot, and
+// SimplicialLDLT itself only on an exactly zero one). AMD keeps the fill of these 2D
+// neighbour graphs near N log N. (Supernodal CHOLMOD is not among the project's dependencies.)
+using SpMat = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
+using Factor = Eigen::SimplicialLDLT<SpMat, Eigen::Lower, Eigen::AMDOrdering<int>>;
+
+// Disjoint sets for the connected components of the active network.
+struct DisjointSets {
+  std::vector<std::int32_t> parent;
+  explicit DisjointSets(std::size_t n) : parent(n) {
+    std::iota(parent.begin(), parent.end(), std::int32_t{0});
+  }
+  std::int32_t find(std::int32_t a) {
+    while (parent[static_cast<std::size_t>(a)] != a) {
+      auto& p = parent[static_cast<std::size_t>(a)];
+      p = parent[static_cast<std::size_t>(p)];
+      a = p;
+    }
+    return a;
+  }
+  void unite(std::int32_t a, std::int32_t b) {
+    a = find(a);
+    b = find(b);
+    if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+  }
+};
+
+}  // namespace
+
+struct StaticSolver::Impl {
+  // Reference geometry and constants
+  std::size_t n = 0;
+  int per = 2;  // dofs per particle: 2, or 3 with rotations (kt > 0)
+  double lx = 0, ly = 0, area = 0, thickness = 1;
+  double kn = 0, kt = 0;  // times thickness
+  std::vector<double> x0, y0;
+  // Bonds
+  struct LinBond {
+    std::int32_t i, j;
+    double sx, sy;  // image offset (img_x Lx, img_y Ly)
+    double lx, ly;  // reference branch vector
+    LinearBond g;
+    TangentialRest rest;
+    bool active;
+  };
+  std::vector<LinBond> bonds;
+  // Boundary
+  bool periodic = false;
+  bool prescribe_rotation = true;
+  std::vector<std::int32_t> prescribed;
+  std::vector<std::int32_t> prescribed_index;  // per particle: index into prescribed, or -1
+  // Removal bookkeeping: particles removed as dangling, in removal order, with the bond that
+  // still tied them to the network at removal (-1 for none).
+  std::vector<std::pair<std::int32_t, std::int32_t>> removal_order;
+  std::vector<std::uint8_t> removed;       // dangling or isolated
+  std::vector<std::int32_t> isolated;      // ascending
+  ZeroEnergyModes modes;
+  // Dofs: index into the unknown vector or -1 (known)
+  std::vector<std::int64_t> dof;  // n * per
+  std::size_t n_dofs = 0;
+  Factor factor;
+  std::size_t factor_nnz = 0;
+  double assembly_s = 0, factor_s = 0;
+
+  void build(const Sample& sample, const Material& material, const StaticBoundary& boundary,
+             const StaticOptions& options);
+  void remove_dangling(const std::vector<std::vector<std::int32_t>>& adjacency);
+  void remove_isolated();
+  void number_dofs();
+  void assemble_and_factorise(const StaticOptions& options);
+  // Known part c (6 values) of the bond's local displacement vector for a load.
+  void known_values(const LinBond& b, const StaticLoad& load, const std::vector<double>& pux,
+                    const std::vector<double>& puy, const std::vector<double>& pth,
+                    double c[6]) const;
+  void local_dofs(const LinBond& b, std::int64_t idx[6]) const {
+    for (int k = 0; k < 2; ++k) {
+      idx[k] = dof[static_cast<std::size_t>(b.i) * per + k];
+      idx[3 + k] = dof[static_cast<std::size_t>(b.j) * per + k];
+    }
+    idx[2] = per == 3 ? dof[static_cast<std::size_t>(b.i) * 3 + 2] : -1;
+    idx[5] = per == 3 ? dof[static_cast<std::size_t>(b.j) * 3 + 2] : -1;
+  }
+  void bond_stiffness(const LinBond& b, double k[6][6]) const {
+    for (int r = 0; r < 6; ++r)
+      for (int c = 0; c < 6; ++c)
+        k[r][c] = kn * b.g.gn[r] * b.g.gn[c] + kt * b.g.gt[r] * b.g.gt[c];
+  }
+  std::vector<StaticSolution> solve(const std::vector<StaticLoad>& loads) const;
+};
+
+void StaticSolver::Impl::build(const Sample& sample, const Material& material,
+                               const StaticBoundary& boundary, const StaticOptions& options) {
+  const auto t0 = Clock::now();
+  n = sample.size();
+  lx = sample.box.lx();
+  ly = sample.box.ly();
+  area = sample.box.area();
+  thickness = material.thickness;
+  x0 = sample.x;
+  y0 = sample.y;
+
+  // Validate the boundary: one line per problem.
+  std::vector<std::string> problems;
+  prescribed = boundary.prescribed;
+  prescribe_rotation = boundary.prescribe_rotation;
+  periodic = prescribed.empty();
+  prescribed_index.assign(n, -1);
+  for (std::size_t k = 0; k < prescribed.size(); ++k) {
+    const std::int32_t p = prescribed[k];
+    if (p < 0 || static_cast<std::size_t>(p) >= n) {
+      problems.push_back("static boundary: prescribed particle " + std::to_string(p) +
+                         ": no such particle; expected 0 to " + std::to_string(n - 1));
+      continue;
+    }
+    if (prescribed_index[static_cast<std::size_t>(p)] >= 0)
+      problems.push_back("static boundary: prescribed particle " + std::to_string(p) +
+                         ": listed twice");
+    prescribed_index[static_cast<std::size_t>(p)] = static_cast<std::int32_t>(k);
+  }
+  if (periodic && !(sample.box.periodic_x && sample.box.periodic_y))
+    problems.push_back(
+        "static boundary: no prescribed particles: periodic homogenisation needs a sample periodic "
+        "in x and y");
+  if (n == 0) problems.push_back("static solver: the sample has no particles");
+  if (!(options.near_zero_pivot > 0 && options.near_zero_pivot < 1))
+    problems.push_back("static options: near_zero_pivot = " +
+                       std::to_string(options.near_zero_pivot) + ": must be in (0, 1)");
+  if (!problems.empty()) throw InputError(problems);
+
+  // The System is the one place that turns (sample, material) into bond constants: its rest
+  // directions and arms (kt > 0) and its stiffnesses times thickness.
+  const System sys(sample, material);
+  kn = sys.kn;
+  kt = sys.kt;
+  per = sys.has_rotation() ? 3 : 2;
+  bonds.resize(sys.n_bonds());
+  std::vector<std::vector<std::int32_t>> adjacency(n);
+  for (std::size_t b = 0; b < sys.n_bonds(); ++b) {
+    LinBond& lb = bonds[b];
+    lb.i = sys.bi[b];
+    lb.j = sys.bj[b];
+    lb.sx = sys.img_x[b] * lx;
+    lb.sy = sys.img_y[b] * ly;
+    sys.branch(b, lb.lx, lb.ly);  // reference configuration: x = x0, G = 0
+    if (sys.has_rotation()) {
+      lb.rest = sys.rest[b];
+    } else {
+      // kt = 0: no rest state in the System; the rest direction is the reference branch (as in
+      // solve/critical_dt.cpp); the arms do not enter (no tangential stiffness, no rotations).
+      const double len = std::hypot(lb.lx, lb.ly);
+      lb.rest = TangentialRest{lb.lx / len, lb.ly / len, 0.0, 0.0};
+    }
+    lb.g = linear_bond(lb.rest);
+    lb.active = true;
+    adjacency[static_cast<std::size_t>(lb.i)].push_back(static_cast<std::int32_t>(b));
+    adjacency[static_cast<std::size_t>(lb.j)].push_back(static_cast<std::int32_t>(b));
+  }
+
+  removed.assign(n, 0);
+  remove_dangling(adjacency);
+  remove_isolated();
+  number_dofs();
+  assembly_s = seconds_since(t0);
+  assemble_and_factorise(options);
+}
+
+void StaticSolver::Impl::remove_dangling(const std::vector<std::vector<std::int32_t>>& adjacency) {
+  std::vector<int> degree(n, 0);
+  for (const auto& b : bonds) {
+    ++degree[static_cast<std::size_t>(b.i)];
+    ++degree[static_cast<std::size_t>(b.j)];
+  }
+  std::vector<std::int32_t> queue;
+  for (std::size_t p = 0; p < n; ++p)
+    if (degree[p] < 2 && prescribed_index[p] < 0) queue.push_back(static_cast<std::int32_t>(p));
+  // Iterative: removing a disc lowers its neighbour's degree, which may then dangle too.
+  for (std::size_t head = 0; head < queue.size(); ++head) {
+    const auto p = static_cast<std::size_t>(queue[head]);
+    if (removed[p]) continue;
+    removed[p] = 1;
+    std::int32_t tie = -1;
+    for (const std::int32_t b : adjacency[p]) {
+      LinBond& lb = bonds[static_cast<std::size_t>(b)];
+      if (!lb.active) continue;
+      lb.active = false;
+      ++modes.removed_bonds;
+      tie = b;
+      const auto q = static_cast<std::size_t>(lb.i == static_cast<std::int32_t>(p) ? lb.j : lb.i);
+      if (--degree[q] < 2 && prescribed_index[q] < 0 && !removed[q])
+        queue.push_back(static_cast<std::int32_t>(q));
+    }
+    removal_order.emplace_back(static_cast<std::int32_t>(p), tie);
+    modes.dangling_particles.push_back(static_cast<std::int32_t>(p));
+  }
+  std::sort(modes.dangling_particles.begin(), modes.dangling_particles.end());
+}
+
+void StaticSolver::Impl::remove_isolated() {
+  DisjointSets sets(n);
+  for (const auto& b : bonds)
+    if (b.active) sets.unite(b.i, b.j);
+  std::vector<std::uint8_t> keep_root(n, 0);
+  if (periodic) {
+    // The largest component carries the load (ties: the one with the smallest particle index).
+    std::vector<std::size_t> size(n, 0);
+    for (std::size_t p = 0; p < n; ++p)
+      if (!removed[p]) ++size[static_cast<std::size_t>(sets.find(static_cast<std::int32_t>(p)))];
+    std::size_t best = n;
+    for (std::size_t p = 0; p < n; ++p)
+      if (size[p] > 0 && (best == n || size[p] > size[best])) best = p;
+    if (best < n) keep_root[best] = 1;
+  } else {
+    for (const std::int32_t p : prescribed) keep_root[static_cast<std::size_t>(sets.find(p))] = 1;
+  }
+  for (std::size_t p = 0; p < n; ++p) {
+    if (removed[p]) continue;
+    if (!keep_root[static_cast<std::size_t>(sets.find(static_cast<std::int32_t>(p)))]) {
+      removed[p] = 1;
+      isolated.push_back(static_cast<std::int32_t>(p));
+    }
+  }
+  for (auto& b : bonds)
+    if (b.active && (removed[static_cast<std::size_t>(b.i)] || removed[static_cast<std::size_t>(b.j)])) {
+      b.active = false;
+      ++modes.removed_bonds;
+    }
+  modes.isolated_particles = isolated;
+}
+
+void StaticSolver::Impl::number_dofs() {
+  dof.assign(n * static_cast<std::size_t>(per), -1);
+  std::int64_t next = 0;
+  if (periodic) {
+    for (std::size_t p = 0; p < n; ++p)
+      if (!removed[p]) {
+        modes.anchor = static_cast<std::int32_t>(p);
+        break;
+      }
+    modes.rigid_translations = modes.anchor >= 0 ? 2 : 0;
+  }
+  for (std::size_t p = 0; p < n; ++p) {
+    if (removed[p]) continue;
+    ++modes.active_particles;
+    const bool pres = prescribed_index[p] >= 0;
+    const bool anchor = static_cast<std::int32_t>(p) == modes.anchor;
+    if (!pres && !anchor) {
+      dof[p * per] = next++;
+      dof[p * per + 1] = next++;
+    }
+    if (per == 3 && !(pres && prescribe_rotation)) dof[p * 3 + 2] = next++;
+  }
+  n_dofs = static_cast<std::size_t>(next);
+  modes.free_rotations = per == 3 ? 0 : n;
+  for (const auto& b : bonds) modes.active_bonds += b.active ? 1 : 0;
+}
+
+void StaticSolver::Impl::assemble_and_factorise(const StaticOptions& options) {
+  const auto t0 = Clock::now();
+  std::vector<Eigen::Triplet<double, int>> triplets;
+  triplets.reserve(modes.active_bonds * static_cast<std::size_t>(per * per * 4));
+  std::vector<double> diag(n_dofs, 0.0);
+  for (const auto& b : bonds) {
+    if (!b.active) continue;
+    std::int64_t idx[6];
+    local_dofs(b, idx);
+    double k[6][6];
+    bond_stiffness(b, k);
+    for (int r = 0; r < 6; ++r) {
+      if (idx[r] < 0) continue;
+      for (int c = 0; c < 6; ++c) {
+        // Lower triangle only: that is all SimplicialLDLT<Lower> reads.
+        if (idx[c] < 0 || idx[c] > idx[r] || k[r][c] == 0.0) continue;
+        triplets.emplace_back(static_cast<int>(idx[r]), static_cast<int>(idx[c]), k[r][c]);
+      }
+      diag[static_cast<std::size_t>(idx[r])] += k[r][r];
+    }
+  }
+  const int nd = static_cast<int>(n_dofs);
+  SpMat kmat(nd, nd);
+  kmat.setFromTriplets(triplets.begin(), triplets.end());
+  triplets = {};
+  assembly_s += seconds_since(t0);
+
+  const auto t1 = Clock::now();
+  if (n_dofs > 0) {
+    factor.compute(kmat);
+    // Near-zero (or negative) pivots: zero-energy modes that the topological rules above could
+    // not see (floppy clusters). Map each back to its particle through the AMD permutation.
+    std::size_t n_bad = 0;
+    std::vector<std::int32_t> where;
+    {
+      // On an exactly zero pivot SimplicialLDLT stops there (d_k = 0, the later d undefined):
+      // scan up to it, so that its particle is named too.
+      const bool stopped = factor.info() != Eigen::Success;
+      const Eigen::VectorXd d = factor.vectorD();
+      const auto& pinv = factor.permutationPinv().indices();
+      for (int k = 0; k < nd; ++k) {
+        const int orig = pinv.size() ? pinv(k) : k;
+        if (stopped && d(k) == 0.0) {
+          ++n_bad;
+          const auto it = std::find(dof.begin(), dof.end(), orig);
+          where.push_back(static_cast<std::int32_t>((it - dof.begin()) / per));
+          break;
+        }
+        if (d(k) <= options.near_zero_pivot * diag[static_cast<std::size_t>(orig)]) {
+          ++n_bad;
+          if (where.size() < 10) {
+            // The particle owning dof `orig` (dofs are numbered in particle order).
+            const auto it = std::find(dof.begin(), dof.end(), orig);
+            where.push_back(static_cast<std::int32_t>((it - dof.begin()) / per));
+          }
+        }
+      }
+    }
+    if (factor.info() != Eigen::Success || n_bad > 0) {
+      std::ostringstream msg;
+      msg << "static solver: the bonded network is singular after removing its zero-energy modes ("
+          << modes.dangling_particles.size() << " dangling and " << isolated.size()
+          << " isolated particles, " << modes.rigid_translations << " rigid translations): ";
+      if (factor.info() != Eigen::Success)
+        msg << "the factorisation stopped at an exactly zero pivot, after " << (n_bad ? n_bad - 1 : 0)
+            << " other near-zero pivots (d_k <= " << options.near_zero_pivot << " K_kk)";
+      else
+        msg << n_bad << " near-zero pivot" << (n_bad > 1 ? "s" : "") << " (d_k <= "
+            << options.near_zero_pivot << " K_kk) of " << n_dofs << " dofs";
+      if (!where.empty()) {
+        std::sort(where.begin(), where.end());
+        where.erase(std::unique(where.begin(), where.end()), where.end());
+        msg << ", at particle" << (where.size() > 1 ? "s" : "");
+        for (std::size_t k = 0; k < where.size(); ++k) msg << (k ? ", " : " ") << where[k];
+        if (n_bad > where.size()) msg << ", ...";
+      }
+      msg << "; a floppy cluster (mechanism) remains"
+          << (per == 2 ? " (kt = 0: a central-force network needs rigid, triangulated clusters)"
+                       : "");
+      throw NumericalError(msg.str());
+    }
+    factor_nnz = static_cast<std::size_t>(factor.matrixL().nestedExpression().nonZeros());
+  }
+  factor_s = seconds_since(t1);
+}
+
+void StaticSolver::Impl::known_values(const LinBond& b, const StaticLoad& load,
+                                      const std::vector<double>& pux,
+                                      const std::vector<double>& puy,
+                                      const std::vector<double>& pth, double c[6]) const {
+  const std::int32_t ends[2] = {b.i, b.j};
+  for (int e = 0; e < 2; ++e) {
+    const auto p = static_cast<std::size_t>(ends[e]);
+    const std::int32_t k = prescribed_index[p];
+    c[3 * e] = c[3 * e + 1] = c[3 * e + 2] = 0.0;
+    if (k >= 0) {
+      c[3 * e] = pux[static_cast<std::size_t>(k)];
+      c[3 * e + 1] = puy[static_cast<std::size_t>(k)];
+      if (per == 3 && prescribe_rotation) c[3 * e + 2] = pth[static_cast<std::size_t>(k)];
+    }
+  }
+  // The image of j is displaced by u_j + G (img_x Lx, img_y Ly).
+  const CellGradient& g = load.gradient;
+  c[3] += g.xx * b.sx + g.xy * b.sy;
+  c[4] += g.yx * b.sx + g.yy * b.sy;
+}
+
+std::vector<StaticSolution> StaticSolver::Impl::solve(const std::vector<StaticLoad>& loads) const {
+  const std::size_t m = loads.size();
+  const std::size_t np = prescribed.size();
+  // Prescribed values per load (affine when not given).
+  std::vector<std::vector<double>> pux(m), puy(m), pth(m);
+  std::vector<std::string> problems;
+  for (std::size_t l = 0; l < m; ++l) {
+    const StaticLoad& load = loads[l];
+    const CellGradient& g = load.gradient;
+    if (load.ux.empty() && load.uy.empty() && load.theta.empty()) {
+      pux[l].resize(np);
+      puy[l].resize(np);
+      pth[l].assign(np, 0.5 * (g.yx - g.xy));
+      for (std::size_t k = 0; k < np; ++k) {
+        const auto p = static_cast<std::size_t>(prescribed[k]);
+        pux[l][k] = g.xx * x0[p] + g.xy * y0[p];
+        puy[l][k] = g.yx * x0[p] + g.yy * y0[p];
+      }
+    } else {
+      const bool need_theta = per == 3 && prescribe_rotation;
+      if (load.ux.size() != np || load.uy.size() != np || (need_theta && load.theta.size() != np))
+        problems.push_back("static load " + std::to_string(l) + ": expected " +
+                           std::to_string(np) + " prescribed values of ux, uy" +
+                           (need_theta ? ", theta" : "") + " (one per prescribed particle)");
+      pux[l] = load.ux;
+      puy[l] = load.uy;
+      pth[l] = need_theta ? load.theta : std::vector<double>(np, 0.0);
+    }
+  }
+  if (!problems.empty()) throw InputError(problems);
+
+  // Right-hand sides: f = -sum_b P_b^T K_b c_b.
+  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(n_dofs),
+                                              static_cast<Eigen::Index>(m));
+  for (const auto& b : bonds) {
+    if (!b.active) continue;
+    std::int64_t idx[6];
+    local_dofs(b, idx);
+    double k[6][6];
+    bond_stiffness(b, k);
+    for (std::size_t l = 0; l < m; ++l) {
+      double c[6];
+      known_values(b, loads[l], pux[l], puy[l], pth[l], c);
+      for (int r = 0; r < 6; ++r) {
+        if (idx[r] < 0) continue;
+        double f = 0;
+        for (int q = 0; q < 6; ++q) f += k[r][q] * c[q];
+        rhs(idx[r], static_cast<Eigen::Index>(l)) -= f;
+      }
+    }
+  }
+  Eigen::MatrixXd w;
+  if (n_dofs > 0) w = factor.solve(rhs);
+
+  std::vector<StaticSolution> out(m);
+  for (std::size_t l = 0; l < m; ++l) {
+    StaticSolution& s = out[l];
+    const CellGradient& g = loads[l].gradient;
+    s.gradient = g;
+    s.ux.assign(n, 0.0);
+    s.uy.assign(n, 0.0);
+    if (per == 3) s.theta.assign(n, 0.0);
+    const double spin = 0.5 * (g.yx - g.xy);
+    for (std::size_t p = 0; p < n; ++p) {
+      if (removed[p]) continue;
+      const std::int32_t k = prescribed_index[p];
+      for (int d = 0; d < per; ++d) {
+        const std::int64_t i = dof[p * per + d];
+        double v = 0;
+        if (i >= 0)
+          v = w(i, static_cast<Eigen::Index>(l));
+        else if (k >= 0)
+          v = d == 0 ? pux[l][static_cast<std::size_t>(k)]
+                     : d == 1 ? puy[l][static_cast<std::size_t>(k)] : pth[l][static_cast<std::size_t>(k)];
+        (d == 0 ? s.ux : d == 1 ? s.uy : s.theta)[p] = v;  // anchor: 0
+      }
+    }
+    // Isolated clusters move rigidly (translation, bonds unstressed): a breadth-first walk from
+    // the smallest index of each cluster, u_q = u_p -/+ G (img offset) along each bond.
+    if (!isolated.empty()) {
+      std::vector<std::vector<std::pair<std::int32_t, int>>> adj(n);  // (bond, +1 if p is i)
+      for (std::size_t bi = 0; bi < bonds.size(); ++bi) {
+        const auto& b = bonds[bi];
+        if (removed[static_cast<std::size_t>(b.i)] && removed[static_cast<std::size_t>(b.j)]) {
+          adj[static_cast<std::size_t>(b.i)].emplace_back(static_cast<std::int32_t>(bi), 1);
+          adj[static_cast<std::size_t>(b.j)].emplace_back(static_cast<std::int32_t>(bi), -1);
+        }
+      }
+      std::vector<std::uint8_t> seen(n, 1);
+      for (const std::int32_t p : isolated) seen[static_cast<std::size_t>(p)] = 0;
+      for (const std::int32_t root : isolated) {
+        if (seen[static_cast<std::size_t>(root)]) continue;
+        seen[static_cast<std::size_t>(root)] = 1;
+        std::vector<std::int32_t> stack{root};
+        while (!stack.empty()) {
+          const auto p = static_cast<std::size_t>(stack.back());
+          stack.pop_back();
+          for (const auto& [bidx, sign] : adj[p]) {
+            const auto& b = bonds[static_cast<std::size_t>(bidx)];
+            const auto q = static_cast<std::size_t>(sign > 0 ? b.j : b.i);
+            if (seen[q]) continue;  // visited, or not isolated (dangling: placed below)
+            seen[q] = 1;
+            const double sx = g.xx * b.sx + g.xy * b.sy, sy = g.yx * b.sx + g.yy * b.sy;
+            // unstressed: u_j + s - u_i = 0
+            s.ux[q] = s.ux[p] - sign * sx;
+            s.uy[q] = s.uy[p] - sign * sy;
+            stack.push_back(static_cast<std::int32_t>(q));
+          }
+        }
+      }
+    }
+    // Dangling particles, last removed first: each follows the particle its bond tied it to
+    // (that one is already known), so that the bond is unstressed. Without a bond: the affine
+    // field's motion.
+    for (auto it = removal_order.rbegin(); it != removal_order.rend(); ++it) {
+      const auto p = static_cast<std::size_t>(it->first);
+      if (it->second < 0) {
+        s.ux[p] = g.xx * x0[p] + g.xy * y0[p];
+        s.uy[p] = g.yx * x0[p] + g.yy * y0[p];
+        if (per == 3) s.theta[p] = spin;
+        continue;
+      }
+      const LinBond& b = bonds[static_cast<std::size_t>(it->second)];
+      const double sx = g.xx * b.sx + g.xy * b.sy, sy = g.yx * b.sx + g.yy * b.sy;
+      const bool p_is_i = static_cast<std::size_t>(b.i) == p;
+      const auto q = static_cast<std::size_t>(p_is_i ? b.j : b.i);
+      s.ux[p] = p_is_i ? s.ux[q] + sx : s.ux[q] - sx;
+      s.uy[p] = p_is_i ? s.uy[q] + sy : s.uy[q] - sy;
+      // slip -a_i theta_i - a_j theta_j = 0 (the relative translation is zero)
+      if (per == 3) {
+        const double ap = p_is_i ? b.rest.ai : b.rest.aj, aq = p_is_i ? b.rest.aj : b.rest.ai;
+        s.theta[p] = -aq * s.theta[q] / ap;
+      }
+    }
+    // Linear bond forces: generalised forces -K_b q on the bond's six dofs.
+    double sxx = 0, syy = 0, sxy = 0;
+    if (!periodic) {
+      s.rx.assign(np, 0.0);
+      s.ry.assign(np, 0.0);
+      s.rm.assign(np, 0.0);
+    }
+    for (const auto& b : bonds) {
+      if (!b.active) continue;
+      const auto i = static_cast<std::size_t>(b.i), j = static_cast<std::size_t>(b.j);
+      const double sx = g.xx * b.sx + g.xy * b.sy, sy = g.yx * b.sx + g.yy * b.sy;
+      const double q[6] = {s.ux[i], s.uy[i], per == 3 ? s.theta[i] : 0.0,
+                           s.ux[j] + sx, s.uy[j] + sy, per == 3 ? s.theta[j] : 0.0};
+      double un = 0, ut = 0;
+      for (int k = 0; k < 6; ++k) {
+        un += b.g.gn[k] * q[k];
+        ut += b.g.gt[k] * q[k];
+      }
+      double f[6];
+      for (int k = 0; k < 6; ++k) f[k] = -(kn * un * b.g.gn[k] + kt * ut * b.g.gt[k]);
+      // f[0..1]: force on i
+      sxx += b.lx * f[0];
+      syy += b.ly * f[1];
+      sxy += 0.5 * (b.lx * f[1] + b.ly * f[0]);
+      if (!periodic) {
+        const std::int32_t ki = prescribed_index[i], kj = prescribed_index[j];
+        if (ki >= 0) {
+          s.rx[static_cast<std::size_t>(ki)] -= f[0];
+          s.ry[static_cast<std::size_t>(ki)] -= f[1];
+          s.rm[static_cast<std::size_t>(ki)] -= f[2];
+        }
+        if (kj >= 0) {
+          s.rx[static_cast<std::size_t>(kj)] -= f[3];
+          s.ry[static_cast<std::size_t>(kj)] -= f[4];
+          s.rm[static_cast<std::size_t>(kj)] -= f[5];
+        }
+      }
+    }
+    const double scale = 1.0 / (area * thickness);
+    s.stress = Stress2{sxx * scale, syy * scale, sxy * scale};
+  }
+  return out;
+}
+
+StaticSolver::StaticSolver(const Sample& sample, const Material& material,
+                           const StaticBoundary& boundary, const StaticOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->build(sample, material, boundary, options);
+}
+StaticSolver::~StaticSolver() = default;
+StaticSolver::StaticSolver(StaticSolver&&) noexcept = default;
+StaticSolver& StaticSolver::operator=(StaticSolver&&) noexcept = default;
+
+StaticSolution StaticSolver::solve(const StaticLoad& load) const {
+  return impl_->solve({load}).front();
+}
+std::vector<StaticSolution> StaticSolver::solve(const std::vector<StaticLoad>& loads) const {
+  return impl_->solve(loads);
+}
+const ZeroEnergyModes& StaticSolver::modes() const { return impl_->modes; }
+std::size_t StaticSolver::n_dofs() const { return impl_->n_dofs; }
+std::size_t StaticSolver::n_nonzeros_factor() const { return impl_->factor_nnz; }
+double StaticSolver::assembly_seconds() const { return impl_->assembly_s; }
+double StaticSolver::factorisation_seconds() const { return impl_->factor_s; }
+bool StaticSolver::periodic_mode() const { return impl_->periodic; }
+
+void apply_solution(const StaticSolution& solution, System& system) {
+  const std::size_t n = system.n_particles();
+  for (std::size_t p = 0; p < n; ++p) {
+    system.x[p] = system.x0[p] + solution.ux[p];
+    system.y[p] = system.y0[p] + solution.uy[p];
+  }
+  if (system.has_rotation() && !solution.theta.empty())
+    for (std::size_t p = 0; p < n; ++p) {
+      system.theta[p] = solution.theta[p];
+      system.cos_theta[p] = std::cos(solution.theta[p]);
+      system.sin_theta[p] = std::sin(solution.theta[p]);
+    }
+  system.set_cell(solution.gradient);
+}
+
+}  // namespace ddem

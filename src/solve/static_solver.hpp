@@ -1,0 +1,148 @@
+#pragma once
+// The linear static problem of a bonded-disc network about its stress-free reference state
+// (design.md §5, "static periodic homogenisation"): the exact equilibrium of the linearised
+// bond law, found with a sparse direct factorisation, so no iteration tolerance decides a result.
+//
+// Model: every bond is physics/bond_law.hpp's linear_bond(): with q = (u_i, v_i, theta_i, u_j,
+// v_j, theta_j) its stretch is g_n . q and its slip g_t . q, its energy (kn (g_n.q)^2 +
+// kt (g_t.q)^2) / 2 (kn, kt times the thickness). The rest direction n0 and the contact arms come
+// from the reference configuration (System::rest when kt > 0; the reference branch vector when
+// kt = 0, which has no rotations). K = sum_b P_b^T K_b P_b is assembled once and factorised once;
+// any number of loads are then solved with that factorisation.
+//
+// Unknowns: (u_x, u_y[, theta when kt > 0]) per particle that carries load, displacements from
+// the reference positions (m) and rotations (rad, counter-clockwise).
+//
+// Two kinds of boundary:
+//  * Periodic homogenisation (StaticBoundary::prescribed empty; the sample must be periodic in
+//    x AND y). A macroscopic displacement gradient G is imposed through the periodic images
+//    exactly as System::set_cell moves them: the image of j at (img_x Lx, img_y Ly) is displaced
+//    by u_j + G (img_x Lx, img_y Ly). The unknowns u are then the particle displacements in that
+//    convention (affine part plus fluctuation; the image shift carries the load), and the result
+//    can be applied to a System with set_cell(G) (apply_solution).
+//  * Prescribed displacements (StaticBoundary::prescribed non-empty; any periodicity, e.g. a strip
+//    periodic in y with its end layers prescribed). The listed particles get prescribed (u_x, u_y)
+//    and, when kt > 0 and prescribe_rotation, a prescribed rotation; everything else is solved
+//    for. Periodic axes, if any, still shift their images by G (img_x Lx, img_y Ly), so an affine
+//    field u = G X can be imposed on a periodic strip consistently.
+//
+// Zero-energy modes are removed explicitly (no artificial springs) and reported (ZeroEnergyModes):
+//  1. particles with fewer than two bonds are removed with their bond, iteratively (a dangling
+//     disc carries no force at equilibrium, whatever its position); prescribed particles are never
+//     removed;
+//  2. clusters not connected to the load-bearing network are removed: in periodic mode every
+//     connected component but the largest, in prescribed mode every component without a
+//     prescribed particle (such a cluster carries no force and would be free to move);
+//  3. rigid translations (periodic mode only): the displacement of one particle, the anchor, is
+//     fixed to zero; the equilibrium is invariant to it (only differences and image shifts enter);
+//  4. free rotations when kt = 0: the model has no rotation degrees of freedom at all.
+// Removed particles are given the displacement (and rotation) that leaves their bond unstressed,
+// so apply_solution yields an equilibrium state of the whole System.
+// A network that is still singular (a floppy cluster, e.g. a chain of two-bond discs when kt = 0)
+// is detected by the factorisation's pivots: NumericalError naming the number of near-zero pivots
+// and some of the particles they belong to.
+//
+// Stress: Love–Weber average of the linear bond forces over the reference configuration,
+// sigma = (1 / (A t)) sum sym(l0 (x) f_i), tension positive, A the reference area of
+// measure/stress.hpp's rule (box area; periodic axes and walled axes alike at G = 0). It equals
+// average_stress() of the displaced System to first order in the load.
+//
+// Ownership: the solver copies what it needs from the Sample and Material; it holds its
+// factorisation, so solve() may be called many times, also concurrently (it is const and keeps no
+// mutable state). Cost: O(N) assembly, AMD-ordered sparse LDL^T (about N log N fill in 2D).
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "physics/material.hpp"
+#include "sample/sample.hpp"
+#include "solve/stress2.hpp"
+#include "solve/system.hpp"
+
+namespace ddem {
+
+struct StaticBoundary {
+  /// Particles with prescribed motion; empty: periodic homogenisation. Indices into the sample,
+  /// unique; fixed particles of the Sample are NOT implied (the static solver ignores
+  /// Sample::fixed: the boundary is exactly what is listed here).
+  std::vector<std::int32_t> prescribed;
+  /// When kt > 0: also prescribe the rotation of the prescribed particles (else it is solved for).
+  bool prescribe_rotation = true;
+};
+
+struct StaticOptions {
+  /// A pivot d_k of the LDL^T factorisation with d_k <= near_zero_pivot * K_kk (its own
+  /// diagonal entry) marks a zero-energy mode left in the system. Round-off pivots of a truly
+  /// singular system are ~1e-16 .. 1e-13 of the diagonal; a rigid network's smallest relative
+  /// pivots are ~1 / log(N) (2D) times the smallest stiffness ratio (kt/kn for rotations),
+  /// far above the default.
+  double near_zero_pivot = 1e-10;
+};
+
+/// What was removed from the linear system, and why (see the header comment).
+struct ZeroEnergyModes {
+  std::vector<std::int32_t> dangling_particles;  ///< fewer than 2 bonds (iteratively), ascending
+  std::vector<std::int32_t> isolated_particles;  ///< in clusters cut off from the load path
+  std::size_t removed_bonds = 0;                 ///< bonds of the removed particles
+  std::int32_t anchor = -1;          ///< periodic mode: particle with zero displacement; else -1
+  std::size_t rigid_translations = 0;  ///< 2 in periodic mode (the anchor's u_x, u_y), else 0
+  std::size_t free_rotations = 0;      ///< particles without a rotation dof: all when kt = 0
+  std::size_t active_particles = 0;    ///< particles left in the load-bearing network
+  std::size_t active_bonds = 0;
+};
+
+/// One load case.
+struct StaticLoad {
+  /// Displacement gradient G: shifts periodic images by G (img_x Lx, img_y Ly); in periodic mode
+  /// it is the macroscopic strain imposed (G = (xx, xy; yx, yy) = grad u).
+  CellGradient gradient;
+  /// Prescribed mode: one value per StaticBoundary::prescribed particle, same order (ux, uy in m,
+  /// theta in rad, theta ignored unless the rotation is prescribed). Empty: the affine field of
+  /// `gradient`, u = G X (X the reference centre) and theta = (G.yx - G.xy) / 2 (its spin).
+  std::vector<double> ux, uy, theta;
+};
+
+struct StaticSolution {
+  CellGradient gradient;
+  std::vector<double> ux, uy;  ///< per particle (m), all particles (removed ones: see header)
+  std::vector<double> theta;   ///< per particle (rad); empty when kt = 0
+  Stress2 stress;              ///< Love–Weber average of the linear bond forces (Pa)
+  /// Prescribed mode: force (N) and moment (N m) the support exerts on each prescribed particle
+  /// (= minus the sum of its bond forces), in StaticBoundary::prescribed order; empty otherwise.
+  std::vector<double> rx, ry, rm;
+};
+
+class StaticSolver {
+ public:
+  /// Assembles and factorises. Throws InputError for an invalid boundary (prescribed index out
+  /// of range or repeated; no prescribed particle on a sample not periodic in both x and y),
+  /// NumericalError for a singular network (see header).
+  StaticSolver(const Sample& sample, const Material& material, const StaticBoundary& boundary = {},
+               const StaticOptions& options = {});
+  ~StaticSolver();
+  StaticSolver(StaticSolver&&) noexcept;
+  StaticSolver& operator=(StaticSolver&&) noexcept;
+
+  /// Solves one load. Throws InputError when the prescribed values do not match the boundary.
+  StaticSolution solve(const StaticLoad& load) const;
+  /// Solves several loads with one multi-column back-substitution.
+  std::vector<StaticSolution> solve(const std::vector<StaticLoad>& loads) const;
+
+  const ZeroEnergyModes& modes() const;
+  std::size_t n_dofs() const;            ///< unknowns of the factorised system
+  std::size_t n_nonzeros_factor() const; ///< nonzeros of L (fill), for cost reports
+  double assembly_seconds() const;       ///< wall time of the constructor's assembly
+  double factorisation_seconds() const;  ///< wall time of the constructor's factorisation
+  bool periodic_mode() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Puts a solution into a System built from the same sample: x = x0 + u, theta (with its
+/// cos/sin) and set_cell(gradient). Velocities are untouched.
+void apply_solution(const StaticSolution& solution, System& system);
+
+}  // namespace ddem
