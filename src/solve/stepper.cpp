@@ -115,31 +115,39 @@ class Kernel final : public Stepper {
     }
   }
 
+  // The bond loop. Every array is read through a local restrict pointer so that the compiler
+  // need not reload the System's vectors after each scattered store.
   void bond_forces() {
     const std::size_t nb = s_.n_bonds();
-    const std::int32_t* bi = s_.bi.data();
-    const std::int32_t* bj = s_.bj.data();
-    const std::int8_t* ix = s_.img_x.data();
-    const std::int8_t* iy = s_.img_y.data();
-    const double* r0 = s_.r0.data();
-    const double* x = s_.x.data();
-    const double* y = s_.y.data();
-    double* fx = s_.fx.data();
-    double* fy = s_.fy.data();
+    const std::int32_t* __restrict bi = s_.bi.data();
+    const std::int32_t* __restrict bj = s_.bj.data();
+    const std::int8_t* __restrict ix = s_.img_x.data();
+    const std::int8_t* __restrict iy = s_.img_y.data();
+    const double* __restrict r0 = s_.r0.data();
+    const double* __restrict x = s_.x.data();
+    const double* __restrict y = s_.y.data();
+    double* __restrict fx = s_.fx.data();
+    double* __restrict fy = s_.fy.data();
     const double a1x = s_.a1x, a1y = s_.a1y, a2x = s_.a2x, a2y = s_.a2y;
-    const double kn = s_.kn;
+    const double kn = s_.kn, kt = s_.kt;
+    [[maybe_unused]] const TangentialRest* __restrict rest = s_.rest.data();
+    [[maybe_unused]] const double* __restrict ct = s_.cos_theta.data();
+    [[maybe_unused]] const double* __restrict sn = s_.sin_theta.data();
+    [[maybe_unused]] double* __restrict tq = s_.torque.data();
+    [[maybe_unused]] const double* __restrict eps = s_.strain.data();
+    [[maybe_unused]] double* __restrict tau = s_.tau.data();
+    [[maybe_unused]] const double* __restrict rad = s_.r.data();
     for (std::size_t b = 0; b < nb; ++b) {
       const std::int32_t i = bi[b], j = bj[b];
       const double dx = x[j] - x[i] + ix[b] * a1x + iy[b] * a2x;
       const double dy = y[j] - y[i] + ix[b] * a1y + iy[b] * a2y;
       EndStrains st;
-      if constexpr (kStrain) st = EndStrains{&s_.strain[3 * i], &s_.strain[3 * j], s_.r[i], s_.r[j]};
+      if constexpr (kStrain) st = EndStrains{eps + 3 * i, eps + 3 * j, rad[i], rad[j]};
       BondResponse f;
       if constexpr (kRotation) {
-        f = bond_tangential<kStrain>(dx, dy, r0[b], kn, s_.kt, s_.rest[b], s_.cos_theta[i],
-                                     s_.sin_theta[i], s_.cos_theta[j], s_.sin_theta[j], st);
-        s_.torque[i] += f.mi;
-        s_.torque[j] += f.mj;
+        f = bond_tangential<kStrain>(dx, dy, r0[b], kn, kt, rest[b], ct[i], sn[i], ct[j], sn[j], st);
+        tq[i] += f.mi;
+        tq[j] += f.mj;
       } else {
         f = bond_normal<kStrain>(dx, dy, r0[b], kn, st);
       }
@@ -149,8 +157,8 @@ class Kernel final : public Stepper {
       fy[j] -= f.fy;
       if constexpr (kStrain) {
         // Particle stress sums: both ends add r sym(n (x) f_i) (s_j = -r_j n, f_j = -f_i).
-        add_stress(&s_.tau[3 * i], st.ri, f.nx, f.ny, f.fx, f.fy);
-        add_stress(&s_.tau[3 * j], st.rj, f.nx, f.ny, f.fx, f.fy);
+        add_stress(tau + 3 * i, st.ri, f.nx, f.ny, f.fx, f.fy);
+        add_stress(tau + 3 * j, st.rj, f.nx, f.ny, f.fx, f.fy);
       }
     }
   }
