@@ -27,6 +27,13 @@ struct SampleArgs {
 CLI::App* add_sample(CLI::App& app, SampleArgs& args);  ///< ddem sample SCENE.json -o FILE
 int sample(const SampleArgs& args);
 
+struct StabilityArgs {
+  std::string out = "results/stability";
+  int steps = 1500;
+};
+CLI::App* add_stability(CLI::App& app, StabilityArgs& args);  ///< ddem stability [-o DIR]
+int stability(const StabilityArgs& args);
+
 struct BenchArgs {
   std::string seed_sample = "../shared/data/seed682.json";
   std::string out;

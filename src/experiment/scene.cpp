@@ -87,7 +87,9 @@ PreparedScene prepare_scene(Scene scene) {
 
   p.system = std::make_unique<System>(sample, scene.material);
   System& s = *p.system;
-  p.critical = critical_time_step(s, scene.critical_step);
+  CriticalStepOptions cso = scene.critical_step;
+  cso.local_damping = scene.local_damping;
+  p.critical = critical_time_step(s, cso);
   if (scene.dt) {
     if (*scene.dt > p.critical.dt_cr)
       throw InputError("/time/dt = " + num(*scene.dt) +

@@ -63,7 +63,7 @@ Sample build_sample(const json& js, const std::string& file, const std::string& 
       hp.nx = h["nx"];
       hp.ny = h["ny"];
       hp.radius = h["radius"];
-      hp.periodicity = h["periodic"] == "xy" ? HexPeriodicity::xy : HexPeriodicity::y_only;
+      hp.periodicity = *parse_hex_periodicity(h["periodic"].get<std::string>());
       s = make_hex_lattice(hp);
     } else {
       const json& r = js["random"];
@@ -77,10 +77,7 @@ Sample build_sample(const json& js, const std::string& file, const std::string& 
       rp.periodic_y = r["periodic_y"];
       rp.seed = r["seed"].get<std::uint64_t>();
       rp.n_particles = r["n_particles"].get<std::size_t>();
-      const std::string fit = r["fit"];
-      rp.fit = fit == "adjust_lx"     ? PorosityFit::adjust_lx
-               : fit == "scale_radii" ? PorosityFit::scale_radii
-                                      : PorosityFit::adjust_ly;
+      rp.fit = *parse_porosity_fit(r["fit"].get<std::string>());
       rp.bond_tolerance = r["bond_tolerance_rmin"].get<double>() * rp.rmin;
       s = make_random_packing(rp);
     }

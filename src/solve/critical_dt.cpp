@@ -145,7 +145,8 @@ CriticalStep critical_time_step(const System& s, const CriticalStepOptions& o) {
     out.method = "gershgorin_bound";
     out.omega_max = out.omega_bound;
   }
-  out.dt_cr = out.omega_max > 0 ? 2.0 / out.omega_max : std::numeric_limits<double>::infinity();
+  out.dt_cr = out.omega_max > 0 ? 2.0 / (out.omega_max * std::sqrt(1 + o.local_damping))
+                                : std::numeric_limits<double>::infinity();
   return out;
 }
 

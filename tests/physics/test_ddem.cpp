@@ -3,6 +3,8 @@
 #include <cmath>
 
 #include "approx.hpp"
+#include "experiment/strain_stability.hpp"
+#include "measure/stress.hpp"
 #include "experiment/initial_fields.hpp"
 #include "io/sample_json.hpp"
 #include "sample/hex_lattice.hpp"
@@ -31,32 +33,18 @@ Material ddem_material(double a, double kn_over_ep, double nu_p, Plane plane, St
   m.strain_scheme = scheme;
   return m;
 }
-// Critical kn/Ep of the lagged scheme on a hexagonal packing (design.md §3 item 4):
-// rho = (6/pi)(kn/Ep) max(bulk, shear) = 1, with bulk = 1 - nu (plane-stress particles) or
-// (1 + nu)(1 - 2 nu) (plane strain, derived the same way from the plane-strain compliance),
-// shear = (1 + kt/kn)(1 + nu)/2 in both readings.
 double lagged_critical(double a, double nu, Plane plane) {
-  const double bulk = plane == Plane::plane_stress ? 1 - nu : (1 + nu) * (1 - 2 * nu);
-  const double shear = (1 + a) * (1 + nu) / 2;
-  return M_PI / (6 * std::max(bulk, shear));
+  return lagged_critical_kn_over_ep(a, nu, plane);
 }
-// Largest |strain| over the run, relative to a 1e-6 random strain perturbation put on the
-// equilibrated start.
 double strain_growth(const Material& m, double dt_factor, int steps) {
-  System s(hex_cell(), m);
-  const double dt = dt_factor * critical_time_step(s).dt_cr;
-  auto stepper = make_stepper(s, StepperOptions{dt, 0, {}});
-  for (std::size_t k = 0; k < s.strain.size(); ++k) s.strain[k] += 1e-6 * std::sin(1.0 + 7.0 * k);
-  double worst = 0;
-  for (int n = 0; n < steps; ++n) {
-    stepper->advance(1);
-    for (const double e : s.strain) {
-      if (!std::isfinite(e)) return INFINITY;
-      worst = std::max(worst, std::abs(e) / 1e-6);
-    }
-    if (worst > 1e6) break;
-  }
-  return worst;
+  StrainStabilityCase c;
+  c.scheme = m.strain_scheme;
+  c.kt_over_kn = m.kt / m.kn;
+  c.nu_p = m.nu_p;
+  c.plane = m.plane;
+  c.dt_factor = dt_factor;
+  c.steps = steps;
+  return ddem::strain_growth(c, m.kn / m.ep);
 }
 }  // namespace
 
@@ -81,14 +69,14 @@ TEST_CASE("ddem: lagged is stable below its critical kn/Ep and diverges above, f
         for (const double dt_factor : {0.8, 0.1}) {
           INFO("dt = " << dt_factor << " dt_cr");
           // Below: the strain error contracts by rho = 0.9 per step at worst: it never exceeds
-          // its start by more than the dynamic response it excites (bounded; allow 10).
-          REQUIRE(strain_growth(ddem_material(a, 0.9 * crit, nu, plane, StrainScheme::lagged), dt_factor, 1500) < 10);
+          // its start by more than the dynamic response it excites (bounded, kStableGrowth).
+          REQUIRE(strain_growth(ddem_material(a, 0.9 * crit, nu, plane, StrainScheme::lagged), dt_factor, 1500) < kStableGrowth);
           // Above: it grows by 1.1 per step: past 1e6 within ~150 of the 1500 steps.
           REQUIRE(strain_growth(ddem_material(a, 1.1 * crit, nu, plane, StrainScheme::lagged), dt_factor, 1500) > 1e6);
         }
-        REQUIRE(strain_growth(ddem_material(a, 10 * crit, nu, plane, StrainScheme::block_jacobi), 0.8, 1500) < 10);
-        REQUIRE(strain_growth(ddem_material(a, 100, nu, plane, StrainScheme::block_jacobi), 0.8, 1500) < 10);
-        REQUIRE(strain_growth(ddem_material(a, 10 * crit, nu, plane, StrainScheme::relaxed), 0.8, 1500) < 10);
+        REQUIRE(strain_growth(ddem_material(a, 10 * crit, nu, plane, StrainScheme::block_jacobi), 0.8, 1500) < kStableGrowth);
+        REQUIRE(strain_growth(ddem_material(a, 100, nu, plane, StrainScheme::block_jacobi), 0.8, 1500) < kStableGrowth);
+        REQUIRE(strain_growth(ddem_material(a, 10 * crit, nu, plane, StrainScheme::relaxed), 0.8, 1500) < kStableGrowth);
       }
 }
 
@@ -135,4 +123,76 @@ TEST_CASE("ddem: Ep -> infinity reproduces the DEM run on the seed scene") {
     INFO("kt/kn = " << a << ": max difference / max displacement = " << worst / scale);
     REQUIRE(worst / scale < 1e-10);
   }
+}
+
+namespace {
+// 3x3 inverse (Voigt compliances).
+Mat3 inverse(const Mat3& a) {
+  const double det = a[0] * (a[4] * a[8] - a[5] * a[7]) - a[1] * (a[3] * a[8] - a[5] * a[6]) +
+                     a[2] * (a[3] * a[7] - a[4] * a[6]);
+  return {(a[4] * a[8] - a[5] * a[7]) / det, (a[2] * a[7] - a[1] * a[8]) / det,
+          (a[1] * a[5] - a[2] * a[4]) / det, (a[5] * a[6] - a[3] * a[8]) / det,
+          (a[0] * a[8] - a[2] * a[6]) / det, (a[2] * a[3] - a[0] * a[5]) / det,
+          (a[3] * a[7] - a[4] * a[6]) / det, (a[1] * a[6] - a[0] * a[7]) / det,
+          (a[0] * a[4] - a[1] * a[3]) / det};
+}
+
+// Macroscopic stiffness (Voigt: e = (xx, yy, gamma) -> s) of a periodic cell brought to static
+// equilibrium by damped dynamics under each unit macroscopic strain, ramped through the cell.
+Mat3 damped_stiffness(const Sample& cell, const Material& m) {
+  const double e = 1e-6;  // small: geometric nonlinearity ~1e-6, far below the 1e-4 checked
+  Mat3 c{};
+  for (int k = 0; k < 3; ++k) {
+    CellGradient g;
+    if (k == 0) g.xx = e;
+    if (k == 1) g.yy = e;
+    if (k == 2) g.xy = g.yx = 0.5 * e;  // gamma = e
+    System s(cell, m);
+    CriticalStepOptions cso;
+    cso.local_damping = 0.8;
+    const double dt = 0.8 * critical_time_step(s, cso).dt_cr;
+    const double ramp = 200 * dt;
+    StepperOptions o{dt, 0.8, [g, ramp](double t) {
+                       const double w = std::min(1.0, t / ramp);
+                       return CellGradient{w * g.xx, w * g.xy, w * g.yx, w * g.yy};
+                     }};
+    auto stepper = make_stepper(s, o);
+    stepper->advance(4000);  // local damping 0.8: the residual decays by orders per 100 steps
+    const Stress2 sig = average_stress(s, m.thickness);
+    c[0 * 3 + k] = sig.xx / e;
+    c[1 * 3 + k] = sig.yy / e;
+    c[2 * 3 + k] = sig.xy / e;
+  }
+  return c;
+}
+}  // namespace
+
+TEST_CASE("ddem: hexagonal cell in static equilibrium follows the series law "
+          "S = S_DEM + S_p / (1 - n)", "[slow]") {
+  HexLatticeParams p;
+  p.radius = 1e-4;
+  p.nx = 6;
+  p.ny = 6;
+  const Sample cell = make_hex_lattice(p);
+  const double porosity = compute_stats(cell).porosity;
+  for (const Plane plane : {Plane::plane_stress, Plane::plane_strain})
+    for (const double a : {0.0, 0.5, 1.0})
+      for (const double k : {0.1, 1.0, 5.0})
+        for (const double nu : {0.25, 0.45}) {
+          const Material m = ddem_material(a, k, nu, plane, StrainScheme::block_jacobi);
+          // DEM lattice (design.md §4): K = (sqrt3/2) kn, mu = (sqrt3/4)(kn + kt);
+          // C11 = C22 = K + mu, C12 = K - mu, C66 = mu (Voigt with engineering shear).
+          const double kb = std::sqrt(3.0) / 2 * m.kn, mu = std::sqrt(3.0) / 4 * (m.kn + m.kt);
+          const Mat3 s_dem = inverse({kb + mu, kb - mu, 0, kb - mu, kb + mu, 0, 0, 0, mu});
+          const Mat3 s_p = particle_compliance(m.ep, m.nu_p, plane);
+          const Mat3 s_measured = inverse(damped_stiffness(cell, m));
+          INFO(to_string(plane) << ", kt/kn = " << a << ", kn/Ep = " << k << ", nu_p = " << nu);
+          for (int q : {0, 1, 4, 8}) {  // S11, S12, S22, S66 (the others vanish by symmetry)
+            const double expected = s_dem[q] + s_p[q] / (1 - porosity);
+            INFO("Voigt entry " << q);
+            // 1e-4 (the issue's bound): the damped run leaves a residual far below it and the
+            // 1e-6 strain keeps the geometric nonlinearity at ~1e-6.
+            REQUIRE_CLOSE(s_measured[q], expected, 1e-4);
+          }
+        }
 }

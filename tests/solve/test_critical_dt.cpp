@@ -81,3 +81,35 @@ TEST_CASE("a run at 0.98 dt_cr stays bounded, one at 1.05 dt_cr blows up", "[slo
     REQUIRE(energy_growth(a, 1.05, 4000) > 1e12);
   }
 }
+
+TEST_CASE("local damping lowers the critical step to dt_cr / sqrt(1 + alpha)") {
+  // Cundall damping scales a decelerating force by (1 + alpha): the top mode then sees a
+  // stiffness (1 + alpha) kn part of each cycle.
+  for (const double a : {0.0, 0.5}) {
+    auto run = [&](double dt_over_undamped) -> double {
+      System s(hex_cell(), material(a));
+      apply_initial_fields(s, {RandomField{1e-7 * s.r[0], 3}}, {});
+      const double dt = dt_over_undamped * critical_time_step(s).dt_cr;
+      auto stepper = make_stepper(s, StepperOptions{dt, 0.8, {}});
+      stepper->advance(3000);
+      double worst = 0;
+      for (std::size_t i = 0; i < s.n_particles(); ++i) {
+        const double u = std::abs(s.x[i] - s.x0[i]) / s.r[0];
+        if (!std::isfinite(u)) return INFINITY;
+        worst = std::max(worst, u);
+      }
+      return worst;
+    };
+    System s(hex_cell(), material(a));
+    CriticalStepOptions o;
+    o.local_damping = 0.8;
+    const double ratio = critical_time_step(s, o).dt_cr / critical_time_step(s).dt_cr;
+    REQUIRE_CLOSE(ratio, 1 / std::sqrt(1.8), 1e-12);
+    INFO("kt/kn = " << a);
+    // Damped and below its limit: the 1e-7 r start decays.
+    REQUIRE(run(0.95 * ratio) < 1e-6);
+    // At 0.8 of the undamped step (above 1/sqrt(1.8) = 0.745) the damped run diverges: the
+    // 1e-7 r start grows by more than four orders within the 3000 steps.
+    REQUIRE(run(0.8) > 1e-3);
+  }
+}
