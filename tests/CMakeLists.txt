@@ -5,6 +5,9 @@ include(Catch)
 add_library(ddem_test_main OBJECT catch_main.cpp)
 target_link_libraries(ddem_test_main PUBLIC Catch2::Catch2)
 ddem_settings(ddem_test_main)
+# Catch2's own std::regex use trips GCC 12's -Wmaybe-uninitialized inside libstdc++ headers when
+# built with sanitizers (a known false positive); it is not our code.
+target_compile_options(ddem_test_main PRIVATE -Wno-maybe-uninitialized)
 
 set(DDEM_TEST_DATA_DIR ${PROJECT_SOURCE_DIR}/tests/data)
 set(DDEM_SHARED_DIR ${PROJECT_SOURCE_DIR}/../shared)

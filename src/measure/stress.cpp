@@ -28,4 +28,6 @@ Stress2 average_stress(const System& s, double thickness) {
   return Stress2{sxx * scale, syy * scale, 0.5 * (sxy + syx) * scale};
 }
 
+Stress2 average_stress(const System& s) { return average_stress(s, s.thickness); }
+
 }  // namespace ddem

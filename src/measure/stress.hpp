@@ -12,7 +12,8 @@
 // the symmetric part is returned.
 //
 // Units: System's kn, kt already include the thickness t, so bond forces are N over the whole
-// thickness; dividing by t gives stress per unit thickness in Pa.
+// thickness; dividing by t (System::thickness, the material's) gives stress per unit thickness
+// in Pa.
 //
 // Area A (current configuration):
 //   both axes periodic: |a1 x a2| of the current cell (System::a1, a2);
@@ -28,9 +29,12 @@ namespace ddem {
 double love_weber_area(const System& s);
 
 /// Love–Weber average stress (Pa, tension positive) of the current configuration.
-/// `thickness` is the material thickness t (m, > 0) that System::kn/kt include.
 /// Precondition: none beyond a constructed System; no forces need to be current (the bonds are
-/// evaluated here, O(n_bonds), from positions and rotations only).
+/// evaluated here with System::evaluate_bond, O(n_bonds), from positions, rotations and, for
+/// DDEM, the particle strains).
+Stress2 average_stress(const System& s);
+/// The same with an explicit thickness t (m, > 0) in place of System::thickness (kept for
+/// callers written before System carried its thickness, e.g. tests/physics/test_ddem.cpp).
 Stress2 average_stress(const System& s, double thickness);
 
 }  // namespace ddem

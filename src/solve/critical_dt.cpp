@@ -30,11 +30,9 @@ Dofs make_dofs(const System& s) {
 // Linearised bond in the reference configuration.
 LinearBond reference_linear_bond(const System& s, std::size_t b) {
   if (s.has_rotation()) return linear_bond(s.rest[b]);
-  const auto i = static_cast<std::size_t>(s.bi[b]), j = static_cast<std::size_t>(s.bj[b]);
-  const double dx = s.x0[j] - s.x0[i] + s.img_x[b] * s.box.lx();
-  const double dy = s.y0[j] - s.y0[i] + s.img_y[b] * s.box.ly();
-  const double len = std::sqrt(dx * dx + dy * dy);
-  return linear_bond(TangentialRest{dx / len, dy / len, 0.0, 0.0});
+  double nx, ny;
+  s.rest_direction(b, nx, ny);
+  return linear_bond(TangentialRest{nx, ny, 0.0, 0.0});
 }
 
 // Indices of the 6 dofs of bond b; -1 for a dof that does not exist (no rotation).

@@ -147,6 +147,10 @@ void StaticSolver::Impl::build(const Sample& sample, const Material& material,
         "static boundary: no prescribed particles: periodic homogenisation needs a sample periodic "
         "in x and y");
   if (n == 0) problems.push_back("static solver: the sample has no particles");
+  if (material.model != Model::dem)
+    problems.push_back("static solver: model = " + std::string(to_string(material.model)) +
+                       ": only dem is implemented (the DDEM particle strains are not yet part of "
+                       "the linear problem)");
   if (!(options.near_zero_pivot > 0 && options.near_zero_pivot < 1))
     problems.push_back("static options: near_zero_pivot = " +
                        std::to_string(options.near_zero_pivot) + ": must be in (0, 1)");
@@ -170,10 +174,11 @@ void StaticSolver::Impl::build(const Sample& sample, const Material& material,
     if (sys.has_rotation()) {
       lb.rest = sys.rest[b];
     } else {
-      // kt = 0: no rest state in the System; the rest direction is the reference branch (as in
+      // kt = 0: no rest state in the System; its rest direction is the reference branch (as in
       // solve/critical_dt.cpp); the arms do not enter (no tangential stiffness, no rotations).
-      const double len = std::hypot(lb.lx, lb.ly);
-      lb.rest = TangentialRest{lb.lx / len, lb.ly / len, 0.0, 0.0};
+      double nx, ny;
+      sys.rest_direction(b, nx, ny);
+      lb.rest = TangentialRest{nx, ny, 0.0, 0.0};
     }
     lb.g = linear_bond(lb.rest);
     lb.active = true;

@@ -116,7 +116,8 @@ struct StaticSolution {
 class StaticSolver {
  public:
   /// Assembles and factorises. Throws InputError for an invalid boundary (prescribed index out
-  /// of range or repeated; no prescribed particle on a sample not periodic in both x and y),
+  /// of range or repeated; no prescribed particle on a sample not periodic in both x and y), for
+  /// material.model != dem (DDEM's particle strains are not in this linear problem yet),
   /// NumericalError for a singular network (see header).
   StaticSolver(const Sample& sample, const Material& material, const StaticBoundary& boundary = {},
                const StaticOptions& options = {});

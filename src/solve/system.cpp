@@ -52,12 +52,10 @@ System::System(const Sample& sample, const Material& material)
       inv_inertia[i] = fixed[i] ? 0.0 : 1.0 / material.inertia(r[i]);
     rest.resize(nb);
     for (std::size_t b = 0; b < nb; ++b) {
-      double dx, dy;
-      branch(b, dx, dy);
-      const double len = std::sqrt(dx * dx + dy * dy);
+      double nx, ny;
+      rest_direction(b, nx, ny);
       const double ri = r[static_cast<std::size_t>(bi[b])], rj = r[static_cast<std::size_t>(bj[b])];
-      rest[b] = TangentialRest{dx / len, dy / len, contact_arm_i(ri, rj, r0[b]),
-                               contact_arm_j(ri, rj, r0[b])};
+      rest[b] = TangentialRest{nx, ny, contact_arm_i(ri, rj, r0[b]), contact_arm_j(ri, rj, r0[b])};
     }
   }
 

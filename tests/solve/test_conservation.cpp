@@ -70,6 +70,29 @@ TEST_CASE("seed pulse, undamped, 1e5 steps at 0.8 dt_cr: no secular energy drift
   }
 }
 
+TEST_CASE("seed pulse at the seed's amplitude: the energy error is a discretisation error", "[slow]") {
+  // At A = 1e-5 m the bonds' geometric nonlinearity (strains ~6e-3) couples the modes, and the
+  // leapfrog at 0.8 dt_cr then loses energy slowly (measured ~5e-4 per 1e5 steps). A force that
+  // did not derive from the bond potential would drift at a rate independent of dt; this drift
+  // must vanish with dt at least like dt^2 (the scheme's order): halving dt over the same
+  // 1e5 steps must cut it by more than 4.
+  auto drift = [](double factor) {
+    System s(seed_sample(), material(0.0));
+    apply_initial_fields(s, {CosinePulse{Axis::y, 1e-5, 0.01, s.box.xlo}}, {});
+    auto stepper = make_stepper(s, StepperOptions{factor * critical_time_step(s).dt_cr, 0, {}});
+    const int n = 100000, window = 1000;
+    double first = 0, last = 0;
+    for (int k = 0; k < window; ++k, stepper->advance(1)) first += energies(s).total() / window;
+    stepper->advance(n - 2 * window);
+    for (int k = 0; k < window; ++k, stepper->advance(1)) last += energies(s).total() / window;
+    return std::abs(last - first) / first;
+  };
+  const double d08 = drift(0.8), d04 = drift(0.4);
+  WARN("seed amplitude, 1e5 steps: energy drift " << d08 << " at 0.8 dt_cr, " << d04
+                                                  << " at 0.4 dt_cr");
+  REQUIRE(d04 < d08 / 4);
+}
+
 TEST_CASE("free sample: linear and angular momentum are conserved") {
   // The seed sample cut free: no periodic bonds, no fixed particles.
   Sample free = seed_sample();

@@ -1,0 +1,215 @@
+#include "experiment/elastic_constants.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <string>
+
+#include "core/error.hpp"
+
+namespace ddem {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// The three unit strains in Voigt order: xx, yy and engineering shear gamma = 1 (symmetric G).
+CellGradient unit_strain(int k) {
+  CellGradient g;
+  if (k == 0) g.xx = 1;
+  if (k == 1) g.yy = 1;
+  if (k == 2) g.xy = g.yx = 0.5;
+  return g;
+}
+
+// Voigt matrix from its three columns (stress of the unit strains), symmetrised.
+ElasticModuli from_columns(const Stress2 col[3]) {
+  const double c11 = col[0].xx, c22 = col[1].yy, c66 = col[2].xy;
+  const double c12 = 0.5 * (col[0].yy + col[1].xx);
+  const double c16 = 0.5 * (col[0].xy + col[2].xx);
+  const double c26 = 0.5 * (col[1].xy + col[2].yy);
+  return moduli_from_voigt(c11, c22, c12, c66, c16, c26);
+}
+
+}  // namespace
+
+PlaneReadings plane_readings(double e2d, double nu2d) {
+  PlaneReadings r;
+  r.plane_stress = {e2d, nu2d};
+  // Plane strain: E2 = E / (1 - nu^2), nu2 = nu / (1 - nu)  =>  nu = nu2 / (1 + nu2).
+  const double nu = nu2d / (1 + nu2d);
+  r.plane_strain = {e2d * (1 - nu * nu), nu};
+  return r;
+}
+
+ElasticModuli moduli_from_voigt(double c11, double c22, double c12, double c66, double c16,
+                                double c26) {
+  ElasticModuli m;
+  m.c11 = c11;
+  m.c22 = c22;
+  m.c12 = c12;
+  m.c66 = c66;
+  m.c16 = c16;
+  m.c26 = c26;
+  m.bulk = (c11 + c22 + 2 * c12) / 4;
+  m.shear = (c11 + c22 - 2 * c12 + 4 * c66) / 8;
+  // Mandel matrices (xx, yy, sqrt2 xy): their Frobenius norm is the tensor norm.
+  const double r2 = std::sqrt(2.0);
+  const double c[3][3] = {{c11, c12, r2 * c16}, {c12, c22, r2 * c26}, {r2 * c16, r2 * c26, 2 * c66}};
+  const double k = m.bulk, mu = m.shear;
+  const double iso[3][3] = {{k + mu, k - mu, 0}, {k - mu, k + mu, 0}, {0, 0, 2 * mu}};
+  double num = 0, den = 0;
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) {
+      num += (c[a][b] - iso[a][b]) * (c[a][b] - iso[a][b]);
+      den += c[a][b] * c[a][b];
+    }
+  m.anisotropy = den > 0 ? std::sqrt(num / den) : 0.0;
+  // 2D (plane-stress) pair of the isotropic projection; plane_readings maps it to plane strain,
+  // which gives E = mu (3K - mu) / K, nu = (K - mu) / (2K).
+  m.isotropic = plane_readings(4 * k * mu / (k + mu), (k - mu) / (k + mu));
+  return m;
+}
+
+PlaneReadings uniaxial_stress_moduli(const ElasticModuli& c, int axis) {
+  if (axis == 1) return plane_readings(c.c22 - c.c12 * c.c12 / c.c11, c.c12 / c.c11);
+  return plane_readings(c.c11 - c.c12 * c.c12 / c.c22, c.c12 / c.c22);
+}
+
+ElasticModuli kinematic_estimate(const Sample& sample, const Material& material) {
+  if (material.model != Model::dem)
+    throw InputError("kinematic_estimate: model = " + std::string(to_string(material.model)) +
+                     ": only dem bonds are in the uniform-strain estimate");
+  // Affine translations, no rotation: q = (0, 0, 0, (G l)_x, (G l)_y, 0) in linear_bond's dofs
+  // (its g_n, g_t see only the relative translation G l and the rotations).
+  const double kn = material.kn * material.thickness, kt = material.kt * material.thickness;
+  Stress2 col[3];
+  for (const Bond& b : sample.bonds) {
+    double lx, ly;
+    reference_branch(sample, b, lx, ly);
+    const double len = std::hypot(lx, ly);
+    const LinearBond g = linear_bond(TangentialRest{lx / len, ly / len, 0.0, 0.0});
+    for (int k = 0; k < 3; ++k) {
+      const CellGradient e = unit_strain(k);
+      const double q3 = e.xx * lx + e.xy * ly, q4 = e.yx * lx + e.yy * ly;
+      const double un = g.gn[3] * q3 + g.gn[4] * q4, ut = g.gt[3] * q3 + g.gt[4] * q4;
+      // force on i: -(kn un g_n + kt ut g_t) on dofs 0, 1
+      const double fx = -(kn * un * g.gn[0] + kt * ut * g.gt[0]);
+      const double fy = -(kn * un * g.gn[1] + kt * ut * g.gt[1]);
+      col[k].xx += lx * fx;
+      col[k].yy += ly * fy;
+      col[k].xy += 0.5 * (lx * fy + ly * fx);
+    }
+  }
+  const double scale = 1.0 / (sample.box.area() * material.thickness);
+  for (auto& c : col) {
+    c.xx *= scale;
+    c.yy *= scale;
+    c.xy *= scale;
+  }
+  return from_columns(col);
+}
+
+ElasticConstants elastic_constants(const Sample& sample, const Material& material,
+                                   const ElasticConstantsOptions& options) {
+  const auto t0 = Clock::now();
+  if (!(sample.box.periodic_x && sample.box.periodic_y))
+    throw InputError(
+        "elastic_constants: the sample must be periodic in x and y (static periodic "
+        "homogenisation); for a strip use strip_moduli");
+  ElasticConstants out;
+  const StaticSolver solver(sample, material, StaticBoundary{}, options.solver);
+  const auto t1 = Clock::now();
+  const std::vector<StaticSolution> sol =
+      solver.solve({StaticLoad{unit_strain(0), {}, {}, {}}, StaticLoad{unit_strain(1), {}, {}, {}},
+                    StaticLoad{unit_strain(2), {}, {}, {}}});
+  out.solve_seconds = seconds_since(t1);
+  const Stress2 col[3] = {sol[0].stress, sol[1].stress, sol[2].stress};
+  out.homogenised = from_columns(col);
+  out.kinematic = kinematic_estimate(sample, material);
+
+  const SampleStats st = compute_stats(sample);
+  out.porosity = st.porosity;
+  out.bulk_density = st.bulk_density(material.rho_p);
+  out.mean_coordination = st.mean_coordination;
+  out.n_particles = st.n_particles;
+  out.n_bonds = st.n_bonds;
+  out.modes = solver.modes();
+  out.mean_coordination_active =
+      out.modes.active_particles
+          ? 2.0 * static_cast<double>(out.modes.active_bonds) /
+                static_cast<double>(out.modes.active_particles)
+          : 0.0;
+  out.n_dofs = solver.n_dofs();
+  out.factor_nonzeros = solver.n_nonzeros_factor();
+  out.assembly_seconds = solver.assembly_seconds();
+  out.factorisation_seconds = solver.factorisation_seconds();
+  out.wall_seconds = seconds_since(t0);
+  return out;
+}
+
+StripModuli strip_moduli(const Sample& sample, const Material& material,
+                         const StripOptions& options) {
+  const auto t0 = Clock::now();
+  std::vector<std::string> problems;
+  if (sample.box.periodic_x) problems.push_back("strip_moduli: the sample must be walled in x");
+  if (!sample.box.periodic_y) problems.push_back("strip_moduli: the sample must be periodic in y");
+  if (sample.size() == 0) problems.push_back("strip_moduli: the sample has no particles");
+  if (!problems.empty()) throw InputError(problems);
+
+  StripModuli out;
+  double width = options.layer_width;
+  if (!(width > 0)) width = 1.5 * *std::max_element(sample.r.begin(), sample.r.end());
+  const double xmin = *std::min_element(sample.x.begin(), sample.x.end());
+  const double xmax = *std::max_element(sample.x.begin(), sample.x.end());
+  for (std::size_t p = 0; p < sample.size(); ++p) {
+    const bool left = sample.x[p] < xmin + width, right = sample.x[p] > xmax - width;
+    if (left && right) {
+      throw InputError("strip_moduli: layer_width = " + std::to_string(width) +
+                       " m: the end layers overlap (strip too short)");
+    }
+    if (left) out.left.push_back(static_cast<std::int32_t>(p));
+    if (right) out.right.push_back(static_cast<std::int32_t>(p));
+  }
+  StaticBoundary boundary;
+  boundary.prescribed = out.left;
+  boundary.prescribed.insert(boundary.prescribed.end(), out.right.begin(), out.right.end());
+  boundary.prescribe_rotation = options.prescribe_rotation;
+  const StaticSolver solver(sample, material, boundary, options.solver);
+
+  // Unit loads: affine values on the layers (StaticLoad with empty values).
+  CellGradient xx, shear, yy;
+  xx.xx = 1;
+  shear.yx = 1;  // simple shear u = (0, gamma x): the images in y are not shifted
+  yy.yy = 1;     // the images in y shift by (0, Ly)
+  const auto sol = solver.solve({StaticLoad{xx, {}, {}, {}}, StaticLoad{shear, {}, {}, {}},
+                                 StaticLoad{yy, {}, {}, {}}});
+  const std::size_t nl = out.left.size();
+  // Traction on the right face, from both layers' reactions: sigma e_x = (R_right - R_left) / 2.
+  auto traction = [&](const StaticSolution& s, double& tx, double& ty) {
+    double lxs = 0, lys = 0, rxs = 0, rys = 0;
+    for (std::size_t k = 0; k < s.rx.size(); ++k) {
+      (k < nl ? lxs : rxs) += s.rx[k];
+      (k < nl ? lys : rys) += s.ry[k];
+    }
+    const double scale = 1.0 / (sample.box.ly() * material.thickness);
+    tx = 0.5 * (rxs - lxs) * scale;
+    ty = 0.5 * (rys - lys) * scale;
+  };
+  double tx, ty;
+  traction(sol[0], tx, ty);
+  out.c11 = tx;
+  traction(sol[1], tx, ty);
+  out.c66 = ty;
+  traction(sol[2], tx, ty);
+  out.c12 = tx;
+  const double k = out.c11 - out.c66, mu = out.c66;
+  out.isotropic = plane_readings(4 * k * mu / (k + mu), (k - mu) / (k + mu));
+  out.modes = solver.modes();
+  out.wall_seconds = seconds_since(t0);
+  return out;
+}
+
+}  // namespace ddem

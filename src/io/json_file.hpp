@@ -1,0 +1,30 @@
+#pragma once
+// Reading JSON input files, and showing JSON values in one-line error messages.
+//
+// Every input file of ddem (scene, study, calibration targets) is read with read_json_file, so a
+// missing file or a syntax error always reads the same way, as ONE line that names the file:
+//   scene.json: cannot open: No such file or directory
+//   scene.json:12:5: syntax error: unexpected '}'; expected string literal
+// (line and column are 1-based; the column counts characters, not bytes, of the UTF-8 text).
+#include <cstddef>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace ddem {
+
+/// Parses the JSON file at `path` (strict JSON: no comments, no trailing commas).
+/// Throws ddem::InputError with exactly one problem line, prefixed by `path` as given, when the
+/// file cannot be opened or read, or is not valid JSON (including numbers that overflow a double).
+/// Note: nlohmann::json keeps object keys sorted, and a repeated key keeps its last value.
+nlohmann::json read_json_file(const std::string& path);
+
+/// Longest text display_value returns, in bytes.
+constexpr std::size_t kDisplayWidth = 60;
+
+/// The value as it appears after "=" in a problem line: compact JSON (strings quoted and
+/// escaped, no spaces), numbers in shortest round-trip form with a short exponent
+/// (-3e9, 0.25, 1e-5; integers as written), cut to at most kDisplayWidth bytes ending in "..."
+/// when longer (never inside a UTF-8 character).
+std::string display_value(const nlohmann::json& value);
+
+}  // namespace ddem

@@ -1,0 +1,270 @@
+// Linear static solver (solve/static_solver.hpp): periodic homogenisation of the hexagonal
+// lattice against design.md §4, first-order agreement with the nonlinear System, zero-energy
+// modes (dangling discs, kt = 0 rotations, floppy clusters) and prescribed displacements.
+#include <catch2/catch.hpp>
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "approx.hpp"
+#include "core/error.hpp"
+#include "measure/stress.hpp"
+#include "sample/hex_lattice.hpp"
+#include "sample/random_packing.hpp"
+#include "solve/static_solver.hpp"
+
+using namespace ddem;
+
+namespace {
+Sample hex(int nx = 8, int ny = 8, HexPeriodicity per = HexPeriodicity::xy) {
+  HexLatticeParams p;
+  p.radius = 1e-4;
+  p.nx = nx;
+  p.ny = ny;
+  p.periodicity = per;
+  return make_hex_lattice(p);
+}
+Material material(double a) {
+  Material m;
+  m.kn = 1e9;
+  m.kt = a * m.kn;
+  m.rho_p = 2000;
+  return m;
+}
+CellGradient strain(int k, double e = 1) {
+  CellGradient g;
+  if (k == 0) g.xx = e;
+  if (k == 1) g.yy = e;
+  if (k == 2) g.xy = g.yx = e / 2;
+  return g;
+}
+Sample small_random(std::uint64_t seed, std::size_t n = 300) {
+  RandomPackingParams p;
+  p.rmin = 1.003e-4;
+  p.rmax = 1.449e-4;
+  p.lx = 4e-3;
+  p.ly = 4e-3;
+  p.porosity = 0.1013;
+  p.periodic_x = p.periodic_y = true;
+  p.n_particles = n;
+  p.seed = seed;
+  p.fit = PorosityFit::scale_radii;
+  return make_random_packing(p);
+}
+}  // namespace
+
+TEST_CASE("static solver: periodic hexagonal lattice, closed-form stiffness columns") {
+  const double sqrt3 = std::sqrt(3.0);
+  for (const double a : {0.0, 0.25, 0.5, 0.75, 1.0}) {
+    const Sample s = hex();
+    const StaticSolver solver(s, material(a));
+    const double kn = 1e9, k = sqrt3 / 2 * kn, mu = sqrt3 / 4 * (1 + a) * kn;
+    const auto sol = solver.solve({StaticLoad{strain(0), {}, {}, {}},
+                                   StaticLoad{strain(1), {}, {}, {}},
+                                   StaticLoad{strain(2), {}, {}, {}}});
+    INFO("kt/kn = " << a);
+    // A direct solve of a well-conditioned SPD system of ~200 dofs: round-off ~1e-14 relative;
+    // entries that vanish are compared with the modulus scale kn.
+    const double tol = 1e-10;
+    REQUIRE_CLOSE(sol[0].stress.xx, k + mu, tol);
+    REQUIRE(test::close(sol[0].stress.yy, k - mu, tol, kn));  // k - mu = 0 at kt = kn
+    REQUIRE(test::close(sol[0].stress.xy, 0, tol, kn));
+    REQUIRE_CLOSE(sol[1].stress.yy, k + mu, tol);
+    REQUIRE(test::close(sol[1].stress.xx, k - mu, tol, kn));
+    REQUIRE_CLOSE(sol[2].stress.xy, mu, tol);
+    REQUIRE(test::close(sol[2].stress.xx, 0, tol, kn));
+    const ZeroEnergyModes& m = solver.modes();
+    CHECK(m.dangling_particles.empty());
+    CHECK(m.isolated_particles.empty());
+    CHECK(m.rigid_translations == 2);
+    CHECK(m.anchor == 0);
+    CHECK(m.free_rotations == (a == 0 ? s.size() : 0));
+    CHECK(solver.n_dofs() == s.size() * (a == 0 ? 2 : 3) - 2);
+  }
+}
+
+TEST_CASE("static solver: linear stress = average_stress of the displaced System to first order") {
+  const Sample s = small_random(11);
+  for (const double a : {0.0, 0.5}) {
+    const Material m = material(a);
+    StaticSolver solver(s, m);  // kt = 0 included: this packing is rigid as a central network
+    for (int k = 0; k < 3; ++k) {
+      const double eps = 1e-7;
+      const StaticSolution lin = solver.solve(StaticLoad{strain(k, eps), {}, {}, {}});
+      System sys(s, m);
+      apply_solution(lin, sys);
+      const Stress2 nl = average_stress(sys);
+      INFO("kt/kn = " << a << ", strain " << k);
+      // First order in eps = 1e-7 (relative error ~ eps times the fluctuation gradient, << 1e-4)
+      // plus overlap round-off 1e-16 / (eps * r0 / r0) ~ 1e-9; scale: kn eps.
+      const double tol = 1e-4, scale = m.kn * eps;
+      REQUIRE(test::close(nl.xx, lin.stress.xx, tol, scale));
+      REQUIRE(test::close(nl.yy, lin.stress.yy, tol, scale));
+      REQUIRE(test::close(nl.xy, lin.stress.xy, tol, scale));
+      // ... and the displaced System is in equilibrium to the same order: every unbalanced
+      // force is << kn eps r.
+      double fmax = 0;
+      for (std::size_t b = 0; b < sys.n_bonds(); ++b) {
+        const BondResponse f = sys.evaluate_bond(b);
+        fmax = std::max(fmax, std::hypot(f.fx, f.fy));
+      }
+      std::vector<double> fx(sys.n_particles(), 0), fy(sys.n_particles(), 0);
+      for (std::size_t b = 0; b < sys.n_bonds(); ++b) {
+        const BondResponse f = sys.evaluate_bond(b);
+        fx[static_cast<std::size_t>(sys.bi[b])] += f.fx;
+        fy[static_cast<std::size_t>(sys.bi[b])] += f.fy;
+        fx[static_cast<std::size_t>(sys.bj[b])] -= f.fx;
+        fy[static_cast<std::size_t>(sys.bj[b])] -= f.fy;
+      }
+      double rmax = 0;
+      for (std::size_t i = 0; i < sys.n_particles(); ++i) rmax = std::max(rmax, std::hypot(fx[i], fy[i]));
+      // Nonlinear residual ~ eps * bond force; round-off ~ 1e-9 of it.
+      CHECK(rmax < 1e-4 * fmax);
+    }
+  }
+}
+
+TEST_CASE("static solver: dangling discs are removed iteratively and reported") {
+  // A periodic lattice with a two-disc chain hanging off it: disc A bonded to one lattice disc,
+  // disc B bonded only to A. Both dangle (B first, then A) and carry no force.
+  Sample s = hex();
+  const double r = 1e-4;
+  const std::int32_t n0 = static_cast<std::int32_t>(s.size());
+  // Put A, B in a hole: remove nothing, just add them with bonds by index (geometry only needs
+  // r0 = |d|: place them at distinct points and set r0 from the branch).
+  const double ax = s.x[0] + 0.3 * r, ay = s.y[0] + 0.9 * r;  // near disc 0 (inside the cell)
+  s.x.push_back(ax);
+  s.y.push_back(ay);
+  s.r.push_back(0.2 * r);
+  s.x.push_back(ax + 0.3 * r);
+  s.y.push_back(ay + 0.1 * r);
+  s.r.push_back(0.2 * r);
+  auto add_bond = [&](std::int32_t i, std::int32_t j) {
+    Bond b;
+    b.i = i;
+    b.j = j;
+    b.r0 = std::hypot(s.x[static_cast<std::size_t>(j)] - s.x[static_cast<std::size_t>(i)],
+                      s.y[static_cast<std::size_t>(j)] - s.y[static_cast<std::size_t>(i)]);
+    s.bonds.push_back(b);
+  };
+  add_bond(0, n0);
+  add_bond(n0, n0 + 1);
+  normalise_bonds(s);
+  for (const double a : {0.0, 0.5}) {
+    const StaticSolver solver(s, material(a));
+    const ZeroEnergyModes& m = solver.modes();
+    REQUIRE(m.dangling_particles == std::vector<std::int32_t>{n0, n0 + 1});
+    CHECK(m.removed_bonds == 2);
+    CHECK(m.active_particles == s.size() - 2);
+    // The lattice's stiffness is unchanged (closed form K + mu), and the removed discs follow
+    // their neighbour so that the whole System is in equilibrium with unstressed chain bonds.
+    const StaticSolution sol = solver.solve(StaticLoad{strain(0, 1e-7), {}, {}, {}});
+    const double k = std::sqrt(3.0) / 2 * 1e9, mu = std::sqrt(3.0) / 4 * (1 + a) * 1e9;
+    REQUIRE_CLOSE(sol.stress.xx, (k + mu) * 1e-7, 1e-10);  // direct solve: round-off only
+    System sys(s, material(a));
+    apply_solution(sol, sys);
+    for (std::size_t b = 0; b < sys.n_bonds(); ++b)
+      if (sys.bj[b] >= n0) {
+        const BondResponse f = sys.evaluate_bond(b);
+        // second order in the 1e-7 strain: |f| << kn * 1e-7 * r
+        CHECK(std::hypot(f.fx, f.fy) < 1e-6 * 1e9 * 1e-7 * r);
+      }
+  }
+}
+
+TEST_CASE("static solver: a floppy cluster is a NumericalError naming it") {
+  // kt = 0 and a disc held by two collinear bonds: it can move sideways at no energy.
+  Sample s = hex();
+  const double r = 1e-4;
+  const auto n0 = static_cast<std::int32_t>(s.size());
+  // Between discs 0 and 1 (2R apart on row 0) and out of the row, a disc bonded to both with
+  // collinear bonds is impossible; instead a pair of discs (A, B) bonded to each other and each
+  // to one lattice disc: a two-bar chain hinge, one zero mode (kt = 0) that no degree rule sees.
+  s.x.push_back(s.x[0] + 0.5 * r);
+  s.y.push_back(s.y[0] + 0.8 * r);
+  s.r.push_back(0.1 * r);
+  s.x.push_back(s.x[1] - 0.5 * r);
+  s.y.push_back(s.y[1] + 0.8 * r);
+  s.r.push_back(0.1 * r);
+  auto add_bond = [&](std::int32_t i, std::int32_t j) {
+    Bond b;
+    b.i = i;
+    b.j = j;
+    b.r0 = std::hypot(s.x[static_cast<std::size_t>(j)] - s.x[static_cast<std::size_t>(i)],
+                      s.y[static_cast<std::size_t>(j)] - s.y[static_cast<std::size_t>(i)]);
+    s.bonds.push_back(b);
+  };
+  add_bond(0, n0);
+  add_bond(n0, n0 + 1);
+  add_bond(1, n0 + 1);
+  normalise_bonds(s);
+  try {
+    StaticSolver solver(s, material(0.0));
+    FAIL("no error for a floppy four-bar linkage");
+  } catch (const NumericalError& e) {
+    const std::string what = e.what();
+    INFO(what);
+    CHECK(what.find("zero pivot") != std::string::npos);
+    CHECK((what.find(std::to_string(n0)) != std::string::npos ||
+           what.find(std::to_string(n0 + 1)) != std::string::npos ||
+           what.find("particles 0") != std::string::npos));
+  }
+  // With kt > 0 the same linkage is rigid (tangential springs and disc rotations).
+  CHECK_NOTHROW(StaticSolver(s, material(0.5)));
+}
+
+TEST_CASE("static solver: prescribed affine end layers of a hexagonal strip give the affine field") {
+  // Walled in x, periodic in y; the two end zigzag columns prescribed u = G X (rotation: spin).
+  // The lattice is centro-symmetric, so the affine field is the exact equilibrium everywhere.
+  const Sample s = hex(10, 8, HexPeriodicity::y_only);
+  const double xmin = *std::min_element(s.x.begin(), s.x.end());
+  const double xmax = *std::max_element(s.x.begin(), s.x.end());
+  StaticBoundary bc;
+  for (std::size_t p = 0; p < s.size(); ++p)
+    if (s.x[p] < xmin + 1.5e-4 || s.x[p] > xmax - 1.5e-4) bc.prescribed.push_back(static_cast<std::int32_t>(p));
+  for (const double a : {0.0, 0.5}) {
+    const StaticSolver solver(s, material(a), bc);
+    CHECK(!solver.periodic_mode());
+    CHECK(solver.modes().rigid_translations == 0);
+    for (const CellGradient g : {strain(0, 1e-3), strain(1, 1e-3), CellGradient{0, 0, 1e-3, 0}}) {
+      const StaticSolution sol = solver.solve(StaticLoad{g, {}, {}, {}});
+      double err = 0, scale = 0;
+      for (std::size_t p = 0; p < s.size(); ++p) {
+        const double ux = g.xx * s.x[p] + g.xy * s.y[p], uy = g.yx * s.x[p] + g.yy * s.y[p];
+        err = std::max(err, std::hypot(sol.ux[p] - ux, sol.uy[p] - uy));
+        scale = std::max(scale, std::hypot(ux, uy));
+        if (a > 0) err = std::max(err, std::abs(sol.theta[p] - 0.5 * (g.yx - g.xy)) * s.r[p]);
+      }
+      INFO("kt/kn = " << a);
+      CHECK(err < 1e-10 * scale);  // direct solve of ~200 dofs: round-off
+      // Equilibrium: the reactions balance.
+      double rx = 0, ry = 0, rs = 0;
+      for (std::size_t k = 0; k < sol.rx.size(); ++k) {
+        rx += sol.rx[k];
+        ry += sol.ry[k];
+        rs += std::abs(sol.rx[k]) + std::abs(sol.ry[k]);
+      }
+      CHECK(std::abs(rx) < 1e-10 * rs);
+      CHECK(std::abs(ry) < 1e-10 * rs);
+    }
+  }
+}
+
+TEST_CASE("static solver: invalid boundaries are input errors") {
+  const Sample strip = hex(6, 4, HexPeriodicity::y_only);
+  CHECK_THROWS_AS(StaticSolver(strip, material(0.5)), InputError);  // not doubly periodic
+  StaticBoundary bad;
+  bad.prescribed = {0, 0, 1000};
+  try {
+    StaticSolver(strip, material(0.5), bad);
+    FAIL("accepted a bad boundary");
+  } catch (const InputError& e) {
+    CHECK(e.problems().size() == 2);  // repeated 0, out-of-range 1000
+  }
+  StaticBoundary ok;
+  ok.prescribed = {0, 1};
+  const StaticSolver solver(strip, material(0.5), ok);
+  StaticLoad wrong;
+  wrong.ux = {0.0};
+  CHECK_THROWS_AS(solver.solve(wrong), InputError);
+}
