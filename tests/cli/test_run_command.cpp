@@ -76,7 +76,7 @@ TEST_CASE("bad scenes: one line per problem, exit code 2, no output folder") {
       {"bad-syntax.json", {"bad-syntax.json:3:52: syntax error"}},
       {"bad-type.json", {"/material/kn = \"ten GPa\": must be a number"}},
       {"bad-negative-stiffness.json", {"/material/kn = -1e10: must be > 0"}},
-      {"bad-unknown-key.json", {"/material/knn = 3: unknown key; expected one of: kn, kt, kt_over_kn, model, plane,"}},
+      {"bad-unknown-key.json", {"/material/knn = 3: unknown key; expected one of: ep, kn, kn_over_ep, kt, kt_over_kn, model,"}},
       {"bad-missing-field.json", {"/material/kn: missing required key"}},
       {"bad-dt-above-critical.json", {"/time/dt = 1e-06: above the critical time step dt_cr ="}},
       {"bad-several.json",
