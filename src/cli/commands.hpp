@@ -27,6 +27,13 @@ struct SampleArgs {
 CLI::App* add_sample(CLI::App& app, SampleArgs& args);  ///< ddem sample SCENE.json -o FILE
 int sample(const SampleArgs& args);
 
+struct ElasticArgs {
+  std::string scene;
+  std::string out;
+};
+CLI::App* add_elastic(CLI::App& app, ElasticArgs& args);  ///< ddem elastic SCENE.json [-o FILE]
+int elastic(const ElasticArgs& args);
+
 struct StabilityArgs {
   std::string out = "results/stability";
   int steps = 1500;

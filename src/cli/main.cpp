@@ -16,10 +16,12 @@ int main(int argc, char** argv) {
                                         ddem::git_revision() + ")");
   ddem::cli::RunArgs run_args;
   ddem::cli::SampleArgs sample_args;
+  ddem::cli::ElasticArgs elastic_args;
   ddem::cli::StabilityArgs stability_args;
   ddem::cli::BenchArgs bench_args;
   CLI::App* run = ddem::cli::add_run(app, run_args);
   CLI::App* sample = ddem::cli::add_sample(app, sample_args);
+  CLI::App* elastic = ddem::cli::add_elastic(app, elastic_args);
   CLI::App* stability = ddem::cli::add_stability(app, stability_args);
   CLI::App* bench = ddem::cli::add_bench(app, bench_args);
   try {
@@ -31,6 +33,7 @@ int main(int argc, char** argv) {
   try {
     if (run->parsed()) return ddem::cli::run(run_args);
     if (sample->parsed()) return ddem::cli::sample(sample_args);
+    if (elastic->parsed()) return ddem::cli::elastic(elastic_args);
     if (stability->parsed()) return ddem::cli::stability(stability_args);
     if (bench->parsed()) return ddem::cli::bench(bench_args);
     return ddem::cli::kExitInternal;
