@@ -3,6 +3,7 @@
 // main() and runs from it.
 #include <CLI/CLI.hpp>
 #include <string>
+#include <vector>
 
 namespace ddem::cli {
 
@@ -33,6 +34,15 @@ struct ElasticArgs {
 };
 CLI::App* add_elastic(CLI::App& app, ElasticArgs& args);  ///< ddem elastic SCENE.json [-o FILE]
 int elastic(const ElasticArgs& args);
+
+struct WaveSweepArgs {
+  std::string scene;
+  std::vector<double> kt_over_kn;
+  std::string out;
+};
+/// ddem wave-sweep SCENE.json --kt-over-kn 0,0.1,... -o FILE.csv
+CLI::App* add_wave_sweep(CLI::App& app, WaveSweepArgs& args);
+int wave_sweep(const WaveSweepArgs& args);
 
 struct StabilityArgs {
   std::string out = "results/stability";

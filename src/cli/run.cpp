@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 
 #include "cli/commands.hpp"
 #include "core/error.hpp"
@@ -15,12 +16,23 @@ namespace {
 
 class Writer final : public SceneObserver {
  public:
-  Writer(const OutputDir& dir, const VtkOptions& vtk, bool quiet) : dir_(dir), vtk_(vtk), quiet_(quiet) {}
+  Writer(const OutputDir& dir, const VtkOptions& vtk, bool csv, bool quiet)
+      : dir_(dir), vtk_(vtk), csv_(csv), quiet_(quiet) {}
   void snapshot(const System& s, std::size_t index) override {
     char name[64];
     std::snprintf(name, sizeof name, "snapshot_%04zu.vtp", index);
     write_vtp_snapshot(s, dir_.file(name), vtk_);
     entries.emplace_back(s.time, name);
+    if (csv_) {
+      std::snprintf(name, sizeof name, "snapshot_%04zu.csv", index);
+      std::ostringstream o;
+      o.precision(10);
+      o << "# t = " << s.time << " s\nx,y,r,ux,uy,vx,vy\n";
+      for (std::size_t i = 0; i < s.n_particles(); ++i)
+        o << s.x0[i] << "," << s.y0[i] << "," << s.r[i] << "," << s.x[i] - s.x0[i] << ","
+          << s.y[i] - s.y0[i] << "," << s.full_vx(i) << "," << s.full_vy(i) << "\n";
+      write_text_file(dir_.file(name), o.str());
+    }
   }
   void progress(std::int64_t step, std::int64_t total) override {
     if (quiet_) return;
@@ -32,7 +44,7 @@ class Writer final : public SceneObserver {
  private:
   const OutputDir& dir_;
   VtkOptions vtk_;
-  bool quiet_;
+  bool csv_, quiet_;
 };
 
 std::string default_out(const std::string& scene) {
@@ -59,10 +71,21 @@ int run(const RunArgs& args) {
               << prepared.critical.dt_cr << " s), " << prepared.steps << " steps\n";
     return kExitOk;
   }
-  // Input is valid from here on: the output folder may be created.
+  // Input is valid from here on: the output folder may be created (and is removed again if
+  // the wave test's receivers turn out unusable).
   OutputDir out(args.out.empty() ? default_out(args.scene) : args.out);
-  Writer writer(out, vtk, args.quiet);
-  const SceneResult result = run_scene(prepared, &writer);
+  Writer writer(out, vtk, in.resolved["outputs"]["snapshot_csv"], args.quiet);
+  std::optional<WaveResult> wave;
+  if (in.wave) {
+    try {
+      wave = run_wave(WaveTest{prepared.scene, *in.wave}, &writer);
+    } catch (const InputError& e) {
+      std::vector<std::string> lines;
+      for (const auto& p : e.problems()) lines.push_back(args.scene + ": " + p);
+      throw InputError(lines);
+    }
+  }
+  const SceneResult result = wave ? wave->run : run_scene(prepared, &writer);
 
   const nlohmann::json prov = provenance("ddem run " + args.scene, {{"scene", args.scene}});
   nlohmann::json resolved = in.resolved;
@@ -82,6 +105,11 @@ int run(const RunArgs& args) {
     write_text_file(out.file("probes.csv"), probes_csv(result.probes));
   if (!result.energy.empty()) write_text_file(out.file("energy.csv"), energy_csv(result.energy));
   if (!writer.entries.empty()) write_pvd(out.file("snapshots.pvd"), writer.entries);
+  if (wave) {
+    nlohmann::json wj = wave_json(*wave);
+    wj["provenance"] = prov;
+    write_text_file(out.file("wave.json"), wj.dump(2) + "\n");
+  }
   out.commit();
 
   std::cout << "ddem run " << args.scene << " -> " << out.final_path() << "\n"
@@ -97,6 +125,16 @@ int run(const RunArgs& args) {
   if (result.final_energy)
     std::cout << "  energy initial " << result.initial_energy->total() << " J, final "
               << result.final_energy->total() << " J\n";
+  if (wave) {
+    const WavePrediction& p = wave->prediction;
+    std::cout << "  wave test (" << (p.component == Axis::y ? "shear" : "longitudinal")
+              << "): predicted c " << p.c << " m/s (strip moduli, rho " << p.bulk_density
+              << "), kinematic " << p.c_kinematic << " m/s\n";
+    for (const WaveEstimate& e : wave->estimates)
+      std::printf("    %-18s %-9s c = %9.2f +- %7.2f m/s  (%zu pairs)  error %+7.2f %%\n",
+                  std::string(to_string(e.estimator)).c_str(), e.bands ? "bands" : "particles",
+                  e.velocity.mean, e.velocity.stddev, e.velocity.n_valid, 100 * e.error);
+  }
   return kExitOk;
 }
 

@@ -198,6 +198,18 @@ SceneInput read_scene(const std::string& path) {
     sc.probes.push_back(Probe{{}, std::make_pair(pt[0].get<double>(), pt[1].get<double>())});
   sc.probe_every = p["every"];
 
+  if (j.contains("wave")) {
+    const json& w = j["wave"];
+    WaveReceivers rc;
+    rc.n_pairs = w["pairs"].get<std::size_t>();
+    rc.seed = w["seed"].get<std::uint64_t>();
+    if (w.contains("x_min")) rc.x_min = w["x_min"].get<double>();
+    if (w.contains("x_max")) rc.x_max = w["x_max"].get<double>();
+    if (w.contains("min_separation")) rc.min_separation = w["min_separation"].get<double>();
+    rc.band_half_width_rmax = w["band_half_width_rmax"];
+    in.wave = rc;
+  }
+
   const json& o = j["outputs"];
   for (const auto& st : o["snapshots"]) sc.snapshot_times.push_back(st);
   sc.energy_every = o["energy_every"];
@@ -246,6 +258,46 @@ json summary_json(const SceneResult& r) {
     s["energy_total_range"] = {lo, hi};
   }
   return s;
+}
+
+json wave_json(const WaveResult& w) {
+  const WavePrediction& p = w.prediction;
+  json estimates = json::array();
+  for (const WaveEstimate& e : w.estimates) {
+    json pairs = json::array();
+    for (const VelocityEstimate& v : e.velocity.pairs)
+      pairs.push_back({{"valid", v.valid}, {"c", v.c}, {"tau", v.tau}, {"distance", v.distance},
+                       {"reason", v.reason}});
+    estimates.push_back({{"estimator", to_string(e.estimator)},
+                         {"receivers", e.bands ? "bands" : "particles"},
+                         {"c", e.velocity.mean},
+                         {"stddev", e.velocity.stddev},
+                         {"n_valid", e.velocity.n_valid},
+                         {"error", e.error},
+                         {"error_kinematic", e.error_kinematic},
+                         {"pairs", pairs}});
+  }
+  json pairs = json::array();
+  for (std::size_t k = 0; k < w.pairs.pairs.size(); ++k) {
+    const ReceiverPair& rp = w.pairs.pairs[k];
+    pairs.push_back({{"x_a", rp.x_a}, {"y_a", rp.y_a}, {"x_b", rp.x_b}, {"y_b", rp.y_b},
+                     {"band_particles_a", w.bands[2 * k].size()},
+                     {"band_particles_b", w.bands[2 * k + 1].size()}});
+  }
+  return {{"wave", p.component == Axis::y ? "shear" : "longitudinal"},
+          {"prediction",
+           {{"c", p.c},
+            {"modulus", p.modulus},
+            {"modulus_name", p.component == Axis::y ? "C66" : "C11"},
+            {"bulk_density", p.bulk_density},
+            {"c_kinematic", p.c_kinematic},
+            {"c_eq1_with_plane_stress_E_nu", p.c_eq1_plane_stress},
+            {"plane_strain", {{"E", p.readings.plane_strain.E}, {"nu", p.readings.plane_strain.nu}}},
+            {"plane_stress", {{"E", p.readings.plane_stress.E}, {"nu", p.readings.plane_stress.nu}}},
+            {"source", "strip between prescribed end layers (static)"}}},
+          {"estimates", estimates},
+          {"receiver_pairs", pairs},
+          {"duration", w.duration}};
 }
 
 std::string probes_csv(const ProbeHistory& h) {

@@ -11,11 +11,13 @@
 #include <nlohmann/json.hpp>
 
 #include "experiment/scene.hpp"
+#include "experiment/wave.hpp"
 
 namespace ddem {
 
 struct SceneInput {
   Scene scene;
+  std::optional<WaveReceivers> wave;  ///< present: the scene is a wave test
   nlohmann::json resolved;  ///< the scene with every default filled in
   std::string path;
 };
@@ -27,6 +29,9 @@ SceneInput read_scene(const std::string& path);
 
 /// Summary of a run (steps, dt, dt_cr, energies, wall time, particle-steps per second, ...).
 nlohmann::json summary_json(const SceneResult& result);
+
+/// The wave test's measurements and prediction.
+nlohmann::json wave_json(const WaveResult& result);
 
 /// CSV texts: "t,<probe>_ux,..." and "t,kinetic,rotational,normal,tangential,total".
 std::string probes_csv(const ProbeHistory& history);

@@ -1,0 +1,150 @@
+#include "experiment/wave.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.hpp"
+#include "experiment/elastic_constants.hpp"
+
+namespace ddem {
+namespace {
+
+const CosinePulse* find_pulse(const Scene& s) {
+  for (const Field& f : s.initial_displacement)
+    if (const auto* p = std::get_if<CosinePulse>(&f)) return p;
+  return nullptr;
+}
+
+double eq1(Axis component, const YoungPoisson& r, double rho) {
+  return component == Axis::y
+             ? std::sqrt(r.E / (2 * (1 + r.nu) * rho))
+             : std::sqrt(r.E * (1 - r.nu) / ((1 + r.nu) * (1 - 2 * r.nu) * rho));
+}
+
+}  // namespace
+
+WavePrediction predict_wave(const Sample& sample, const Material& material, Axis component) {
+  WavePrediction p;
+  p.component = component;
+  p.bulk_density = compute_stats(sample).bulk_density(material.rho_p);
+  const StripModuli sm = strip_moduli(sample, material);
+  p.modulus = component == Axis::y ? sm.c66 : sm.c11;
+  p.c = std::sqrt(p.modulus / p.bulk_density);
+  p.readings = sm.isotropic;
+  const ElasticModuli k = kinematic_estimate(sample, material);
+  p.c_kinematic = std::sqrt((component == Axis::y ? k.c66 : k.c11) / p.bulk_density);
+  p.c_eq1_plane_stress = eq1(component, sm.isotropic.plane_stress, p.bulk_density);
+  return p;
+}
+
+WaveResult run_wave(const WaveTest& test, SceneObserver* observer) {
+  const Scene& base = test.scene;
+  const CosinePulse* pulse = find_pulse(base);
+  if (!pulse) throw InputError("/initial/displacement: a wave test needs a pulse field");
+  const Box& box = base.sample.box;
+  if (box.periodic_x || !box.periodic_y)
+    throw InputError("/sample: a wave test needs a strip walled in x and periodic in y");
+
+  WaveResult out;
+  out.prediction = predict_wave(base.sample, base.material, pulse->component);
+  const double c = out.prediction.c, len = pulse->wavelength;
+  double rmax = 0;
+  for (const double r : base.sample.r) rmax = std::max(rmax, r);
+  const double x_right = box.xhi;
+  const double x_lo = test.receivers.x_min.value_or(pulse->x_start + 0.5 * len);
+  const double x_hi = test.receivers.x_max.value_or(x_right - 0.5 * len);
+  if (!(x_hi > x_lo))
+    throw InputError("/wave/receivers: no room for receivers between " + std::to_string(x_lo) +
+                     " and " + std::to_string(x_hi) + " m (the strip must exceed the wavelength)");
+
+  // Receiver pairs among the free particles.
+  std::vector<double> cx, cy;
+  std::vector<std::int32_t> cid;
+  std::vector<std::uint8_t> fixed(base.sample.size(), 0);
+  for (const auto f : base.sample.fixed) fixed[static_cast<std::size_t>(f)] = 1;
+  for (std::size_t i = 0; i < base.sample.size(); ++i)
+    if (!fixed[i] && base.sample.x[i] >= x_lo && base.sample.x[i] <= x_hi) {
+      cx.push_back(base.sample.x[i]);
+      cy.push_back(base.sample.y[i]);
+      cid.push_back(static_cast<std::int32_t>(i));
+    }
+  PairSelectionOptions po;
+  po.n_pairs = test.receivers.n_pairs;
+  po.max_separation = x_hi - x_lo;
+  po.min_separation = test.receivers.min_separation.value_or(0.25 * po.max_separation);
+  po.y_min = box.ylo;
+  po.height = box.ly();
+  po.seed = test.receivers.seed;
+  out.pairs = select_pairs(cx, cy, po);
+  if (!out.pairs.valid) throw InputError("/wave/receivers: " + out.pairs.reason);
+
+  // Probes: the pair particles, then every band's members.
+  Scene scene = base;
+  scene.probes.clear();
+  std::vector<std::int32_t> probes;
+  auto probe_index = [&](std::int32_t particle) {
+    const auto it = std::find(probes.begin(), probes.end(), particle);
+    if (it != probes.end()) return static_cast<std::size_t>(it - probes.begin());
+    probes.push_back(particle);
+    return probes.size() - 1;
+  };
+  const double half = test.receivers.band_half_width_rmax * rmax;
+  std::vector<std::size_t> pair_probe;                 // [2k], [2k+1]: a, b of pair k
+  std::vector<std::vector<std::size_t>> band_probes;  // same layout
+  for (const ReceiverPair& rp : out.pairs.pairs)
+    for (const std::size_t cand : {rp.a, rp.b}) {
+      pair_probe.push_back(probe_index(cid[cand]));
+      std::vector<std::size_t> members;
+      std::vector<std::int32_t> ids;
+      for (std::size_t i = 0; i < base.sample.size(); ++i)
+        if (!fixed[i] && std::abs(base.sample.x[i] - cx[cand]) <= half) {
+          members.push_back(probe_index(static_cast<std::int32_t>(i)));
+          ids.push_back(static_cast<std::int32_t>(i));
+        }
+      band_probes.push_back(members);
+      out.bands.push_back(ids);
+    }
+  for (const auto p : probes) scene.probes.push_back(Probe{p, {}});
+  scene.probe_every = 1;
+
+  // Duration: the pulse's tail past the farthest receiver at 1/1.3 of the predicted speed,
+  // unless the scene says otherwise.
+  double x_far = 0;
+  for (const ReceiverPair& rp : out.pairs.pairs) x_far = std::max(x_far, rp.x_b);
+  if (!scene.duration && !scene.steps) scene.duration = 1.3 * (x_far - pulse->x_start + 0.5 * len) / c;
+  out.duration = scene.duration ? *scene.duration : 0;
+
+  PreparedScene prepared = prepare_scene(std::move(scene));
+  out.run = run_scene(prepared, observer);
+  if (!out.duration) out.duration = static_cast<double>(out.run.steps) * out.run.dt;
+
+  // Estimates.
+  const std::size_t q = pulse->component == Axis::y ? 1 : 0;  // uy or ux
+  const ProbeHistory& h = out.run.probes;
+  for (const bool bands : {false, true}) {
+    std::vector<PairSignals> signals;
+    for (std::size_t k = 0; k < out.pairs.pairs.size(); ++k) {
+      const ReceiverPair& rp = out.pairs.pairs[k];
+      auto series = [&](std::size_t end) {
+        return bands ? band_average(h, band_probes[2 * k + end], q)
+                     : probe_series(h, pair_probe[2 * k + end], q);
+      };
+      signals.push_back(PairSignals{make_signal(h.time, series(0)), make_signal(h.time, series(1)),
+                                    rp.x_a, rp.x_b});
+    }
+    for (const Estimator e :
+         {Estimator::kPeakToPeak, Estimator::kCrossCorrelation, Estimator::kFirstArrival}) {
+      WaveEstimate we;
+      we.estimator = e;
+      we.bands = bands;
+      we.velocity = average_velocity(e, signals, test.receivers.estimator);
+      we.error = we.velocity.valid ? we.velocity.mean / c - 1 : NAN;
+      we.error_kinematic =
+          we.velocity.valid ? we.velocity.mean / out.prediction.c_kinematic - 1 : NAN;
+      out.estimates.push_back(we);
+    }
+  }
+  return out;
+}
+
+}  // namespace ddem

@@ -1,0 +1,83 @@
+#pragma once
+// The wave test (design.md §5, the seed paper's experiment): a strip walled in x and periodic in
+// y, the seed's cosine pulse as initial displacement (y: shear wave, x: longitudinal), the right
+// edge fixed, no damping; receivers pick up the pulse, estimators measure its speed, and the
+// continuum predicts it from the strip's own moduli and bulk density.
+//
+// Pulse kinematics (d'Alembert with the free left edge): the initial half bump
+// A (cos(2 pi x / L) + 1), 0 <= x - x0 <= L/2, becomes one right-going raised-cosine pulse of
+// width L and peak A, its peak at x0 + c t, fully formed once c t >= L/2. It reflects (inverted)
+// at the fixed right edge x_R. So the receivers sit in [x0 + L/2, x_R - L/2] by default, where
+// the incident pulse has formed and passes before its reflection returns, and the run lasts
+// until the pulse's tail has passed the farthest receiver (with a 30 % margin on the predicted
+// speed, never past the moment the reflection's front reaches that receiver at the predicted
+// speed plus the margin).
+//
+// Receivers: n pairs of single particles chosen by measure/velocity.hpp's select_pairs (seeded,
+// spread over heights and distances, as the seed paper did), and the same x positions as band
+// receivers: the mean over all particles within band_half_width of that x across the height.
+// Every estimator is reported for both.
+//
+// Prediction: rho c_s^2 = C66 and rho c_l^2 = C11 of the strip between prescribed end layers
+// (experiment/elastic_constants.hpp strip_moduli; design.md §1: in the plane-strain reading the
+// seed's Eq. 1 gives exactly these, and so does the plane-stress reading with the 2D formulas),
+// rho = rho_p (1 - n); beside it the kinematic (uniform-strain) estimate's speed, and, as the
+// pitfall to avoid, Eq. 1 fed with the plane-stress E and nu.
+#include <string>
+#include <vector>
+
+#include "experiment/elastic_constants.hpp"
+#include "experiment/scene.hpp"
+#include "measure/velocity.hpp"
+
+namespace ddem {
+
+struct WaveReceivers {
+  std::size_t n_pairs = 4;
+  std::uint64_t seed = 1;
+  std::optional<double> x_min, x_max;       ///< receiver range (m); defaults above
+  std::optional<double> min_separation;     ///< m; default (x_max - x_min) / 4
+  double band_half_width_rmax = 1.0;        ///< band half width in units of the largest radius
+  EstimatorOptions estimator;
+};
+
+struct WaveTest {
+  Scene scene;  ///< its first CosinePulse displacement field is the pulse; duration optional
+  WaveReceivers receivers;
+};
+
+struct WaveEstimate {
+  Estimator estimator = Estimator::kPeakToPeak;
+  bool bands = false;          ///< band receivers (else single particles)
+  VelocityAverage velocity;
+  double error = 0;            ///< mean / predicted - 1 (strip moduli)
+  double error_kinematic = 0;  ///< mean / kinematic - 1
+};
+
+struct WavePrediction {
+  Axis component = Axis::y;
+  double bulk_density = 0;  ///< rho_p (1 - n), kg/m^3
+  double modulus = 0;       ///< C66 (shear) or C11 (longitudinal) of the strip (Pa)
+  double c = 0;             ///< sqrt(modulus / rho): the continuum prediction (m/s)
+  double c_kinematic = 0;   ///< from the kinematic estimate (m/s)
+  double c_eq1_plane_stress = 0;  ///< the seed's Eq. 1 fed with plane-stress E, nu (a pitfall)
+  PlaneReadings readings;   ///< the strip's E, nu (isotropic from C11, C66)
+};
+
+struct WaveResult {
+  WavePrediction prediction;
+  std::vector<WaveEstimate> estimates;  ///< every estimator, particles then bands
+  PairSelection pairs;
+  std::vector<std::vector<std::int32_t>> bands;  ///< particles of each band receiver (per pair: a, b)
+  SceneResult run;
+  double duration = 0;
+};
+
+/// The continuum prediction for a strip sample (walled in x, periodic in y).
+WavePrediction predict_wave(const Sample& sample, const Material& material, Axis component);
+
+/// Prepares (receivers, duration, probes) and runs the wave test; InputError for an unusable
+/// setup (no pulse, sample not a strip, no admissible receiver pairs).
+WaveResult run_wave(const WaveTest& test, SceneObserver* observer = nullptr);
+
+}  // namespace ddem

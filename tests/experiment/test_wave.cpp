@@ -1,0 +1,81 @@
+// The wave test (experiment/wave.hpp): measured speeds against the closed forms of a hexagonal
+// lattice and against a random sample's own continuum prediction.
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "approx.hpp"
+#include "experiment/wave.hpp"
+#include "io/sample_json.hpp"
+#include "sample/hex_lattice.hpp"
+
+using namespace ddem;
+
+namespace {
+WaveTest wave_test(Sample sample, double kt_over_kn, Axis component, double amplitude,
+                   double wavelength) {
+  WaveTest t;
+  t.scene.sample = std::move(sample);
+  t.scene.material.kn = 1e10;
+  t.scene.material.kt = kt_over_kn * 1e10;
+  t.scene.material.rho_p = 2000;
+  t.scene.fixed_edges = {Edge::right};
+  t.scene.edge_tolerance = 1e-6;
+  t.scene.initial_displacement = {CosinePulse{component, amplitude, wavelength, 0.0}};
+  return t;
+}
+}  // namespace
+
+TEST_CASE("wave test on a hexagonal strip: c_s and c_l within 1 % of the lattice closed forms") {
+  const double r = 1e-4;
+  HexLatticeParams p;
+  p.radius = r;
+  p.nx = 200;
+  p.ny = 8;
+  p.periodicity = HexPeriodicity::y_only;
+  const Sample strip = make_hex_lattice(p);
+  // Lattice density and moduli (design.md §4): rho = rho_p pi / (2 sqrt 3),
+  // rho c_s^2 = mu = (sqrt3/4)(kn + kt), rho c_l^2 = K + mu = (sqrt3/2) kn + mu.
+  const double rho = 2000 * M_PI / (2 * std::sqrt(3.0));
+  for (const double a : {0.0, 0.5, 1.0})
+    for (const Axis component : {Axis::y, Axis::x}) {
+      const double mu = std::sqrt(3.0) / 4 * (1 + a) * 1e10;
+      const double modulus = component == Axis::y ? mu : std::sqrt(3.0) / 2 * 1e10 + mu;
+      const double exact = std::sqrt(modulus / rho);
+      // 50 spacings (2R) per wavelength (the issue asks for at least 40): lattice dispersion
+      // at this resolution is ~0.1 % (design.md §4: 1.6 % at 10 spacings, scaling as 1/N^2).
+      const WaveResult w = run_wave(wave_test(strip, a, component, 1e-7, 50 * 2 * r));
+      for (const WaveEstimate& e : w.estimates) {
+        INFO("kt/kn = " << a << ", " << (component == Axis::y ? "shear" : "longitudinal") << ", "
+                        << to_string(e.estimator) << (e.bands ? " (bands)" : " (particles)")
+                        << ": c = " << e.velocity.mean << ", exact " << exact);
+        REQUIRE(e.velocity.n_valid == 4);
+        REQUIRE_CLOSE(e.velocity.mean, exact, 0.01);
+      }
+    }
+}
+
+TEST_CASE("wave test on the seed sample: c_s within 3 % of the sample's own continuum "
+          "prediction for kt/kn >= 0.2") {
+  const Sample seed = read_sample_json(std::string(DDEM_SHARED_DIR) + "/data/seed682.json");
+  for (const double a : {0.0, 0.1, 0.2, 0.4, 0.6, 0.8, 1.0}) {
+    WaveTest t = wave_test(seed, a, Axis::y, 1e-5, 0.01);
+    t.scene.fixed_edges.clear();  // the seed file carries its fixed right edge
+    const WaveResult w = run_wave(t);
+    for (const WaveEstimate& e : w.estimates) {
+      INFO("kt/kn = " << a << ", " << to_string(e.estimator) << (e.bands ? " (bands)" : " (particles)")
+                      << ": c_s = " << e.velocity.mean << " +- " << e.velocity.stddev
+                      << ", predicted " << w.prediction.c << ", error " << e.error);
+      REQUIRE(e.velocity.n_valid == 4);
+      if (a >= 0.2) {
+        // 3 % (the issue's bound): the strip is only ~9 wavelengths of disorder deep, so the
+        // pulse sees a few-% spread of local stiffness; the band receivers average it out.
+        REQUIRE(std::abs(e.error) < 0.03);
+      } else {
+        // kt/kn = 0 and 0.1: reported, not bounded (the network is soft and non-affine; single
+        // particle receivers scatter by up to 10 %).
+        WARN("kt/kn = " << a << ", " << to_string(e.estimator)
+                        << (e.bands ? " (bands)" : " (particles)") << ": error " << e.error);
+      }
+    }
+  }
+}
