@@ -7,6 +7,7 @@
 // the Gershgorin bound's step so that building the 1e6 case stays cheap.
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 #include "cli/commands.hpp"
@@ -99,6 +100,8 @@ int bench(const BenchArgs& a) {
   if (!a.out.empty()) {
     nlohmann::json doc = {{"benchmark", rows},
                           {"provenance", provenance("ddem bench", {{"seed_sample", a.seed_sample}})}};
+    const std::filesystem::path parent = std::filesystem::path(a.out).parent_path();
+    if (!parent.empty()) std::filesystem::create_directories(parent);
     write_text_file(a.out, doc.dump(2) + "\n");
   }
   return kExitOk;

@@ -160,6 +160,7 @@ SceneInput read_scene(const std::string& path) {
   sc.material.rho_p = m["rho_p"];
   sc.material.thickness = m["thickness"];
   sc.material.plane = *parse_plane(m["plane"].get<std::string>());
+  sc.material.kinematics = *parse_kinematics(m["kinematics"].get<std::string>());
   if (sc.material.model == Model::ddem) {
     sc.material.ep = m.contains("ep") ? m["ep"].get<double>()
                                       : sc.material.kn / m["kn_over_ep"].get<double>();

@@ -107,6 +107,37 @@ inline BondResponse bond_tangential(double dx, double dy, double r0, double kn, 
   return b;
 }
 
+/// Small-strain (geometrically linear) bond: the kinematics linearised about the rest state,
+///   h = -du.n0,  u_t = du.t0 - a_i theta_i - a_j theta_j   (du: displacement of the image of j
+/// minus that of i), plus the DDEM strain terms with n0; forces f_i = -F_n n0 + F_t t0,
+/// M = F_t a. Exactly linear, so the leapfrog conserves its discrete energy exactly; not
+/// objective under finite rotations (use the finite law for those).
+template <bool kTangential, bool kStrain = false>
+inline BondResponse bond_small_strain(double dux, double duy, double kn, double kt,
+                                      const TangentialRest& rest, double thi, double thj,
+                                      const EndStrains& st = {}) {
+  BondResponse b;
+  const double nx = rest.n0x, ny = rest.n0y;
+  b.nx = nx;
+  b.ny = ny;
+  b.h = -(dux * nx + duy * ny);
+  if constexpr (kStrain) b.h += st.ri * strain_nn(nx, ny, st.ei) + st.rj * strain_nn(nx, ny, st.ej);
+  const double fn = kn * b.h;
+  b.fx = -fn * nx;
+  b.fy = -fn * ny;
+  if constexpr (kTangential) {
+    b.ut = -dux * ny + duy * nx - rest.ai * thi - rest.aj * thj;  // t0 = (-ny, nx)
+    if constexpr (kStrain)
+      b.ut -= st.ri * strain_tn(nx, ny, st.ei) + st.rj * strain_tn(nx, ny, st.ej);
+    const double ft = kt * b.ut;
+    b.fx -= ft * ny;
+    b.fy += ft * nx;
+    b.mi = ft * rest.ai;
+    b.mj = ft * rest.aj;
+  }
+  return b;
+}
+
 /// Strain energy of a bond (J per unit thickness times the thickness folded into kn, kt).
 inline double bond_energy(const BondResponse& b, double kn, double kt) {
   return 0.5 * (kn * b.h * b.h + kt * b.ut * b.ut);

@@ -10,6 +10,8 @@ constexpr std::array<std::pair<Model, std::string_view>, 2> kModels{{
     {Model::dem, "dem"}, {Model::ddem, "ddem"}}};
 constexpr std::array<std::pair<Plane, std::string_view>, 2> kPlanes{{
     {Plane::plane_strain, "plane_strain"}, {Plane::plane_stress, "plane_stress"}}};
+constexpr std::array<std::pair<Kinematics, std::string_view>, 2> kKinematics{{
+    {Kinematics::finite, "finite"}, {Kinematics::small_strain, "small_strain"}}};
 constexpr std::array<std::pair<StrainScheme, std::string_view>, 3> kSchemes{{
     {StrainScheme::block_jacobi, "block_jacobi"},
     {StrainScheme::relaxed, "relaxed"},
@@ -43,6 +45,9 @@ double Material::inertia(double r) const { return 0.5 * mass(r) * r * r; }
 
 std::string_view to_string(Model m) { return name_of(kModels, m); }
 std::string_view to_string(Plane p) { return name_of(kPlanes, p); }
+std::string_view to_string(Kinematics k) { return name_of(kKinematics, k); }
+std::optional<Kinematics> parse_kinematics(std::string_view s) { return value_of(kKinematics, s); }
+std::vector<std::string> kinematics_names() { return names_of(kKinematics); }
 std::string_view to_string(StrainScheme s) { return name_of(kSchemes, s); }
 std::string_view to_string(ParticleArea a) { return name_of(kAreas, a); }
 std::optional<StrainScheme> parse_strain_scheme(std::string_view s) { return value_of(kSchemes, s); }

@@ -21,6 +21,11 @@ enum class Plane { plane_strain, plane_stress };
 /// DDEM strain update scheme (physics/ddem.hpp, design.md §3 item 4).
 enum class StrainScheme { block_jacobi, relaxed, lagged };
 
+/// Bond kinematics (physics/bond_law.hpp): finite (geometrically exact, objective under any
+/// rotation) or small_strain (linearised about the reference configuration: exactly linear,
+/// cheaper, not objective under finite rotations).
+enum class Kinematics { finite, small_strain };
+
 /// Area that normalises a DDEM particle's stress: its own (pi r^2 t) or that over (1 - n).
 enum class ParticleArea { particle, porosity_scaled };
 
@@ -31,6 +36,7 @@ struct Material {
   double rho_p = 0;      ///< particle density (kg/m^3), > 0
   double thickness = 1;  ///< out-of-plane thickness t (m), > 0
   Plane plane = Plane::plane_strain;
+  Kinematics kinematics = Kinematics::finite;
   // DDEM only (model == ddem)
   double ep = 0;    ///< particle Young's modulus (Pa), > 0
   double nu_p = 0;  ///< particle Poisson's ratio, in [0, 0.5]
@@ -46,6 +52,9 @@ struct Material {
 // Enum <-> string conversions: the one place that lists the valid names.
 std::string_view to_string(Model m);
 std::string_view to_string(Plane p);
+std::string_view to_string(Kinematics k);
+std::optional<Kinematics> parse_kinematics(std::string_view s);
+std::vector<std::string> kinematics_names();
 std::string_view to_string(StrainScheme s);
 std::string_view to_string(ParticleArea a);
 std::optional<Model> parse_model(std::string_view s);

@@ -7,13 +7,14 @@
 namespace ddem {
 namespace {
 
-template <bool kRotation, bool kStrain, bool kDamping>
+template <bool kSmall, bool kRotation, bool kStrain, bool kDamping>
 class Kernel final : public Stepper {
  public:
   Kernel(System& s, const StepperOptions& o, const Features& f) : s_(s), opt_(o), features_(f) {}
 
   std::string kernel() const override {
     std::string name = kRotation ? "translation+rotation" : "translation";
+    if (kSmall) name = "small_strain:" + name;
     if (kStrain) name += "+strain";
     if (kDamping) name += "+local_damping";
     return name;
@@ -108,8 +109,10 @@ class Kernel final : public Stepper {
         if constexpr (kDamping) g = damped(g, om[i], alpha);
         om[i] += dt * g * ii[i];
         th[i] += dt * om[i];
-        c[i] = std::cos(th[i]);
-        sn[i] = std::sin(th[i]);
+        if constexpr (!kSmall) {  // the finite law rotates the bond's rest direction
+          c[i] = std::cos(th[i]);
+          sn[i] = std::sin(th[i]);
+        }
         tq[i] = 0.0;
       }
     }
@@ -137,19 +140,37 @@ class Kernel final : public Stepper {
     [[maybe_unused]] const double* __restrict eps = s_.strain.data();
     [[maybe_unused]] double* __restrict tau = s_.tau.data();
     [[maybe_unused]] const double* __restrict rad = s_.r.data();
+    [[maybe_unused]] const double* __restrict x0 = s_.x0.data();
+    [[maybe_unused]] const double* __restrict y0 = s_.y0.data();
+    [[maybe_unused]] const double* __restrict th = s_.theta.data();
+    // Image displacement of the periodic cell: (I + G) L - L.
+    [[maybe_unused]] const double g1x = a1x - s_.box.lx(), g2y = a2y - s_.box.ly();
     for (std::size_t b = 0; b < nb; ++b) {
       const std::int32_t i = bi[b], j = bj[b];
-      const double dx = x[j] - x[i] + ix[b] * a1x + iy[b] * a2x;
-      const double dy = y[j] - y[i] + ix[b] * a1y + iy[b] * a2y;
       EndStrains st;
       if constexpr (kStrain) st = EndStrains{eps + 3 * i, eps + 3 * j, rad[i], rad[j]};
       BondResponse f;
-      if constexpr (kRotation) {
-        f = bond_tangential<kStrain>(dx, dy, r0[b], kn, kt, rest[b], ct[i], sn[i], ct[j], sn[j], st);
-        tq[i] += f.mi;
-        tq[j] += f.mj;
+      if constexpr (kSmall) {
+        const double dux = x[j] - x0[j] - x[i] + x0[i] + ix[b] * g1x + iy[b] * a2x;
+        const double duy = y[j] - y0[j] - y[i] + y0[i] + ix[b] * a1y + iy[b] * g2y;
+        if constexpr (kRotation) {
+          f = bond_small_strain<true, kStrain>(dux, duy, kn, kt, rest[b], th[i], th[j], st);
+          tq[i] += f.mi;
+          tq[j] += f.mj;
+        } else {
+          f = bond_small_strain<false, kStrain>(dux, duy, kn, kt, rest[b], 0.0, 0.0, st);
+        }
       } else {
-        f = bond_normal<kStrain>(dx, dy, r0[b], kn, st);
+        const double dx = x[j] - x[i] + ix[b] * a1x + iy[b] * a2x;
+        const double dy = y[j] - y[i] + ix[b] * a1y + iy[b] * a2y;
+        if constexpr (kRotation) {
+          f = bond_tangential<kStrain>(dx, dy, r0[b], kn, kt, rest[b], ct[i], sn[i], ct[j], sn[j],
+                                       st);
+          tq[i] += f.mi;
+          tq[j] += f.mj;
+        } else {
+          f = bond_normal<kStrain>(dx, dy, r0[b], kn, st);
+        }
       }
       fx[i] += f.fx;
       fy[i] += f.fy;
@@ -168,16 +189,21 @@ class Kernel final : public Stepper {
   Features features_;
 };
 
-template <bool kRotation, bool kStrain>
+// Dispatch, once per stepper: one branch per compiled axis.
+template <bool kSmall, bool kRotation, bool kStrain>
 std::unique_ptr<Stepper> pick_damping(System& s, const StepperOptions& o, const Features& f) {
-  if (f.local_damping) return std::make_unique<Kernel<kRotation, kStrain, true>>(s, o, f);
-  return std::make_unique<Kernel<kRotation, kStrain, false>>(s, o, f);
+  if (f.local_damping) return std::make_unique<Kernel<kSmall, kRotation, kStrain, true>>(s, o, f);
+  return std::make_unique<Kernel<kSmall, kRotation, kStrain, false>>(s, o, f);
 }
-
-template <bool kRotation>
+template <bool kSmall, bool kRotation>
 std::unique_ptr<Stepper> pick_strain(System& s, const StepperOptions& o, const Features& f) {
-  if (f.strain) return pick_damping<kRotation, true>(s, o, f);
-  return pick_damping<kRotation, false>(s, o, f);
+  if (f.strain) return pick_damping<kSmall, kRotation, true>(s, o, f);
+  return pick_damping<kSmall, kRotation, false>(s, o, f);
+}
+template <bool kSmall>
+std::unique_ptr<Stepper> pick_rotation(System& s, const StepperOptions& o, const Features& f) {
+  if (f.rotation) return pick_strain<kSmall, true>(s, o, f);
+  return pick_strain<kSmall, false>(s, o, f);
 }
 
 // Block-Jacobi sweeps with the configuration held: the strains of a static equilibrium.
@@ -208,6 +234,7 @@ void equilibrate_strains(System& s, Stepper& stepper) {
 
 Features required_features(const System& system, const StepperOptions& options) {
   Features f;
+  f.small_strain = system.small_strain();
   f.rotation = system.has_rotation();
   f.strain = system.has_strain();
   f.local_damping = options.local_damping > 0;
@@ -221,6 +248,8 @@ std::unique_ptr<Stepper> make_stepper(System& system, const StepperOptions& opti
 std::unique_ptr<Stepper> make_stepper(System& system, const StepperOptions& options,
                                       const Features& features) {
   const Features need = required_features(system, options);
+  if (features.small_strain != need.small_strain)
+    throw std::logic_error("make_stepper: the kinematics kernel must match the system's");
   if ((need.rotation && !features.rotation) || (need.strain && !features.strain) ||
       (need.local_damping && !features.local_damping))
     throw std::logic_error("make_stepper: features lack what the system requires");
@@ -233,8 +262,9 @@ std::unique_ptr<Stepper> make_stepper(System& system, const StepperOptions& opti
     throw std::logic_error("make_stepper: local damping must be in [0, 1)");
   system.dt = options.dt;
 
-  std::unique_ptr<Stepper> stepper = features.rotation ? pick_strain<true>(system, options, features)
-                                                       : pick_strain<false>(system, options, features);
+  std::unique_ptr<Stepper> stepper = features.small_strain
+                                         ? pick_rotation<true>(system, options, features)
+                                         : pick_rotation<false>(system, options, features);
   if (features.strain) equilibrate_strains(system, *stepper);
   // Full-step velocities in, half-step velocities out: v_{-1/2} = v_0 - dt/2 f_0 / m.
   stepper->compute_forces();

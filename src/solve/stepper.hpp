@@ -16,9 +16,10 @@
 
 namespace ddem {
 
-/// The compiled axes. Kept small on purpose: rotation (kt > 0), DDEM particle strains, and
-/// damping (quasi-static runs).
+/// The compiled axes. Kept small on purpose: kinematics (finite or small strain), rotation
+/// (kt > 0), DDEM particle strains, and damping (quasi-static runs).
 struct Features {
+  bool small_strain = false;   ///< geometrically linear bond kinematics (physics/bond_law.hpp)
   bool rotation = false;       ///< disc rotations and tangential bond forces
   bool strain = false;         ///< DDEM particle strains (physics/ddem.hpp)
   bool local_damping = false;  ///< Cundall's non-viscous local damping

@@ -10,6 +10,7 @@ System::System(const Sample& sample, const Material& material)
   const std::size_t n = r.size();
   kn = material.kn * material.thickness;
   kt = material.kt * material.thickness;
+  kinematics = material.kinematics;
   mass.resize(n);
   inv_mass.resize(n);
   fixed.assign(n, 0);
@@ -41,6 +42,15 @@ System::System(const Sample& sample, const Material& material)
   }
   set_cell(CellGradient{});
 
+  if (kt > 0 || small_strain()) {
+    rest.resize(nb);
+    for (std::size_t b = 0; b < nb; ++b) {
+      double nx, ny;
+      rest_direction(b, nx, ny);
+      const double ri = r[static_cast<std::size_t>(bi[b])], rj = r[static_cast<std::size_t>(bj[b])];
+      rest[b] = TangentialRest{nx, ny, contact_arm_i(ri, rj, r0[b]), contact_arm_j(ri, rj, r0[b])};
+    }
+  }
   if (kt > 0) {
     theta.assign(n, 0.0);
     omega.assign(n, 0.0);
@@ -50,13 +60,6 @@ System::System(const Sample& sample, const Material& material)
     inv_inertia.resize(n);
     for (std::size_t i = 0; i < n; ++i)
       inv_inertia[i] = fixed[i] ? 0.0 : 1.0 / material.inertia(r[i]);
-    rest.resize(nb);
-    for (std::size_t b = 0; b < nb; ++b) {
-      double nx, ny;
-      rest_direction(b, nx, ny);
-      const double ri = r[static_cast<std::size_t>(bi[b])], rj = r[static_cast<std::size_t>(bj[b])];
-      rest[b] = TangentialRest{nx, ny, contact_arm_i(ri, rj, r0[b]), contact_arm_j(ri, rj, r0[b])};
-    }
   }
 
   thickness = material.thickness;
@@ -109,9 +112,19 @@ void System::set_cell(const CellGradient& g) {
 }
 
 BondResponse System::evaluate_bond(std::size_t b) const {
+  const auto i = static_cast<std::size_t>(bi[b]), j = static_cast<std::size_t>(bj[b]);
+  if (small_strain()) {
+    double dux, duy;
+    relative_displacement(b, dux, duy);
+    const double thi = has_rotation() ? theta[i] : 0.0, thj = has_rotation() ? theta[j] : 0.0;
+    if (has_strain()) {
+      const EndStrains st{&strain[3 * i], &strain[3 * j], r[i], r[j]};
+      return bond_small_strain<true, true>(dux, duy, kn, kt, rest[b], thi, thj, st);
+    }
+    return bond_small_strain<true>(dux, duy, kn, kt, rest[b], thi, thj);
+  }
   double dx, dy;
   branch(b, dx, dy);
-  const auto i = static_cast<std::size_t>(bi[b]), j = static_cast<std::size_t>(bj[b]);
   if (has_strain()) {
     const EndStrains st{&strain[3 * i], &strain[3 * j], r[i], r[j]};
     if (!has_rotation()) return bond_normal<true>(dx, dy, r0[b], kn, st);

@@ -32,6 +32,7 @@ struct System {
   std::size_t n_bonds() const { return bi.size(); }
   bool has_rotation() const { return !theta.empty(); }
   bool has_strain() const { return !strain.empty(); }
+  bool small_strain() const { return kinematics == Kinematics::small_strain; }
   double bytes_per_particle() const;
 
   // Reference configuration and constants
@@ -40,6 +41,7 @@ struct System {
   std::vector<double> mass, inv_mass;  ///< inv_mass = 0 for fixed particles
   std::vector<std::uint8_t> fixed;     ///< 1 where held at the reference position
   double kn = 0, kt = 0;               ///< bond stiffnesses times thickness (N/m)
+  Kinematics kinematics = Kinematics::finite;
 
   // Particle state (translation)
   std::vector<double> x, y, vx, vy, fx, fy;
@@ -64,7 +66,14 @@ struct System {
   std::vector<std::int32_t> bi, bj;
   std::vector<std::int8_t> img_x, img_y;
   std::vector<double> r0;
-  std::vector<TangentialRest> rest;  ///< only when kt > 0
+  std::vector<TangentialRest> rest;  ///< when kt > 0 or small-strain kinematics
+
+  /// Displacement of the image of j minus that of i (small-strain kinematics).
+  void relative_displacement(std::size_t b, double& dux, double& duy) const {
+    const auto i = bi[b], j = bj[b];
+    dux = x[j] - x0[j] - x[i] + x0[i] + img_x[b] * (a1x - box.lx()) + img_y[b] * a2x;
+    duy = y[j] - y0[j] - y[i] + y0[i] + img_x[b] * a1y + img_y[b] * (a2y - box.ly());
+  }
 
   // Periodic cell: image vectors a1 = (I + G)(Lx, 0), a2 = (I + G)(0, Ly)
   CellGradient cell;

@@ -15,11 +15,12 @@ using namespace ddem;
 
 namespace {
 Sample seed_sample() { return read_sample_json(std::string(DDEM_SHARED_DIR) + "/data/seed682.json"); }
-Material material(double a) {
+Material material(double a, Kinematics k = Kinematics::finite) {
   Material m;
   m.kn = 1e10;
   m.kt = a * m.kn;
   m.rho_p = 2000;
+  m.kinematics = k;
   return m;
 }
 }  // namespace
@@ -67,6 +68,55 @@ TEST_CASE("seed pulse, undamped, 1e5 steps at 0.8 dt_cr: no secular energy drift
     // 1 / (1 - (omega dt / 2)^2) = 1 / (1 - 0.64) of the invariant for any mode.
     REQUIRE(hi <= first / (1 - 0.64));
     REQUIRE(lo >= first * (1 - 1e-6));
+  }
+}
+
+TEST_CASE("seed pulse at the seed's amplitude, small-strain bonds: no secular energy drift", "[slow]") {
+  // The seed's pulse itself (A = 1e-5 m, L = 10 mm) on the seed sample with geometrically linear
+  // bonds: the system is exactly linear, so the leapfrog's discrete energy is an exact invariant.
+  for (const double a : {0.0, 0.5}) {
+    System s(seed_sample(), material(a, Kinematics::small_strain));
+    apply_initial_fields(s, {CosinePulse{Axis::y, 1e-5, 0.01, s.box.xlo}}, {});
+    auto stepper = make_stepper(s, StepperOptions{0.8 * critical_time_step(s).dt_cr, 0, {}});
+    REQUIRE(stepper->kernel().rfind("small_strain:", 0) == 0);
+    const int n = 100000, window = 1000;
+    double first = 0, last = 0, lo = INFINITY, hi = -INFINITY;
+    for (int k = 0; k < n; ++k) {
+      const double e = leapfrog_invariant(s), full = energies(s).total();
+      if (k < window) first += e / window;
+      if (k >= n - window) last += e / window;
+      lo = std::min(lo, full);
+      hi = std::max(hi, full);
+      stepper->advance(1);
+    }
+    const double drift = std::abs(last - first) / first;
+    WARN("small strain, kt/kn = " << a << ": leapfrog energy drift " << drift
+                                  << "; full-step energy oscillation (max - min) / E = "
+                                  << (hi - lo) / first);
+    // Exactly linear and symplectic: round-off only (~1e-16 per step; ~1e-13 after 1e5 steps).
+    REQUIRE(drift < 1e-6);
+  }
+}
+
+TEST_CASE("small-strain and finite bonds agree at small amplitude") {
+  for (const double a : {0.0, 0.5}) {
+    System fin(seed_sample(), material(a)), lin(seed_sample(), material(a, Kinematics::small_strain));
+    for (System* s : {&fin, &lin})
+      apply_initial_fields(*s, {CosinePulse{Axis::y, 1e-9, 0.01, s->box.xlo}}, {});
+    const double dt = 0.8 * critical_time_step(fin).dt_cr;
+    auto sf = make_stepper(fin, StepperOptions{dt, 0, {}});
+    auto sl = make_stepper(lin, StepperOptions{dt, 0, {}});
+    sf->advance(250);
+    sl->advance(250);
+    double worst = 0, scale = 0;
+    for (std::size_t i = 0; i < fin.n_particles(); ++i) {
+      worst = std::max({worst, std::abs(fin.x[i] - lin.x[i]), std::abs(fin.y[i] - lin.y[i])});
+      scale = std::max(scale, std::abs(fin.y[i] - fin.y0[i]));
+    }
+    // They differ by the geometric nonlinearity, O(strain) ~ 2 pi A / L ~ 6e-7 relative, plus
+    // position round-off (~1e-16 x 1.6e-2 m / 1e-9 m ~ 2e-9 relative); allow 1e-5.
+    INFO("kt/kn = " << a << ": max difference / max displacement = " << worst / scale);
+    REQUIRE(worst / scale < 1e-5);
   }
 }
 
