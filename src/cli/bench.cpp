@@ -1,7 +1,7 @@
 // ddem bench: stepping speed (particle-steps per second, one core) and memory (bytes per
 // particle) of the explicit solver, for the seed sample and for tiled random samples of about
 // 5e4 and 1e6 discs, with kt = 0 (translation kernel) and kt > 0 (rotation kernel), for DEM and
-// DDEM (kn/Ep = 1, nu_p = 0.3: the strain kernel).
+// DDEM (kn/Ep = 1, nu_p = 0.3: the strain kernel), with finite and small-strain kinematics.
 //
 // The measured loop is Stepper::advance alone (no probes, energies or snapshots); dt is 0.8 of
 // the Gershgorin bound's step so that building the 1e6 case stays cheap.
@@ -28,12 +28,13 @@ struct Case {
   Sample sample;
 };
 
-nlohmann::json measure(const Case& c, double kt_over_kn, bool ddem, double seconds) {
+nlohmann::json measure(const Case& c, double kt_over_kn, bool ddem, Kinematics kin, double seconds) {
   using Clock = std::chrono::steady_clock;
   Material m;
   m.kn = 1e10;
   m.kt = kt_over_kn * m.kn;
   m.rho_p = 2000;
+  m.kinematics = kin;
   if (ddem) {
     m.model = Model::ddem;
     m.ep = m.kn;  // kn/Ep = 1
@@ -54,13 +55,13 @@ nlohmann::json measure(const Case& c, double kt_over_kn, bool ddem, double secon
     elapsed = std::chrono::duration<double>(Clock::now() - start).count();
   }
   const double rate = static_cast<double>(s.n_particles()) * static_cast<double>(steps) / elapsed;
-  std::printf("%-18s %9zu %9zu %5s %6.2f %-30s %12.3e %10.1f\n", c.name.c_str(), s.n_particles(),
+  std::printf("%-18s %9zu %9zu %5s %6.2f %-43s %12.3e %10.1f\n", c.name.c_str(), s.n_particles(),
               s.n_bonds(), ddem ? "ddem" : "dem", kt_over_kn, stepper->kernel().c_str(), rate,
               s.bytes_per_particle());
   std::fflush(stdout);
   return {{"case", c.name},           {"particles", s.n_particles()},
           {"bonds", s.n_bonds()},     {"kt_over_kn", kt_over_kn},
-          {"model", ddem ? "ddem" : "dem"},
+          {"model", ddem ? "ddem" : "dem"},  {"kinematics", to_string(kin)},
           {"kernel", stepper->kernel()}, {"steps", steps},
           {"seconds", elapsed},       {"particle_steps_per_second", rate},
           {"bytes_per_particle", s.bytes_per_particle()}};
@@ -91,12 +92,14 @@ int bench(const BenchArgs& a) {
     std::printf("tiling to %zu discs: %.2f s\n", cases.back().sample.size(),
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count());
   }
-  std::printf("%-18s %9s %9s %5s %6s %-30s %12s %10s\n", "case", "particles", "bonds", "model",
+  std::printf("%-18s %9s %9s %5s %6s %-43s %12s %10s\n", "case", "particles", "bonds", "model",
               "kt/kn", "kernel", "p-steps/s", "bytes/p");
   nlohmann::json rows = nlohmann::json::array();
   for (const auto& c : cases)
-    for (const bool ddem : {false, true})
-      for (const double a_t : {0.0, 0.5}) rows.push_back(measure(c, a_t, ddem, a.seconds));
+    for (const Kinematics kin : {Kinematics::finite, Kinematics::small_strain})
+      for (const bool ddem : {false, true})
+        for (const double a_t : {0.0, 0.5})
+          rows.push_back(measure(c, a_t, ddem, kin, a.seconds));
   if (!a.out.empty()) {
     nlohmann::json doc = {{"benchmark", rows},
                           {"provenance", provenance("ddem bench", {{"seed_sample", a.seed_sample}})}};
