@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "approx.hpp"
+#include "fixtures.hpp"
 #include "experiment/initial_fields.hpp"
 #include "sample/hex_lattice.hpp"
 #include "solve/stepper.hpp"
@@ -12,23 +13,7 @@ using namespace ddem;
 namespace {
 // A free (non-periodic) bonded cluster: hexagonal patch, kt/kn = 0.7.
 System cluster() {
-  HexLatticeParams p;
-  p.radius = 1e-4;
-  p.nx = 6;
-  p.ny = 6;
-  p.periodicity = HexPeriodicity::y_only;
-  Sample s = make_hex_lattice(p);
-  // Cut the periodic bonds: a free cluster.
-  std::vector<Bond> inner;
-  for (const Bond& b : s.bonds)
-    if (b.img_x == 0 && b.img_y == 0) inner.push_back(b);
-  s.bonds = inner;
-  s.box.periodic_y = false;
-  Material m;
-  m.kn = 1e10;
-  m.kt = 0.7e10;
-  m.rho_p = 2000;
-  return System(s, m);
+  return System(test::cut_free(test::hex_cell(6, HexPeriodicity::y_only)), test::dem_material(0.7));
 }
 void set_rotation(System& s, std::size_t i, double th) {
   s.theta[i] = th;

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "approx.hpp"
+#include "fixtures.hpp"
 #include "experiment/strain_stability.hpp"
 #include "measure/stress.hpp"
 #include "experiment/initial_fields.hpp"
@@ -14,25 +15,8 @@
 using namespace ddem;
 
 namespace {
-Sample hex_cell() {
-  HexLatticeParams p;
-  p.radius = 1e-4;
-  p.nx = 8;
-  p.ny = 8;
-  return make_hex_lattice(p);
-}
-Material ddem_material(double a, double kn_over_ep, double nu_p, Plane plane, StrainScheme scheme) {
-  Material m;
-  m.model = Model::ddem;
-  m.kn = 1e10;
-  m.kt = a * m.kn;
-  m.rho_p = 2000;
-  m.ep = m.kn / kn_over_ep;
-  m.nu_p = nu_p;
-  m.plane = plane;
-  m.strain_scheme = scheme;
-  return m;
-}
+using test::ddem_material;
+Sample hex_cell() { return test::hex_cell(8); }
 double lagged_critical(double a, double nu, Plane plane) {
   return lagged_critical_kn_over_ep(a, nu, plane);
 }
@@ -95,12 +79,9 @@ TEST_CASE("ddem: nu_p = 0.5 and 0.499 run without division by zero in both readi
 }
 
 TEST_CASE("ddem: Ep -> infinity reproduces the DEM run on the seed scene") {
-  const Sample seed = read_sample_json(std::string(DDEM_SHARED_DIR) + "/data/seed682.json");
+  const Sample seed = test::seed_sample();
   for (const double a : {0.0, 0.5}) {
-    Material dem;
-    dem.kn = 1e10;
-    dem.kt = a * dem.kn;
-    dem.rho_p = 2000;
+    const Material dem = test::dem_material(a);
     const Material dd = ddem_material(a, 1e-12, 0.3, Plane::plane_strain, StrainScheme::block_jacobi);
     System s1(seed, dem), s2(seed, dd);
     REQUIRE_FALSE(s1.has_strain());
@@ -169,11 +150,7 @@ Mat3 damped_stiffness(const Sample& cell, const Material& m) {
 
 TEST_CASE("ddem: hexagonal cell in static equilibrium follows the series law "
           "S = S_DEM + S_p / (1 - n)", "[slow]") {
-  HexLatticeParams p;
-  p.radius = 1e-4;
-  p.nx = 6;
-  p.ny = 6;
-  const Sample cell = make_hex_lattice(p);
+  const Sample cell = test::hex_cell(6);
   const double porosity = compute_stats(cell).porosity;
   for (const Plane plane : {Plane::plane_stress, Plane::plane_strain})
     for (const double a : {0.0, 0.5, 1.0})

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "approx.hpp"
+#include "fixtures.hpp"
 #include "experiment/initial_fields.hpp"
 #include "io/sample_json.hpp"
 #include "measure/energy.hpp"
@@ -14,15 +15,8 @@
 using namespace ddem;
 
 namespace {
-Sample seed_sample() { return read_sample_json(std::string(DDEM_SHARED_DIR) + "/data/seed682.json"); }
-Material material(double a, Kinematics k = Kinematics::finite) {
-  Material m;
-  m.kn = 1e10;
-  m.kt = a * m.kn;
-  m.rho_p = 2000;
-  m.kinematics = k;
-  return m;
-}
+using test::seed_sample;
+Material material(double a, Kinematics k = Kinematics::finite) { return test::dem_material(a, k); }
 }  // namespace
 
 TEST_CASE("seed pulse, undamped, 1e5 steps at 0.8 dt_cr: no secular energy drift", "[slow]") {
@@ -145,13 +139,7 @@ TEST_CASE("seed pulse at the seed's amplitude: the energy error is a discretisat
 
 TEST_CASE("free sample: linear and angular momentum are conserved") {
   // The seed sample cut free: no periodic bonds, no fixed particles.
-  Sample free = seed_sample();
-  std::vector<Bond> inner;
-  for (const Bond& b : free.bonds)
-    if (b.img_x == 0 && b.img_y == 0) inner.push_back(b);
-  free.bonds = inner;
-  free.fixed.clear();
-  free.box.periodic_y = false;
+  const Sample free = test::cut_free(seed_sample());
   for (const double a : {0.0, 0.5}) {
     System s(free, material(a));
     // Random velocities with a net drift and spin, plus the seed pulse.

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "approx.hpp"
+#include "fixtures.hpp"
 #include "experiment/initial_fields.hpp"
 #include "measure/energy.hpp"
 #include "sample/hex_lattice.hpp"
@@ -14,20 +15,8 @@
 using namespace ddem;
 
 namespace {
-Sample hex_cell() {
-  HexLatticeParams p;
-  p.radius = 1e-4;
-  p.nx = 12;
-  p.ny = 12;
-  return make_hex_lattice(p);
-}
-Material material(double a) {
-  Material m;
-  m.kn = 1e10;
-  m.kt = a * m.kn;
-  m.rho_p = 2000;
-  return m;
-}
+Sample hex_cell() { return test::hex_cell(12); }
+Material material(double a) { return test::dem_material(a); }
 // Largest total energy / initial energy over `steps` steps at dt = factor * dt_cr, from a
 // random initial velocity field that excites every mode.
 double energy_growth(double a, double factor, int steps) {

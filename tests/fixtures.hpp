@@ -1,0 +1,60 @@
+#pragma once
+// Shared test fixtures: the samples and materials most tests start from.
+#include <string>
+
+#include "io/sample_json.hpp"
+#include "physics/material.hpp"
+#include "sample/hex_lattice.hpp"
+
+namespace ddem::test {
+
+/// Hexagonal lattice of n x n discs of radius 1e-4 m.
+inline Sample hex_cell(int n, HexPeriodicity periodicity = HexPeriodicity::xy) {
+  HexLatticeParams p;
+  p.radius = 1e-4;
+  p.nx = n;
+  p.ny = n;
+  p.periodicity = periodicity;
+  return make_hex_lattice(p);
+}
+
+/// The seed paper's material: kn = 10 GPa, rho_p = 2000 kg/m^3, with kt = a kn.
+inline Material dem_material(double a, Kinematics k = Kinematics::finite) {
+  Material m;
+  m.kn = 1e10;
+  m.kt = a * m.kn;
+  m.rho_p = 2000;
+  m.kinematics = k;
+  return m;
+}
+
+/// The same with deformable particles.
+inline Material ddem_material(double a, double kn_over_ep, double nu_p, Plane plane,
+                              StrainScheme scheme) {
+  Material m = dem_material(a);
+  m.model = Model::ddem;
+  m.ep = m.kn / kn_over_ep;
+  m.nu_p = nu_p;
+  m.plane = plane;
+  m.strain_scheme = scheme;
+  return m;
+}
+
+/// The sample cut free: bonds across periodic boundaries removed, no fixed particles, no
+/// periodic axis.
+inline Sample cut_free(Sample s) {
+  std::vector<Bond> inner;
+  for (const Bond& b : s.bonds)
+    if (b.img_x == 0 && b.img_y == 0) inner.push_back(b);
+  s.bonds = inner;
+  s.fixed.clear();
+  s.box.periodic_x = s.box.periodic_y = false;
+  return s;
+}
+
+/// ../shared/data/seed682.json
+inline Sample seed_sample() {
+  return read_sample_json(std::string(DDEM_SHARED_DIR) + "/data/seed682.json");
+}
+
+}  // namespace ddem::test
