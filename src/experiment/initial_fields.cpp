@@ -2,15 +2,15 @@
 
 #include <cmath>
 
+#include "core/random.hpp"
+
 namespace ddem {
 namespace {
 // Stateless hash of (seed, index, component) -> uniform [-1, 1): reproducible, order independent.
 double hashed_unit(std::uint64_t seed, std::uint64_t index, std::uint64_t component) {
-  std::uint64_t z = seed * 0x9E3779B97F4A7C15ull + index * 0xD1B54A32D192ED03ull + component + 1;
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  z ^= z >> 31;
-  return static_cast<double>(z >> 11) * 0x1.0p-52 - 1.0;
+  return 2 * unit_interval(mix64(seed * 0x9E3779B97F4A7C15ull + index * 0xD1B54A32D192ED03ull +
+                                 component + 1)) -
+         1.0;
 }
 
 struct FieldVisitor {

@@ -1,3 +1,4 @@
+#include "core/random.hpp"
 #include "measure/velocity.hpp"
 
 #include <algorithm>
@@ -213,13 +214,6 @@ Delay invalid_delay(std::string reason) {
   Delay d;
   d.reason = std::move(reason);
   return d;
-}
-
-double uniform01(std::mt19937_64& g) { return static_cast<double>(g() >> 11) * 0x1.0p-53; }
-
-std::size_t uniform_index(std::mt19937_64& g, std::size_t n) {
-  const auto i = static_cast<std::size_t>(uniform01(g) * static_cast<double>(n));
-  return std::min(i, n - 1);
 }
 
 template <class T>

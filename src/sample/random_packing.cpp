@@ -1,3 +1,4 @@
+#include "core/random.hpp"
 #include "sample/random_packing.hpp"
 
 #include <algorithm>
@@ -30,11 +31,6 @@ constexpr double kDtStart = 0.1, kDtMax = 0.5, kDtMin = 0.002;
 constexpr double kFinc = 1.1, kFdec = 0.5, kAlphaStart = 0.25, kFalpha = 0.99;
 constexpr int kNDelay = 20;
 
-/// Uniform double in [0, 1) from the top 53 bits: platform independent, unlike
-/// std::uniform_real_distribution.
-double uniform01(std::mt19937_64& g) {
-  return static_cast<double>(g() >> 11) * 0x1.0p-53;
-}
 
 std::string fmt(double v) {
   std::ostringstream os;

@@ -4,6 +4,8 @@
 #include <limits>
 #include <vector>
 
+#include "core/random.hpp"
+
 namespace ddem {
 namespace {
 
@@ -75,14 +77,8 @@ double dot(const std::vector<double>& a, const std::vector<double>& b) {
   return sum;
 }
 
-// splitmix64: a portable, seeded start vector.
-double unit_random(std::uint64_t& state) {
-  std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  z ^= z >> 31;
-  return static_cast<double>(z >> 11) * 0x1.0p-53 - 0.5;
-}
+// A portable, seeded start vector in [-1/2, 1/2).
+double unit_random(std::uint64_t& state) { return unit_interval(splitmix64(state)) - 0.5; }
 
 }  // namespace
 

@@ -76,7 +76,7 @@ TEST_CASE("bad scenes: one line per problem, exit code 2, no output folder") {
       {"bad-syntax.json", {"bad-syntax.json:3:52: syntax error"}},
       {"bad-type.json", {"/material/kn = \"ten GPa\": must be a number"}},
       {"bad-negative-stiffness.json", {"/material/kn = -1e10: must be > 0"}},
-      {"bad-unknown-key.json", {"/material/knn = 3: unknown key; expected one of: ep, kn, kn_over_ep, kt, kt_over_kn, model,"}},
+      {"bad-unknown-key.json", {"/material/knn = 3: unknown key; expected one of: "}},
       {"bad-missing-field.json", {"/material/kn: missing required key"}},
       {"bad-dt-above-critical.json", {"/time/dt = 1e-06: above the critical time step dt_cr ="}},
       {"bad-several.json",
@@ -101,5 +101,8 @@ TEST_CASE("bad scenes: one line per problem, exit code 2, no output folder") {
     }
     REQUIRE_FALSE(fs::exists(out));
     REQUIRE_FALSE(fs::exists(out.string() + ".partial"));
+    if (std::string(c.file) == "bad-unknown-key.json")  // the list names the valid keys
+      for (const char* key : {" kn,", " kt_over_kn,", " rho_p,", " thickness"})
+        REQUIRE(o.err_lines[0].find(key) != std::string::npos);
   }
 }
