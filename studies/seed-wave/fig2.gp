@@ -1,17 +1,19 @@
 # Fig. 2 of the seed paper: shear-wave velocity against kt/kn, numerical beside analytical.
-# Inputs: csv (ddem wave-sweep output), png (output).
+# Inputs: csv (ddem wave-sweep output), png (output), optional wave ("shear" or "longitudinal").
+if (!exists("wave")) wave = "shear"
+modulus = (wave eq "shear") ? "C66" : "C11"
 set datafile separator ","
 set terminal pngcairo size 1100,700 font ",11" noenhanced
 set output png
-set title "Shear-wave velocity in the 682-disc strip: measured (4 receiver pairs) vs continuum prediction"
+set title sprintf("%s-wave velocity in the 682-disc strip: measured (4 receiver pairs) vs continuum prediction", wave)
 set xlabel "kt/kn"
-set ylabel "c_s (m/s)"
+set ylabel (wave eq "shear") ? "c_s (m/s)" : "c_l (m/s)"
 set key left top box
 set grid
 sel(e, r) = (strcol(2) eq e && strcol(3) eq r)
 # The prediction is repeated on each kt/kn's 6 rows: take every 6th row for the lines.
 plot csv every 6::1 using 1:7 with lines lw 3 lc rgb "black" \
-         title "continuum: sqrt(C66 / rho) of the strip (Eq. 1, plane-strain reading)", \
+         title sprintf("continuum: sqrt(%s / rho) of the strip (Eq. 1, plane-strain reading)", modulus), \
      csv every 6::1 using 1:8 with lines lw 2 dt 2 lc rgb "gray40" \
          title "kinematic (uniform-strain) estimate", \
      csv using 1:(sel("peak_to_peak", "particles") ? $4 : 1/0):5 with yerrorbars pt 7 ps 1.3 lc rgb "#c0392b" \

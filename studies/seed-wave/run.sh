@@ -5,11 +5,13 @@
 #   (kt/kn = 0, 682-disc strip), as ParaView snapshots and as an image; Fig. 2, the shear-wave
 #   velocity against kt/kn = 0, 0.1, ..., 1 by the seed's peak-to-peak method (four receiver
 #   pairs) beside the continuum prediction of the same sample (its strip moduli and bulk
-#   density, the plane-strain reading of the seed's Eq. 1) and beside the other estimators.
+#   density, the plane-strain reading of the seed's Eq. 1) and beside the other estimators;
+#   the longitudinal counterpart the paper announces (c_l against kt/kn, same presentation).
 # Run:    bash studies/seed-wave/run.sh       (after bash scripts/setup.sh; ~10 s)
 # Writes: results/seed-wave/fig1-run/ (the ddem run folder: snapshot_*.vtp + snapshots.pvd for
 #         ParaView, snapshot_*.csv, wave.json, summary.json), results/seed-wave/fig1.png,
-#         results/seed-wave/fig2.csv, results/seed-wave/fig2.png.
+#         results/seed-wave/fig2.csv, results/seed-wave/fig2.png,
+#         results/seed-wave/longitudinal.csv, results/seed-wave/longitudinal.png.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 out=results/seed-wave
@@ -19,4 +21,8 @@ mkdir -p "$out"
   --kt-over-kn 0,0.1,0.2,0.3,0.4,0.5,0.6,0.7,0.8,0.9,1.0 -o "$out/fig2.csv"
 gnuplot -e "dir='$out/fig1-run'; png='$out/fig1.png'" studies/seed-wave/fig1.gp
 gnuplot -e "csv='$out/fig2.csv'; png='$out/fig2.png'" studies/seed-wave/fig2.gp
-echo "wrote $out/fig1.png $out/fig2.png"
+./build/src/ddem wave-sweep studies/seed-wave/longitudinal-seed682.json \
+  --kt-over-kn 0,0.1,0.2,0.3,0.4,0.5,0.6,0.7,0.8,0.9,1.0 -o "$out/longitudinal.csv"
+gnuplot -e "csv='$out/longitudinal.csv'; png='$out/longitudinal.png'; wave='longitudinal'" \
+  studies/seed-wave/fig2.gp
+echo "wrote $out/fig1.png $out/fig2.png $out/longitudinal.png"
