@@ -44,6 +44,13 @@ struct WaveSweepArgs {
 CLI::App* add_wave_sweep(CLI::App& app, WaveSweepArgs& args);
 int wave_sweep(const WaveSweepArgs& args);
 
+struct WaveConvergenceArgs {
+  std::string out = "results/error-vs-runtime/waves.csv";
+};
+/// ddem wave-convergence [-o FILE.csv]: wave-velocity error against run time, refinement, dt
+CLI::App* add_wave_convergence(CLI::App& app, WaveConvergenceArgs& args);
+int wave_convergence(const WaveConvergenceArgs& args);
+
 struct StabilityArgs {
   std::string out = "results/stability";
   int steps = 1500;

@@ -18,12 +18,14 @@ int main(int argc, char** argv) {
   ddem::cli::SampleArgs sample_args;
   ddem::cli::ElasticArgs elastic_args;
   ddem::cli::WaveSweepArgs wave_sweep_args;
+  ddem::cli::WaveConvergenceArgs wave_convergence_args;
   ddem::cli::StabilityArgs stability_args;
   ddem::cli::BenchArgs bench_args;
   CLI::App* run = ddem::cli::add_run(app, run_args);
   CLI::App* sample = ddem::cli::add_sample(app, sample_args);
   CLI::App* elastic = ddem::cli::add_elastic(app, elastic_args);
   CLI::App* wave_sweep = ddem::cli::add_wave_sweep(app, wave_sweep_args);
+  CLI::App* wave_convergence = ddem::cli::add_wave_convergence(app, wave_convergence_args);
   CLI::App* stability = ddem::cli::add_stability(app, stability_args);
   CLI::App* bench = ddem::cli::add_bench(app, bench_args);
   try {
@@ -37,6 +39,7 @@ int main(int argc, char** argv) {
     if (sample->parsed()) return ddem::cli::sample(sample_args);
     if (elastic->parsed()) return ddem::cli::elastic(elastic_args);
     if (wave_sweep->parsed()) return ddem::cli::wave_sweep(wave_sweep_args);
+    if (wave_convergence->parsed()) return ddem::cli::wave_convergence(wave_convergence_args);
     if (stability->parsed()) return ddem::cli::stability(stability_args);
     if (bench->parsed()) return ddem::cli::bench(bench_args);
     return ddem::cli::kExitInternal;
