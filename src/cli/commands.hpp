@@ -58,6 +58,14 @@ struct StabilityArgs {
 CLI::App* add_stability(CLI::App& app, StabilityArgs& args);  ///< ddem stability [-o DIR]
 int stability(const StabilityArgs& args);
 
+struct ErrorVsRuntimeArgs {
+  std::string out = "results/error-vs-runtime";
+  bool quick = false;
+};
+/// ddem error-vs-runtime [-o DIR] [--quick]
+CLI::App* add_error_vs_runtime(CLI::App& app, ErrorVsRuntimeArgs& args);
+int error_vs_runtime(const ErrorVsRuntimeArgs& args);
+
 struct BenchArgs {
   std::string seed_sample = "../shared/data/seed682.json";
   std::string out;

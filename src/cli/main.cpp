@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   ddem::cli::WaveSweepArgs wave_sweep_args;
   ddem::cli::WaveConvergenceArgs wave_convergence_args;
   ddem::cli::StabilityArgs stability_args;
+  ddem::cli::ErrorVsRuntimeArgs error_vs_runtime_args;
   ddem::cli::BenchArgs bench_args;
   CLI::App* run = ddem::cli::add_run(app, run_args);
   CLI::App* sample = ddem::cli::add_sample(app, sample_args);
@@ -27,6 +28,7 @@ int main(int argc, char** argv) {
   CLI::App* wave_sweep = ddem::cli::add_wave_sweep(app, wave_sweep_args);
   CLI::App* wave_convergence = ddem::cli::add_wave_convergence(app, wave_convergence_args);
   CLI::App* stability = ddem::cli::add_stability(app, stability_args);
+  CLI::App* error_vs_runtime = ddem::cli::add_error_vs_runtime(app, error_vs_runtime_args);
   CLI::App* bench = ddem::cli::add_bench(app, bench_args);
   try {
     app.parse(argc, argv);
@@ -41,6 +43,7 @@ int main(int argc, char** argv) {
     if (wave_sweep->parsed()) return ddem::cli::wave_sweep(wave_sweep_args);
     if (wave_convergence->parsed()) return ddem::cli::wave_convergence(wave_convergence_args);
     if (stability->parsed()) return ddem::cli::stability(stability_args);
+    if (error_vs_runtime->parsed()) return ddem::cli::error_vs_runtime(error_vs_runtime_args);
     if (bench->parsed()) return ddem::cli::bench(bench_args);
     return ddem::cli::kExitInternal;
   } catch (const ddem::InputError& e) {

@@ -1,11 +1,13 @@
 #include "experiment/elastic_constants.hpp"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <string>
 
 #include "core/error.hpp"
+#include "solve/system.hpp"
 
 namespace ddem {
 namespace {
@@ -31,6 +33,50 @@ ElasticModuli from_columns(const Stress2 col[3]) {
   const double c16 = 0.5 * (col[0].xy + col[2].xx);
   const double c26 = 0.5 * (col[1].xy + col[2].yy);
   return moduli_from_voigt(c11, c22, c12, c66, c16, c26);
+}
+
+// DDEM kinematic estimate (see the header): affine centres, no rotation, one uniform particle
+// strain e chosen to minimise the energy. With P_b = kn pn pn^T + kt pt pt^T (pn: e -> n.e.n,
+// pt: e -> t.e.n), l = r0 and rho = r_i + r_j, a bond's stretch and slip are pn.(l E - rho e)
+// and pt.(l E - rho e), so U = E.K_EE.E / 2 + E.K_Ee.e + e.K_ee.e / 2 with K_EE = sum l^2 P_b,
+// K_Ee = -sum l rho P_b, K_ee = sum rho^2 P_b. The particle law, in compliance form (no C_p,
+// so plane-strain nu_p = 0.5 is fine): A_tot e = -S_p (K_eE E + K_ee e), A_tot = sum A_i,
+// i.e. e = T E with T = -(A_tot I + S_p K_ee)^-1 S_p K_eE (S_p K_ee has eigenvalues >= 0, so the
+// matrix is invertible), and the stress dU/dE / A = (K_EE + K_Ee T) E / A.
+ElasticModuli kinematic_estimate_ddem(const Sample& sample, const Material& material) {
+  std::vector<std::string> problems;
+  if (!(material.ep > 0))
+    problems.push_back("kinematic_estimate: ddem particle modulus ep must be > 0");
+  if (!(material.nu_p >= 0 && material.nu_p <= 0.5))
+    problems.push_back("kinematic_estimate: ddem nu_p = " + std::to_string(material.nu_p) +
+                       ": must be in [0, 0.5]");
+  if (!problems.empty()) throw InputError(problems);
+  const System sys(sample, material);  // stiffnesses times thickness, S_p, particle areas
+  using M3 = Eigen::Matrix3d;
+  M3 kee_e = M3::Zero(), ke_big = M3::Zero(), kee = M3::Zero();
+  for (const Bond& b : sample.bonds) {
+    double lx, ly;
+    reference_branch(sample, b, lx, ly);
+    const double len = std::hypot(lx, ly), nx = lx / len, ny = ly / len;
+    const double rho =
+        sample.r[static_cast<std::size_t>(b.i)] + sample.r[static_cast<std::size_t>(b.j)];
+    const Eigen::Vector3d pn(nx * nx, ny * ny, nx * ny);
+    const Eigen::Vector3d pt(-nx * ny, nx * ny, 0.5 * (nx * nx - ny * ny));
+    const M3 p = sys.kn * pn * pn.transpose() + sys.kt * pt * pt.transpose();
+    ke_big += len * len * p;
+    kee_e -= len * rho * p;
+    kee += rho * rho * p;
+  }
+  double a_tot = 0;
+  for (std::size_t i = 0; i < sys.n_particles(); ++i) a_tot += sys.particle_area(i);
+  M3 sp;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) sp(r, c) = sys.compliance[static_cast<std::size_t>(3 * r + c)];
+  const M3 t = -(a_tot * M3::Identity() + sp * kee).partialPivLu().solve(sp * kee_e.transpose());
+  const M3 c = (ke_big + kee_e * t) / (sample.box.area() * material.thickness);
+  Stress2 col[3];
+  for (int k = 0; k < 3; ++k) col[k] = Stress2{c(0, k), c(1, k), c(2, k)};
+  return from_columns(col);
 }
 
 }  // namespace
@@ -79,9 +125,7 @@ PlaneReadings uniaxial_stress_moduli(const ElasticModuli& c, int axis) {
 }
 
 ElasticModuli kinematic_estimate(const Sample& sample, const Material& material) {
-  if (material.model != Model::dem)
-    throw InputError("kinematic_estimate: model = " + std::string(to_string(material.model)) +
-                     ": only dem bonds are in the uniform-strain estimate");
+  if (material.model == Model::ddem) return kinematic_estimate_ddem(sample, material);
   // Affine translations, no rotation: q = (0, 0, 0, (G l)_x, (G l)_y, 0) in linear_bond's dofs
   // (its g_n, g_t see only the relative translation G l and the rotations).
   const double kn = material.kn * material.thickness, kt = material.kt * material.thickness;
@@ -143,6 +187,7 @@ ElasticConstants elastic_constants(const Sample& sample, const Material& materia
                 static_cast<double>(out.modes.active_particles)
           : 0.0;
   out.n_dofs = solver.n_dofs();
+  out.strain_rank = solver.strain_rank();
   out.factor_nonzeros = solver.n_nonzeros_factor();
   out.assembly_seconds = solver.assembly_seconds();
   out.factorisation_seconds = solver.factorisation_seconds();

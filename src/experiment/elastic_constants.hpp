@@ -30,6 +30,16 @@
 //   C_voigt = (1/A) sum_b [kn l^2 n n n n + kt l^2 sym(t n) sym(t n)]  (l = r0 at rest).
 // It is the energy of an admissible field, hence an upper bound of C in the PSD order (design.md
 // §4); K, mu and E of its projection bound those of the homogenised one.
+// DDEM (model ddem): the same affine centres without rotation, plus ONE uniform particle strain e
+// for all particles, the one of least energy (bonds: stretch pn.(l E - (r_i + r_j) e), slip
+// likewise; particles: the compliance law of physics/ddem.hpp with the total particle area). Still
+// an admissible field of the DDEM energy, so still an upper bound; exact for the hexagonal
+// lattice (it is design.md §3 item 5's series law there). It reduces to the DEM estimate as
+// Ep -> infinity.
+//
+// DDEM throughout: elastic_constants and strip_moduli solve the particle strains exactly with
+// the displacements (solve/static_solver.hpp); the stress is the Love–Weber average of the
+// effective bond forces.
 //
 // No global state: every function is a typed call, safe to run in parallel.
 #include <cstddef>
@@ -92,6 +102,7 @@ struct ElasticConstants {
   std::size_t n_particles = 0, n_bonds = 0;
   ZeroEnergyModes modes;  ///< what the solver removed
   std::size_t n_dofs = 0, factor_nonzeros = 0;
+  int strain_rank = 0;  ///< DDEM strain unknowns per particle (solve/static_solver.hpp); 0: dem
   // Wall times (s)
   double assembly_seconds = 0, factorisation_seconds = 0, solve_seconds = 0, wall_seconds = 0;
   /// E, nu of the homogenised isotropic projection in a chosen reading.
@@ -105,9 +116,8 @@ struct ElasticConstants {
 ElasticConstants elastic_constants(const Sample& sample, const Material& material,
                                    const ElasticConstantsOptions& options = {});
 
-/// Kinematic (uniform-strain) estimate alone, of any sample (area: the box). DEM only
-/// (InputError for model ddem, as for elastic_constants and strip_moduli: the static solver's
-/// linear problem does not contain the DDEM particle strains yet).
+/// Kinematic (uniform-strain) estimate alone, of any sample (area: the box); for ddem the
+/// uniform-particle-strain one above (InputError for ep <= 0 or nu_p outside [0, 0.5]).
 ElasticModuli kinematic_estimate(const Sample& sample, const Material& material);
 
 // ---- A strip's own moduli from prescribed end layers ------------------------------------------
@@ -143,7 +153,8 @@ struct StripModuli {
 /// mean of (R_right, -R_left) / (Ly t), Ly the box height), strains from the prescribed affine
 /// field (exact: the layers move as u = G X). The layers are rigid, so the result includes the
 /// end-layer effect (see the report: zero for a hexagonal lattice with prescribed rotation,
-/// ~ d / Lx otherwise). Sample walled in x (InputError otherwise).
+/// ~ d / Lx otherwise; DDEM: also with prescribed rotation, the end particles' strains differ
+/// from the bulk's, O(1 / nx)). Sample walled in x (InputError otherwise).
 StripModuli strip_moduli(const Sample& sample, const Material& material,
                          const StripOptions& options = {});
 

@@ -49,6 +49,12 @@ void check_material(const Material& m, std::vector<std::string>& problems) {
   if (!(m.kt >= 0)) problems.push_back("material: kt must be >= 0");
   if (!(m.rho_p > 0)) problems.push_back("material: rho_p must be > 0");
   if (!(m.thickness > 0)) problems.push_back("material: thickness must be > 0");
+  if (m.model == Model::ddem) {
+    if (!(m.ep > 0)) problems.push_back("material: ddem particle modulus ep must be > 0");
+    if (!(m.nu_p >= 0 && m.nu_p <= 0.5))
+      problems.push_back("material: ddem nu_p = " + std::to_string(m.nu_p) +
+                         ": must be in [0, 0.5]");
+  }
 }
 
 // Mean |unbalanced force| of the free particles (moments as forces at the rim, M / r) over the
@@ -172,8 +178,13 @@ QuasiStaticResult quasi_static_periodic(const Sample& sample, const Material& ma
   r.dt = o.safety * r.critical.dt_cr;
 
   // The lateral servo's stiffness scale: the kinematic estimate bounds C_ll from above, so a
-  // gain <= 1 never overshoots the static correction.
-  const ElasticModuli voigt = kinematic_estimate(sample, material);
+  // gain <= 1 never overshoots the static correction. It is the rigid-particle (dem) estimate
+  // also for ddem: the servo acts every step, before the centres can follow, and the stress
+  // that answers a cell move then is set by the bonds (the massless particle strains relax it
+  // only partly); the much softer ddem estimate made the loop diverge (kn/Ep = 5, gain 0.5).
+  Material rigid = material;
+  rigid.model = Model::dem;
+  const ElasticModuli voigt = kinematic_estimate(sample, rigid);
   const int ax = o.axis, lat = 1 - o.axis;
   const double c_lat = lat == 0 ? voigt.c11 : voigt.c22;
 

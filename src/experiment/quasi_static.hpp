@@ -5,7 +5,9 @@
 // dt = safety * dt_cr with dt_cr = critical_time_step() told the damping, i.e. 2 / (omega_max
 // sqrt(1 + alpha)): Cundall's local damping f - alpha |f| sign(v) raises the force by up to
 // (1 + alpha), so the undamped limit shrinks by sqrt(1 + alpha) (at alpha = 0.7 a run at 0.8 of
-// the undamped dt_cr blows up). The run's DDEM particle strains, if any, are the stepper's.
+// the undamped dt_cr blows up). The run's DDEM particle strains, if any, are the stepper's
+// (its strain scheme, one update per step after the forces): at an equilibrium point the
+// forces balance and the strains are stationary, i.e. eps = S_p sigma to the same tolerance.
 //
 // Loading: a staircase of `increments` equal strain increments up to -strain (compression). Each
 // increment is ramped linearly over ramp_crossings wave-crossing times of the sample along the
@@ -22,8 +24,9 @@
 //    through StepperOptions::cell_motion (images move, particles follow through their bonds).
 //    The lateral stress is kept zero by a servo on the lateral cell strain: every servo_every
 //    steps, G.ll -= servo_gain * sigma_ll / C_ll^voigt (sigma from measure/stress.hpp, C^voigt
-//    the kinematic estimate, an upper bound of the lateral stiffness so that the correction
-//    never overshoots statically). The shear cell strain is held zero. Lateral strain = the cell's
+//    the kinematic estimate of the rigid-particle bonds (dem, also for a ddem material), an upper
+//    bound of the lateral stiffness, also of the one the servo sees within a step, so that the
+//    correction never overshoots statically). The shear cell strain is held zero. Lateral strain = the cell's
 //    lateral strain G.ll (measured from the cell); axial stress = Love–Weber average. So the
 //    result is the directional uniaxial-stress modulus at zero shear strain, to be compared with
 //    uniaxial_stress_moduli(C, axis) of the static path.

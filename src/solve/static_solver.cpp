@@ -1,5 +1,6 @@
 #include "solve/static_solver.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/OrderingMethods>
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
@@ -50,6 +51,16 @@ struct DisjointSets {
   }
 };
 
+// A bond's local vector holds (u_i, v_i, theta_i, u_j, v_j, theta_j) and, for DDEM, the strain
+// coordinates c_i (ns) and c_j (ns): at most 6 + 2 * 3 entries.
+constexpr int kMaxLocal = 12;
+
+// Eigenvalues of S_p at or below this fraction of the largest are the incompressible limit
+// (plane-strain nu_p = 0.5: lambda_vol / lambda_max = (1 - 2 nu_p) / 2, exactly 0 there). Far
+// above the round-off of a 3x3 symmetric eigensolve (~1e-16), and treating such a direction as
+// rigid changes the result by at most that ratio times kn / Ep.
+constexpr double kCompliantRel = 1e-12;
+
 }  // namespace
 
 struct StaticSolver::Impl {
@@ -69,6 +80,18 @@ struct StaticSolver::Impl {
     bool active;
   };
   std::vector<LinBond> bonds;
+  // DDEM (ns > 0; all empty for dem): eps_i = sum_k basis[k] c_ik, particle stiffness
+  // A_i / lambda[k] on c_ik. Per bond, the strain coordinates' weights in the stretch and slip:
+  // wn[k] = n.basis_k.n, wt[k] = t.basis_k.n (times -r_i or -r_j in the bond's local vector).
+  int ns = 0;
+  double basis[3][3] = {};
+  double lambda[3] = {};
+  std::vector<double> radius, particle_area;
+  struct StrainWeights {
+    double wn[3], wt[3];
+  };
+  std::vector<StrainWeights> weights;
+  std::vector<std::int64_t> sdof;  // n * ns: strain coordinate's unknown, or -1 (removed)
   // Boundary
   bool periodic = false;
   bool prescribe_rotation = true;
@@ -93,23 +116,62 @@ struct StaticSolver::Impl {
   void remove_isolated();
   void number_dofs();
   void assemble_and_factorise(const StaticOptions& options);
-  // Known part c (6 values) of the bond's local displacement vector for a load.
+  // Known part c of the bond's local vector for a load (6 values; DDEM strain entries: 0).
   void known_values(const LinBond& b, const StaticLoad& load, const std::vector<double>& pux,
                     const std::vector<double>& puy, const std::vector<double>& pth,
-                    double c[6]) const;
-  void local_dofs(const LinBond& b, std::int64_t idx[6]) const {
+                    double c[kMaxLocal]) const;
+  int local_size() const { return 6 + 2 * ns; }
+  std::int64_t& strain_dof(std::size_t p, int k) {
+    return sdof[p * static_cast<std::size_t>(ns) + static_cast<std::size_t>(k)];
+  }
+  std::int64_t strain_dof(std::size_t p, int k) const {
+    return sdof[p * static_cast<std::size_t>(ns) + static_cast<std::size_t>(k)];
+  }
+  void local_dofs(const LinBond& b, std::int64_t idx[kMaxLocal]) const {
     for (int k = 0; k < 2; ++k) {
       idx[k] = dof[static_cast<std::size_t>(b.i) * per + k];
       idx[3 + k] = dof[static_cast<std::size_t>(b.j) * per + k];
     }
     idx[2] = per == 3 ? dof[static_cast<std::size_t>(b.i) * 3 + 2] : -1;
     idx[5] = per == 3 ? dof[static_cast<std::size_t>(b.j) * 3 + 2] : -1;
+    for (int k = 0; k < ns; ++k) {
+      idx[6 + k] = strain_dof(static_cast<std::size_t>(b.i), k);
+      idx[6 + ns + k] = strain_dof(static_cast<std::size_t>(b.j), k);
+    }
   }
-  void bond_stiffness(const LinBond& b, double k[6][6]) const {
-    for (int r = 0; r < 6; ++r)
-      for (int c = 0; c < 6; ++c)
-        k[r][c] = kn * b.g.gn[r] * b.g.gn[c] + kt * b.g.gt[r] * b.g.gt[c];
+  // Stretch and slip of the local vector: du_n = gn . q, du_t = gt . q (local_size() entries).
+  void bond_vectors(std::size_t bi, double gn[kMaxLocal], double gt[kMaxLocal]) const {
+    const LinBond& b = bonds[bi];
+    for (int k = 0; k < 6; ++k) {
+      gn[k] = b.g.gn[k];
+      gt[k] = b.g.gt[k];
+    }
+    if (ns == 0) return;
+    const StrainWeights& w = weights[bi];
+    const double ri = radius[static_cast<std::size_t>(b.i)];
+    const double rj = radius[static_cast<std::size_t>(b.j)];
+    for (int k = 0; k < ns; ++k) {
+      gn[6 + k] = -ri * w.wn[k];
+      gt[6 + k] = -ri * w.wt[k];
+      gn[6 + ns + k] = -rj * w.wn[k];
+      gt[6 + ns + k] = -rj * w.wt[k];
+    }
   }
+  void bond_stiffness(std::size_t bi, double k[kMaxLocal][kMaxLocal]) const {
+    double gn[kMaxLocal], gt[kMaxLocal];
+    bond_vectors(bi, gn, gt);
+    const int nl = local_size();
+    for (int r = 0; r < nl; ++r)
+      for (int c = 0; c < nl; ++c) k[r][c] = kn * gn[r] * gn[c] + kt * gt[r] * gt[c];
+  }
+  // The particle owning unknown `index` (for messages).
+  std::int32_t owner(std::int64_t index) const {
+    auto it = std::find(dof.begin(), dof.end(), index);
+    if (it != dof.end()) return static_cast<std::int32_t>((it - dof.begin()) / per);
+    it = std::find(sdof.begin(), sdof.end(), index);
+    return static_cast<std::int32_t>((it - sdof.begin()) / (ns > 0 ? ns : 1));
+  }
+  void setup_strain(const System& sys);
   std::vector<StaticSolution> solve(const std::vector<StaticLoad>& loads) const;
 };
 
@@ -147,10 +209,18 @@ void StaticSolver::Impl::build(const Sample& sample, const Material& material,
         "static boundary: no prescribed particles: periodic homogenisation needs a sample periodic "
         "in x and y");
   if (n == 0) problems.push_back("static solver: the sample has no particles");
-  if (material.model != Model::dem)
-    problems.push_back("static solver: model = " + std::string(to_string(material.model)) +
-                       ": only dem is implemented (the DDEM particle strains are not yet part of "
-                       "the linear problem)");
+  if (!(material.kn > 0)) problems.push_back("static solver: material kn must be > 0");
+  if (!(material.kt >= 0)) problems.push_back("static solver: material kt must be >= 0");
+  if (!(material.thickness > 0))
+    problems.push_back("static solver: material thickness must be > 0");
+  if (material.model == Model::ddem) {
+    if (!(material.ep > 0))
+      problems.push_back("static solver: ddem particle modulus ep = " +
+                         std::to_string(material.ep) + ": must be > 0");
+    if (!(material.nu_p >= 0 && material.nu_p <= 0.5))
+      problems.push_back("static solver: ddem particle Poisson's ratio nu_p = " +
+                         std::to_string(material.nu_p) + ": must be in [0, 0.5]");
+  }
   if (!(options.near_zero_pivot > 0 && options.near_zero_pivot < 1))
     problems.push_back("static options: near_zero_pivot = " +
                        std::to_string(options.near_zero_pivot) + ": must be in (0, 1)");
@@ -186,12 +256,43 @@ void StaticSolver::Impl::build(const Sample& sample, const Material& material,
     adjacency[static_cast<std::size_t>(lb.j)].push_back(static_cast<std::int32_t>(b));
   }
 
+  if (sys.has_strain()) setup_strain(sys);
+
   removed.assign(n, 0);
   remove_dangling(adjacency);
   remove_isolated();
   number_dofs();
   assembly_s = seconds_since(t0);
   assemble_and_factorise(options);
+}
+
+void StaticSolver::Impl::setup_strain(const System& sys) {
+  // S_p = V diag(lambda) V^T (symmetric in this Voigt convention); keep the compliant directions.
+  Eigen::Matrix3d sp;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) sp(r, c) = sys.compliance[static_cast<std::size_t>(3 * r + c)];
+  sp = 0.5 * (sp + sp.transpose()).eval();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(sp);
+  const double lmax = eig.eigenvalues().maxCoeff();
+  ns = 0;
+  for (int k = 2; k >= 0; --k) {  // descending
+    const double l = eig.eigenvalues()(k);
+    if (!(l > kCompliantRel * lmax)) continue;
+    lambda[ns] = l;
+    for (int c = 0; c < 3; ++c) basis[ns][c] = eig.eigenvectors()(c, k);
+    ++ns;
+  }
+  radius.assign(sys.r.begin(), sys.r.end());
+  particle_area.resize(n);
+  for (std::size_t p = 0; p < n; ++p) particle_area[p] = sys.particle_area(p);
+  weights.resize(bonds.size());
+  for (std::size_t b = 0; b < bonds.size(); ++b) {
+    const double nx = bonds[b].rest.n0x, ny = bonds[b].rest.n0y;
+    for (int k = 0; k < ns; ++k) {
+      weights[b].wn[k] = strain_nn(nx, ny, basis[k]);
+      weights[b].wt[k] = strain_tn(nx, ny, basis[k]);
+    }
+  }
 }
 
 void StaticSolver::Impl::remove_dangling(const std::vector<std::vector<std::int32_t>>& adjacency) {
@@ -259,6 +360,7 @@ void StaticSolver::Impl::remove_isolated() {
 
 void StaticSolver::Impl::number_dofs() {
   dof.assign(n * static_cast<std::size_t>(per), -1);
+  sdof.assign(n * static_cast<std::size_t>(ns), -1);
   std::int64_t next = 0;
   if (periodic) {
     for (std::size_t p = 0; p < n; ++p)
@@ -278,6 +380,7 @@ void StaticSolver::Impl::number_dofs() {
       dof[p * per + 1] = next++;
     }
     if (per == 3 && !(pres && prescribe_rotation)) dof[p * 3 + 2] = next++;
+    for (int k = 0; k < ns; ++k) strain_dof(p, k) = next++;
   }
   n_dofs = static_cast<std::size_t>(next);
   modes.free_rotations = per == 3 ? 0 : n;
@@ -287,17 +390,20 @@ void StaticSolver::Impl::number_dofs() {
 void StaticSolver::Impl::assemble_and_factorise(const StaticOptions& options) {
   const auto t0 = Clock::now();
   std::vector<Eigen::Triplet<double, int>> triplets;
-  triplets.reserve(modes.active_bonds * static_cast<std::size_t>(per * per * 4));
+  const int nl = local_size();
+  const std::size_t per_bond = static_cast<std::size_t>((per + ns) * (per + ns) * 4);
+  triplets.reserve(modes.active_bonds * per_bond + n * static_cast<std::size_t>(ns));
   std::vector<double> diag(n_dofs, 0.0);
-  for (const auto& b : bonds) {
+  for (std::size_t bi = 0; bi < bonds.size(); ++bi) {
+    const LinBond& b = bonds[bi];
     if (!b.active) continue;
-    std::int64_t idx[6];
+    std::int64_t idx[kMaxLocal];
     local_dofs(b, idx);
-    double k[6][6];
-    bond_stiffness(b, k);
-    for (int r = 0; r < 6; ++r) {
+    double k[kMaxLocal][kMaxLocal];
+    bond_stiffness(bi, k);
+    for (int r = 0; r < nl; ++r) {
       if (idx[r] < 0) continue;
-      for (int c = 0; c < 6; ++c) {
+      for (int c = 0; c < nl; ++c) {
         // Lower triangle only: that is all SimplicialLDLT<Lower> reads.
         if (idx[c] < 0 || idx[c] > idx[r] || k[r][c] == 0.0) continue;
         triplets.emplace_back(static_cast<int>(idx[r]), static_cast<int>(idx[c]), k[r][c]);
@@ -305,6 +411,16 @@ void StaticSolver::Impl::assemble_and_factorise(const StaticOptions& options) {
       diag[static_cast<std::size_t>(idx[r])] += k[r][r];
     }
   }
+  // DDEM: the particles' own stiffness A_i / lambda_k on their strain coordinates (diagonal:
+  // the coordinates are along the eigenvectors of S_p).
+  for (std::size_t p = 0; p < n && ns > 0; ++p)
+    for (int k = 0; k < ns; ++k) {
+      const std::int64_t i = strain_dof(p, k);
+      if (i < 0) continue;
+      const double v = particle_area[p] / lambda[k];
+      triplets.emplace_back(static_cast<int>(i), static_cast<int>(i), v);
+      diag[static_cast<std::size_t>(i)] += v;
+    }
   const int nd = static_cast<int>(n_dofs);
   SpMat kmat(nd, nd);
   kmat.setFromTriplets(triplets.begin(), triplets.end());
@@ -328,17 +444,12 @@ void StaticSolver::Impl::assemble_and_factorise(const StaticOptions& options) {
         const int orig = pinv.size() ? pinv(k) : k;
         if (stopped && d(k) == 0.0) {
           ++n_bad;
-          const auto it = std::find(dof.begin(), dof.end(), orig);
-          where.push_back(static_cast<std::int32_t>((it - dof.begin()) / per));
+          where.push_back(owner(orig));
           break;
         }
         if (d(k) <= options.near_zero_pivot * diag[static_cast<std::size_t>(orig)]) {
           ++n_bad;
-          if (where.size() < 10) {
-            // The particle owning dof `orig` (dofs are numbered in particle order).
-            const auto it = std::find(dof.begin(), dof.end(), orig);
-            where.push_back(static_cast<std::int32_t>((it - dof.begin()) / per));
-          }
+          if (where.size() < 10) where.push_back(owner(orig));
         }
       }
     }
@@ -373,7 +484,8 @@ void StaticSolver::Impl::assemble_and_factorise(const StaticOptions& options) {
 void StaticSolver::Impl::known_values(const LinBond& b, const StaticLoad& load,
                                       const std::vector<double>& pux,
                                       const std::vector<double>& puy,
-                                      const std::vector<double>& pth, double c[6]) const {
+                                      const std::vector<double>& pth, double c[kMaxLocal]) const {
+  for (int k = 6; k < kMaxLocal; ++k) c[k] = 0.0;  // strains are never prescribed
   const std::int32_t ends[2] = {b.i, b.j};
   for (int e = 0; e < 2; ++e) {
     const auto p = static_cast<std::size_t>(ends[e]);
@@ -425,19 +537,21 @@ std::vector<StaticSolution> StaticSolver::Impl::solve(const std::vector<StaticLo
   // Right-hand sides: f = -sum_b P_b^T K_b c_b.
   Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(n_dofs),
                                               static_cast<Eigen::Index>(m));
-  for (const auto& b : bonds) {
+  const int nl = local_size();
+  for (std::size_t bi = 0; bi < bonds.size(); ++bi) {
+    const LinBond& b = bonds[bi];
     if (!b.active) continue;
-    std::int64_t idx[6];
+    std::int64_t idx[kMaxLocal];
     local_dofs(b, idx);
-    double k[6][6];
-    bond_stiffness(b, k);
+    double k[kMaxLocal][kMaxLocal];
+    bond_stiffness(bi, k);
     for (std::size_t l = 0; l < m; ++l) {
-      double c[6];
+      double c[kMaxLocal];
       known_values(b, loads[l], pux[l], puy[l], pth[l], c);
-      for (int r = 0; r < 6; ++r) {
+      for (int r = 0; r < nl; ++r) {
         if (idx[r] < 0) continue;
         double f = 0;
-        for (int q = 0; q < 6; ++q) f += k[r][q] * c[q];
+        for (int q = 0; q < 6; ++q) f += k[r][q] * c[q];  // c[6..]: strains, never known
         rhs(idx[r], static_cast<Eigen::Index>(l)) -= f;
       }
     }
@@ -453,6 +567,7 @@ std::vector<StaticSolution> StaticSolver::Impl::solve(const std::vector<StaticLo
     s.ux.assign(n, 0.0);
     s.uy.assign(n, 0.0);
     if (per == 3) s.theta.assign(n, 0.0);
+    if (ns > 0) s.strain.assign(3 * n, 0.0);
     const double spin = 0.5 * (g.yx - g.xy);
     for (std::size_t p = 0; p < n; ++p) {
       if (removed[p]) continue;
@@ -466,6 +581,10 @@ std::vector<StaticSolution> StaticSolver::Impl::solve(const std::vector<StaticLo
           v = d == 0 ? pux[l][static_cast<std::size_t>(k)]
                      : d == 1 ? puy[l][static_cast<std::size_t>(k)] : pth[l][static_cast<std::size_t>(k)];
         (d == 0 ? s.ux : d == 1 ? s.uy : s.theta)[p] = v;  // anchor: 0
+      }
+      for (int k = 0; k < ns; ++k) {
+        const double ck = w(strain_dof(p, k), static_cast<Eigen::Index>(l));
+        for (std::size_t c = 0; c < 3; ++c) s.strain[3 * p + c] += ck * basis[k][c];
       }
     }
     // Isolated clusters move rigidly (translation, bonds unstressed): a breadth-first walk from
@@ -517,9 +636,20 @@ std::vector<StaticSolution> StaticSolver::Impl::solve(const std::vector<StaticLo
       const double sx = g.xx * b.sx + g.xy * b.sy, sy = g.yx * b.sx + g.yy * b.sy;
       const bool p_is_i = static_cast<std::size_t>(b.i) == p;
       const auto q = static_cast<std::size_t>(p_is_i ? b.j : b.i);
-      s.ux[p] = p_is_i ? s.ux[q] + sx : s.ux[q] - sx;
-      s.uy[p] = p_is_i ? s.uy[q] + sy : s.uy[q] - sy;
-      // slip -a_i theta_i - a_j theta_j = 0 (the relative translation is zero)
+      // Relative displacement D = u_j + s - u_i that leaves the bond unstressed: zero for DEM;
+      // DDEM: n.D = r_q n.eps_q.n and t.D = r_q t.eps_q.n (eps_p = 0: p carries no force).
+      double dx = 0, dy = 0;
+      if (ns > 0) {
+        const double nx = b.rest.n0x, ny = b.rest.n0y;
+        const double* eq = &s.strain[3 * q];
+        const double dn = radius[q] * strain_nn(nx, ny, eq);
+        const double dt = radius[q] * strain_tn(nx, ny, eq);
+        dx = dn * nx - dt * ny;  // t = (-ny, nx)
+        dy = dn * ny + dt * nx;
+      }
+      s.ux[p] = p_is_i ? s.ux[q] + sx - dx : s.ux[q] - sx + dx;
+      s.uy[p] = p_is_i ? s.uy[q] + sy - dy : s.uy[q] - sy + dy;
+      // slip -a_i theta_i - a_j theta_j = 0 (the translation D took the rest of the slip)
       if (per == 3) {
         const double ap = p_is_i ? b.rest.ai : b.rest.aj, aq = p_is_i ? b.rest.aj : b.rest.ai;
         s.theta[p] = -aq * s.theta[q] / ap;
@@ -532,7 +662,8 @@ std::vector<StaticSolution> StaticSolver::Impl::solve(const std::vector<StaticLo
       s.ry.assign(np, 0.0);
       s.rm.assign(np, 0.0);
     }
-    for (const auto& b : bonds) {
+    for (std::size_t bi = 0; bi < bonds.size(); ++bi) {
+      const LinBond& b = bonds[bi];
       if (!b.active) continue;
       const auto i = static_cast<std::size_t>(b.i), j = static_cast<std::size_t>(b.j);
       const double sx = g.xx * b.sx + g.xy * b.sy, sy = g.yx * b.sx + g.yy * b.sy;
@@ -542,6 +673,13 @@ std::vector<StaticSolution> StaticSolver::Impl::solve(const std::vector<StaticLo
       for (int k = 0; k < 6; ++k) {
         un += b.g.gn[k] * q[k];
         ut += b.g.gt[k] * q[k];
+      }
+      if (ns > 0) {
+        // Effective stretch and slip: the particle strains move the contact.
+        const double ri = radius[i], rj = radius[j];
+        const double nx = b.rest.n0x, ny = b.rest.n0y;
+        un -= ri * strain_nn(nx, ny, &s.strain[3 * i]) + rj * strain_nn(nx, ny, &s.strain[3 * j]);
+        ut -= ri * strain_tn(nx, ny, &s.strain[3 * i]) + rj * strain_tn(nx, ny, &s.strain[3 * j]);
       }
       double f[6];
       for (int k = 0; k < 6; ++k) f[k] = -(kn * un * b.g.gn[k] + kt * ut * b.g.gt[k]);
@@ -586,6 +724,7 @@ std::vector<StaticSolution> StaticSolver::solve(const std::vector<StaticLoad>& l
 }
 const ZeroEnergyModes& StaticSolver::modes() const { return impl_->modes; }
 std::size_t StaticSolver::n_dofs() const { return impl_->n_dofs; }
+int StaticSolver::strain_rank() const { return impl_->ns; }
 std::size_t StaticSolver::n_nonzeros_factor() const { return impl_->factor_nnz; }
 double StaticSolver::assembly_seconds() const { return impl_->assembly_s; }
 double StaticSolver::factorisation_seconds() const { return impl_->factor_s; }
@@ -603,6 +742,8 @@ void apply_solution(const StaticSolution& solution, System& system) {
       system.cos_theta[p] = std::cos(solution.theta[p]);
       system.sin_theta[p] = std::sin(solution.theta[p]);
     }
+  if (system.has_strain() && solution.strain.size() == system.strain.size())
+    system.strain = solution.strain;
   system.set_cell(solution.gradient);
 }
 

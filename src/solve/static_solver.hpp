@@ -11,7 +11,32 @@
 // any number of loads are then solved with that factorisation.
 //
 // Unknowns: (u_x, u_y[, theta when kt > 0]) per particle that carries load, displacements from
-// the reference positions (m) and rotations (rad, counter-clockwise).
+// the reference positions (m) and rotations (rad, counter-clockwise); DDEM adds the particle
+// strains (below). A dem material adds nothing: no strain unknown, array or loop.
+//
+// DDEM (material.model == ddem; physics/ddem.hpp, design.md §3): every active particle carries a
+// uniform Voigt strain eps_i = (xx, yy, gamma), part of the same linear problem (no iteration,
+// no tolerance). A bond's linearised effective stretch and slip are
+//   du_n = g_n . q - r_i n.eps_i.n - r_j n.eps_j.n   (h_eff = -du_n),
+//   du_t = g_t . q - r_i t.eps_i.n - r_j t.eps_j.n,
+// and the particle law is eps_i = S_p sigma_i with A_i sigma_i = -dU_bonds/d eps_i (A_i =
+// System::particle_area: pi r_i^2 t, or that over (1 - n) with ParticleArea::porosity_scaled).
+// Formulation: S_p is symmetric PSD, S_p = sum_k lambda_k v_k v_k^T. The particle law forces
+// eps_i into range(S_p), so eps_i = sum_{lambda_k > 0} c_ik v_k exactly, and in the coordinates
+// c_ik the law reads A_i c_ik / lambda_k + dU_bonds/dc_ik = 0: the stationarity of
+//   U_bonds(u, eps(c)) + sum_i sum_k A_i c_ik^2 / (2 lambda_k),
+// a symmetric positive definite problem (after the zero-energy modes) solved by the same
+// LDL^T as DEM. It is the strain-energy form A_i eps.C_p.eps / 2 written without inverting S_p:
+// for plane-strain nu_p = 0.5 S_p has the volumetric null vector (1, 1, 0) (incompressible
+// particles), that direction gets no unknown (eps_i stays isochoric) and nothing is singular.
+// strain_rank() unknowns per particle: 3, or 2 in that case (an eigenvalue <= 1e-12 of the
+// largest counts as zero: nu_p within 1e-12 of 0.5). Cost: 3 more unknowns per particle, so
+// about (unknowns per particle)^2 times the fill of L: measured on 10^4 discs 4.1x DEM's with
+// kt > 0 (6 vs 3), 6.3x with kt = 0 (5 vs 2), and 10-13x the factorisation time. Why not
+// eliminate eps per particle: eps_i and eps_j meet in every bond, so the strains are coupled
+// through the network and an exact elimination is a global Schur complement (dense); why not
+// the non-symmetric compliance form [K_uu K_ue; S_p K_eu, A + S_p K_ee] with sparse LU: twice
+// the work and storage of LDL^T, no pivot check for floppy clusters, and the same result.
 //
 // Two kinds of boundary:
 //  * Periodic homogenisation (StaticBoundary::prescribed empty; the sample must be periodic in
@@ -37,7 +62,11 @@
 //     fixed to zero; the equilibrium is invariant to it (only differences and image shifts enter);
 //  4. free rotations when kt = 0: the model has no rotation degrees of freedom at all.
 // Removed particles are given the displacement (and rotation) that leaves their bond unstressed,
-// so apply_solution yields an equilibrium state of the whole System.
+// so apply_solution yields an equilibrium state of the whole System (DDEM: a removed particle
+// carries no force, so its strain is zero; a dangling one is placed so that its bond's
+// effective stretch and slip, which include the neighbour's strain, vanish). The prescribed
+// particles of a DDEM sample have prescribed centres (and rotations) but solved strains: the
+// strain is the particle's own response to its bond forces.
 // A network that is still singular (a floppy cluster, e.g. a chain of two-bond discs when kt = 0)
 // is detected by the factorisation's pivots: NumericalError naming the number of near-zero pivots
 // and some of the particles they belong to.
@@ -107,6 +136,8 @@ struct StaticSolution {
   CellGradient gradient;
   std::vector<double> ux, uy;  ///< per particle (m), all particles (removed ones: see header)
   std::vector<double> theta;   ///< per particle (rad); empty when kt = 0
+  /// DDEM: Voigt particle strain (xx, yy, gamma), 3 per particle (removed ones: 0); empty for dem.
+  std::vector<double> strain;
   Stress2 stress;              ///< Love–Weber average of the linear bond forces (Pa)
   /// Prescribed mode: force (N) and moment (N m) the support exerts on each prescribed particle
   /// (= minus the sum of its bond forces), in StaticBoundary::prescribed order; empty otherwise.
@@ -117,7 +148,7 @@ class StaticSolver {
  public:
   /// Assembles and factorises. Throws InputError for an invalid boundary (prescribed index out
   /// of range or repeated; no prescribed particle on a sample not periodic in both x and y), for
-  /// material.model != dem (DDEM's particle strains are not in this linear problem yet),
+  /// an invalid material (kn <= 0, kt < 0, thickness <= 0; ddem: ep <= 0, nu_p outside [0, 0.5]),
   /// NumericalError for a singular network (see header).
   StaticSolver(const Sample& sample, const Material& material, const StaticBoundary& boundary = {},
                const StaticOptions& options = {});
@@ -132,6 +163,9 @@ class StaticSolver {
 
   const ZeroEnergyModes& modes() const;
   std::size_t n_dofs() const;            ///< unknowns of the factorised system
+  /// DDEM: strain unknowns per active particle (rank of S_p: 3, or 2 for plane-strain
+  /// nu_p = 0.5); 0 for dem.
+  int strain_rank() const;
   std::size_t n_nonzeros_factor() const; ///< nonzeros of L (fill), for cost reports
   double assembly_seconds() const;       ///< wall time of the constructor's assembly
   double factorisation_seconds() const;  ///< wall time of the constructor's factorisation
@@ -143,7 +177,8 @@ class StaticSolver {
 };
 
 /// Puts a solution into a System built from the same sample: x = x0 + u, theta (with its
-/// cos/sin) and set_cell(gradient). Velocities are untouched.
+/// cos/sin), the DDEM particle strains (when both carry them) and set_cell(gradient).
+/// Velocities are untouched.
 void apply_solution(const StaticSolution& solution, System& system);
 
 }  // namespace ddem

@@ -1,7 +1,9 @@
 // Elastic constants by static periodic homogenisation (experiment/elastic_constants.hpp):
 // design.md §4 closed forms of the hexagonal lattice, scale and numbering invariance, the
-// kinematic upper bound on a random packing, and a strip's moduli from its end layers.
+// kinematic upper bound on a random packing, and a strip's moduli from its end layers; DDEM:
+// the series law of design.md §3 item 5, the Ep -> infinity limit, nu beyond the DEM limit.
 #include <catch2/catch.hpp>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <iostream>
@@ -266,5 +268,196 @@ TEST_CASE("elastic constants: 10^4 discs in under a second", "[slow][timing]") {
     const ElasticConstants small = elastic_constants(cell, material(a));
     REQUIRE_CLOSE(ec.homogenised.c11, small.homogenised.c11, 1e-9);  // round-off, 3e4-dof solve
     REQUIRE_CLOSE(ec.homogenised.c66, small.homogenised.c66, 1e-9);
+  }
+}
+
+// ---- DDEM (design.md §3): the particle strains solved with the displacements ----------------
+
+namespace {
+Material ddem_material(double a, double kn_over_ep, double nu_p, Plane plane,
+                       ParticleArea area = ParticleArea::particle) {
+  Material m = material(a);
+  m.model = Model::ddem;
+  m.ep = m.kn / kn_over_ep;
+  m.nu_p = nu_p;
+  m.plane = plane;
+  m.particle_area = area;
+  return m;
+}
+using Voigt3 = std::array<double, 9>;  // row-major 3x3
+Voigt3 stiffness(const ElasticModuli& c) {
+  return {c.c11, c.c12, c.c16, c.c12, c.c22, c.c26, c.c16, c.c26, c.c66};
+}
+Voigt3 inverse(const Voigt3& a) {
+  const double det = a[0] * (a[4] * a[8] - a[5] * a[7]) - a[1] * (a[3] * a[8] - a[5] * a[6]) +
+                     a[2] * (a[3] * a[7] - a[4] * a[6]);
+  return {(a[4] * a[8] - a[5] * a[7]) / det, (a[2] * a[7] - a[1] * a[8]) / det,
+          (a[1] * a[5] - a[2] * a[4]) / det, (a[5] * a[6] - a[3] * a[8]) / det,
+          (a[0] * a[8] - a[2] * a[6]) / det, (a[2] * a[3] - a[0] * a[5]) / det,
+          (a[3] * a[7] - a[4] * a[6]) / det, (a[1] * a[6] - a[0] * a[7]) / det,
+          (a[0] * a[4] - a[1] * a[3]) / det};
+}
+// S_DEM of the hexagonal lattice (design.md §4): K = (sqrt3/2) kn, mu = (sqrt3/4)(kn + kt).
+Voigt3 hex_dem_compliance(double kn, double kt) {
+  const double kb = std::sqrt(3.0) / 2 * kn, mu = std::sqrt(3.0) / 4 * (kn + kt);
+  return inverse({kb + mu, kb - mu, 0, kb - mu, kb + mu, 0, 0, 0, mu});
+}
+}  // namespace
+
+TEST_CASE("elastic constants, ddem: hexagonal lattice series law S = S_DEM + S_p / (1 - n)") {
+  const Sample cell = hex();
+  const double porosity = compute_stats(cell).porosity;
+  double worst = 0;
+  int cases = 0;
+  for (const ParticleArea area : {ParticleArea::particle, ParticleArea::porosity_scaled})
+    for (const Plane plane : {Plane::plane_stress, Plane::plane_strain})
+      for (const double a : {0.0, 0.5, 1.0})
+        for (const double k : {0.1, 1.0, 5.0})
+          for (const double nu : {0.25, 0.45, 0.5}) {
+            const Material m = ddem_material(a, k, nu, plane, area);
+            const ElasticConstants ec = elastic_constants(cell, m);
+            const Voigt3 s_dem = hex_dem_compliance(m.kn, m.kt);
+            const Mat3 s_p = particle_compliance(m.ep, m.nu_p, plane);
+            // design.md §3 item 5: the particle stress is the cell stress / (1 - n) with the
+            // particle's own area, the cell stress itself with the porosity-scaled one.
+            const double f = area == ParticleArea::particle ? 1 / (1 - porosity) : 1.0;
+            const Voigt3 s_macro = inverse(stiffness(ec.homogenised));
+            INFO(to_string(area) << ", " << to_string(plane) << ", kt/kn = " << a
+                                 << ", kn/Ep = " << k << ", nu_p = " << nu);
+            CHECK(ec.strain_rank == (plane == Plane::plane_strain && nu == 0.5 ? 2 : 3));
+            for (int q = 0; q < 9; ++q) {
+              const double expected = s_dem[static_cast<std::size_t>(q)] +
+                                      f * s_p[static_cast<std::size_t>(q)];
+              INFO("Voigt entry " << q << ": " << s_macro[static_cast<std::size_t>(q)] << " vs "
+                                  << expected);
+              // Direct solve of ~600 dofs and 3x3 inverses: round-off (~1e-14); entries that
+              // vanish by symmetry are compared with S11.
+              const double got = s_macro[static_cast<std::size_t>(q)];
+              REQUIRE(test::close(got, expected, 1e-10, std::abs(s_macro[0])));
+              worst = std::max(worst, std::abs(got - expected) / std::abs(s_macro[0]));
+            }
+            // The uniform-strain estimate is exact here (affine centres, equal particle strains).
+            REQUIRE_CLOSE(ec.kinematic.c11, ec.homogenised.c11, 1e-10);
+            REQUIRE_CLOSE(ec.kinematic.c66, ec.homogenised.c66, 1e-10);
+            REQUIRE(test::close(ec.kinematic.c12, ec.homogenised.c12, 1e-10, ec.homogenised.c11));
+            ++cases;
+          }
+  std::cout << "ddem series law on the hexagonal lattice: " << cases
+            << " cases, largest |S - S_series| / S11 = " << worst << "\n";
+  CHECK(cases == 108);
+}
+
+TEST_CASE("elastic constants, ddem: Ep -> infinity gives the DEM constants") {
+  const double sqrt3 = std::sqrt(3.0);
+  const Sample rnd = random_cell(3, 300);
+  for (const Plane plane : {Plane::plane_strain, Plane::plane_stress})
+    for (const double a : {0.0, 0.5, 1.0}) {
+      INFO(to_string(plane) << ", kt/kn = " << a);
+      const Material m = ddem_material(a, 1e-12, 0.3, plane);
+      // Hexagonal lattice: design.md §4 closed forms. The particles add a compliance 1e-12 of
+      // the bonds'; the solve is round-off (~1e-14).
+      const ElasticConstants h = elastic_constants(hex(), m);
+      REQUIRE_CLOSE(h.homogenised.isotropic.plane_stress.E / 1e9, 2 * sqrt3 * (1 + a) / (3 + a),
+                    1e-10);
+      REQUIRE(test::close(h.homogenised.isotropic.plane_stress.nu, (1 - a) / (3 + a), 1e-10, 1));
+      REQUIRE(test::close(h.homogenised.isotropic.plane_strain.nu, (1 - a) / 4, 1e-10, 1));
+      // Random packing: the DEM result of the same sample.
+      const ElasticConstants d = elastic_constants(rnd, material(a));
+      const ElasticConstants dd = elastic_constants(rnd, m);
+      for (const Plane reading : {Plane::plane_strain, Plane::plane_stress}) {
+        REQUIRE_CLOSE(dd.reading(reading).E, d.reading(reading).E, 1e-10);
+        REQUIRE(test::close(dd.reading(reading).nu, d.reading(reading).nu, 1e-10, 1));
+      }
+      REQUIRE_CLOSE(dd.kinematic.c11, d.kinematic.c11, 1e-10);
+    }
+}
+
+TEST_CASE("elastic constants, ddem: random packing below its kinematic estimate, softer than DEM") {
+  const Sample s = random_cell(7, 400);
+  for (const Plane plane : {Plane::plane_strain, Plane::plane_stress})
+    for (const double a : {0.0, 0.5}) {
+      const Material m = ddem_material(a, 1.0, 0.3, plane);
+      const ElasticConstants dd = elastic_constants(s, m);
+      const ElasticConstants d = elastic_constants(s, material(a));
+      const ElasticModuli &h = dd.homogenised, &v = dd.kinematic;
+      INFO(to_string(plane) << ", kt/kn = " << a << ": E/kn = " << h.isotropic.plane_stress.E / 1e9
+                            << " (kinematic " << v.isotropic.plane_stress.E / 1e9 << ", DEM "
+                            << d.homogenised.isotropic.plane_stress.E / 1e9 << ")");
+      CHECK(h.bulk < v.bulk);
+      CHECK(h.shear < v.shear);
+      CHECK(h.isotropic.plane_stress.E < v.isotropic.plane_stress.E);
+      CHECK(h.isotropic.plane_stress.E < d.homogenised.isotropic.plane_stress.E);
+      CHECK(v.isotropic.plane_stress.E < d.kinematic.isotropic.plane_stress.E);
+    }
+}
+
+TEST_CASE("elastic constants, ddem: nu beyond the DEM limit needs nu_p above it") {
+  // Hexagonal lattice (design.md §3 item 5, exact): nu is a weighted mean of nu_DEM and nu_p in
+  // either reading, moving to nu_p as kn/Ep grows. The DEM limit is the kt = 0 value: nu = 1/3
+  // (plane stress reading), 1/4 (plane strain).
+  for (const Plane plane : {Plane::plane_strain, Plane::plane_stress}) {
+    const double limit = plane == Plane::plane_strain ? 0.25 : 1.0 / 3.0;
+    for (const double a : {0.0, 0.5, 1.0}) {
+      const double nu_dem = elastic_constants(hex(), material(a)).reading(plane).nu;
+      for (const double nu_p : {0.2, 0.45}) {
+        double previous = nu_dem;
+        for (const double k : {0.1, 1.0, 5.0, 100.0}) {
+          const double nu =
+              elastic_constants(hex(), ddem_material(a, k, nu_p, plane)).reading(plane).nu;
+          INFO(to_string(plane) << ", kt/kn = " << a << ", nu_p = " << nu_p << ", kn/Ep = " << k
+                                << ": nu = " << nu << " (DEM " << nu_dem << ")");
+          CHECK(nu >= std::min(nu_dem, nu_p));
+          CHECK(nu <= std::max(nu_dem, nu_p));
+          CHECK(std::abs(nu - nu_p) < std::abs(previous - nu_p));  // monotone towards nu_p
+          if (nu_p < limit) CHECK(nu < limit);  // no way beyond the limit without nu_p above it
+          previous = nu;
+        }
+        if (nu_p > limit) CHECK(previous > limit);
+      }
+    }
+  }
+  // A random packing of 400 discs: its own DEM limit (kt = 0) is well above the lattice's
+  // (non-affine relaxation softens the shear), 0.33 in the plane strain reading. With kt > 0
+  // DDEM behaves like the lattice: nu moves to nu_p and passes the packing's DEM limit when
+  // nu_p is above it. (kt = 0 is different: particles loaded by normal forces only; then nu need
+  // not tend to nu_p; see the report.)
+  const Sample s = random_cell(7, 400);
+  const Plane pe = Plane::plane_strain;
+  const double limit = elastic_constants(s, material(0.0)).reading(pe).nu;
+  for (const double a : {0.5, 1.0}) {
+    const double nu_dem = elastic_constants(s, material(a)).reading(pe).nu;
+    std::cout << "ddem nu, random packing of 400, plane strain, kt/kn = " << a << " (DEM nu = "
+              << nu_dem << ", DEM limit of the packing " << limit << "), nu_p = 0.45:";
+    double previous = nu_dem;
+    for (const double k : {0.1, 1.0, 5.0, 100.0}) {
+      const double nu = elastic_constants(s, ddem_material(a, k, 0.45, pe)).reading(pe).nu;
+      std::cout << " kn/Ep = " << k << ": " << nu << ";";
+      INFO("kt/kn = " << a << ", kn/Ep = " << k << ": nu = " << nu);
+      CHECK(nu > previous);
+      CHECK(nu < 0.45);
+      previous = nu;
+    }
+    std::cout << "\n";
+    CHECK(previous > limit);
+    CHECK(previous > 0.44);  // kn/Ep = 100: within 0.01 of nu_p
+  }
+}
+
+TEST_CASE("strip moduli, ddem: a hexagonal strip approaches the periodic series law") {
+  // The end-layer particles have half a neighbourhood, so their strains differ from the bulk's:
+  // an end effect confined to the end columns, O(1 / nx), with the affine centres exact again
+  // only as Ep -> infinity.
+  const Material m = ddem_material(0.5, 1.0, 0.3, Plane::plane_strain);
+  const ElasticConstants cell = elastic_constants(hex(), m);
+  double previous = 1;
+  for (const int nx : {8, 16, 32}) {
+    const StripModuli sm = strip_moduli(hex(nx, 8, HexPeriodicity::y_only), m);
+    const double err = std::max(std::abs(sm.c11 / cell.homogenised.c11 - 1),
+                                std::abs(sm.c66 / cell.homogenised.c66 - 1));
+    INFO("nx = " << nx << ": strip c11 " << sm.c11 << ", c66 " << sm.c66 << " vs cell "
+                 << cell.homogenised.c11 << ", " << cell.homogenised.c66 << ": " << err);
+    CHECK(err < 2.0 / nx);
+    CHECK(err < 0.6 * previous);
+    previous = err;
   }
 }

@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <iostream>
+#include <string>
 
 #include "approx.hpp"
 #include "core/error.hpp"
@@ -97,6 +98,42 @@ TEST_CASE("quasi-static and static paths agree on a periodic random packing") {
       REQUIRE(std::abs(r.moduli.plane_strain.nu - st.plane_strain.nu) < 0.01);
     }
   }
+}
+
+TEST_CASE("quasi-static and static paths agree on a periodic random packing, ddem") {
+  // The static path solves the particle strains with the displacements (one linear problem);
+  // the quasi-static one runs them through the explicit stepper's block-Jacobi update. Two
+  // independent routes to the same DDEM equilibrium.
+  const Sample s = random_cell(17, 400);
+  struct Case {
+    double kn_over_ep, nu_p;
+  };
+  for (const Plane plane : {Plane::plane_strain, Plane::plane_stress})
+    for (const Case c : {Case{1.0, 0.3}, Case{5.0, 0.3}, Case{1.0, 0.5}}) {
+      Material m = material(0.5);
+      m.model = Model::ddem;
+      m.ep = m.kn / c.kn_over_ep;
+      m.nu_p = c.nu_p;
+      m.plane = plane;
+      const ElasticConstants ec = elastic_constants(s, m);
+      for (const int axis : {0, 1}) {
+        QuasiStaticOptions o;
+        o.axis = axis;
+        const QuasiStaticResult r = quasi_static_periodic(s, m, o);
+        print(axis ? "random ddem, y" : "random ddem, x", r);
+        REQUIRE(r.kernel.find("strain") != std::string::npos);
+        const PlaneReadings st = uniaxial_stress_moduli(ec.homogenised, axis);
+        INFO(to_string(plane) << " particles, kn/Ep = " << c.kn_over_ep << ", nu_p = " << c.nu_p
+                              << ", axis " << axis << ": static E2/kn = " << st.plane_stress.E / 1e9
+                              << ", nu2 = " << st.plane_stress.nu << "; quasi-static "
+                              << r.e2d / 1e9 << ", " << r.nu2d);
+        // Issue 4's acceptance: 1 % in E, 0.01 in nu, in both readings (measured: <= 4e-5).
+        REQUIRE_CLOSE(r.moduli.plane_stress.E, st.plane_stress.E, 0.01);
+        REQUIRE_CLOSE(r.moduli.plane_strain.E, st.plane_strain.E, 0.01);
+        REQUIRE(std::abs(r.moduli.plane_stress.nu - st.plane_stress.nu) < 0.01);
+        REQUIRE(std::abs(r.moduli.plane_strain.nu - st.plane_strain.nu) < 0.01);
+      }
+    }
 }
 
 TEST_CASE("quasi-static between rigid platens: hexagonal block") {

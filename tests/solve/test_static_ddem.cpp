@@ -114,8 +114,8 @@ Residuals residuals(const System& sys) {
     for (int r = 0; r < 3; ++r) {
       double e = 0;
       for (int c = 0; c < 3; ++c)
-        e += sys.compliance[static_cast<std::size_t>(3 * r + c)] * tau[3 * i + static_cast<std::size_t>(c)] /
-             sys.particle_area(i);
+        e += sys.compliance[static_cast<std::size_t>(3 * r + c)] *
+             tau[3 * i + static_cast<std::size_t>(c)] / sys.particle_area(i);
       derr = std::max(derr, std::abs(sys.strain[3 * i + static_cast<std::size_t>(r)] - e));
       emax = std::max(emax, std::abs(sys.strain[3 * i + static_cast<std::size_t>(r)]));
     }
@@ -171,8 +171,9 @@ TEST_CASE("static ddem: the solution is an equilibrium of the nonlinear DDEM Sys
 
 TEST_CASE("static ddem: nu_p -> 0.5 is continuous in both plane readings") {
   // The plane-strain limit removes the volumetric particle strain (rank 2); just below it the
-  // volumetric compliance is tiny but present (rank 3). The two must agree to first order in
-  // (0.5 - nu_p): here 1e-9, i.e. a relative change ~1e-9 of the stiffness.
+  // volumetric compliance is tiny but present (rank 3, a stiff direction ~1e9 times the others).
+  // The two must agree to first order in (0.5 - nu_p) = 1e-9 (relative change ~1e-9 of the
+  // stresses); 1e-7 leaves room for the round-off that the stiff direction amplifies.
   const Sample s = small_random(12);
   for (const Plane plane : {Plane::plane_strain, Plane::plane_stress})
     for (const double a : {0.0, 0.5}) {
@@ -260,7 +261,8 @@ TEST_CASE("static ddem: prescribed end layers of a strip, strains solved") {
   const double xmax = *std::max_element(s.x.begin(), s.x.end());
   StaticBoundary bc;
   for (std::size_t q = 0; q < s.size(); ++q)
-    if (s.x[q] < xmin + 1.5e-4 || s.x[q] > xmax - 1.5e-4) bc.prescribed.push_back(static_cast<std::int32_t>(q));
+    if (s.x[q] < xmin + 1.5e-4 || s.x[q] > xmax - 1.5e-4)
+      bc.prescribed.push_back(static_cast<std::int32_t>(q));
   const Material m = ddem_material(0.5, 1.0, 0.3, Plane::plane_strain);
   const StaticSolver solver(s, m, bc);
   const StaticSolution sol = solver.solve(StaticLoad{strain(0, 1e-7), {}, {}, {}});
