@@ -6,12 +6,15 @@
 #   velocity against kt/kn = 0, 0.1, ..., 1 by the seed's peak-to-peak method (four receiver
 #   pairs) beside the continuum prediction of the same sample (its strip moduli and bulk
 #   density, the plane-strain reading of the seed's Eq. 1) and beside the other estimators;
-#   the longitudinal counterpart the paper announces (c_l against kt/kn, same presentation).
+#   the longitudinal counterpart the paper announces (c_l against kt/kn, same presentation);
+#   and DDEM with soft, nearly incompressible particles whose strip Poisson ratio exceeds the
+#   DEM limit, c_s and c_l against the continuum values.
 # Run:    bash studies/seed-wave/run.sh       (after bash scripts/setup.sh; ~10 s)
 # Writes: results/seed-wave/fig1-run/ (the ddem run folder: snapshot_*.vtp + snapshots.pvd for
 #         ParaView, snapshot_*.csv, wave.json, summary.json), results/seed-wave/fig1.png,
 #         results/seed-wave/fig2.csv, results/seed-wave/fig2.png,
-#         results/seed-wave/longitudinal.csv, results/seed-wave/longitudinal.png.
+#         results/seed-wave/longitudinal.csv, results/seed-wave/longitudinal.png,
+#         results/seed-wave/{dem,ddem}-elastic.json, results/seed-wave/ddem-{shear,longitudinal}/.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 out=results/seed-wave
@@ -25,4 +28,10 @@ gnuplot -e "csv='$out/fig2.csv'; png='$out/fig2.png'" studies/seed-wave/fig2.gp
   --kt-over-kn 0,0.1,0.2,0.3,0.4,0.5,0.6,0.7,0.8,0.9,1.0 -o "$out/longitudinal.csv"
 gnuplot -e "csv='$out/longitudinal.csv'; png='$out/longitudinal.png'; wave='longitudinal'" \
   studies/seed-wave/fig2.gp
-echo "wrote $out/fig1.png $out/fig2.png $out/longitudinal.png"
+# DDEM beyond the DEM Poisson limit: the sample's elastic constants (DEM at kt/kn = 0 for the
+# limit, DDEM) and both waves against their continuum predictions.
+./build/src/ddem elastic studies/seed-wave/shear-seed682.json -o "$out/dem-elastic.json"
+./build/src/ddem elastic studies/seed-wave/ddem-shear.json -o "$out/ddem-elastic.json"
+./build/src/ddem run -q studies/seed-wave/ddem-shear.json -o "$out/ddem-shear"
+./build/src/ddem run -q studies/seed-wave/ddem-longitudinal.json -o "$out/ddem-longitudinal"
+echo "wrote $out/fig1.png $out/fig2.png $out/longitudinal.png $out/ddem-*"
