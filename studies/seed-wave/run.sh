@@ -34,4 +34,7 @@ gnuplot -e "csv='$out/longitudinal.csv'; png='$out/longitudinal.png'; wave='long
 ./build/src/ddem elastic studies/seed-wave/ddem-shear.json -o "$out/ddem-elastic.json"
 ./build/src/ddem run -q studies/seed-wave/ddem-shear.json -o "$out/ddem-shear"
 ./build/src/ddem run -q studies/seed-wave/ddem-longitudinal.json -o "$out/ddem-longitudinal"
+# The receivers' raw histories (every step, every band member: several MB) stay out of results/;
+# wave.json carries the measurements, and the command above regenerates them.
+rm -f "$out"/ddem-shear/probes.csv "$out"/ddem-longitudinal/probes.csv "$out"/fig1-run/probes.csv
 echo "wrote $out/fig1.png $out/fig2.png $out/longitudinal.png $out/ddem-*"
