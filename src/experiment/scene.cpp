@@ -55,9 +55,20 @@ CellGradient CellMotion::at(double t) const {
   return lerp(gradients[k - 1], gradients[k], w);
 }
 
+double VelocityPulse::at(double t) const {
+  if (t < 0 || t > duration) return 0.0;
+  return 0.5 * amplitude * (1 - std::cos(2 * M_PI * t / duration));
+}
+
 PreparedScene prepare_scene(Scene scene) {
   std::vector<std::string> problems;
   Sample& sample = scene.sample;
+  std::vector<std::int32_t> driven;
+  if (scene.velocity_pulse) {
+    // Driven particles are held like fixed ones (inv_mass = 0) and moved by the stepper's drive.
+    driven = particles_at_edge(sample, scene.velocity_pulse->edge, scene.edge_tolerance);
+    for (const auto i : driven) sample.fixed.push_back(i);
+  }
 
   for (const Edge e : scene.fixed_edges)
     for (const auto i : particles_at_edge(sample, e, scene.edge_tolerance))
@@ -84,6 +95,7 @@ PreparedScene prepare_scene(Scene scene) {
     }
   }
   if (!problems.empty()) throw InputError(problems);
+  p.driven = driven;
 
   p.system = std::make_unique<System>(sample, scene.material);
   System& s = *p.system;
@@ -132,6 +144,14 @@ SceneResult run_scene(PreparedScene& p, SceneObserver* observer) {
   if (!scene.cell_motion.empty()) {
     const CellMotion motion = scene.cell_motion;
     options.cell_motion = [motion](double t) { return motion.at(t); };
+  }
+  if (scene.velocity_pulse) {
+    const VelocityPulse pulse = *scene.velocity_pulse;
+    const std::vector<std::int32_t> driven = p.driven;
+    options.drive = [pulse, driven](System& sys, double t) {
+      const double v = pulse.at(t);
+      for (const auto i : driven) (pulse.component == Axis::x ? sys.vx : sys.vy)[static_cast<std::size_t>(i)] = v;
+    };
   }
   auto stepper = make_stepper(s, options);
   r.kernel = stepper->kernel();

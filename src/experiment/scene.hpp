@@ -31,6 +31,17 @@ struct CellMotion {
   bool empty() const { return times.empty(); }
 };
 
+/// A boundary velocity pulse: the particles at `edge` are driven with the velocity
+/// v(t) = amplitude (1 - cos(2 pi t / duration)) / 2 for 0 <= t <= duration along `component`,
+/// and held still afterwards (a raised-cosine pulse of length ~ c duration enters the sample).
+struct VelocityPulse {
+  Edge edge = Edge::left;
+  Axis component = Axis::y;
+  double amplitude = 0;  ///< peak velocity (m/s)
+  double duration = 0;   ///< s, > 0
+  double at(double t) const;
+};
+
 struct Probe {
   std::optional<std::int32_t> particle;    ///< a particle index, or
   std::optional<std::pair<double, double>> near;  ///< the particle nearest this point
@@ -43,6 +54,7 @@ struct Scene {
   std::vector<Edge> fixed_edges;  ///< particles at these edges are fixed (besides sample.fixed)
   double edge_tolerance = 0;      ///< see sample/edges.hpp (m)
   CellMotion cell_motion;
+  std::optional<VelocityPulse> velocity_pulse;
   double local_damping = 0;
   // Initial fields
   std::vector<Field> initial_displacement, initial_velocity;
@@ -97,6 +109,7 @@ struct PreparedScene {
   std::int64_t steps = 0;
   std::vector<std::int64_t> snapshot_steps;
   std::vector<std::int32_t> probe_particles;
+  std::vector<std::int32_t> driven;  ///< particles moved by the velocity pulse
 };
 
 /// Builds the system, applies initial fields and checks what needs it. Throws InputError

@@ -40,18 +40,24 @@ WavePrediction predict_wave(const Sample& sample, const Material& material, Axis
 WaveResult run_wave(const WaveTest& test, SceneObserver* observer) {
   const Scene& base = test.scene;
   const CosinePulse* pulse = find_pulse(base);
-  if (!pulse) throw InputError("/initial/displacement: a wave test needs a pulse field");
+  if (!pulse && !base.velocity_pulse)
+    throw InputError("/initial/displacement: a wave test needs a pulse field or "
+                     "/boundary/velocity_pulse");
   const Box& box = base.sample.box;
   if (box.periodic_x || !box.periodic_y)
     throw InputError("/sample: a wave test needs a strip walled in x and periodic in y");
 
   WaveResult out;
-  out.prediction = predict_wave(base.sample, base.material, pulse->component);
-  const double c = out.prediction.c, len = pulse->wavelength;
+  const Axis component = pulse ? pulse->component : base.velocity_pulse->component;
+  out.prediction = predict_wave(base.sample, base.material, component);
+  const double c = out.prediction.c;
+  // Spatial length of the pulse and where it starts: the field's, or a driven edge's c T.
+  const double len = pulse ? pulse->wavelength : c * base.velocity_pulse->duration;
+  const double x_start = pulse ? pulse->x_start : box.xlo;
   double rmax = 0;
   for (const double r : base.sample.r) rmax = std::max(rmax, r);
   const double x_right = box.xhi;
-  const double x_lo = test.receivers.x_min.value_or(pulse->x_start + 0.5 * len);
+  const double x_lo = test.receivers.x_min.value_or(x_start + 0.5 * len);
   const double x_hi = test.receivers.x_max.value_or(x_right - 0.5 * len);
   if (!(x_hi > x_lo))
     throw InputError("/wave/receivers: no room for receivers between " + std::to_string(x_lo) +
@@ -111,7 +117,7 @@ WaveResult run_wave(const WaveTest& test, SceneObserver* observer) {
   // unless the scene says otherwise.
   double x_far = 0;
   for (const ReceiverPair& rp : out.pairs.pairs) x_far = std::max(x_far, rp.x_b);
-  if (!scene.duration && !scene.steps) scene.duration = 1.3 * (x_far - pulse->x_start + 0.5 * len) / c;
+  if (!scene.duration && !scene.steps) scene.duration = 1.3 * (x_far - x_start + len) / c;
   out.duration = scene.duration ? *scene.duration : 0;
 
   PreparedScene prepared = prepare_scene(std::move(scene));
@@ -119,7 +125,9 @@ WaveResult run_wave(const WaveTest& test, SceneObserver* observer) {
   if (!out.duration) out.duration = static_cast<double>(out.run.steps) * out.run.dt;
 
   // Estimates.
-  const std::size_t q = pulse->component == Axis::y ? 1 : 0;  // uy or ux
+  // The signal that carries the bump: the displacement for a displacement pulse, the velocity
+  // for a velocity pulse (whose displacement is a step).
+  const std::size_t q = (component == Axis::y ? 1 : 0) + (pulse ? 0 : 2);  // uy/ux or vy/vx
   const ProbeHistory& h = out.run.probes;
   for (const bool bands : {false, true}) {
     std::vector<PairSignals> signals;

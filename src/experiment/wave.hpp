@@ -13,6 +13,9 @@
 // speed, never past the moment the reflection's front reaches that receiver at the predicted
 // speed plus the margin).
 //
+// The receivers' signal is the displacement component of the pulse, or its velocity component
+// for a boundary velocity pulse (whose displacement is a step, not a bump).
+//
 // Receivers: n pairs of single particles chosen by measure/velocity.hpp's select_pairs (seeded,
 // spread over heights and distances, as the seed paper did), and the same x positions as band
 // receivers: the mean over all particles within band_half_width of that x across the height.
@@ -42,7 +45,9 @@ struct WaveReceivers {
 };
 
 struct WaveTest {
-  Scene scene;  ///< its first CosinePulse displacement field is the pulse; duration optional
+  /// Its first CosinePulse displacement field is the pulse, or else its boundary velocity pulse
+  /// (then the pulse's length is c duration, from the driven edge); duration optional.
+  Scene scene;
   WaveReceivers receivers;
 };
 

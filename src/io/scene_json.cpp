@@ -182,6 +182,12 @@ SceneInput read_scene(const std::string& path) {
       sc.cell_motion.gradients.push_back(gradient_of(cm["gradients"][k]));
     }
   }
+  if (b.contains("velocity_pulse")) {
+    const json& vp = b["velocity_pulse"];
+    sc.velocity_pulse = VelocityPulse{*parse_edge(vp["edge"].get<std::string>()),
+                                      *parse_axis(vp["component"].get<std::string>()),
+                                      vp["amplitude"].get<double>(), vp["duration"].get<double>()};
+  }
   sc.local_damping = j["damping"]["local"];
 
   for (const auto& f : j["initial"]["displacement"]) sc.initial_displacement.push_back(field_of(f, sc.sample));

@@ -56,6 +56,7 @@ class Kernel final : public Stepper {
 
   void advance(std::int64_t steps) override {
     for (std::int64_t k = 0; k < steps; ++k) {
+      if (opt_.drive) opt_.drive(s_, s_.time + 0.5 * s_.dt);
       kick_drift();
       ++s_.step;
       s_.time = static_cast<double>(s_.step) * s_.dt;

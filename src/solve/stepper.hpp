@@ -11,6 +11,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include "solve/system.hpp"
 
@@ -26,10 +27,19 @@ struct Features {
 };
 
 struct StepperOptions {
+  StepperOptions(double dt_ = 0, double local_damping_ = 0,
+                 std::function<CellGradient(double)> cell_motion_ = {},
+                 std::function<void(System&, double)> drive_ = {})
+      : dt(dt_), local_damping(local_damping_), cell_motion(std::move(cell_motion_)),
+        drive(std::move(drive_)) {}
   double dt = 0;             ///< time step (s), > 0; the caller checks it against dt_cr
   double local_damping = 0;  ///< Cundall coefficient alpha in [0, 1): f -= alpha |f| sign(v)
   /// Prescribed cell gradient G(t) of a periodic sample (empty: the cell does not move).
   std::function<CellGradient(double)> cell_motion;
+  /// Prescribed motion: called once per step with the mid-step time t_{n+1/2}, before the
+  /// drift, to set the velocities of driven particles (which must have inv_mass = 0, like fixed
+  /// ones, so that no force changes them). Empty: none.
+  std::function<void(System&, double)> drive;
 };
 
 /// Features a system and its options need (the one place where they are decided).

@@ -79,3 +79,31 @@ TEST_CASE("wave test on the seed sample: c_s within 3 % of the sample's own cont
     }
   }
 }
+
+TEST_CASE("wave test driven by a boundary velocity pulse: c_s and c_l within 1 % on a hex strip") {
+  const double r = 1e-4;
+  HexLatticeParams p;
+  p.radius = r;
+  p.nx = 200;
+  p.ny = 8;
+  p.periodicity = HexPeriodicity::y_only;
+  const double rho = 2000 * M_PI / (2 * std::sqrt(3.0));
+  for (const Axis component : {Axis::y, Axis::x}) {
+    const double a = 0.5, mu = std::sqrt(3.0) / 4 * (1 + a) * 1e10;
+    const double exact =
+        std::sqrt((component == Axis::y ? mu : std::sqrt(3.0) / 2 * 1e10 + mu) / rho);
+    WaveTest t = wave_test(make_hex_lattice(p), a, component, 0, 1);
+    t.scene.initial_displacement.clear();
+    // Pulse length c T = 50 spacings, as in the displacement-pulse test.
+    t.scene.velocity_pulse = VelocityPulse{Edge::left, component, 1e-3, 50 * 2 * r / exact};
+    const WaveResult w = run_wave(t);
+    for (const WaveEstimate& e : w.estimates) {
+      INFO((component == Axis::y ? "shear" : "longitudinal")
+           << ", " << to_string(e.estimator) << (e.bands ? " (bands)" : " (particles)")
+           << ": c = " << e.velocity.mean << ", exact " << exact);
+      REQUIRE(e.velocity.n_valid == 4);
+      // As for the displacement pulse: dispersion at 50 spacings per length is ~0.1 %.
+      REQUIRE_CLOSE(e.velocity.mean, exact, 0.01);
+    }
+  }
+}
