@@ -241,4 +241,17 @@ std::string display_value(const nlohmann::json& value) {
   return out;
 }
 
+std::string escape_token(const std::string& key) {
+  std::string out;
+  for (char c : key) {
+    if (c == '~')
+      out += "~0";
+    else if (c == '/')
+      out += "~1";
+    else
+      out += c;
+  }
+  return out;
+}
+
 }  // namespace ddem

@@ -27,4 +27,7 @@ constexpr std::size_t kDisplayWidth = 60;
 /// when longer (never inside a UTF-8 character).
 std::string display_value(const nlohmann::json& value);
 
+/// JSON pointer escaping of one reference token (RFC 6901): "~" -> "~0", "/" -> "~1".
+std::string escape_token(const std::string& key);
+
 }  // namespace ddem

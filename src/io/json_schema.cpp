@@ -27,18 +27,6 @@ bool is_annotation(const std::string& keyword) {
   return kAnnotations.count(keyword) > 0 || keyword.rfind("x-", 0) == 0;
 }
 
-std::string escape_token(const std::string& key) {
-  std::string out;
-  for (char c : key) {
-    if (c == '~')
-      out += "~0";
-    else if (c == '/')
-      out += "~1";
-    else
-      out += c;
-  }
-  return out;
-}
 
 std::string join(const std::vector<std::string>& items, const std::string& separator) {
   std::string out;

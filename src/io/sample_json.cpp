@@ -1,5 +1,7 @@
 #include "io/sample_json.hpp"
 
+#include "io/json_file.hpp"
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -53,19 +55,6 @@ std::string join(const std::vector<std::string>& v) {
   return out;
 }
 
-/// JSON pointer escaping of one reference token (RFC 6901).
-std::string escape_token(const std::string& k) {
-  std::string out;
-  for (char c : k) {
-    if (c == '~')
-      out += "~0";
-    else if (c == '/')
-      out += "~1";
-    else
-      out += c;
-  }
-  return out;
-}
 
 std::string show(const json& v) {
   std::string s = v.dump(-1, ' ', false, json::error_handler_t::replace);
