@@ -5,6 +5,8 @@
 #include "io/sample_json.hpp"
 #include "physics/material.hpp"
 #include "sample/hex_lattice.hpp"
+#include "sample/random_packing.hpp"
+#include "solve/system.hpp"
 
 namespace ddem::test {
 
@@ -50,6 +52,31 @@ inline Sample cut_free(Sample s) {
   s.fixed.clear();
   s.box.periodic_x = s.box.periodic_y = false;
   return s;
+}
+
+/// Macroscopic displacement gradient of Voigt strain k (0: xx, 1: yy, 2: engineering shear) of
+/// size e.
+inline CellGradient strain(int k, double e = 1) {
+  CellGradient g;
+  if (k == 0) g.xx = e;
+  if (k == 1) g.yy = e;
+  if (k == 2) g.xy = g.yx = e / 2;
+  return g;
+}
+
+/// A small doubly periodic random packing (seed radii, porosity 0.1013, radii scaled to fit).
+inline Sample small_random(std::uint64_t seed, std::size_t n = 300) {
+  RandomPackingParams p;
+  p.rmin = 1.003e-4;
+  p.rmax = 1.449e-4;
+  p.lx = 4e-3;
+  p.ly = 4e-3;
+  p.porosity = 0.1013;
+  p.periodic_x = p.periodic_y = true;
+  p.n_particles = n;
+  p.seed = seed;
+  p.fit = PorosityFit::scale_radii;
+  return make_random_packing(p);
 }
 
 /// ../shared/data/seed682.json

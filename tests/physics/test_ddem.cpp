@@ -124,10 +124,7 @@ Mat3 damped_stiffness(const Sample& cell, const Material& m) {
   const double e = 1e-6;  // small: geometric nonlinearity ~1e-6, far below the 1e-4 checked
   Mat3 c{};
   for (int k = 0; k < 3; ++k) {
-    CellGradient g;
-    if (k == 0) g.xx = e;
-    if (k == 1) g.yy = e;
-    if (k == 2) g.xy = g.yx = 0.5 * e;  // gamma = e
+    const CellGradient g = test::strain(k, e);  // gamma = e for k = 2
     System s(cell, m);
     CriticalStepOptions cso;
     cso.local_damping = 0.8;

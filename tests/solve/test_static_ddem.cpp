@@ -9,6 +9,7 @@
 #include <string>
 
 #include "approx.hpp"
+#include "fixtures.hpp"
 #include "core/error.hpp"
 #include "measure/stress.hpp"
 #include "sample/hex_lattice.hpp"
@@ -38,26 +39,8 @@ Material ddem_material(double a, double kn_over_ep, double nu_p, Plane plane,
   m.particle_area = area;
   return m;
 }
-CellGradient strain(int k, double e = 1) {
-  CellGradient g;
-  if (k == 0) g.xx = e;
-  if (k == 1) g.yy = e;
-  if (k == 2) g.xy = g.yx = e / 2;
-  return g;
-}
-Sample small_random(std::uint64_t seed, std::size_t n = 300) {
-  RandomPackingParams p;
-  p.rmin = 1.003e-4;
-  p.rmax = 1.449e-4;
-  p.lx = 4e-3;
-  p.ly = 4e-3;
-  p.porosity = 0.1013;
-  p.periodic_x = p.periodic_y = true;
-  p.n_particles = n;
-  p.seed = seed;
-  p.fit = PorosityFit::scale_radii;
-  return make_random_packing(p);
-}
+using test::strain;
+using test::small_random;
 // A hexagonal cell with a two-disc chain hanging off disc 0 (both dangle: B, then A).
 Sample hex_with_chain() {
   Sample s = hex();

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "approx.hpp"
+#include "fixtures.hpp"
 #include "core/error.hpp"
 #include "measure/stress.hpp"
 #include "sample/hex_lattice.hpp"
@@ -31,26 +32,8 @@ Material material(double a) {
   m.rho_p = 2000;
   return m;
 }
-CellGradient strain(int k, double e = 1) {
-  CellGradient g;
-  if (k == 0) g.xx = e;
-  if (k == 1) g.yy = e;
-  if (k == 2) g.xy = g.yx = e / 2;
-  return g;
-}
-Sample small_random(std::uint64_t seed, std::size_t n = 300) {
-  RandomPackingParams p;
-  p.rmin = 1.003e-4;
-  p.rmax = 1.449e-4;
-  p.lx = 4e-3;
-  p.ly = 4e-3;
-  p.porosity = 0.1013;
-  p.periodic_x = p.periodic_y = true;
-  p.n_particles = n;
-  p.seed = seed;
-  p.fit = PorosityFit::scale_radii;
-  return make_random_packing(p);
-}
+using test::strain;
+using test::small_random;
 }  // namespace
 
 TEST_CASE("static solver: periodic hexagonal lattice, closed-form stiffness columns") {
