@@ -3,6 +3,7 @@
 #include <string>
 
 #include "io/sample_json.hpp"
+#include "physics/ddem.hpp"
 #include "physics/material.hpp"
 #include "sample/hex_lattice.hpp"
 #include "sample/random_packing.hpp"
@@ -77,6 +78,17 @@ inline Sample small_random(std::uint64_t seed, std::size_t n = 300) {
   p.seed = seed;
   p.fit = PorosityFit::scale_radii;
   return make_random_packing(p);
+}
+
+/// Inverse of a 3x3 Voigt matrix (stiffness <-> compliance), by cofactors.
+inline Mat3 inverse(const Mat3& a) {
+  const double det = a[0] * (a[4] * a[8] - a[5] * a[7]) - a[1] * (a[3] * a[8] - a[5] * a[6]) +
+                     a[2] * (a[3] * a[7] - a[4] * a[6]);
+  return {(a[4] * a[8] - a[5] * a[7]) / det, (a[2] * a[7] - a[1] * a[8]) / det,
+          (a[1] * a[5] - a[2] * a[4]) / det, (a[5] * a[6] - a[3] * a[8]) / det,
+          (a[0] * a[8] - a[2] * a[6]) / det, (a[2] * a[3] - a[0] * a[5]) / det,
+          (a[3] * a[7] - a[4] * a[6]) / det, (a[1] * a[6] - a[0] * a[7]) / det,
+          (a[0] * a[4] - a[1] * a[3]) / det};
 }
 
 /// ../shared/data/seed682.json

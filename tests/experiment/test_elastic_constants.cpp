@@ -11,6 +11,7 @@
 #include <random>
 
 #include "approx.hpp"
+#include "fixtures.hpp"
 #include "core/error.hpp"
 #include "experiment/elastic_constants.hpp"
 #include "sample/hex_lattice.hpp"
@@ -288,15 +289,7 @@ using Voigt3 = std::array<double, 9>;  // row-major 3x3
 Voigt3 stiffness(const ElasticModuli& c) {
   return {c.c11, c.c12, c.c16, c.c12, c.c22, c.c26, c.c16, c.c26, c.c66};
 }
-Voigt3 inverse(const Voigt3& a) {
-  const double det = a[0] * (a[4] * a[8] - a[5] * a[7]) - a[1] * (a[3] * a[8] - a[5] * a[6]) +
-                     a[2] * (a[3] * a[7] - a[4] * a[6]);
-  return {(a[4] * a[8] - a[5] * a[7]) / det, (a[2] * a[7] - a[1] * a[8]) / det,
-          (a[1] * a[5] - a[2] * a[4]) / det, (a[5] * a[6] - a[3] * a[8]) / det,
-          (a[0] * a[8] - a[2] * a[6]) / det, (a[2] * a[3] - a[0] * a[5]) / det,
-          (a[3] * a[7] - a[4] * a[6]) / det, (a[1] * a[6] - a[0] * a[7]) / det,
-          (a[0] * a[4] - a[1] * a[3]) / det};
-}
+using test::inverse;
 // S_DEM of the hexagonal lattice (design.md §4): K = (sqrt3/2) kn, mu = (sqrt3/4)(kn + kt).
 Voigt3 hex_dem_compliance(double kn, double kt) {
   const double kb = std::sqrt(3.0) / 2 * kn, mu = std::sqrt(3.0) / 4 * (kn + kt);

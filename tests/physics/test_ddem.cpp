@@ -107,16 +107,7 @@ TEST_CASE("ddem: Ep -> infinity reproduces the DEM run on the seed scene") {
 }
 
 namespace {
-// 3x3 inverse (Voigt compliances).
-Mat3 inverse(const Mat3& a) {
-  const double det = a[0] * (a[4] * a[8] - a[5] * a[7]) - a[1] * (a[3] * a[8] - a[5] * a[6]) +
-                     a[2] * (a[3] * a[7] - a[4] * a[6]);
-  return {(a[4] * a[8] - a[5] * a[7]) / det, (a[2] * a[7] - a[1] * a[8]) / det,
-          (a[1] * a[5] - a[2] * a[4]) / det, (a[5] * a[6] - a[3] * a[8]) / det,
-          (a[0] * a[8] - a[2] * a[6]) / det, (a[2] * a[3] - a[0] * a[5]) / det,
-          (a[3] * a[7] - a[4] * a[6]) / det, (a[1] * a[6] - a[0] * a[7]) / det,
-          (a[0] * a[4] - a[1] * a[3]) / det};
-}
+using test::inverse;
 
 // Macroscopic stiffness (Voigt: e = (xx, yy, gamma) -> s) of a periodic cell brought to static
 // equilibrium by damped dynamics under each unit macroscopic strain, ramped through the cell.
