@@ -3,7 +3,7 @@
 # Usage: bash scripts/setup.sh [BUILD_DIR] [extra cmake args...]   (default build dir: build)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-packages=(g++ cmake make git libeigen3-dev libnlopt-cxx-dev nlohmann-json3-dev libcli11-dev catch2
+packages=(g++ cmake make git libeigen3-dev libnlopt-cxx-dev nlohmann-json3-dev libcli11-dev catch2 libssl-dev
           gnuplot-nox python3 python3-jsonschema)
 missing=()
 for p in "${packages[@]}"; do

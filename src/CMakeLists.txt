@@ -19,9 +19,11 @@ add_custom_command(OUTPUT ${DDEM_SCHEMA_CPP}
   DEPENDS ${DDEM_SCHEMAS} ${PROJECT_SOURCE_DIR}/cmake/embed_schemas.cmake
   COMMENT "Embedding schemas")
 
-ddem_stage(core)
+ddem_stage(core DEPENDS OpenSSL::Crypto)
 target_sources(ddem_core PRIVATE ${DDEM_VERSION_CPP})
 add_dependencies(ddem_core ddem_version_stamp)
+# core/data_dir.cpp falls back to the source tree's data/ for a build that is not installed.
+target_compile_definitions(ddem_core PRIVATE DDEM_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 ddem_stage(sample  DEPENDS ddem_core)
 ddem_stage(physics DEPENDS ddem_sample Eigen3::Eigen)
 ddem_stage(solve   DEPENDS ddem_physics Eigen3::Eigen)
@@ -36,3 +38,4 @@ target_sources(ddem PRIVATE ${cli_sources})
 target_link_libraries(ddem PRIVATE ddem_io CLI11::CLI11)
 ddem_settings(ddem)
 install(TARGETS ddem RUNTIME DESTINATION bin)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/data/ DESTINATION share/ddem/data)

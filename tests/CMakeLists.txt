@@ -10,7 +10,6 @@ ddem_settings(ddem_test_main)
 target_compile_options(ddem_test_main PRIVATE -Wno-maybe-uninitialized)
 
 set(DDEM_TEST_DATA_DIR ${PROJECT_SOURCE_DIR}/tests/data)
-set(DDEM_SHARED_DIR ${PROJECT_SOURCE_DIR}/../shared)
 
 function(ddem_test_stage stage)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/test_*.cpp)
@@ -22,7 +21,7 @@ function(ddem_test_stage stage)
   target_include_directories(test_${stage} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(test_${stage} PRIVATE
     DDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    DDEM_SHARED_DIR="${DDEM_SHARED_DIR}"
+    DDEM_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
     DDEM_BINARY="$<TARGET_FILE:ddem>")
   add_dependencies(test_${stage} ddem)
   ddem_settings(test_${stage})

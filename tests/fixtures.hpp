@@ -91,9 +91,9 @@ inline Mat3 inverse(const Mat3& a) {
           (a[0] * a[4] - a[1] * a[3]) / det};
 }
 
-/// ../shared/data/seed682.json
+/// data/seed682.json, the reference sample
 inline Sample seed_sample() {
-  return read_sample_json(std::string(DDEM_SHARED_DIR) + "/data/seed682.json");
+  return read_sample_json(std::string(DDEM_DATA_DIR) + "/seed682.json");
 }
 
 }  // namespace ddem::test

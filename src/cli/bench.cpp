@@ -11,6 +11,7 @@
 #include <iostream>
 
 #include "cli/commands.hpp"
+#include "core/data_dir.hpp"
 #include "experiment/initial_fields.hpp"
 #include "io/output_dir.hpp"
 #include "io/provenance.hpp"
@@ -71,7 +72,8 @@ nlohmann::json measure(const Case& c, double kt_over_kn, bool ddem, Kinematics k
 
 int bench(const BenchArgs& a) {
   std::vector<Case> cases;
-  cases.push_back({"seed682", read_sample_json(a.seed_sample)});
+  const std::string seed_path = a.seed_sample.empty() ? data_file("seed682.json") : a.seed_sample;
+  cases.push_back({"seed682", read_sample_json(seed_path)});
   RandomPackingParams rp;
   rp.rmin = 1.003e-4;
   rp.rmax = 1.449e-4;
@@ -102,7 +104,7 @@ int bench(const BenchArgs& a) {
           rows.push_back(measure(c, a_t, ddem, kin, a.seconds));
   if (!a.out.empty()) {
     nlohmann::json doc = {{"benchmark", rows},
-                          {"provenance", provenance("ddem bench", {{"seed_sample", a.seed_sample}})}};
+                          {"provenance", provenance("ddem bench", {{"seed_sample", file_fingerprint(seed_path)}})}};
     const std::filesystem::path parent = std::filesystem::path(a.out).parent_path();
     if (!parent.empty()) std::filesystem::create_directories(parent);
     write_text_file(a.out, doc.dump(2) + "\n");
@@ -112,8 +114,8 @@ int bench(const BenchArgs& a) {
 
 CLI::App* add_bench(CLI::App& app, BenchArgs& args) {
   CLI::App* sub = app.add_subcommand("bench", "Measure particle-steps/s and bytes/particle");
-  sub->add_option("--seed-sample", args.seed_sample, "The seed sample file")
-      ->capture_default_str();
+  sub->add_option("--seed-sample", args.seed_sample,
+                 "The seed sample file (default: seed682.json of ddem's data folder)");
   sub->add_option("--seconds", args.seconds, "Seconds per case")->capture_default_str();
   sub->add_option("-o,--out", args.out, "Also write the figures as JSON to this file");
   sub->add_flag("--quick", args.quick, "Skip the 1e6-disc case");

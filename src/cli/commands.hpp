@@ -67,7 +67,7 @@ CLI::App* add_error_vs_runtime(CLI::App& app, ErrorVsRuntimeArgs& args);
 int error_vs_runtime(const ErrorVsRuntimeArgs& args);
 
 struct BenchArgs {
-  std::string seed_sample = "../shared/data/seed682.json";
+  std::string seed_sample;  ///< empty: data/seed682.json of ddem's data folder
   std::string out;
   double seconds = 2.0;
   bool quick = false;

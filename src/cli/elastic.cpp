@@ -73,7 +73,7 @@ int elastic(const ElasticArgs& args) {
   }
   if (!args.out.empty()) {
     out["scene"] = in.resolved;
-    out["provenance"] = provenance("ddem elastic " + args.scene, {{"scene", args.scene}});
+    out["provenance"] = provenance("ddem elastic " + args.scene, {{"files", file_fingerprints(in.input_files)}});
     write_text_file(args.out, out.dump(2) + "\n");
   }
   return kExitOk;

@@ -17,7 +17,7 @@ int wave_sweep(const WaveSweepArgs& args) {
   if (!in.wave) throw InputError(args.scene + ": /wave: missing; wave-sweep needs a wave scene");
   std::ostringstream csv;
   csv.precision(10);
-  csv << "# " << provenance("ddem wave-sweep " + args.scene, {{"scene", in.resolved}}).dump()
+  csv << "# " << provenance("ddem wave-sweep " + args.scene, {{"scene", in.resolved}, {"files", file_fingerprints(in.input_files)}}).dump()
       << "\n";
   csv << "kt_over_kn,estimator,receivers,c,stddev,n_pairs,c_predicted,c_kinematic,error,"
          "error_kinematic,bulk_density,E_plane_strain,nu_plane_strain,E_plane_stress,"

@@ -4,7 +4,10 @@
 
 #include <ctime>
 #include <fstream>
+#include <sstream>
 
+#include "core/digest.hpp"
+#include "core/error.hpp"
 #include "core/version.hpp"
 
 namespace ddem {
@@ -43,6 +46,21 @@ nlohmann::json provenance(const std::string& command, const nlohmann::json& inpu
           {"cores", sysconf(_SC_NPROCESSORS_ONLN)},
           {"command", command},
           {"inputs", inputs}};
+}
+
+nlohmann::json file_fingerprint(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::ostringstream bytes;
+  bytes << f.rdbuf();
+  if (!f && !f.eof()) throw InputError(path + ": cannot read it for its fingerprint");
+  const std::string text = bytes.str();
+  return {{"path", path}, {"bytes", text.size()}, {"sha256", sha256_hex(text)}};
+}
+
+nlohmann::json file_fingerprints(const std::vector<std::string>& paths) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& p : paths) out.push_back(file_fingerprint(p));
+  return out;
 }
 
 }  // namespace ddem

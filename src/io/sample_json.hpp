@@ -1,5 +1,5 @@
 #pragma once
-// Sample files: JSON in the format of shared/data/seed682.json.
+// Sample files: JSON in the format of data/seed682.json (the reference sample).
 //
 //   "box": {"xlo", "xhi", "ylo", "yhi": numbers (m), "periodic_x", "periodic_y": booleans}
 //   "particles": [[x, y, r], ...]   centres and radii (m)

@@ -50,13 +50,16 @@ std::vector<std::string> prefixed(const InputError& e, const std::string& prefix
   return out;
 }
 
-Sample build_sample(const json& js, const std::string& file, const std::string& scene_dir) {
+Sample build_sample(const json& js, const std::string& file, const std::string& scene_dir,
+                    std::vector<std::string>& input_files) {
   Sample s;
   try {
     if (js.contains("file")) {
       std::filesystem::path p(js["file"].get<std::string>());
       if (p.is_relative()) p = std::filesystem::path(scene_dir) / p;
-      s = read_sample_json(p.lexically_normal().string());  // its lines name its own file
+      const std::string sample_path = p.lexically_normal().string();
+      s = read_sample_json(sample_path);  // its lines name its own file
+      input_files.push_back(sample_path);
     } else if (js.contains("hex")) {
       const json& h = js["hex"];
       HexLatticeParams hp;
@@ -150,7 +153,8 @@ SceneInput read_scene(const std::string& path) {
 
   const std::string dir = std::filesystem::path(path).parent_path().string();
   Scene& sc = in.scene;
-  sc.sample = build_sample(j["sample"], path, dir.empty() ? "." : dir);
+  in.input_files.push_back(path);
+  sc.sample = build_sample(j["sample"], path, dir.empty() ? "." : dir, in.input_files);
 
   const json& m = j["material"];
   sc.material.model = *parse_model(m["model"].get<std::string>());

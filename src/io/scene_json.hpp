@@ -20,6 +20,7 @@ struct SceneInput {
   std::optional<WaveReceivers> wave;  ///< present: the scene is a wave test
   nlohmann::json resolved;  ///< the scene with every default filled in
   std::string path;
+  std::vector<std::string> input_files;  ///< files read: the scene, then its sample file if any
 };
 
 /// The embedded schema by name ("scene"); throws std::logic_error when it does not exist.

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The seed paper's wave experiment (Rojek, Madan, Nosewicz; ../shared/seed-paper.md).
+# The seed paper's wave experiment (Rojek, Madan, Nosewicz; docs/seed-paper.md).
 #
 # Reproduces: Fig. 1, the shear pulse's y-displacement at t = 0, 6.04e-6, 1.175e-5, 1.47e-5 s
 #   (kt/kn = 0, 682-disc strip), as ParaView snapshots and as an image; Fig. 2, the shear-wave

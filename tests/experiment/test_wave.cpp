@@ -56,7 +56,7 @@ TEST_CASE("wave test on a hexagonal strip: c_s and c_l within 1 % of the lattice
 
 TEST_CASE("wave test on the seed sample: c_s within 3 % of the sample's own continuum "
           "prediction for kt/kn >= 0.2") {
-  const Sample seed = read_sample_json(std::string(DDEM_SHARED_DIR) + "/data/seed682.json");
+  const Sample seed = read_sample_json(std::string(DDEM_DATA_DIR) + "/seed682.json");
   for (const double a : {0.0, 0.1, 0.2, 0.4, 0.6, 0.8, 1.0}) {
     WaveTest t = wave_test(seed, a, Axis::y, 1e-5, 0.01);
     t.scene.fixed_edges.clear();  // the seed file carries its fixed right edge

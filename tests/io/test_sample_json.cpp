@@ -22,7 +22,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-const std::string kSeed = std::string(DDEM_SHARED_DIR) + "/data/seed682.json";
+const std::string kSeed = std::string(DDEM_DATA_DIR) + "/seed682.json";
 
 /// A fresh folder per test case, removed at the end.
 struct TempDir {

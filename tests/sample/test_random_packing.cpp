@@ -17,7 +17,7 @@ constexpr double kRhoBulk = 1797.36;   // kg/m^3, the seed paper's bulk density
 /// 0.89868); design.md quotes it rounded as 0.1013.
 constexpr double kSeedPorosity = 1 - kRhoBulk / kRhoParticle;
 
-/// The seed paper's sample (shared/data/seed682.json's description).
+/// The seed paper's sample (data/seed682.json's description).
 RandomPackingParams seed_like(std::uint64_t seed) {
   RandomPackingParams p;
   p.rmin = 1.003e-4;
