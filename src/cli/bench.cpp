@@ -74,6 +74,8 @@ int bench(const BenchArgs& a) {
   std::vector<Case> cases;
   const std::string seed_path = a.seed_sample.empty() ? data_file("seed682.json") : a.seed_sample;
   cases.push_back({"seed682", read_sample_json(seed_path)});
+  nlohmann::json seed_print = file_fingerprint(seed_path);
+  if (a.seed_sample.empty()) seed_print["path"] = "seed682.json in ddem's data folder";
   RandomPackingParams rp;
   rp.rmin = 1.003e-4;
   rp.rmax = 1.449e-4;
@@ -104,7 +106,7 @@ int bench(const BenchArgs& a) {
           rows.push_back(measure(c, a_t, ddem, kin, a.seconds));
   if (!a.out.empty()) {
     nlohmann::json doc = {{"benchmark", rows},
-                          {"provenance", provenance("ddem bench", {{"seed_sample", file_fingerprint(seed_path)}})}};
+                          {"provenance", provenance("ddem bench", {{"seed_sample", seed_print}})}};
     const std::filesystem::path parent = std::filesystem::path(a.out).parent_path();
     if (!parent.empty()) std::filesystem::create_directories(parent);
     write_text_file(a.out, doc.dump(2) + "\n");
