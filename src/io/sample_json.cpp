@@ -13,12 +13,17 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
+#include <memory>
 #include <limits>
 #include <sstream>
 #include <tuple>
 
 #include "core/error.hpp"
+#include "io/provenance.hpp"
+#include "sample/hex_lattice.hpp"
+#include "sample/random_packing.hpp"
 
 namespace ddem {
 namespace {
@@ -605,6 +610,66 @@ void write_sample_json(const Sample& s, const std::string& path, const json& ext
       out, "fixed", s.fixed, [](std::string& o, std::int32_t v) { o += std::to_string(v); }, 16);
   out += "  \"stats\": " + stats.dump() + "\n}\n";
   write_atomically(path, out);
+}
+
+}  // namespace ddem
+
+namespace ddem {
+
+SampleSpec read_sample_spec(const json& js, const std::string& base_dir,
+                            std::vector<std::string>& input_files) {
+  SampleSpec spec;
+  if (js.contains("file")) {
+    std::filesystem::path p(js["file"].get<std::string>());
+    if (p.is_relative()) p = std::filesystem::path(base_dir) / p;
+    const std::string path = p.lexically_normal().string();
+    GivenSample g;
+    g.sample = std::make_shared<const Sample>(read_sample_json(path));  // names its own file
+    g.source = path;
+    g.sha256 = file_fingerprint(path)["sha256"];
+    input_files.push_back(path);
+    spec.source = std::move(g);
+  } else if (js.contains("hex")) {
+    const json& h = js["hex"];
+    HexLatticeParams hp;
+    hp.nx = h["nx"];
+    hp.ny = h["ny"];
+    hp.radius = h["radius"];
+    hp.periodicity = *parse_hex_periodicity(h["periodic"].get<std::string>());
+    spec.source = hp;
+  } else {
+    const json& r = js["random"];
+    RandomPackingParams rp;
+    rp.rmin = r["rmin"];
+    rp.rmax = r["rmax"];
+    rp.lx = r["lx"];
+    rp.ly = r["ly"];
+    rp.porosity = r["porosity"];
+    rp.periodic_x = r["periodic_x"];
+    rp.periodic_y = r["periodic_y"];
+    rp.seed = r["seed"].get<std::uint64_t>();
+    rp.n_particles = r["n_particles"].get<std::size_t>();
+    rp.fit = *parse_porosity_fit(r["fit"].get<std::string>());
+    rp.bond_tolerance = r["bond_tolerance_rmin"].get<double>() * rp.rmin;
+    spec.source = rp;
+  }
+  if (js.contains("tile")) {
+    spec.tile_x = js["tile"][0];
+    spec.tile_y = js["tile"][1];
+  }
+  return spec;
+}
+
+Sample build_sample(const SampleSpec& spec, const std::string& file, const std::string& pointer) {
+  try {
+    return make_sample(spec);
+  } catch (const InputError& e) {
+    if (std::holds_alternative<GivenSample>(spec.source) && spec.tile_x == 1 && spec.tile_y == 1)
+      throw;
+    std::vector<std::string> lines;
+    for (const auto& p : e.problems()) lines.push_back(file + ": " + pointer + "/" + p);
+    throw InputError(lines);
+  }
 }
 
 }  // namespace ddem

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "sample/sample.hpp"
+#include "sample/sample_spec.hpp"
 
 namespace ddem {
 
@@ -47,6 +48,17 @@ Sample sample_from_json(const nlohmann::json& doc, const std::string& file);
 /// file cannot be written.
 void write_sample_json(const Sample& s, const std::string& path,
                        const nlohmann::json& extra = nlohmann::json::object());
+
+/// The typed SampleSpec of a validated "sample" object of an input file (scene or study; its
+/// schema's $defs/sample: file | hex | random, optional tile). A relative "file" path is resolved against `base_dir` (the
+/// folder of the file that names it, never the working folder); the sample file is read and
+/// checked here (its lines name it) and its path appended to input_files.
+SampleSpec read_sample_spec(const nlohmann::json& js, const std::string& base_dir,
+                            std::vector<std::string>& input_files);
+
+/// make_sample(spec) with its problem lines prefixed "FILE: POINTER/" (a file sample's own lines
+/// already name the sample file).
+Sample build_sample(const SampleSpec& spec, const std::string& file, const std::string& pointer);
 
 /// Keys `extra` may carry: description, units, rho_particle, rmin, rmax, bond_tolerance_gap_m,
 /// bond_rule, fixed_rule, provenance.

@@ -8,9 +8,6 @@
 #include "io/json_file.hpp"
 #include "io/json_schema.hpp"
 #include "io/sample_json.hpp"
-#include "sample/hex_lattice.hpp"
-#include "sample/random_packing.hpp"
-#include "sample/tiling.hpp"
 
 namespace ddem {
 
@@ -41,66 +38,6 @@ Field field_of(const json& f, const Sample& sample) {
   if (f.contains("uniform")) return UniformField{f["uniform"][0], f["uniform"][1]};
   const json& r = f["random"];
   return RandomField{r["amplitude"], r["seed"].get<std::uint64_t>()};
-}
-
-// Lines of an InputError raised by a lower stage, prefixed with where they came from.
-std::vector<std::string> prefixed(const InputError& e, const std::string& prefix) {
-  std::vector<std::string> out;
-  for (const auto& p : e.problems()) out.push_back(prefix + p);
-  return out;
-}
-
-Sample build_sample(const json& js, const std::string& file, const std::string& scene_dir,
-                    std::vector<std::string>& input_files) {
-  Sample s;
-  try {
-    if (js.contains("file")) {
-      std::filesystem::path p(js["file"].get<std::string>());
-      if (p.is_relative()) p = std::filesystem::path(scene_dir) / p;
-      const std::string sample_path = p.lexically_normal().string();
-      s = read_sample_json(sample_path);  // its lines name its own file
-      input_files.push_back(sample_path);
-    } else if (js.contains("hex")) {
-      const json& h = js["hex"];
-      HexLatticeParams hp;
-      hp.nx = h["nx"];
-      hp.ny = h["ny"];
-      hp.radius = h["radius"];
-      hp.periodicity = *parse_hex_periodicity(h["periodic"].get<std::string>());
-      s = make_hex_lattice(hp);
-    } else {
-      const json& r = js["random"];
-      RandomPackingParams rp;
-      rp.rmin = r["rmin"];
-      rp.rmax = r["rmax"];
-      rp.lx = r["lx"];
-      rp.ly = r["ly"];
-      rp.porosity = r["porosity"];
-      rp.periodic_x = r["periodic_x"];
-      rp.periodic_y = r["periodic_y"];
-      rp.seed = r["seed"].get<std::uint64_t>();
-      rp.n_particles = r["n_particles"].get<std::size_t>();
-      rp.fit = *parse_porosity_fit(r["fit"].get<std::string>());
-      rp.bond_tolerance = r["bond_tolerance_rmin"].get<double>() * rp.rmin;
-      s = make_random_packing(rp);
-    }
-  } catch (const InputError& e) {
-    if (js.contains("file")) throw;
-    throw InputError(prefixed(e, file + ": /sample/" + (js.contains("hex") ? "hex" : "random") + ": "));
-  }
-  if (js.contains("tile")) {
-    const int nx = js["tile"][0], ny = js["tile"][1];
-    std::vector<std::string> problems;
-    if (nx > 1 && !s.box.periodic_x)
-      problems.push_back(file + ": /sample/tile/0 = " + std::to_string(nx) +
-                         ": the sample is not periodic in x; only 1 is allowed");
-    if (ny > 1 && !s.box.periodic_y)
-      problems.push_back(file + ": /sample/tile/1 = " + std::to_string(ny) +
-                         ": the sample is not periodic in y; only 1 is allowed");
-    if (!problems.empty()) throw InputError(problems);
-    s = tile(s, nx, ny);
-  }
-  return s;
 }
 
 std::string num(double v) {
@@ -154,24 +91,32 @@ SceneInput read_scene(const std::string& path) {
   const std::string dir = std::filesystem::path(path).parent_path().string();
   Scene& sc = in.scene;
   in.input_files.push_back(path);
-  sc.sample = build_sample(j["sample"], path, dir.empty() ? "." : dir, in.input_files);
+  in.sample_spec = read_sample_spec(j["sample"], dir.empty() ? "." : dir, in.input_files);
+  sc.sample = build_sample(in.sample_spec, path, "/sample");
 
   const json& m = j["material"];
-  sc.material.model = *parse_model(m["model"].get<std::string>());
-  sc.material.kn = m["kn"];
-  sc.material.kt = m.contains("kt") ? m["kt"].get<double>()
-                                    : m["kt_over_kn"].get<double>() * sc.material.kn;
-  sc.material.rho_p = m["rho_p"];
-  sc.material.thickness = m["thickness"];
-  sc.material.plane = *parse_plane(m["plane"].get<std::string>());
-  sc.material.kinematics = *parse_kinematics(m["kinematics"].get<std::string>());
-  if (sc.material.model == Model::ddem) {
-    sc.material.ep = m.contains("ep") ? m["ep"].get<double>()
-                                      : sc.material.kn / m["kn_over_ep"].get<double>();
-    sc.material.nu_p = m["nu_p"];
-    sc.material.strain_scheme = *parse_strain_scheme(m["strain_scheme"].get<std::string>());
-    sc.material.particle_area = *parse_particle_area(m["particle_area"].get<std::string>());
-    if (m.contains("relaxation")) sc.material.relaxation = m["relaxation"].get<double>();
+  {
+    // Absolute values where the scene gives them; ratios through the one conversion
+    // (physics/material.hpp: to_material).
+    Material base;
+    base.thickness = m["thickness"];
+    base.kinematics = *parse_kinematics(m["kinematics"].get<std::string>());
+    MicroParameters micro;
+    micro.plane = *parse_plane(m["plane"].get<std::string>());
+    const double kn = m["kn"];
+    micro.kt_over_kn = m.contains("kt_over_kn") ? m["kt_over_kn"].get<double>() : 0.0;
+    const bool ddem = *parse_model(m["model"].get<std::string>()) == Model::ddem;
+    if (ddem) {
+      micro.kn_over_ep = m.contains("kn_over_ep") ? m["kn_over_ep"].get<double>()
+                                                  : kn / m["ep"].get<double>();
+      micro.nu_p = m["nu_p"];
+      micro.particle_area = *parse_particle_area(m["particle_area"].get<std::string>());
+      base.strain_scheme = *parse_strain_scheme(m["strain_scheme"].get<std::string>());
+      if (m.contains("relaxation")) base.relaxation = m["relaxation"].get<double>();
+    }
+    sc.material = to_material(micro, kn, m["rho_p"], base);
+    if (m.contains("kt")) sc.material.kt = m["kt"];
+    if (ddem && m.contains("ep")) sc.material.ep = m["ep"];
   }
 
   const json& b = j["boundary"];

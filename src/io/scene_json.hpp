@@ -12,6 +12,7 @@
 
 #include "experiment/scene.hpp"
 #include "experiment/wave.hpp"
+#include "sample/sample_spec.hpp"
 
 namespace ddem {
 
@@ -20,6 +21,7 @@ struct SceneInput {
   std::optional<WaveReceivers> wave;  ///< present: the scene is a wave test
   nlohmann::json resolved;  ///< the scene with every default filled in
   std::string path;
+  SampleSpec sample_spec;  ///< what scene.sample was built from
   std::vector<std::string> input_files;  ///< files read: the scene, then its sample file if any
 };
 

@@ -40,6 +40,33 @@ std::vector<std::string> names_of(const std::array<std::pair<E, std::string_view
 }
 }  // namespace
 
+Material to_material(const MicroParameters& p, double kn, double rho_p, Material base) {
+  Material& m = base;
+  m.model = p.model();
+  m.kn = kn;
+  m.kt = p.kt_over_kn * kn;
+  m.rho_p = rho_p;
+  m.plane = p.plane;
+  if (m.model == Model::ddem) {
+    m.ep = kn / p.kn_over_ep;
+    m.nu_p = p.nu_p;
+    m.particle_area = p.particle_area;
+  }
+  return m;
+}
+
+MicroParameters micro_parameters(const Material& m) {
+  MicroParameters p;
+  p.kt_over_kn = m.kt / m.kn;
+  p.plane = m.plane;
+  if (m.model == Model::ddem) {
+    p.kn_over_ep = m.kn / m.ep;
+    p.nu_p = m.nu_p;
+    p.particle_area = m.particle_area;
+  }
+  return p;
+}
+
 double Material::mass(double r) const { return rho_p * M_PI * r * r * thickness; }
 double Material::inertia(double r) const { return 0.5 * mass(r) * r * r; }
 

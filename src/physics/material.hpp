@@ -49,6 +49,31 @@ struct Material {
   double inertia(double r) const;  ///< m r^2 / 2
 };
 
+/// The dimensionless micro parameters of a bonded-disc model (the seed's Eqs. 4-5): what the
+/// micro-macro tables are functions of (with the sample's porosity) and what calibration finds.
+/// E = kn Phi_E(kt/kn, kn/Ep, nu_p, n), nu = Phi_nu(...): kn and the absolute particle size drop
+/// out, so one table serves every material.
+struct MicroParameters {
+  double kt_over_kn = 0;  ///< >= 0
+  /// kn / Ep, >= 0. 0 means rigid particles: the standard DEM (Ep -> infinity); > 0: DDEM with
+  /// Ep = kn / kn_over_ep.
+  double kn_over_ep = 0;
+  double nu_p = 0;  ///< DDEM particle Poisson's ratio in [0, 0.5], read in `plane`
+  Plane plane = Plane::plane_strain;
+  ParticleArea particle_area = ParticleArea::particle;
+  Model model() const { return kn_over_ep > 0 ? Model::ddem : Model::dem; }
+};
+
+/// The one place that turns dimensionless micro parameters into a Material: kt = kt_over_kn kn,
+/// and for DDEM Ep = kn / kn_over_ep, nu_p, plane, particle_area. kn (Pa) and rho_p (kg/m^3) set
+/// the absolute scale; every other Material field keeps its default (finite kinematics,
+/// block_jacobi, thickness 1) unless `base` gives it: the result is `base` with the micro
+/// parameters and kn, rho_p applied.
+Material to_material(const MicroParameters& p, double kn, double rho_p, Material base = {});
+
+/// The inverse: the micro parameters of a Material (kn_over_ep = 0 for dem).
+MicroParameters micro_parameters(const Material& m);
+
 // Enum <-> string conversions: the one place that lists the valid names.
 std::string_view to_string(Model m);
 std::string_view to_string(Plane p);

@@ -1,0 +1,101 @@
+#include "sample/sample_spec.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "sample/tiling.hpp"
+
+namespace ddem {
+namespace {
+
+std::string num(double v) {
+  char buf[32];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, res.ptr);
+}
+
+struct Canonical {
+  std::ostringstream& o;
+  void operator()(const GivenSample& g) const { o << "file;sha256=" << g.sha256; }
+  void operator()(const HexLatticeParams& h) const {
+    o << "hex;radius=" << num(h.radius) << ";nx=" << h.nx << ";ny=" << h.ny
+      << ";periodic=" << hex_periodicity_name(h.periodicity);
+  }
+  void operator()(const RandomPackingParams& r) const {
+    o << "random;rmin=" << num(r.rmin) << ";rmax=" << num(r.rmax) << ";lx=" << num(r.lx)
+      << ";ly=" << num(r.ly) << ";porosity=" << num(r.porosity) << ";periodic_x=" << r.periodic_x
+      << ";periodic_y=" << r.periodic_y << ";seed=" << r.seed << ";n=" << r.n_particles
+      << ";fit=" << porosity_fit_name(r.fit) << ";bond_tolerance=" << num(r.bond_tolerance)
+      << ";fire_tolerance=" << num(r.fire_tolerance) << ";max_iterations=" << r.max_iterations;
+  }
+};
+
+// Prefixes every line of a lower stage's InputError with the part of the spec it concerns.
+[[noreturn]] void rethrow_prefixed(const InputError& e, const std::string& prefix) {
+  std::vector<std::string> lines;
+  for (const auto& p : e.problems()) lines.push_back(prefix + p);
+  throw InputError(lines);
+}
+
+}  // namespace
+
+Sample make_sample(const SampleSpec& spec) {
+  Sample s;
+  if (const auto* g = std::get_if<GivenSample>(&spec.source)) {
+    if (!g->sample) throw std::logic_error("make_sample: a file spec without its sample");
+    s = *g->sample;
+  } else if (const auto* h = std::get_if<HexLatticeParams>(&spec.source)) {
+    try {
+      s = make_hex_lattice(*h);
+    } catch (const InputError& e) {
+      rethrow_prefixed(e, "hex: ");
+    }
+  } else {
+    try {
+      s = make_random_packing(std::get<RandomPackingParams>(spec.source));
+    } catch (const InputError& e) {
+      rethrow_prefixed(e, "random: ");
+    }
+  }
+  if (spec.tile_x == 1 && spec.tile_y == 1) return s;
+  std::vector<std::string> problems;
+  if (spec.tile_x > 1 && !s.box.periodic_x)
+    problems.push_back("tile/0 = " + std::to_string(spec.tile_x) +
+                       ": the sample is not periodic in x; only 1 is allowed");
+  if (spec.tile_y > 1 && !s.box.periodic_y)
+    problems.push_back("tile/1 = " + std::to_string(spec.tile_y) +
+                       ": the sample is not periodic in y; only 1 is allowed");
+  if (!problems.empty()) throw InputError(problems);
+  try {
+    return tile(s, spec.tile_x, spec.tile_y);
+  } catch (const InputError& e) {
+    rethrow_prefixed(e, "");
+  }
+}
+
+std::string canonical(const SampleSpec& spec) {
+  std::ostringstream o;
+  std::visit(Canonical{o}, spec.source);
+  o << ";tile=" << spec.tile_x << "x" << spec.tile_y;
+  return o.str();
+}
+
+RandomPackingParams periodic_cell(double rmin, double rmax, double porosity, std::size_t n,
+                                  std::uint64_t seed, double bond_tolerance_rmin) {
+  RandomPackingParams p;
+  p.rmin = rmin;
+  p.rmax = rmax;
+  const double mean_r2 = (rmin * rmin + rmin * rmax + rmax * rmax) / 3;  // E[r^2], r ~ U[rmin, rmax]
+  p.lx = p.ly = std::sqrt(static_cast<double>(n) * M_PI * mean_r2 / (1 - porosity));
+  p.porosity = porosity;
+  p.periodic_x = p.periodic_y = true;
+  p.n_particles = n;
+  p.seed = seed;
+  p.fit = PorosityFit::scale_radii;
+  p.bond_tolerance = bond_tolerance_rmin * rmin;
+  return p;
+}
+
+}  // namespace ddem
