@@ -3,7 +3,7 @@ project(ddem VERSION 0.1.0 LANGUAGES CXX)
 
 # ddem: calibration of bonded-disc DEM / DDEM models of elastic solids.
 # Data flow, one library per stage (src/<stage>): core -> sample -> physics -> solve
-#   -> measure -> experiment -> io -> cli.  Dependencies point one way only.
+#   -> measure -> experiment -> study -> io -> cli.  Dependencies point one way only.
 
 option(DDEM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(DDEM_BUILD_TESTS "Build the Catch2 test suite" ON)

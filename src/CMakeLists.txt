@@ -13,11 +13,12 @@ add_custom_target(ddem_version_stamp
 # structure, limits and defaults, and io/ validates against it at run time.
 set(DDEM_SCHEMA_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/schemas.cpp)
 file(GLOB DDEM_SCHEMAS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/schemas/*.schema.json)
+string(REPLACE ";" "|" DDEM_SCHEMA_LIST "${DDEM_SCHEMAS}")  # a ';' would split the argument
 add_custom_command(OUTPUT ${DDEM_SCHEMA_CPP}
-  COMMAND ${CMAKE_COMMAND} -DOUT=${DDEM_SCHEMA_CPP} "-DSCHEMAS=${DDEM_SCHEMAS}"
+  COMMAND ${CMAKE_COMMAND} -DOUT=${DDEM_SCHEMA_CPP} "-DSCHEMAS=${DDEM_SCHEMA_LIST}"
           -P ${PROJECT_SOURCE_DIR}/cmake/embed_schemas.cmake
   DEPENDS ${DDEM_SCHEMAS} ${PROJECT_SOURCE_DIR}/cmake/embed_schemas.cmake
-  COMMENT "Embedding schemas")
+  COMMENT "Embedding schemas" VERBATIM)
 
 ddem_stage(core DEPENDS OpenSSL::Crypto)
 target_sources(ddem_core PRIVATE ${DDEM_VERSION_CPP})
@@ -29,7 +30,8 @@ ddem_stage(physics DEPENDS ddem_sample Eigen3::Eigen)
 ddem_stage(solve   DEPENDS ddem_physics Eigen3::Eigen)
 ddem_stage(measure DEPENDS ddem_solve)
 ddem_stage(experiment DEPENDS ddem_measure)
-ddem_stage(io      DEPENDS ddem_experiment nlohmann_json::nlohmann_json)
+ddem_stage(study   DEPENDS ddem_experiment)
+ddem_stage(io      DEPENDS ddem_study nlohmann_json::nlohmann_json)
 target_sources(ddem_io PRIVATE ${DDEM_SCHEMA_CPP})
 
 add_executable(ddem cli/main.cpp)

@@ -11,6 +11,8 @@ constexpr int kExitOk = 0;
 constexpr int kExitInternal = 1;
 constexpr int kExitInput = 2;
 constexpr int kExitNumerical = 3;
+/// 4 is reserved for calibration (a target no model reaches).
+constexpr int kExitPointsFailed = 5;  ///< a study finished, but some of its points failed
 
 struct RunArgs {
   std::string scene;
@@ -65,6 +67,30 @@ struct ErrorVsRuntimeArgs {
 /// ddem error-vs-runtime [-o DIR] [--quick]
 CLI::App* add_error_vs_runtime(CLI::App& app, ErrorVsRuntimeArgs& args);
 int error_vs_runtime(const ErrorVsRuntimeArgs& args);
+
+struct StudyArgs {
+  std::string study;
+  std::string out;
+  unsigned jobs = 0;
+  std::string shard;  ///< "K/N"
+  bool retry_failed = false;
+  bool quiet = false;
+  // ddem study merge DIR... -o OUT
+  std::vector<std::string> merge_dirs;
+  std::string merge_out;
+};
+/// ddem study STUDY.json -o DIR [--jobs N] [--shard K/N]; ddem study merge DIR... -o DIR
+CLI::App* add_study(CLI::App& app, StudyArgs& args);
+int study(const StudyArgs& args, bool merge);
+
+struct TableArgs {
+  std::string table;
+  std::vector<std::pair<std::string, double>> at;  ///< axis values of the query
+  std::vector<std::string> columns;
+};
+/// ddem table query TABLE.json --kt-over-kn 0.3 ... [--column NAME]
+CLI::App* add_table(CLI::App& app, TableArgs& args);
+int table_query(const TableArgs& args);
 
 struct BenchArgs {
   std::string seed_sample;  ///< empty: data/seed682.json of ddem's data folder

@@ -22,6 +22,8 @@ int main(int argc, char** argv) {
   ddem::cli::StabilityArgs stability_args;
   ddem::cli::ErrorVsRuntimeArgs error_vs_runtime_args;
   ddem::cli::BenchArgs bench_args;
+  ddem::cli::StudyArgs study_args;
+  ddem::cli::TableArgs table_args;
   CLI::App* run = ddem::cli::add_run(app, run_args);
   CLI::App* sample = ddem::cli::add_sample(app, sample_args);
   CLI::App* elastic = ddem::cli::add_elastic(app, elastic_args);
@@ -30,6 +32,8 @@ int main(int argc, char** argv) {
   CLI::App* stability = ddem::cli::add_stability(app, stability_args);
   CLI::App* error_vs_runtime = ddem::cli::add_error_vs_runtime(app, error_vs_runtime_args);
   CLI::App* bench = ddem::cli::add_bench(app, bench_args);
+  CLI::App* study = ddem::cli::add_study(app, study_args);
+  CLI::App* table = ddem::cli::add_table(app, table_args);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -45,6 +49,13 @@ int main(int argc, char** argv) {
     if (stability->parsed()) return ddem::cli::stability(stability_args);
     if (error_vs_runtime->parsed()) return ddem::cli::error_vs_runtime(error_vs_runtime_args);
     if (bench->parsed()) return ddem::cli::bench(bench_args);
+    if (study->parsed()) {
+      const bool merge = study->got_subcommand("merge");
+      if (!merge && (study_args.study.empty() || study_args.out.empty()))
+        throw ddem::InputError("ddem study: give STUDY.json and -o DIR (or: ddem study merge DIR... -o DIR)");
+      return ddem::cli::study(study_args, merge);
+    }
+    if (table->parsed()) return ddem::cli::table_query(table_args);
     return ddem::cli::kExitInternal;
   } catch (const ddem::InputError& e) {
     for (const auto& line : e.problems()) std::cerr << line << "\n";

@@ -1,6 +1,7 @@
 #include "solve/static_solver.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/QR>
 #include <Eigen/OrderingMethods>
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
@@ -12,6 +13,7 @@
 #include <string>
 
 #include "core/error.hpp"
+#include "core/random.hpp"
 
 namespace ddem {
 namespace {
@@ -61,6 +63,17 @@ constexpr int kMaxLocal = 12;
 // rigid changes the result by at most that ratio times kn / Ep.
 constexpr double kCompliantRel = 1e-12;
 
+// Null-space handling of load-free mechanisms (see the header): the regularisation eps D
+// (D = diag K) of the shifted factorisation, and the Rayleigh quotient m.K.m / m.D.m below which
+// a vector of the inverse-iteration subspace counts as a mechanism. Physical soft modes of a
+// rigid network sit far above it (kt/kn = 1e-3 rotations: ~1e-4), round-off null vectors far
+// below (~1e-16), and eps / (lowest physical quotient) ~ 1e-6 is the contraction factor of each
+// inverse iteration and refinement sweep.
+constexpr double kShift = 1e-10;
+constexpr double kNullQuotient = 1e-9;
+// Dense null basis at most this many doubles (n_dofs x mechanisms): 400 MB.
+constexpr double kMaxNullBasis = 5e7;
+
 }  // namespace
 
 struct StaticSolver::Impl {
@@ -107,6 +120,11 @@ struct StaticSolver::Impl {
   std::vector<std::int64_t> dof;  // n * per
   std::size_t n_dofs = 0;
   Factor factor;
+  /// Load-free mechanisms (see the header): an orthonormal basis of the null space of K
+  /// (n_dofs x k), empty when K is regular; then `factor` holds K + eps D and `kmat` K itself,
+  /// for the projected iterative refinement in solve().
+  Eigen::MatrixXd null_basis;
+  SpMat kmat;  // lower triangle of K; only kept when null_basis is not empty
   std::size_t factor_nnz = 0;
   double assembly_s = 0, factor_s = 0;
 
@@ -116,6 +134,16 @@ struct StaticSolver::Impl {
   void remove_isolated();
   void number_dofs();
   void assemble_and_factorise(const StaticOptions& options);
+  struct Pivots {
+    std::size_t n_bad = 0;
+    bool stopped = false;               // an exactly zero pivot stopped the factorisation
+    std::vector<std::int32_t> owners;   // particles of the near-zero pivots
+  };
+  Pivots check_pivots(const StaticOptions& options, const std::vector<double>& diag) const;
+  void find_null_space(const SpMat& k, const std::vector<double>& diag, std::size_t n_bad,
+                       const StaticOptions& options);
+  Eigen::MatrixXd solve_dofs(const Eigen::MatrixXd& rhs) const;
+
   // Known part c of the bond's local vector for a load (6 values; DDEM strain entries: 0).
   void known_values(const LinBond& b, const StaticLoad& load, const std::vector<double>& pux,
                     const std::vector<double>& puy, const std::vector<double>& pth,
@@ -422,63 +450,146 @@ void StaticSolver::Impl::assemble_and_factorise(const StaticOptions& options) {
       diag[static_cast<std::size_t>(i)] += v;
     }
   const int nd = static_cast<int>(n_dofs);
-  SpMat kmat(nd, nd);
-  kmat.setFromTriplets(triplets.begin(), triplets.end());
+  SpMat k(nd, nd);
+  k.setFromTriplets(triplets.begin(), triplets.end());
   triplets = {};
   assembly_s += seconds_since(t0);
 
   const auto t1 = Clock::now();
   if (n_dofs > 0) {
-    factor.compute(kmat);
-    // Near-zero (or negative) pivots: zero-energy modes that the topological rules above could
-    // not see (floppy clusters). Map each back to its particle through the AMD permutation.
-    std::size_t n_bad = 0;
-    std::vector<std::int32_t> where;
-    {
-      // On an exactly zero pivot SimplicialLDLT stops there (d_k = 0, the later d undefined):
-      // scan up to it, so that its particle is named too.
-      const bool stopped = factor.info() != Eigen::Success;
-      const Eigen::VectorXd d = factor.vectorD();
-      const auto& pinv = factor.permutationPinv().indices();
-      for (int k = 0; k < nd; ++k) {
-        const int orig = pinv.size() ? pinv(k) : k;
-        if (stopped && d(k) == 0.0) {
-          ++n_bad;
-          where.push_back(owner(orig));
-          break;
-        }
-        if (d(k) <= options.near_zero_pivot * diag[static_cast<std::size_t>(orig)]) {
-          ++n_bad;
-          if (where.size() < 10) where.push_back(owner(orig));
-        }
-      }
-    }
-    if (factor.info() != Eigen::Success || n_bad > 0) {
-      std::ostringstream msg;
-      msg << "static solver: the bonded network is singular after removing its zero-energy modes ("
-          << modes.dangling_particles.size() << " dangling and " << isolated.size()
-          << " isolated particles, " << modes.rigid_translations << " rigid translations): ";
-      if (factor.info() != Eigen::Success)
-        msg << "the factorisation stopped at an exactly zero pivot, after " << (n_bad ? n_bad - 1 : 0)
-            << " other near-zero pivots (d_k <= " << options.near_zero_pivot << " K_kk)";
-      else
-        msg << n_bad << " near-zero pivot" << (n_bad > 1 ? "s" : "") << " (d_k <= "
-            << options.near_zero_pivot << " K_kk) of " << n_dofs << " dofs";
-      if (!where.empty()) {
-        std::sort(where.begin(), where.end());
-        where.erase(std::unique(where.begin(), where.end()), where.end());
-        msg << ", at particle" << (where.size() > 1 ? "s" : "");
-        for (std::size_t k = 0; k < where.size(); ++k) msg << (k ? ", " : " ") << where[k];
-        if (n_bad > where.size()) msg << ", ...";
-      }
-      msg << "; a floppy cluster (mechanism) remains"
-          << (per == 2 ? " (kt = 0: a central-force network needs rigid, triangulated clusters)"
-                       : "");
-      throw NumericalError(msg.str());
-    }
+    // Factorise; a near-zero pivot is a zero-energy mode the topological rules could not see:
+    // a mechanism (header, item 5), handled in find_null_space.
+    factor.compute(k);
+    const Pivots pv = check_pivots(options, diag);
+    if (pv.n_bad > 0 || pv.stopped) find_null_space(k, diag, pv.n_bad + (pv.stopped ? 1 : 0), options);
     factor_nnz = static_cast<std::size_t>(factor.matrixL().nestedExpression().nonZeros());
   }
   factor_s = seconds_since(t1);
+}
+
+StaticSolver::Impl::Pivots StaticSolver::Impl::check_pivots(const StaticOptions& options,
+                                                            const std::vector<double>& diag) const {
+  // Near-zero (or negative) pivots, mapped back to their particles through the AMD permutation.
+  // On an exactly zero pivot SimplicialLDLT stops there (d_k = 0, the later d undefined): scan up
+  // to it, so that its particle is named too.
+  Pivots pv;
+  pv.stopped = factor.info() != Eigen::Success;
+  const Eigen::VectorXd d = factor.vectorD();
+  const auto& pinv = factor.permutationPinv().indices();
+  const int nd = static_cast<int>(n_dofs);
+  for (int k = 0; k < nd; ++k) {
+    const int orig = pinv.size() ? pinv(k) : k;
+    if (pv.stopped && d(k) == 0.0) {
+      ++pv.n_bad;
+      pv.owners.push_back(owner(orig));
+      break;
+    }
+    if (d(k) <= options.near_zero_pivot * diag[static_cast<std::size_t>(orig)]) {
+      ++pv.n_bad;
+      pv.owners.push_back(owner(orig));
+    }
+  }
+  std::sort(pv.owners.begin(), pv.owners.end());
+  pv.owners.erase(std::unique(pv.owners.begin(), pv.owners.end()), pv.owners.end());
+  return pv;
+}
+
+void StaticSolver::Impl::find_null_space(const SpMat& k, const std::vector<double>& diag,
+                                         std::size_t n_bad, const StaticOptions& options) {
+  const auto nd = static_cast<Eigen::Index>(n_dofs);
+  Eigen::VectorXd d(nd);
+  for (Eigen::Index i = 0; i < nd; ++i) d(i) = diag[static_cast<std::size_t>(i)];
+  // K + eps D, regular whatever the mechanisms (its null-space eigenvalues are eps D).
+  SpMat shifted = k;
+  for (Eigen::Index i = 0; i < nd; ++i) shifted.coeffRef(i, i) += kShift * d(i);
+  factor.compute(shifted);
+  if (factor.info() != Eigen::Success)
+    throw NumericalError("static solver: the regularised network cannot be factorised");
+  const auto kfull = k.selfadjointView<Eigen::Lower>();
+  // Block inverse iteration X <- (K + eps D)^-1 D X, seeded, with a block larger than the
+  // number of near-zero pivots; grown while the whole block turns out null.
+  std::uint64_t state = 0x5eed5eedull;
+  for (std::size_t block = n_bad + 4;; block *= 2) {
+    const auto p = static_cast<Eigen::Index>(std::min<std::size_t>(block, n_dofs));
+    if (static_cast<double>(nd) * static_cast<double>(p) > kMaxNullBasis)
+      throw NumericalError("static solver: the network has more than " + std::to_string(n_bad) +
+                           " mechanisms over " + std::to_string(n_dofs) +
+                           " unknowns: too many to deflate (the network is not rigid)");
+    Eigen::MatrixXd x(nd, p);
+    for (Eigen::Index c = 0; c < p; ++c)
+      for (Eigen::Index i = 0; i < nd; ++i)
+        x(i, c) = unit_interval(splitmix64(state)) - 0.5;
+    for (int it = 0; it < 3; ++it) {
+      const Eigen::MatrixXd dx = d.asDiagonal() * x;  // a temporary: solve() must not alias x
+      x = factor.solve(dx);
+      x = Eigen::HouseholderQR<Eigen::MatrixXd>(x).householderQ() * Eigen::MatrixXd::Identity(nd, p);
+    }
+    // Rayleigh-Ritz: m.K.m / m.D.m in the subspace.
+    const Eigen::MatrixXd a = x.transpose() * (kfull * x);
+    const Eigen::MatrixXd b = x.transpose() * d.asDiagonal() * x;
+    const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> ritz(0.5 * (a + a.transpose()),
+                                                                      0.5 * (b + b.transpose()));
+    Eigen::Index null = 0;
+    while (null < p && ritz.eigenvalues()(null) <= kNullQuotient) ++null;
+    if (null == p && p < nd) continue;  // the block may be too small: grow it
+    if (null == 0)
+      throw NumericalError("static solver: " + std::to_string(n_bad) +
+                           " near-zero pivots (d_k <= " + std::to_string(options.near_zero_pivot) +
+                           " K_kk) but no mechanism: the network is too ill-conditioned");
+    const Eigen::MatrixXd m = x * ritz.eigenvectors().leftCols(null);
+    null_basis = Eigen::HouseholderQR<Eigen::MatrixXd>(m).householderQ() *
+                 Eigen::MatrixXd::Identity(nd, null);
+    break;
+  }
+  kmat = k;
+  modes.mechanisms = static_cast<std::size_t>(null_basis.cols());
+  // The particles that move in them: a component above 1e-6 of the largest.
+  const double big = null_basis.cwiseAbs().maxCoeff();
+  std::vector<std::int32_t> where;
+  std::vector<std::int32_t> owner_of(n_dofs, -1);
+  for (std::size_t pp = 0; pp < n; ++pp) {
+    for (int c = 0; c < per; ++c)
+      if (dof[pp * per + c] >= 0) owner_of[static_cast<std::size_t>(dof[pp * per + c])] = static_cast<std::int32_t>(pp);
+    for (int c = 0; c < ns; ++c)
+      if (strain_dof(pp, c) >= 0) owner_of[static_cast<std::size_t>(strain_dof(pp, c))] = static_cast<std::int32_t>(pp);
+  }
+  for (Eigen::Index i = 0; i < nd; ++i)
+    if (null_basis.row(i).cwiseAbs().maxCoeff() > 1e-6 * big) where.push_back(owner_of[static_cast<std::size_t>(i)]);
+  std::sort(where.begin(), where.end());
+  where.erase(std::unique(where.begin(), where.end()), where.end());
+  modes.mechanism_particles = where;
+}
+
+Eigen::MatrixXd StaticSolver::Impl::solve_dofs(const Eigen::MatrixXd& rhs) const {
+  if (null_basis.cols() == 0) return factor.solve(rhs);
+  // Mechanisms: a load that works on one has no equilibrium. By the header's argument none does,
+  // up to round-off; 1e-8 |f| is far above that and far below a real load.
+  const Eigen::MatrixXd work = null_basis.transpose() * rhs;
+  for (Eigen::Index l = 0; l < rhs.cols(); ++l) {
+    const double size = rhs.col(l).norm();
+    if (work.col(l).norm() > 1e-8 * size)
+      throw NumericalError("static solver: load " + std::to_string(l) +
+                           " works on a mechanism of the network (|M^T f| / |f| = " +
+                           std::to_string(work.col(l).norm() / size) + "): no equilibrium exists");
+  }
+  // Projected iterative refinement on K + eps D: on range(K) each sweep contracts the error by
+  // ~eps / (lowest physical quotient); the result is K^+ f to round-off (no mechanism component).
+  const auto kfull = kmat.selfadjointView<Eigen::Lower>();
+  auto project = [&](Eigen::MatrixXd& u) { u -= null_basis * (null_basis.transpose() * u); };
+  Eigen::MatrixXd u = factor.solve(rhs);
+  project(u);
+  for (int sweep = 0; sweep < 30; ++sweep) {
+    const Eigen::MatrixXd r = rhs - kfull * u;
+    bool converged = true;
+    for (Eigen::Index l = 0; l < rhs.cols(); ++l)
+      if (r.col(l).norm() > 1e-13 * rhs.col(l).norm()) converged = false;
+    if (converged) return u;
+    Eigen::MatrixXd du = factor.solve(r);
+    project(du);
+    u += du;
+  }
+  throw NumericalError("static solver: the refinement around the network's mechanisms did not "
+                       "converge in 30 sweeps (the network is nearly singular beyond them)");
 }
 
 void StaticSolver::Impl::known_values(const LinBond& b, const StaticLoad& load,
@@ -557,7 +668,7 @@ std::vector<StaticSolution> StaticSolver::Impl::solve(const std::vector<StaticLo
     }
   }
   Eigen::MatrixXd w;
-  if (n_dofs > 0) w = factor.solve(rhs);
+  if (n_dofs > 0) w = solve_dofs(rhs);
 
   std::vector<StaticSolution> out(m);
   for (std::size_t l = 0; l < m; ++l) {

@@ -67,9 +67,17 @@
 // effective stretch and slip, which include the neighbour's strain, vanish). The prescribed
 // particles of a DDEM sample have prescribed centres (and rotations) but solved strains: the
 // strain is the particle's own response to its bond forces.
-// A network that is still singular (a floppy cluster, e.g. a chain of two-bond discs when kt = 0)
-// is detected by the factorisation's pivots: NumericalError naming the number of near-zero pivots
-// and some of the particles they belong to.
+//  5. mechanisms (floppy modes the rules above cannot see: chains of two-bond discs when kt = 0,
+//     or extended ones such as the sliding rows of a square lattice): detected by near-zero
+//     pivots of the factorisation. A zero-energy fluctuation of a PSD energy is a null vector
+//     of the whole quadratic form, hence K_fk m = 0: no prescribed displacement and no imposed
+//     macroscopic strain works on it, and the equilibrium's bond forces and stress are unique.
+//     So they are deflated, not refused: the null space of K is found by block inverse
+//     iteration on K + eps D (D = diag K, eps = 1e-10) with a Rayleigh-Ritz test, and each load
+//     is solved by projected iterative refinement on that factorisation to round-off, giving
+//     the solution with no mechanism component (K^+ f). Each load is checked to do no work on
+//     the mechanisms (else NumericalError: no equilibrium); they are reported (count and
+//     particles). A network without mechanisms keeps the exact direct solve.
 //
 // Stress: Love–Weber average of the linear bond forces over the reference configuration,
 // sigma = (1 / (A t)) sum sym(l0 (x) f_i), tension positive, A the reference area of
@@ -119,6 +127,10 @@ struct ZeroEnergyModes {
   std::size_t free_rotations = 0;      ///< particles without a rotation dof: all when kt = 0
   std::size_t active_particles = 0;    ///< particles left in the load-bearing network
   std::size_t active_bonds = 0;
+  /// Load-free mechanisms (floppy modes, e.g. chains of two-bond discs when kt = 0) found by the
+  /// factorisation and deflated; they carry no load, so the moduli are unaffected.
+  std::size_t mechanisms = 0;
+  std::vector<std::int32_t> mechanism_particles;  ///< particles that move in them, ascending
 };
 
 /// One load case.

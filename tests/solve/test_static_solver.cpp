@@ -11,6 +11,7 @@
 #include "core/error.hpp"
 #include "measure/stress.hpp"
 #include "sample/hex_lattice.hpp"
+#include "sample/bonding.hpp"
 #include "sample/random_packing.hpp"
 #include "solve/static_solver.hpp"
 
@@ -155,14 +156,13 @@ TEST_CASE("static solver: dangling discs are removed iteratively and reported") 
   }
 }
 
-TEST_CASE("static solver: a floppy cluster is a NumericalError naming it") {
-  // kt = 0 and a disc held by two collinear bonds: it can move sideways at no energy.
+TEST_CASE("static solver: a load-free mechanism is deflated and reported; the moduli are unchanged") {
+  // kt = 0 and a pair of discs (A, B) bonded to each other and each to one lattice disc: a
+  // three-bar chain between lattice discs 0 and 1, with one zero-energy mode (kt = 0) that no
+  // degree rule sees (A and B have two bonds each). It carries no load: the lattice's moduli.
   Sample s = hex();
   const double r = 1e-4;
   const auto n0 = static_cast<std::int32_t>(s.size());
-  // Between discs 0 and 1 (2R apart on row 0) and out of the row, a disc bonded to both with
-  // collinear bonds is impossible; instead a pair of discs (A, B) bonded to each other and each
-  // to one lattice disc: a two-bar chain hinge, one zero mode (kt = 0) that no degree rule sees.
   s.x.push_back(s.x[0] + 0.5 * r);
   s.y.push_back(s.y[0] + 0.8 * r);
   s.r.push_back(0.1 * r);
@@ -181,19 +181,63 @@ TEST_CASE("static solver: a floppy cluster is a NumericalError naming it") {
   add_bond(n0, n0 + 1);
   add_bond(1, n0 + 1);
   normalise_bonds(s);
-  try {
-    StaticSolver solver(s, material(0.0));
-    FAIL("no error for a floppy four-bar linkage");
-  } catch (const NumericalError& e) {
-    const std::string what = e.what();
-    INFO(what);
-    CHECK(what.find("zero pivot") != std::string::npos);
-    CHECK((what.find(std::to_string(n0)) != std::string::npos ||
-           what.find(std::to_string(n0 + 1)) != std::string::npos ||
-           what.find("particles 0") != std::string::npos));
+  const StaticSolver plain(hex(), material(0.0));
+  const StaticSolver linked(s, material(0.0));
+  REQUIRE(plain.modes().mechanisms == 0);
+  REQUIRE(linked.modes().mechanisms == 1);
+  const auto& moving = linked.modes().mechanism_particles;
+  CHECK(std::find(moving.begin(), moving.end(), n0) != moving.end());
+  CHECK(std::find(moving.begin(), moving.end(), n0 + 1) != moving.end());
+  for (int k = 0; k < 3; ++k) {
+    const StaticSolution a = plain.solve(StaticLoad{strain(k), {}, {}, {}});
+    const StaticSolution b = linked.solve(StaticLoad{strain(k), {}, {}, {}});
+    // The chain's bonds stay unstressed, so the stress is the lattice's to round-off of the
+    // factorisation (~1e-15 relative; 1e-10 leaves room for the deflated direction's alpha).
+    const double scale = std::abs(a.stress.xx) + std::abs(a.stress.yy) + std::abs(a.stress.xy);
+    CHECK(std::abs(a.stress.xx - b.stress.xx) <= 1e-10 * scale);
+    CHECK(std::abs(a.stress.yy - b.stress.yy) <= 1e-10 * scale);
+    CHECK(std::abs(a.stress.xy - b.stress.xy) <= 1e-10 * scale);
   }
   // With kt > 0 the same linkage is rigid (tangential springs and disc rotations).
-  CHECK_NOTHROW(StaticSolver(s, material(0.5)));
+  CHECK(StaticSolver(s, material(0.5)).modes().mechanisms == 0);
+}
+
+TEST_CASE("static solver: extended mechanisms (square lattice, kt = 0) are deflated: closed forms") {
+  // A square lattice with kt = 0 is floppy along every row and column (rows slide at no energy):
+  // 2 (n - 1) extended mechanisms once the anchor fixes a translation. They carry no load, so
+  // the stiffness is the lattice's own: each disc has one x and one y bond of length l = 2R in a
+  // cell area l^2 per disc, C11 = C22 = kn l^2 / l^2 = kn, C12 = 0, and C66 = 0 (shear is a
+  // mechanism of the lattice itself).
+  Sample s;
+  const int n = 20;
+  const double r = 1e-4;
+  s.box = Box{0, 2 * r * n, 0, 2 * r * n, true, true};
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      s.x.push_back(r + 2 * r * i);
+      s.y.push_back(r + 2 * r * j);
+      s.r.push_back(r);
+    }
+  make_bonds(s, 1e-6 * r);
+  const Material m = material(0.0);
+  const StaticSolver solver(s, m);
+  CHECK(solver.modes().mechanisms == 2 * (n - 1));
+  CHECK(solver.modes().mechanism_particles.size() == static_cast<std::size_t>(n * n - 1));  // not the anchor
+  const auto sol = solver.solve({StaticLoad{strain(0), {}, {}, {}}, StaticLoad{strain(1), {}, {}, {}},
+                                 StaticLoad{strain(2), {}, {}, {}}});
+  // Round-off of the refined solve: 1e-12 of kn.
+  const double tol = 1e-12 * m.kn;
+  CHECK(std::abs(sol[0].stress.xx - m.kn) <= tol);
+  CHECK(std::abs(sol[0].stress.yy) <= tol);
+  CHECK(std::abs(sol[1].stress.yy - m.kn) <= tol);
+  CHECK(std::abs(sol[2].stress.xy) <= tol);
+  // Under xx strain every x bond stretches by l: the equilibrium's stretches are the affine
+  // ones (the solution itself is K^+ f: rows may sit shifted by a mechanism, at no energy).
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i + 1 < n; ++i) {
+      const auto a = static_cast<std::size_t>(j * n + i), b = a + 1;
+      CHECK(std::abs(sol[0].ux[b] - sol[0].ux[a] - 2 * r) <= 1e-12 * r);
+    }
 }
 
 TEST_CASE("static solver: prescribed affine end layers of a hexagonal strip give the affine field") {

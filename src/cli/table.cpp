@@ -1,0 +1,83 @@
+// ddem table query TABLE.json --kt-over-kn 0.3 --porosity 0.1 [...] [--column NAME]: interpolated
+// values of a study table (study/interpolate.hpp) with their error estimates.
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+
+#include "cli/commands.hpp"
+#include "core/error.hpp"
+#include "io/study_json.hpp"
+
+namespace ddem::cli {
+
+int table_query(const TableArgs& args) {
+  const Table t = read_table(args.table);
+  const GridInterpolator grid(t);
+  std::vector<std::string> problems;
+  std::vector<double> x(grid.axes().size(), NAN);
+  for (const auto& [name, value] : args.at) {
+    const int a = grid.axis(name);
+    if (a >= 0) {
+      x[static_cast<std::size_t>(a)] = value;
+      continue;
+    }
+    bool fixed = false;
+    for (const auto& [fname, fvalue] : grid.fixed())
+      if (fname == name) {
+        fixed = true;
+        if (value != fvalue)
+          problems.push_back(args.table + ": " + name + " has the single value " +
+                             std::to_string(fvalue) + " in this table; asked for " +
+                             std::to_string(value));
+      }
+    if (!fixed) problems.push_back(args.table + ": " + name + " is not an axis of this table");
+  }
+  for (std::size_t a = 0; a < x.size(); ++a)
+    if (std::isnan(x[a]))
+      problems.push_back(args.table + ": give --" + grid.axes()[a].name + " (the table covers [" +
+                         std::to_string(grid.axes()[a].nodes.front()) + ", " +
+                         std::to_string(grid.axes()[a].nodes.back()) + "])");
+  if (!problems.empty()) throw InputError(problems);
+  std::vector<int> columns;
+  for (const auto& name : args.columns) {
+    const int c = t.column(name);
+    if (c < 0) problems.push_back(args.table + ": no column " + name);
+    columns.push_back(c);
+  }
+  if (!problems.empty()) throw InputError(problems);
+  if (columns.empty())
+    for (std::size_t c = 0; c < t.columns.size(); ++c) columns.push_back(static_cast<int>(c));
+  std::printf("%-32s %14s %12s %12s %12s\n", "column", "value", "interp_err", "sd", "se");
+  for (const int c : columns) {
+    Interpolated v;
+    try {
+      v = grid.at(c, x);
+    } catch (const InputError& e) {
+      throw InputError(args.table + ": " + e.problems().front());
+    }
+    std::printf("%-32s %14.8g %12.3g %12.3g %12.3g\n", t.columns[static_cast<std::size_t>(c)].name.c_str(),
+                v.value, v.loo_error, v.sd, v.se);
+  }
+  return kExitOk;
+}
+
+CLI::App* add_table(CLI::App& app, TableArgs& args) {
+  CLI::App* sub = app.add_subcommand("table", "Query a study table");
+  CLI::App* query = sub->add_subcommand(
+      "query", "Interpolated values with error estimates: ddem table query TABLE.json --kt-over-kn 0.3 ...");
+  query->add_option("table", args.table, "table.json of a study folder")->required();
+  for (const char* axis : {"kt_over_kn", "kn_over_ep", "nu_p", "porosity", "n_particles",
+                           "refinement", "safety", "wavelength_over_diameter"}) {
+    std::string flag = std::string("--") + axis;
+    for (char& ch : flag)
+      if (ch == '_') ch = '-';
+    query->add_option_function<double>(
+        flag, [&args, axis](double v) { args.at.emplace_back(axis, v); },
+        std::string("Value of the axis ") + axis);
+  }
+  query->add_option("-c,--column", args.columns, "Columns to print (default: all)");
+  sub->require_subcommand(1);
+  return sub;
+}
+
+}  // namespace ddem::cli

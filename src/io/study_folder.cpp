@@ -1,0 +1,193 @@
+#include "io/study_folder.hpp"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <system_error>
+
+#include "core/error.hpp"
+#include "io/json_file.hpp"
+#include "io/output_dir.hpp"
+#include "io/progress.hpp"
+#include "io/provenance.hpp"
+
+namespace fs = std::filesystem;
+
+namespace ddem {
+namespace {
+
+using nlohmann::json;
+
+// The absolute folder of a file's path (where its relative paths resolve).
+std::string base_dir(const std::string& file) {
+  fs::path p = fs::path(file).parent_path();
+  if (p.empty()) p = ".";
+  return fs::absolute(p).lexically_normal().string();
+}
+
+// Creates `dir` for `study`, or checks that it already holds this study; returns the digest.
+std::string claim_folder(const StudyInput& study, const std::string& dir, const json& prov,
+                         const std::string& shard) {
+  const std::string digest = study_digest(study.points);
+  const std::string marker = dir + "/study.json";
+  std::error_code ec;
+  if (fs::exists(dir, ec)) {
+    if (!fs::is_directory(dir, ec))
+      throw InputError(dir + ": exists and is not a folder; give -o a new folder");
+    if (!fs::exists(marker, ec))
+      throw InputError(dir + ": exists and is not a study folder of ddem (no study.json); "
+                       "give -o a new folder (ddem never writes into a folder it did not make)");
+    const json old = read_json_file(marker);
+    if (old.value("digest", "") != digest)
+      throw InputError(dir + ": holds another study (" + old.value("study_file", "?") +
+                       ", digest " + old.value("digest", "?").substr(0, 12) +
+                       "); give -o a new folder to run this one");
+    return digest;
+  }
+  const fs::path parent = fs::path(dir).parent_path();
+  if (!parent.empty() && !fs::is_directory(parent, ec))
+    throw InputError(dir + ": its parent folder " + parent.string() + " does not exist");
+  if (!fs::create_directory(dir, ec))
+    throw InputError(dir + ": cannot create the folder: " + ec.message());
+  json doc = {{"ddem_study_folder", 1},
+              {"study_file", study.path},
+              {"base_dir", base_dir(study.path)},
+              {"digest", digest},
+              {"points", study.points.size()},
+              {"shard", shard},
+              {"study", study.resolved},
+              {"provenance", prov}};
+  write_text_file(marker, doc.dump(2) + "\n");
+  return digest;
+}
+
+// An exclusive lock on the journal for the whole run: a second process is refused.
+class Lock {
+ public:
+  explicit Lock(const std::string& path) {
+    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw InputError(path + ": cannot open: " + std::strerror(errno));
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      ::close(fd_);
+      throw InputError(path + ": another ddem process is running this study folder");
+    }
+  }
+  ~Lock() { ::close(fd_); }
+  Lock(const Lock&) = delete;
+  Lock& operator=(const Lock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
+void write_table(const StudyInput& study, const std::map<std::string, PointRow>& records,
+                 const std::string& dir, const json& prov, double wall, unsigned jobs) {
+  const Table t = table_from_records(study, records);
+  write_text_file(dir + "/table.json", table_json(t, study.resolved, prov, wall, jobs).dump(1) + "\n");
+  write_text_file(dir + "/table.csv", table_csv(t, prov));
+}
+
+json study_provenance(const StudyInput& study, const std::string& command) {
+  return provenance(command, {{"study", study.path}, {"files", file_fingerprints(study.input_files)}});
+}
+
+}  // namespace
+
+StudyRunResult run_study_folder(const StudyInput& study, const std::string& dir,
+                                const StudyRunOptions& o) {
+  const json prov = study_provenance(study, o.command);
+  const std::string shard =
+      std::to_string(o.runner.shard) + "/" + std::to_string(o.runner.shards);
+  claim_folder(study, dir, prov, shard);
+  const Lock lock(dir + "/.lock");
+  Journal journal(dir + "/journal.jsonl");
+  StudyRunResult res;
+  res.points = study.points.size();
+  res.torn_line = journal.torn();
+  std::set<std::string> done;
+  for (const auto& [key, row] : journal.records())
+    if (row.ok || !o.retry_failed) done.insert(key);
+  ProgressPrinter printer("ddem study", o.quiet);
+  res.report = run_points(study.points, done, journal, o.runner,
+                          [&](const Progress& p) { printer(p); });
+  std::size_t recorded = 0, failed = 0;
+  for (const Point& p : study.points) {
+    const auto it = journal.records().find(point_key(p));
+    if (it == journal.records().end()) continue;
+    ++recorded;
+    failed += it->second.ok ? 0 : 1;
+  }
+  res.recorded = recorded;
+  res.failed = failed;
+  if (recorded == study.points.size()) {
+    write_table(study, journal.records(), dir, prov, res.report.seconds, res.report.jobs);
+    res.table_written = true;
+  }
+  return res;
+}
+
+StudyRunResult merge_study_folders(const std::vector<std::string>& dirs, const std::string& out,
+                                   const std::string& command) {
+  if (dirs.empty()) throw InputError("ddem study merge: no study folders given");
+  std::optional<StudyInput> study;
+  std::string digest;
+  std::map<std::string, PointRow> all;
+  for (const auto& d : dirs) {
+    const json marker = read_json_file(d + "/study.json");
+    if (!marker.contains("digest") || !marker.contains("study"))
+      throw InputError(d + "/study.json: not a study folder of ddem");
+    if (!study) {
+      study = study_from_json(marker["study"], marker.value("study_file", d + "/study.json"),
+                              marker.value("base_dir", "."));
+      digest = study_digest(study->points);
+    }
+    if (marker["digest"] != digest)
+      throw InputError(d + ": holds another study than " + dirs.front() + " (digests differ)");
+    for (auto& [key, row] : read_journal(d + "/journal.jsonl")) {
+      const auto it = all.find(key);
+      if (it == all.end()) {
+        all.emplace(key, row);
+      } else if (it->second.ok != row.ok || it->second.values.size() != row.values.size()) {
+        throw InputError(d + ": point " + key + " differs from its result in another folder");
+      }
+    }
+  }
+  const json prov = study_provenance(*study, command);
+  claim_folder(*study, out, prov, "merged");
+  const Lock lock(out + "/.lock");
+  {
+    Journal journal(out + "/journal.jsonl");
+    for (const Point& p : study->points) {
+      const std::string key = point_key(p);
+      if (journal.records().count(key)) continue;
+      const auto it = all.find(key);
+      if (it == all.end()) continue;
+      PointOutcome o;
+      o.ok = it->second.ok;
+      o.reason = it->second.reason;
+      o.values = it->second.values;
+      o.seconds = it->second.seconds;
+      journal.record(p, key, o);
+    }
+  }
+  StudyRunResult res;
+  res.points = study->points.size();
+  const auto merged = read_journal(out + "/journal.jsonl");
+  for (const Point& p : study->points) {
+    const auto it = merged.find(point_key(p));
+    if (it == merged.end()) continue;
+    ++res.recorded;
+    res.failed += it->second.ok ? 0 : 1;
+  }
+  if (res.recorded == res.points) {
+    write_table(*study, merged, out, prov, 0, 0);
+    res.table_written = true;
+  }
+  return res;
+}
+
+}  // namespace ddem

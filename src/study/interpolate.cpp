@@ -1,0 +1,285 @@
+#include "study/interpolate.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <limits>
+#include <map>
+
+#include "core/error.hpp"
+
+namespace ddem {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+std::string num(double v) {
+  char buf[32];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, res.ptr);
+}
+
+int sign(double v) { return (v > 0) - (v < 0); }
+
+// Shape-preserving three-point end slope (Fritsch-Carlson's end condition as in Moler's pchip).
+double end_slope(double h0, double h1, double d0, double d1) {
+  double s = ((2 * h0 + h1) * d0 - h0 * d1) / (h0 + h1);
+  if (sign(s) != sign(d0))
+    s = 0;
+  else if (sign(d0) != sign(d1) && std::abs(s) > std::abs(3 * d0))
+    s = 3 * d0;
+  return s;
+}
+
+// PCHIP slope at node k of (x, y), n >= 3.
+double slope(const std::vector<double>& x, const std::vector<double>& y, std::size_t k) {
+  const std::size_t n = x.size();
+  auto secant = [&](std::size_t i) { return (y[i + 1] - y[i]) / (x[i + 1] - x[i]); };
+  if (k == 0) return end_slope(x[1] - x[0], x[2] - x[1], secant(0), secant(1));
+  if (k == n - 1)
+    return end_slope(x[n - 1] - x[n - 2], x[n - 2] - x[n - 3], secant(n - 2), secant(n - 3));
+  const double hl = x[k] - x[k - 1], hr = x[k + 1] - x[k];
+  const double dl = secant(k - 1), dr = secant(k);
+  if (sign(dl) * sign(dr) <= 0) return 0;  // a local extremum (or flat): zero slope
+  const double w1 = 2 * hr + hl, w2 = hr + 2 * hl;
+  return (w1 + w2) / (w1 / dl + w2 / dr);  // weighted harmonic mean (Fritsch-Butland)
+}
+
+}  // namespace
+
+double pchip(const std::vector<double>& x, const std::vector<double>& y, double t) {
+  const std::size_t n = x.size();
+  std::size_t k = static_cast<std::size_t>(std::upper_bound(x.begin(), x.end(), t) - x.begin());
+  k = std::clamp<std::size_t>(k == 0 ? 0 : k - 1, 0, n - 2);
+  const double h = x[k + 1] - x[k];
+  const double s = (t - x[k]) / h;
+  if (n == 2) return y[0] + s * (y[1] - y[0]);
+  const double d0 = slope(x, y, k), d1 = slope(x, y, k + 1);
+  const double h00 = (1 + 2 * s) * (1 - s) * (1 - s), h10 = s * (1 - s) * (1 - s);
+  const double h01 = s * s * (3 - 2 * s), h11 = s * s * (s - 1);
+  return h00 * y[k] + h10 * h * d0 + h01 * y[k + 1] + h11 * h * d1;
+}
+
+GridInterpolator::GridInterpolator(const Table& table) : table_(table) {
+  std::vector<std::string> problems;
+  // Distinct values of every varied axis.
+  std::map<std::string, std::vector<double>> values;
+  for (const auto& row : table.rows)
+    for (const auto& c : row.coords) {
+      if (!std::holds_alternative<double>(c.value)) {
+        problems.push_back("table: axis " + c.axis + " has string values; interpolate a table "
+                           "with one value of it");
+        continue;
+      }
+      values[c.axis].push_back(std::get<double>(c.value));
+    }
+  for (const auto& name : table.axes) {
+    auto v = values[name];
+    std::sort(v.begin(), v.end());
+    v.erase(std::unique(v.begin(), v.end()), v.end());
+    if (v.size() == 1) {
+      fixed_.emplace_back(name, v.front());
+      continue;
+    }
+    GridAxis a{name, v, name == "kn_over_ep"};
+    if (a.log && v.front() <= 0)
+      problems.push_back("table: axis kn_over_ep must be > 0 to be interpolated in log (it has " +
+                         num(v.front()) + ")");
+    axes_.push_back(a);
+  }
+  if (!problems.empty()) throw InputError(problems);
+  std::size_t total = 1;
+  stride_.assign(axes_.size(), 0);
+  for (std::size_t a = axes_.size(); a-- > 0;) {
+    stride_[a] = total;
+    total *= axes_[a].nodes.size();
+  }
+  row_of_.assign(total, table.rows.size());
+  for (std::size_t r = 0; r < table.rows.size(); ++r) {
+    std::size_t flat = 0;
+    for (const auto& c : table.rows[r].coords) {
+      const int a = axis(c.axis);
+      if (a < 0) continue;
+      const auto& nodes = axes_[static_cast<std::size_t>(a)].nodes;
+      const auto k = static_cast<std::size_t>(
+          std::lower_bound(nodes.begin(), nodes.end(), std::get<double>(c.value)) - nodes.begin());
+      flat += k * stride_[static_cast<std::size_t>(a)];
+    }
+    if (row_of_[flat] != table.rows.size())
+      throw InputError("table: rows " + std::to_string(row_of_[flat]) + " and " +
+                       std::to_string(r) + " sit at the same grid point: not a grid table");
+    row_of_[flat] = r;
+  }
+  const auto missing = std::count(row_of_.begin(), row_of_.end(), table.rows.size());
+  if (missing > 0)
+    throw InputError("table: " + std::to_string(missing) + " of the " + std::to_string(total) +
+                     " grid points have no row (a Latin-hypercube or partial table cannot be "
+                     "interpolated on a grid)");
+
+  // Leave-one-out along every axis with >= 3 nodes, at nodes interior to it.
+  const std::size_t nc = table.columns.size();
+  loo_.assign(nc, std::vector<double>(total, kNaN));
+  for (std::size_t c = 0; c < nc; ++c)
+    for (std::size_t flat = 0; flat < total; ++flat) {
+      const double own = table.rows[row_of_[flat]].mean[c];
+      if (std::isnan(own)) continue;
+      double worst = kNaN;
+      for (std::size_t a = 0; a < axes_.size(); ++a) {
+        const std::size_t n = axes_[a].nodes.size();
+        const std::size_t i = (flat / stride_[a]) % n;
+        if (n < 3 || i == 0 || i == n - 1) continue;
+        std::vector<double> xs, ys;
+        bool complete = true;
+        for (std::size_t j = 0; j < n; ++j) {
+          if (j == i) continue;
+          const double y = table.rows[row_of_[flat + (j - i) * stride_[a]]].mean[c];
+          if (std::isnan(y)) complete = false;
+          xs.push_back(coordinate(a, axes_[a].nodes[j]));
+          ys.push_back(y);
+        }
+        if (!complete) continue;
+        const double err = std::abs(pchip(xs, ys, coordinate(a, axes_[a].nodes[i])) - own);
+        worst = std::isnan(worst) ? err : std::max(worst, err);
+      }
+      loo_[c][flat] = worst;
+    }
+}
+
+int GridInterpolator::axis(const std::string& name) const {
+  for (std::size_t a = 0; a < axes_.size(); ++a)
+    if (axes_[a].name == name) return static_cast<int>(a);
+  return -1;
+}
+
+double GridInterpolator::coordinate(std::size_t a, double x) const {
+  return axes_[a].log ? std::log10(x) : x;
+}
+
+bool GridInterpolator::inside(const std::vector<double>& x, std::string* why) const {
+  if (x.size() != axes_.size()) throw std::logic_error("GridInterpolator: one value per axis");
+  for (std::size_t a = 0; a < axes_.size(); ++a) {
+    const auto& nodes = axes_[a].nodes;
+    if (!(x[a] >= nodes.front() && x[a] <= nodes.back())) {
+      if (why)
+        *why = axes_[a].name + " = " + num(x[a]) + " is outside the table, which covers [" +
+               num(nodes.front()) + ", " + num(nodes.back()) + "]; nothing is extrapolated";
+      return false;
+    }
+  }
+  return true;
+}
+
+void GridInterpolator::locate(const std::vector<double>& x, std::vector<double>& t,
+                              std::vector<std::size_t>& cell) const {
+  t.resize(axes_.size());
+  cell.resize(axes_.size());
+  for (std::size_t a = 0; a < axes_.size(); ++a) {
+    const auto& nodes = axes_[a].nodes;
+    auto k = static_cast<std::size_t>(std::upper_bound(nodes.begin(), nodes.end(), x[a]) -
+                                      nodes.begin());
+    cell[a] = std::clamp<std::size_t>(k == 0 ? 0 : k - 1, 0, nodes.size() - 2);
+    t[a] = coordinate(a, x[a]);
+  }
+}
+
+double GridInterpolator::eval(int column, const std::vector<double>& t,
+                              const std::vector<std::size_t>& cell, std::size_t a,
+                              std::size_t base) const {
+  if (a == axes_.size()) return table_.rows[row_of_[base]].mean[static_cast<std::size_t>(column)];
+  const std::size_t n = axes_[a].nodes.size();
+  const std::size_t lo = cell[a] == 0 ? 0 : cell[a] - 1, hi = std::min(n - 1, cell[a] + 2);
+  std::vector<double> xs, ys;
+  for (std::size_t j = lo; j <= hi; ++j) {
+    xs.push_back(coordinate(a, axes_[a].nodes[j]));
+    ys.push_back(eval(column, t, cell, a + 1, base + j * stride_[a]));
+  }
+  // The window [k-1, k+2] gives the slopes at k and k+1 that the whole line gives (the end
+  // slopes use the first or last three nodes, which the window holds).
+  return pchip(xs, ys, t[a]);
+}
+
+double GridInterpolator::value(int column, const std::vector<double>& x) const {
+  if (!inside(x)) return kNaN;
+  std::vector<double> t;
+  std::vector<std::size_t> cell;
+  locate(x, t, cell);
+  return eval(column, t, cell, 0, 0);
+}
+
+Interpolated GridInterpolator::at(int column, const std::vector<double>& x) const {
+  if (column < 0 || static_cast<std::size_t>(column) >= table_.columns.size())
+    throw std::logic_error("GridInterpolator: no such column");
+  std::string why;
+  if (!inside(x, &why)) throw InputError(why);
+  std::vector<double> t;
+  std::vector<std::size_t> cell;
+  locate(x, t, cell);
+  Interpolated out;
+  out.value = eval(column, t, cell, 0, 0);
+  // The cell's corners: LOO errors, and multilinear weights for the scatter.
+  const std::size_t d = axes_.size();
+  for (std::size_t corner = 0; corner < (std::size_t{1} << d); ++corner) {
+    std::size_t flat = 0;
+    double w = 1;
+    for (std::size_t a = 0; a < d; ++a) {
+      const bool up = (corner >> a) & 1;
+      const std::size_t k = cell[a] + (up ? 1 : 0);
+      const double x0 = coordinate(a, axes_[a].nodes[cell[a]]);
+      const double x1 = coordinate(a, axes_[a].nodes[cell[a] + 1]);
+      const double s = (t[a] - x0) / (x1 - x0);
+      w *= up ? s : 1 - s;
+      flat += k * stride_[a];
+    }
+    const AggregateRow& row = table_.rows[row_of_[flat]];
+    const auto c = static_cast<std::size_t>(column);
+    if (std::isnan(row.mean[c])) {
+      std::string at;
+      for (const auto& co : row.coords)
+        at += (at.empty() ? "" : ", ") + co.axis + " = " +
+              (std::holds_alternative<double>(co.value) ? num(std::get<double>(co.value))
+                                                        : std::get<std::string>(co.value));
+      throw InputError("table: no value of " + table_.columns[c].name + " at the grid point (" +
+                       at + ")" + (row.failures.empty() ? "" : ": " + row.failures.front()));
+    }
+    if (!std::isnan(loo_[c][flat])) out.loo_error = std::max(out.loo_error, loo_[c][flat]);
+    if (w > 0) {
+      if (!std::isnan(row.sd[c])) out.sd += w * row.sd[c];
+      if (!std::isnan(row.se[c])) out.se += w * row.se[c];
+    }
+  }
+  return out;
+}
+
+LooStats GridInterpolator::leave_one_out(int column) const {
+  LooStats s;
+  const auto c = static_cast<std::size_t>(column);
+  double sum_abs = 0, sum_rel = 0;
+  std::vector<double> sds, ses;
+  for (std::size_t flat = 0; flat < row_of_.size(); ++flat) {
+    const AggregateRow& row = table_.rows[row_of_[flat]];
+    if (!std::isnan(row.sd[c])) sds.push_back(row.sd[c]);
+    if (!std::isnan(row.se[c])) ses.push_back(row.se[c]);
+    const double e = loo_[c][flat];
+    if (std::isnan(e)) continue;
+    ++s.nodes;
+    s.max_abs = std::max(s.max_abs, e);
+    sum_abs += e * e;
+    const double rel = row.mean[c] != 0 ? e / std::abs(row.mean[c]) : 0;
+    s.max_rel = std::max(s.max_rel, rel);
+    sum_rel += rel * rel;
+  }
+  if (s.nodes) {
+    s.rms_abs = std::sqrt(sum_abs / static_cast<double>(s.nodes));
+    s.rms_rel = std::sqrt(sum_rel / static_cast<double>(s.nodes));
+  }
+  auto median = [](std::vector<double> v) {
+    if (v.empty()) return kNaN;
+    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  s.median_sd = median(sds);
+  s.median_se = median(ses);
+  return s;
+}
+
+}  // namespace ddem

@@ -1,0 +1,97 @@
+#pragma once
+// Interpolation of a study table on its grid (the micro-macro functions Phi(kt/kn, kn/Ep, nu_p,
+// n) between table points), with a leave-one-out error estimate.
+//
+// Method: tensor-product monotone piecewise-cubic Hermite interpolation (PCHIP: Fritsch and
+// Carlson's slope limiter with Fritsch–Butland weights, Brodlie's harmonic mean, and the
+// shape-preserving three-point end slopes), applied axis by axis. Why:
+//  * it is exact on multilinear data (on every grid line the slopes of linear data are its
+//    secant), so it never does worse than multilinear interpolation on near-linear tables;
+//  * its error is O(h^3) against O(h^2) for multilinear: with kt/kn in steps of 0.1 and
+//    curved Phi_E, the difference is what decides whether interpolation error stays below the
+//    realisation scatter;
+//  * it is monotone between nodes where the data are (Phi_nu falls with kt/kn): calibration's
+//    root of Phi_nu = nu stays unique where the table says it is, and no overshoot creates
+//    spurious solutions; it is C1, so gradient-based polishing sees a continuous gradient.
+// kn_over_ep is interpolated in log10 (its tables are log-spaced over five decades); the other
+// axes linearly. Axes with one value are fixed (not interpolated; a query must match them).
+// Outside the grid nothing is extrapolated: an error names the axis and its covered range.
+//
+// Leave-one-out (LOO): each node interior along an axis with >= 3 nodes is predicted from that
+// grid line without it (so from twice the local spacing) and compared with its value. This
+// overestimates the error at the table's own spacing (by ~2^3 for a cubic's h^3 error): it is a
+// conservative estimate. A query's error estimate is the largest LOO error of the nodes of its
+// cell (0 where no node of the cell has one: lines with only two nodes).
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "study/table.hpp"
+
+namespace ddem {
+
+struct GridAxis {
+  std::string name;
+  std::vector<double> nodes;  ///< ascending, distinct
+  bool log = false;           ///< interpolated in log10
+};
+
+/// A value at a query point.
+struct Interpolated {
+  double value = 0;      ///< interpolated mean over the realisations
+  double loo_error = 0;  ///< absolute interpolation-error estimate (see the header)
+  double sd = 0;         ///< realisation standard deviation, interpolated (multilinear)
+  double se = 0;         ///< standard error of the mean, interpolated (multilinear)
+};
+
+struct LooStats {
+  std::size_t nodes = 0;  ///< nodes with a LOO estimate
+  double max_abs = 0, rms_abs = 0;
+  double max_rel = 0, rms_rel = 0;  ///< relative to |value|
+  double median_sd = 0, median_se = 0;  ///< of the table's realisation scatter, for comparison
+};
+
+class GridInterpolator {
+ public:
+  /// From a table's aggregated rows. Throws InputError if the rows are not a full grid of the
+  /// numeric varied axes (e.g. a Latin-hypercube table) or a string axis has several values.
+  explicit GridInterpolator(const Table& table);
+
+  const std::vector<GridAxis>& axes() const { return axes_; }
+  /// Axes with one value: name and value.
+  const std::vector<std::pair<std::string, double>>& fixed() const { return fixed_; }
+  const Table& table() const { return table_; }
+
+  /// Index of the grid axis `name`, or -1.
+  int axis(const std::string& name) const;
+  /// Whether x (one value per grid axis, in axes() order) is inside the grid; if not, `why`
+  /// says which axis and its range.
+  bool inside(const std::vector<double>& x, std::string* why = nullptr) const;
+
+  /// Column `column` at x. Throws InputError outside the grid (the axis, its value and range)
+  /// or where a node it needs failed (the point and its reason).
+  Interpolated at(int column, const std::vector<double>& x) const;
+  /// The interpolated mean alone (the same rules), cheap enough for an optimiser's inner loop.
+  double value(int column, const std::vector<double>& x) const;
+
+  /// Leave-one-out statistics of a column (header).
+  LooStats leave_one_out(int column) const;
+
+ private:
+  Table table_;
+  std::vector<GridAxis> axes_;
+  std::vector<std::pair<std::string, double>> fixed_;
+  std::vector<std::size_t> stride_;
+  std::vector<std::size_t> row_of_;       ///< grid index (flat) -> table row
+  std::vector<std::vector<double>> loo_;  ///< per column, per grid node; NaN where none
+  double coordinate(std::size_t a, double x) const;
+  void locate(const std::vector<double>& x, std::vector<double>& t,
+              std::vector<std::size_t>& cell) const;
+  double eval(int column, const std::vector<double>& t, const std::vector<std::size_t>& cell,
+              std::size_t axis, std::size_t base) const;
+};
+
+/// One-dimensional PCHIP through (x_k, y_k) (x ascending, n >= 2; n = 2 is linear) at t.
+double pchip(const std::vector<double>& x, const std::vector<double>& y, double t);
+
+}  // namespace ddem

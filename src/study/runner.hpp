@@ -1,0 +1,65 @@
+#pragma once
+// Runs the points of a study in-process on a pool of threads (design.md §7: experiments are
+// library calls with typed inputs and results, no global state, safe to run in parallel).
+//
+// Work units: points that share a sample (equal canonical SampleSpec: the same packing, e.g.
+// every kt/kn of one porosity and realisation) form one unit; a unit builds its sample once and
+// runs its points in study order. Units go to the threads dynamically (the next free thread
+// takes the next unit). Every outcome is a deterministic function of its point, so the results
+// do not depend on the job count, the order of completion, sharding or resumption.
+//
+// Sharding (--shard K/N for job-array schedulers): shard K of N runs the units with
+// unit index % N == K; `ddem study merge` joins the shards' journals.
+//
+// Each finished point goes to the PointSink at once (the journal: io/journal.*), serialised by
+// the runner; a point whose key is in `done` is skipped (resume).
+#include <chrono>
+#include <cstddef>
+#include <functional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "study/experiments.hpp"
+#include "study/study.hpp"
+
+namespace ddem {
+
+/// Receives every finished point (from one thread at a time).
+class PointSink {
+ public:
+  virtual ~PointSink() = default;
+  virtual void record(const Point& point, const std::string& key, const PointOutcome& outcome) = 0;
+};
+
+struct Progress {
+  std::size_t done = 0;    ///< points finished in this run (ok or failed)
+  std::size_t failed = 0;  ///< of them, failed
+  std::size_t total = 0;   ///< points this run has to do (not counting those already done)
+  double elapsed = 0;      ///< s
+  double eta = 0;          ///< s, estimated from the mean time per finished point; 0 unknown
+};
+
+/// Receives progress (from one thread at a time) after each point.
+using ProgressFn = std::function<void(const Progress&)>;
+
+struct RunnerOptions {
+  unsigned jobs = 0;  ///< threads; 0: all cores (std::thread::hardware_concurrency)
+  std::size_t shard = 0, shards = 1;
+};
+
+struct RunnerReport {
+  std::size_t run = 0, failed = 0, skipped = 0;
+  double seconds = 0;
+  unsigned jobs = 1;
+};
+
+/// The work units of `points` (index lists into points, study order) and the shard's share.
+std::vector<std::vector<std::size_t>> work_units(const std::vector<Point>& points);
+
+/// Runs the points of this shard whose keys are not in `done`.
+RunnerReport run_points(const std::vector<Point>& points, const std::set<std::string>& done,
+                        PointSink& sink, const RunnerOptions& options,
+                        const ProgressFn& progress = {});
+
+}  // namespace ddem
