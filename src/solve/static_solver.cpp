@@ -497,6 +497,15 @@ StaticSolver::Impl::Pivots StaticSolver::Impl::check_pivots(const StaticOptions&
 void StaticSolver::Impl::find_null_space(const SpMat& k, const std::vector<double>& diag,
                                          std::size_t n_bad, const StaticOptions& options) {
   const auto nd = static_cast<Eigen::Index>(n_dofs);
+  // Many mechanisms mean a network below rigidity (kt = 0 with Z under ~4): its moduli vanish or
+  // hinge on near-floppy modes, and a dense null basis would cost O(n m^2). Refused.
+  const std::size_t most = 64 + modes.active_particles / 100;
+  if (n_bad > most)
+    throw NumericalError("static solver: " + std::to_string(n_bad) + " near-zero pivots over " +
+                         std::to_string(modes.active_particles) +
+                         " particles: the network is floppy (not rigid), more mechanisms than the " +
+                         std::to_string(most) + " that are deflated" +
+                         (per == 2 ? " (kt = 0: a central-force network needs Z >= 4)" : ""));
   Eigen::VectorXd d(nd);
   for (Eigen::Index i = 0; i < nd; ++i) d(i) = diag[static_cast<std::size_t>(i)];
   // K + eps D, regular whatever the mechanisms (its null-space eigenvalues are eps D).
@@ -510,6 +519,10 @@ void StaticSolver::Impl::find_null_space(const SpMat& k, const std::vector<doubl
   // number of near-zero pivots; grown while the whole block turns out null.
   std::uint64_t state = 0x5eed5eedull;
   for (std::size_t block = n_bad + 4;; block *= 2) {
+    if (block > 2 * most + 8)
+      throw NumericalError("static solver: more than " + std::to_string(2 * most) +
+                           " mechanisms over " + std::to_string(modes.active_particles) +
+                           " particles: the network is floppy (not rigid)");
     const auto p = static_cast<Eigen::Index>(std::min<std::size_t>(block, n_dofs));
     if (static_cast<double>(nd) * static_cast<double>(p) > kMaxNullBasis)
       throw NumericalError("static solver: the network has more than " + std::to_string(n_bad) +

@@ -146,8 +146,10 @@ std::vector<Point> expand(const StudySpec& spec) {
     for (const auto& a : spec.axes)
       if (a.name == name) axes.push_back(&a);
   for (const auto& a : spec.axes) {
-    if (!is_axis(a.name) || a.name == "realisation")
+    if (!is_axis(a.name) || a.name == "realisation") {
       problems.push_back("/axes/" + a.name + ": unknown axis");
+      continue;
+    }
     if (a.values.empty()) problems.push_back("/axes/" + a.name + ": must have at least 1 value");
     for (std::size_t k = 0; k < a.values.size(); ++k)
       if (const std::string rule = check_axis_value(a.name, a.values[k]); !rule.empty())

@@ -1,0 +1,251 @@
+// `ddem study` end to end: resumable after SIGKILL at random moments (bit-identical table),
+// torn journal lines, shards merged, failed points, bad study files, folders it must not touch,
+// and `ddem table query`.
+#include <catch2/catch.hpp>
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "io/study_json.hpp"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+fs::path scratch() {
+  const fs::path d = fs::temp_directory_path() / ("ddem-test-study-" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  return d;
+}
+
+std::string read(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+struct Outcome {
+  int code = -1;
+  std::string out, err;
+};
+
+Outcome run_ddem(const std::string& args) {
+  const fs::path out = scratch() / "stdout.txt", err = scratch() / "stderr.txt";
+  const std::string cmd = std::string(DDEM_BINARY) + " " + args + " >" + out.string() + " 2>" + err.string();
+  const int status = std::system(cmd.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read(out), read(err)};
+}
+
+// 36 points, a few seconds in all: long enough to be killed in the middle many times.
+const char* kStudy = R"({
+  "description": "resume test",
+  "experiment": "elastic",
+  "sample": {"random_cell": {"rmin": 1.003e-4, "rmax": 1.449e-4, "n_particles": 1200}},
+  "axes": {"kt_over_kn": [0, 0.2, 0.4, 0.6, 0.8, 1], "porosity": [0.08, 0.12]},
+  "realisations": 3
+})";
+
+fs::path write_study(const std::string& name, const std::string& text) {
+  const fs::path p = scratch() / name;
+  std::ofstream(p) << text;
+  return p;
+}
+
+// The parts of a table that must not depend on how it was computed.
+json values_of(const fs::path& table) {
+  json j = json::parse(read(table));
+  return {j["family"], j["axes"], j["columns"], j["rows"], j["points"], j["leave_one_out"]};
+}
+
+std::string csv_values(const fs::path& csv) {
+  std::istringstream in(read(csv));
+  std::string line, out;
+  std::getline(in, line);  // provenance
+  while (std::getline(in, line)) out += line.substr(0, line.rfind(',')) + "\n";  // no seconds
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("ddem study: killed with SIGKILL at random moments and resumed, the table is bit-identical") {
+  const fs::path study = write_study("resume.json", kStudy);
+  const fs::path ref = scratch() / "ref", res = scratch() / "res";
+  fs::remove_all(ref);
+  fs::remove_all(res);
+  const Outcome full = run_ddem("study -q " + study.string() + " -o " + ref.string());
+  INFO(full.out << full.err);
+  REQUIRE(full.code == 0);
+
+  std::mt19937_64 rng(2026);
+  std::uniform_int_distribution<int> wait_ms(30, 700);
+  int kills = 0, attempts = 0;
+  for (;; ++attempts) {
+    REQUIRE(attempts < 60);
+    const pid_t pid = ::fork();
+    REQUIRE(pid >= 0);
+    if (pid == 0) {
+      const std::string out = res.string();
+      const int null = ::open("/dev/null", O_WRONLY);
+      ::dup2(null, 1);
+      ::dup2(null, 2);
+      ::execl(DDEM_BINARY, DDEM_BINARY, "study", "-q", study.c_str(), "-o", out.c_str(), nullptr);
+      ::_exit(127);
+    }
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(wait_ms(rng));
+    int status = 0;
+    bool ended = false;
+    while (std::chrono::steady_clock::now() < deadline)
+      if (::waitpid(pid, &status, WNOHANG) == pid) {
+        ended = true;
+        break;
+      } else {
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      }
+    if (!ended) {
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, &status, 0);
+      ++kills;
+      // The journal is never left unreadable (a torn last line is allowed and ignored).
+      if (fs::exists(res / "journal.jsonl")) CHECK_NOTHROW(ddem::read_journal((res / "journal.jsonl").string()));
+      continue;
+    }
+    REQUIRE(WIFEXITED(status));
+    REQUIRE(WEXITSTATUS(status) == 0);
+    break;
+  }
+  INFO("kills " << kills);
+  CHECK(kills >= 3);
+  CHECK(values_of(ref / "table.json") == values_of(res / "table.json"));
+  CHECK(csv_values(ref / "table.csv") == csv_values(res / "table.csv"));
+
+  // A torn last line (a write cut by the kill) is cut off and its point redone.
+  const fs::path torn = scratch() / "torn";
+  fs::remove_all(torn);
+  fs::copy(ref, torn);
+  fs::remove(torn / "table.json");
+  const std::string journal = read(torn / "journal.jsonl");
+  const std::size_t last = journal.rfind('\n', journal.size() - 2);
+  std::ofstream(torn / "journal.jsonl", std::ios::trunc) << journal.substr(0, last + 1 + 20);
+  const Outcome again = run_ddem("study -q " + study.string() + " -o " + torn.string());
+  INFO(again.out << again.err);
+  REQUIRE(again.code == 0);
+  CHECK_THAT(again.out, Catch::Contains("1 now") && Catch::Contains("torn last line redone"));
+  CHECK(values_of(ref / "table.json") == values_of(torn / "table.json"));
+
+  // --jobs 1 and two shards merged give the same table.
+  const fs::path one = scratch() / "one", s0 = scratch() / "s0", s1 = scratch() / "s1",
+                 merged = scratch() / "merged";
+  for (const auto& d : {one, s0, s1, merged}) fs::remove_all(d);
+  REQUIRE(run_ddem("study -q --jobs 1 " + study.string() + " -o " + one.string()).code == 0);
+  CHECK(values_of(ref / "table.json") == values_of(one / "table.json"));
+  const Outcome shard0 = run_ddem("study -q --shard 0/2 " + study.string() + " -o " + s0.string());
+  REQUIRE(shard0.code == 0);
+  CHECK_THAT(shard0.out, Catch::Contains("no table yet"));
+  REQUIRE(run_ddem("study -q --shard 1/2 " + study.string() + " -o " + s1.string()).code == 0);
+  const Outcome m = run_ddem("study merge " + s0.string() + " " + s1.string() + " -o " + merged.string());
+  INFO(m.out << m.err);
+  REQUIRE(m.code == 0);
+  CHECK(values_of(ref / "table.json") == values_of(merged / "table.json"));
+
+  // Queries interpolate inside the table and refuse outside it.
+  const Outcome q = run_ddem("table query " + (ref / "table.json").string() +
+                         " --kt-over-kn 0.3 --porosity 0.1 -c phi_E_plane_strain");
+  INFO(q.out << q.err);
+  CHECK(q.code == 0);
+  CHECK_THAT(q.out, Catch::Contains("phi_E_plane_strain"));
+  const Outcome out_of = run_ddem("table query " + (ref / "table.json").string() + " --kt-over-kn 1.5 --porosity 0.1");
+  CHECK(out_of.code == 2);
+  CHECK_THAT(out_of.err, Catch::Contains("kt_over_kn = 1.5 is outside the table, which covers [0, 1]"));
+}
+
+TEST_CASE("ddem study: failed points are recorded, the others complete, exit code 5") {
+  const fs::path study = write_study("fail.json", R"({
+    "sample": {"random_cell": {"rmin": 1.003e-4, "rmax": 1.449e-4}},
+    "axes": {"n_particles": [2, 200], "kt_over_kn": [0.5]}
+  })");
+  const fs::path out = scratch() / "fail-out";
+  fs::remove_all(out);
+  const Outcome o = run_ddem("study -q " + study.string() + " -o " + out.string());
+  INFO(o.out << o.err);
+  CHECK(o.code == 5);
+  const json t = json::parse(read(out / "table.json"));
+  REQUIRE(t["points"].size() == 2);
+  CHECK_FALSE(t["points"][0]["ok"].get<bool>());
+  CHECK_THAT(t["points"][0]["reason"].get<std::string>(), Catch::StartsWith("rejected input: sample: "));
+  CHECK(t["points"][1]["ok"].get<bool>());
+}
+
+TEST_CASE("ddem study: bad study files give one line per problem, exit 2, nothing written") {
+  struct Case {
+    std::string text;
+    std::vector<std::string> lines;
+  };
+  const std::vector<Case> cases = {
+      {R"({"experiment": "elastik", "sample": {"random_cell": {"rmin": 1e-4, "rmax": 2e-4}}})",
+       {": /experiment = \"elastik\": unknown; expected one of: elastic, strip, quasi_static, "
+        "shear_wave, longitudinal_wave, strain_stability"}},
+      {R"({"sample": {"random_cell": {"rmin": 2e-4, "rmax": 1e-4}}, "axes": {"nu_p": [0.2, 0.6]}})",
+       {": /sample/random_cell/rmax = 0.0001: must be >= rmin = 0.0002"}},
+      {R"({"sample": {"random_cell": {"rmin": 1e-4, "rmax": 2e-4}}, "axes": {"nu_p": [0.2, 0.6], "porosity": {"linear": [0.1, 1.2, 3]}}})",
+       {": /axes/nu_p/1 = 0.6: must be in [0, 0.5]",
+        ": /axes/porosity/linear: value 2 = 1.2: must be in (0, 1)"}},
+      {R"({"sample": {"hex": {"nx": 8, "ny": 8, "radius": 1e-4}}, "axes": {"porosity": [0.1]}, "realisations": 2})",
+       {": /axes/porosity: needs a generated (random) sample", ": /realisations = 2: a fixed sample has one realisation"}},
+      {R"({"sample": {"random_cell": {"rmin": 1e-4, "rmax": 2e-4}}, "axes": {"kt": [0.1]}})",
+       {": /axes/kt = [0.1]: unknown key; expected one of: kn_over_ep, kt_over_kn, n_particles, nu_p, plane, porosity, refinement, safety, strain_scheme, wavelength_over_diameter"}},
+  };
+  int k = 0;
+  for (const Case& c : cases) {
+    const fs::path study = write_study("bad" + std::to_string(k++) + ".json", c.text);
+    const fs::path out = scratch() / "bad-out";
+    fs::remove_all(out);
+    const Outcome o = run_ddem("study -q " + study.string() + " -o " + out.string());
+    INFO(c.text << "\n" << o.err);
+    CHECK(o.code == 2);
+    std::vector<std::string> lines;
+    std::istringstream in(o.err);
+    for (std::string l; std::getline(in, l);) lines.push_back(l);
+    REQUIRE(lines.size() == c.lines.size());
+    for (std::size_t i = 0; i < lines.size(); ++i) CHECK(lines[i] == study.string() + c.lines[i]);
+    CHECK_FALSE(fs::exists(out));
+  }
+}
+
+TEST_CASE("ddem study: never writes into a folder it did not make for this study") {
+  const fs::path study = write_study("guard.json", kStudy);
+  const fs::path other = scratch() / "someone-elses";
+  fs::remove_all(other);
+  fs::create_directories(other);
+  std::ofstream(other / "thesis.tex") << "precious";
+  const Outcome o = run_ddem("study -q " + study.string() + " -o " + other.string());
+  CHECK(o.code == 2);
+  CHECK_THAT(o.err, Catch::Contains("is not a study folder of ddem"));
+  CHECK(read(other / "thesis.tex") == "precious");
+  CHECK(std::distance(fs::directory_iterator(other), fs::directory_iterator()) == 1);
+
+  // A study folder of another study is refused too.
+  const fs::path small = write_study("small.json", R"({
+    "sample": {"random_cell": {"rmin": 1.003e-4, "rmax": 1.449e-4, "n_particles": 100}},
+    "axes": {"kt_over_kn": [0.5]}})");
+  const fs::path a = scratch() / "small-out";
+  fs::remove_all(a);
+  REQUIRE(run_ddem("study -q " + small.string() + " -o " + a.string()).code == 0);
+  const Outcome b = run_ddem("study -q " + study.string() + " -o " + a.string());
+  CHECK(b.code == 2);
+  CHECK_THAT(b.err, Catch::Contains("holds another study"));
+}

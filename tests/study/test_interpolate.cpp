@@ -1,0 +1,117 @@
+// study/interpolate.hpp: PCHIP on table grids, exactness, monotonicity, leave-one-out, errors.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <random>
+
+#include "core/error.hpp"
+#include "study/interpolate.hpp"
+
+using namespace ddem;
+
+namespace {
+
+// A table on a grid of kt_over_kn x kn_over_ep (log) x porosity with one column f(x).
+template <class F>
+Table grid_table(const std::vector<double>& a, const std::vector<double>& k,
+                 const std::vector<double>& n, F f) {
+  Table t;
+  t.columns = {{"f", ""}};
+  t.axes = {"porosity", "kt_over_kn", "kn_over_ep"};
+  for (const double pn : n)
+    for (const double pa : a)
+      for (const double pk : k) {
+        AggregateRow r;
+        r.coords = {{"porosity", pn}, {"kt_over_kn", pa}, {"kn_over_ep", pk}};
+        r.mean = {f(pa, pk, pn)};
+        r.sd = {0.01};
+        r.se = {0.005};
+        r.n_ok = 4;
+        t.rows.push_back(r);
+      }
+  return t;
+}
+
+}  // namespace
+
+TEST_CASE("pchip: exact on linear data, monotone on monotone data, no overshoot") {
+  const std::vector<double> x = {0, 0.1, 0.3, 0.35, 1.0};
+  std::vector<double> y;
+  for (const double v : x) y.push_back(2 - 3 * v);
+  for (double t = 0; t <= 1; t += 0.01) CHECK(std::abs(pchip(x, y, t) - (2 - 3 * t)) < 1e-14);
+  // A step-like monotone set: the interpolant stays within the data's range and monotone.
+  const std::vector<double> ys = {0, 0, 1, 1, 1};
+  double prev = -1;
+  for (double t = 0; t <= 1; t += 0.001) {
+    const double v = pchip(x, ys, t);
+    CHECK(v >= -1e-15);
+    CHECK(v <= 1 + 1e-15);
+    CHECK(v >= prev - 1e-15);
+    prev = v;
+  }
+}
+
+TEST_CASE("interpolation: exact on multilinear data, log axis included") {
+  // Multilinear in (kt_over_kn, log10 kn_over_ep, porosity): PCHIP reproduces every grid line's
+  // linear data, so the tensor product is exact to round-off.
+  auto f = [](double a, double k, double n) {
+    const double l = std::log10(k);
+    return 1 + 2 * a - 0.5 * l + 3 * n + 0.7 * a * l - 1.1 * a * n + 0.4 * l * n + 0.9 * a * l * n;
+  };
+  const Table t = grid_table({0, 0.1, 0.25, 0.5, 1, 2}, {1e-3, 1e-2, 0.1, 1, 10, 100},
+                             {0.05, 0.1013, 0.16}, f);
+  const GridInterpolator g(t);
+  REQUIRE(g.axes().size() == 3);
+  CHECK(g.axes()[2].log);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> ua(0, 2), ul(-3, 2), un(0.05, 0.16);
+  for (int k = 0; k < 200; ++k) {
+    const double a = ua(rng), kk = std::pow(10.0, ul(rng)), n = un(rng);
+    const std::vector<double> x = {n, a, kk};
+    CHECK(std::abs(g.value(0, x) - f(a, kk, n)) < 1e-12);
+  }
+  // Leave-one-out of exact multilinear data is zero.
+  CHECK(g.leave_one_out(0).max_abs < 1e-12);
+}
+
+TEST_CASE("interpolation: a smooth function's error falls like h^3, and LOO bounds it") {
+  auto f = [](double a, double, double) { return std::sqrt(1 + a) * std::exp(-a); };
+  std::vector<double> coarse, fine;
+  for (int i = 0; i <= 10; ++i) coarse.push_back(0.1 * i);
+  for (int i = 0; i <= 20; ++i) fine.push_back(0.05 * i);
+  const GridInterpolator gc(grid_table(coarse, {1.0}, {0.1}, f));
+  const GridInterpolator gf(grid_table(fine, {1.0}, {0.1}, f));
+  double ec = 0, ef = 0;
+  for (double a = 0; a <= 1; a += 0.0037) {
+    ec = std::max(ec, std::abs(gc.value(0, {a}) - f(a, 0, 0)));
+    ef = std::max(ef, std::abs(gf.value(0, {a}) - f(a, 0, 0)));
+  }
+  // O(h^3) (PCHIP's limiter costs the fourth order): halving h cuts the error by ~8; 4 allows
+  // for the end slopes' lower order.
+  CHECK(ec / ef > 4);
+  // LOO predicts each node from twice the spacing, so it bounds the error at the table's own.
+  CHECK(gc.leave_one_out(0).max_abs >= ec);
+}
+
+TEST_CASE("interpolation: outside the table is an error naming the axis and its range") {
+  const GridInterpolator g(grid_table({0, 0.5, 1}, {0.01, 1}, {0.1, 0.2}, [](double a, double, double) { return a; }));
+  CHECK(std::isnan(g.value(0, {0.15, 1.2, 0.1})));
+  try {
+    g.at(0, {0.15, 1.2, 0.1});
+    FAIL("no error");
+  } catch (const InputError& e) {
+    CHECK(e.problems().front() ==
+          "kt_over_kn = 1.2 is outside the table, which covers [0, 1]; nothing is extrapolated");
+  }
+  CHECK_THROWS_WITH(g.at(0, {0.25, 0.5, 0.1}), Catch::Contains("porosity = 0.25"));
+}
+
+TEST_CASE("interpolation: a failed node is an error that says so; a partial grid is refused") {
+  Table t = grid_table({0, 0.5, 1}, {1.0}, {0.1}, [](double a, double, double) { return a; });
+  t.rows[1].mean = {std::nan("")};
+  t.rows[1].failures = {"numerical failure: floppy"};
+  const GridInterpolator g(t);
+  CHECK_THROWS_WITH(g.at(0, {0.25}), Catch::Contains("numerical failure: floppy"));
+  Table partial = grid_table({0, 0.5, 1}, {0.01, 1}, {0.1}, [](double a, double, double) { return a; });
+  partial.rows.pop_back();  // (kt/kn 1, kn/Ep 1) is missing, (1, 0.01) is not
+  CHECK_THROWS_WITH(GridInterpolator(partial), Catch::Contains("1 of the 6 grid points have no row"));
+}
