@@ -46,34 +46,13 @@ struct WaveSweepArgs {
 CLI::App* add_wave_sweep(CLI::App& app, WaveSweepArgs& args);
 int wave_sweep(const WaveSweepArgs& args);
 
-struct WaveConvergenceArgs {
-  std::string out = "results/error-vs-runtime/waves.csv";
-};
-/// ddem wave-convergence [-o FILE.csv]: wave-velocity error against run time, refinement, dt
-CLI::App* add_wave_convergence(CLI::App& app, WaveConvergenceArgs& args);
-int wave_convergence(const WaveConvergenceArgs& args);
-
-struct StabilityArgs {
-  std::string out = "results/stability";
-  int steps = 1500;
-};
-CLI::App* add_stability(CLI::App& app, StabilityArgs& args);  ///< ddem stability [-o DIR]
-int stability(const StabilityArgs& args);
-
-struct ErrorVsRuntimeArgs {
-  std::string out = "results/error-vs-runtime";
-  bool quick = false;
-};
-/// ddem error-vs-runtime [-o DIR] [--quick]
-CLI::App* add_error_vs_runtime(CLI::App& app, ErrorVsRuntimeArgs& args);
-int error_vs_runtime(const ErrorVsRuntimeArgs& args);
-
 struct StudyArgs {
   std::string study;
   std::string out;
   unsigned jobs = 0;
   std::string shard;  ///< "K/N"
   bool retry_failed = false;
+  bool fresh = false;
   bool quiet = false;
   // ddem study merge DIR... -o OUT
   std::vector<std::string> merge_dirs;

@@ -18,9 +18,6 @@ int main(int argc, char** argv) {
   ddem::cli::SampleArgs sample_args;
   ddem::cli::ElasticArgs elastic_args;
   ddem::cli::WaveSweepArgs wave_sweep_args;
-  ddem::cli::WaveConvergenceArgs wave_convergence_args;
-  ddem::cli::StabilityArgs stability_args;
-  ddem::cli::ErrorVsRuntimeArgs error_vs_runtime_args;
   ddem::cli::BenchArgs bench_args;
   ddem::cli::StudyArgs study_args;
   ddem::cli::TableArgs table_args;
@@ -28,9 +25,6 @@ int main(int argc, char** argv) {
   CLI::App* sample = ddem::cli::add_sample(app, sample_args);
   CLI::App* elastic = ddem::cli::add_elastic(app, elastic_args);
   CLI::App* wave_sweep = ddem::cli::add_wave_sweep(app, wave_sweep_args);
-  CLI::App* wave_convergence = ddem::cli::add_wave_convergence(app, wave_convergence_args);
-  CLI::App* stability = ddem::cli::add_stability(app, stability_args);
-  CLI::App* error_vs_runtime = ddem::cli::add_error_vs_runtime(app, error_vs_runtime_args);
   CLI::App* bench = ddem::cli::add_bench(app, bench_args);
   CLI::App* study = ddem::cli::add_study(app, study_args);
   CLI::App* table = ddem::cli::add_table(app, table_args);
@@ -45,9 +39,6 @@ int main(int argc, char** argv) {
     if (sample->parsed()) return ddem::cli::sample(sample_args);
     if (elastic->parsed()) return ddem::cli::elastic(elastic_args);
     if (wave_sweep->parsed()) return ddem::cli::wave_sweep(wave_sweep_args);
-    if (wave_convergence->parsed()) return ddem::cli::wave_convergence(wave_convergence_args);
-    if (stability->parsed()) return ddem::cli::stability(stability_args);
-    if (error_vs_runtime->parsed()) return ddem::cli::error_vs_runtime(error_vs_runtime_args);
     if (bench->parsed()) return ddem::cli::bench(bench_args);
     if (study->parsed()) {
       const bool merge = study->got_subcommand("merge");

@@ -57,6 +57,7 @@ int study(const StudyArgs& args, bool merge) {
   o.runner.jobs = args.jobs;
   if (!args.shard.empty()) parse_shard(args.shard, o.runner);
   o.retry_failed = args.retry_failed;
+  o.fresh = args.fresh;
   o.quiet = args.quiet;
   o.command = "ddem study " + args.study + " -o " + args.out +
               (args.shard.empty() ? "" : " --shard " + args.shard);
@@ -72,6 +73,8 @@ CLI::App* add_study(CLI::App& app, StudyArgs& args) {
   sub->add_option("-j,--jobs", args.jobs, "Threads (default: all cores)");
   sub->add_option("--shard", args.shard, "Run only shard K of N (K/N, 0-based), for job arrays");
   sub->add_flag("--retry-failed", args.retry_failed, "Redo the points the journal records as failed");
+  sub->add_flag("--fresh", args.fresh,
+                "Start over in a study folder of this study (its journal and tables are discarded)");
   sub->add_flag("-q,--quiet", args.quiet, "No progress lines");
   CLI::App* merge = sub->add_subcommand("merge", "Join study folders of one study: ddem study merge DIR... -o DIR");
   merge->add_option("dirs", args.merge_dirs, "Study folders (shards)")->required();

@@ -31,7 +31,7 @@ std::string base_dir(const std::string& file) {
 
 // Creates `dir` for `study`, or checks that it already holds this study; returns the digest.
 std::string claim_folder(const StudyInput& study, const std::string& dir, const json& prov,
-                         const std::string& shard) {
+                         const std::string& shard, bool fresh = false) {
   const std::string digest = study_digest(study.points);
   const std::string marker = dir + "/study.json";
   std::error_code ec;
@@ -42,16 +42,25 @@ std::string claim_folder(const StudyInput& study, const std::string& dir, const 
       throw InputError(dir + ": exists and is not a study folder of ddem (no study.json); "
                        "give -o a new folder (ddem never writes into a folder it did not make)");
     const json old = read_json_file(marker);
-    if (old.value("digest", "") != digest)
+    if (!old.contains("ddem_study_folder"))
+      throw InputError(dir + ": its study.json was not written by ddem study; give -o a new folder");
+    if (fresh) {
+      // Start over: remove ddem's own files only; anything else in the folder stays.
+      for (const char* name : {"journal.jsonl", "table.json", "table.csv", "points.csv", "study.json"}) {
+        std::error_code rm;
+        fs::remove(fs::path(dir) / name, rm);
+        if (rm) throw InputError(dir + "/" + name + ": cannot remove: " + rm.message());
+      }
+    } else if (old.value("digest", "") != digest)
       throw InputError(dir + ": holds another study (" + old.value("study_file", "?") +
                        ", digest " + old.value("digest", "?").substr(0, 12) +
-                       "); give -o a new folder to run this one");
-    return digest;
+                       "); give -o a new folder to run this one, or --fresh to replace it");
+    if (!fresh) return digest;
   }
   const fs::path parent = fs::path(dir).parent_path();
   if (!parent.empty() && !fs::is_directory(parent, ec))
     throw InputError(dir + ": its parent folder " + parent.string() + " does not exist");
-  if (!fs::create_directory(dir, ec))
+  if (!fs::is_directory(dir, ec) && !fs::create_directory(dir, ec))
     throw InputError(dir + ": cannot create the folder: " + ec.message());
   json doc = {{"ddem_study_folder", 1},
               {"study_file", study.path},
@@ -89,6 +98,7 @@ void write_table(const StudyInput& study, const std::map<std::string, PointRow>&
   const Table t = table_from_records(study, records);
   write_text_file(dir + "/table.json", table_json(t, study.resolved, prov, wall, jobs).dump(1) + "\n");
   write_text_file(dir + "/table.csv", table_csv(t, prov));
+  write_text_file(dir + "/points.csv", points_csv(t, prov));
 }
 
 json study_provenance(const StudyInput& study, const std::string& command) {
@@ -102,7 +112,7 @@ StudyRunResult run_study_folder(const StudyInput& study, const std::string& dir,
   const json prov = study_provenance(study, o.command);
   const std::string shard =
       std::to_string(o.runner.shard) + "/" + std::to_string(o.runner.shards);
-  claim_folder(study, dir, prov, shard);
+  claim_folder(study, dir, prov, shard, o.fresh);
   const Lock lock(dir + "/.lock");
   Journal journal(dir + "/journal.jsonl");
   StudyRunResult res;

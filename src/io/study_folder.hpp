@@ -5,7 +5,8 @@
 //                      provenance: it makes DIR a study folder of this study (and no other)
 //   DIR/journal.jsonl  one line per finished point (io/study_json.hpp), fsync'ed
 //   DIR/table.json     the table (when every point has a result), with provenance and timing
-//   DIR/table.csv      the same for people and spreadsheets
+//   DIR/table.csv      the same for people and spreadsheets (one row per grid point)
+//   DIR/points.csv     one row per point (every realisation), for plots of the scatter
 //
 // Rules: DIR is created if it does not exist (its parent must); an existing DIR is resumed only
 // if its study.json holds the same study (same digest), otherwise it is an input error naming it
@@ -22,6 +23,9 @@ namespace ddem {
 struct StudyRunOptions {
   RunnerOptions runner;
   bool retry_failed = false;  ///< redo points whose journal line records a failure
+  /// Start over: an existing study folder of this study loses its journal and tables first
+  /// (only ddem's own files are removed; any other file in it is left alone).
+  bool fresh = false;
   bool quiet = false;         ///< no progress lines
   std::string command;        ///< for provenance
 };

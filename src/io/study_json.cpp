@@ -380,6 +380,12 @@ Table table_from_records(const StudyInput& study, const std::map<std::string, Po
     }
     PointRow r = it->second;
     r.coords = p.coords;
+    const std::size_t columns = experiment_columns(p.experiment).size();
+    if (r.ok && r.values.size() != columns)
+      throw InputError(study.path + ": the journal's line of point " + key + " has " +
+                       std::to_string(r.values.size()) + " values where the experiment has " +
+                       std::to_string(columns) +
+                       " columns: it was written by another version of ddem (rerun with --fresh)");
     rows.push_back(std::move(r));
   }
   if (missing > 0)
@@ -483,7 +489,7 @@ std::string table_csv(const Table& t, const json& provenance) {
     if (std::isfinite(v)) o << num(v);
   };
   for (const auto& r : t.rows) {
-    for (const auto& a : t.axes)
+    for (const auto& a : t.axes) {
       for (const auto& c : r.coords)
         if (c.axis == a) {
           if (std::holds_alternative<double>(c.value))
@@ -491,7 +497,8 @@ std::string table_csv(const Table& t, const json& provenance) {
           else
             o << std::get<std::string>(c.value);
         }
-    if (!t.axes.empty()) o << ",";
+      o << ",";
+    }
     for (std::size_t c = 0; c < t.columns.size(); ++c) {
       put(r.mean[c]);
       o << ",";
@@ -501,6 +508,40 @@ std::string table_csv(const Table& t, const json& provenance) {
       o << ",";
     }
     o << r.n_ok << "," << r.n_failed << "," << num(r.seconds) << "\n";
+  }
+  return o.str();
+}
+
+std::string points_csv(const Table& t, const json& provenance) {
+  std::ostringstream o;
+  o << "# " << provenance.dump(-1, ' ', false, json::error_handler_t::replace) << "\n";
+  std::vector<std::string> axes = t.axes;
+  if (t.realisations > 1) axes.push_back("realisation");
+  for (const auto& a : axes) o << a << ",";
+  o << "ok,";
+  for (const auto& c : t.columns) o << c.name << ",";
+  o << "seconds,reason\n";
+  for (const auto& p : t.points) {
+    for (const auto& a : axes) {
+      for (const auto& c : p.coords)
+        if (c.axis == a) {
+          if (std::holds_alternative<double>(c.value)) {
+            if (std::isfinite(std::get<double>(c.value))) o << num(std::get<double>(c.value));
+          } else {
+            o << std::get<std::string>(c.value);
+          }
+        }
+      o << ",";
+    }
+    o << (p.ok ? 1 : 0) << ",";
+    for (std::size_t c = 0; c < t.columns.size(); ++c) {
+      if (p.ok && std::isfinite(p.values[c])) o << num(p.values[c]);
+      o << ",";
+    }
+    std::string reason = p.reason;
+    for (char& ch : reason)
+      if (ch == '"') ch = '\'';
+    o << num(p.seconds) << ",\"" << reason << "\"\n";
   }
   return o.str();
 }

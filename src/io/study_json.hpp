@@ -79,6 +79,10 @@ nlohmann::json table_json(const Table& table, const nlohmann::json& study,
 /// then per column mean, _sd, _se, then n, failed, seconds.
 std::string table_csv(const Table& table, const nlohmann::json& provenance);
 
+/// The points as CSV: a "# {provenance}" first line, a header, one line per point: the axes
+/// (realisation included), ok, then the values, then seconds and the failure reason (quoted).
+std::string points_csv(const Table& table, const nlohmann::json& provenance);
+
 /// Reads a table written by table_json (for queries and calibration). InputError for a file that
 /// is not one.
 Table read_table(const std::string& path);

@@ -26,7 +26,7 @@ void append(std::vector<Column>& to, const std::vector<Column>& more) {
 const std::vector<Column> kSampleColumns = {
     {"porosity", "1 - sum(pi r^2) / box area of the built sample"},
     {"Z", "mean coordination number 2 bonds / particles"},
-    {"n_particles", "particles of the built sample"}};
+    {"particles", "particles of the built sample"}};
 
 std::vector<Column> make_elastic_columns() {
   std::vector<Column> c = {

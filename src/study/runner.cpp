@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <atomic>
+#include <future>
+#include <memory>
 #include <map>
 #include <mutex>
 #include <stdexcept>
@@ -18,16 +20,81 @@ std::string join(const std::vector<std::string>& lines) {
   return out;
 }
 
+// A built sample, or why it could not be built.
+struct Built {
+  Sample sample;
+  std::string problem;
+};
+
+// Samples shared by the work units that need them: the first unit to ask builds it (the others
+// wait for it), the last one to release it frees it. Keyed by the canonical SampleSpec.
+class SampleCache {
+ public:
+  void expect(const SampleSpec& spec) { ++entries_[canonical(spec)].users; }
+  std::shared_ptr<const Built> get(const SampleSpec& spec) {
+    std::shared_future<std::shared_ptr<const Built>> f;
+    std::promise<std::shared_ptr<const Built>> mine;
+    bool build = false;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      Entry& e = entries_[canonical(spec)];
+      if (!e.future.valid()) {
+        e.future = mine.get_future().share();
+        build = true;
+      }
+      f = e.future;
+    }
+    if (build) {
+      auto b = std::make_shared<Built>();
+      try {
+        b->sample = make_sample(spec);
+      } catch (const InputError& e) {
+        b->problem = "rejected input: sample: " + join(e.problems());
+      } catch (const NumericalError& e) {
+        b->problem = std::string("numerical failure: sample: ") + e.what();
+      }
+      mine.set_value(std::move(b));
+    }
+    return f.get();
+  }
+  void release(const SampleSpec& spec) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = entries_.find(canonical(spec));
+    if (it != entries_.end() && --it->second.users == 0) entries_.erase(it);
+  }
+
+ private:
+  struct Entry {
+    std::size_t users = 0;
+    std::shared_future<std::shared_ptr<const Built>> future;
+  };
+  std::mutex mutex_;
+  std::map<std::string, Entry> entries_;
+};
+
 }  // namespace
 
 std::vector<std::vector<std::size_t>> work_units(const std::vector<Point>& points) {
-  std::vector<std::vector<std::size_t>> units;
+  // Points of one sample, in study order; groups larger than a 64th of the study are cut into
+  // equal chunks so that a study of few samples still keeps every thread busy. The cut depends
+  // on the points alone (shards of one study agree on it whatever their job counts); the chunks
+  // of one sample share one build of it (the runner's sample cache).
+  std::vector<std::vector<std::size_t>> groups;
   std::map<std::string, std::size_t> by_sample;
   for (std::size_t k = 0; k < points.size(); ++k) {
     const std::string c = canonical(points[k].sample);
-    const auto [it, fresh] = by_sample.emplace(c, units.size());
-    if (fresh) units.emplace_back();
-    units[it->second].push_back(k);
+    const auto [it, fresh] = by_sample.emplace(c, groups.size());
+    if (fresh) groups.emplace_back();
+    groups[it->second].push_back(k);
+  }
+  const std::size_t most = std::max<std::size_t>(1, (points.size() + 63) / 64);
+  std::vector<std::vector<std::size_t>> units;
+  for (const auto& g : groups) {
+    const std::size_t chunks = (g.size() + most - 1) / most;
+    for (std::size_t c = 0; c < chunks; ++c) {
+      const std::size_t lo = g.size() * c / chunks, hi = g.size() * (c + 1) / chunks;
+      units.emplace_back(g.begin() + static_cast<long>(lo), g.begin() + static_cast<long>(hi));
+    }
   }
   return units;
 }
@@ -59,6 +126,8 @@ RunnerReport run_points(const std::vector<Point>& points, const std::set<std::st
   unsigned jobs = options.jobs ? options.jobs : std::max(1u, std::thread::hardware_concurrency());
   jobs = static_cast<unsigned>(std::min<std::size_t>(jobs, std::max<std::size_t>(1, todo.size())));
   report.jobs = jobs;
+  SampleCache cache;
+  for (const auto& u : todo) cache.expect(points[u.front()].sample);
   std::atomic<std::size_t> next{0};
   std::mutex mutex;
   std::exception_ptr error;
@@ -88,23 +157,16 @@ RunnerReport run_points(const std::vector<Point>& points, const std::set<std::st
       const std::size_t u = next.fetch_add(1);
       if (u >= todo.size()) return;
       const Point& first = points[todo[u].front()];
-      Sample sample;
-      std::string sample_problem;
-      try {
-        sample = make_sample(first.sample);
-      } catch (const InputError& e) {
-        sample_problem = "rejected input: sample: " + join(e.problems());
-      } catch (const NumericalError& e) {
-        sample_problem = std::string("numerical failure: sample: ") + e.what();
-      }
+      const std::shared_ptr<const Built> built = cache.get(first.sample);
       for (const std::size_t k : todo[u]) {
         PointOutcome o;
-        if (!sample_problem.empty())
-          o.reason = sample_problem;
+        if (!built->problem.empty())
+          o.reason = built->problem;
         else
-          o = run_point(points[k], sample);
+          o = run_point(points[k], built->sample);
         finish(points[k], o);
       }
+      cache.release(first.sample);
     }
   };
   if (jobs == 1) {

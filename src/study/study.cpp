@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <map>
 #include <cmath>
 #include <random>
 #include <sstream>
@@ -339,12 +340,28 @@ std::vector<Point> expand(const StudySpec& spec) {
       }
       points.push_back(std::move(p));
     }
+  // Two equal points (a value repeated in an axis, or axes that do not change this experiment)
+  // would share a key and a journal line.
+  std::map<std::string, std::size_t> seen;
+  for (const Point& p : points) {
+    const auto [it, fresh] = seen.emplace(point_key(p), p.index);
+    if (!fresh) {
+      std::string where;
+      for (const auto& c : p.coords) where += (where.empty() ? "" : ", ") + c.axis + " = " + show(c.value);
+      problems.push_back("/axes: points " + std::to_string(it->second) + " and " +
+                         std::to_string(p.index) + " are the same point (" + where +
+                         "): a value repeats, or an axis does not change this experiment");
+      if (problems.size() >= 10) break;
+    }
+  }
+  if (!problems.empty()) throw InputError(problems);
   return points;
 }
 
 std::string canonical(const Point& p) {
   std::ostringstream o;
-  o << "ddem-point-v1|experiment=" << to_string(p.experiment) << "|";
+  o << "ddem-point-v1|experiment=" << to_string(p.experiment)
+    << "|strain_scheme=" << to_string(p.strain_scheme) << "|";
   append_micro(o, p.micro);
   append_material(o, p.material);
   o << "sample:" << canonical(p.sample) << "|";

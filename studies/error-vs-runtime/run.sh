@@ -1,23 +1,19 @@
 #!/usr/bin/env bash
-# Elastic constants: error against run time, static and quasi-static paths (issue 4, "Error
-# against run time").
+# Elastic constants and wave speeds: error against run time (static vs quasi-static path; wave
+# speed vs refinement and time step).
 #
-# Reproduces: for random periodic packings (seed radii U[1.003e-4, 1.449e-4] m, porosity 0.10132,
-#   square cells periodic in x and y) of about 250, 1000, 4000 and 16000 discs, 4 seeds each, plus
-#   one 10^4-disc sample (the timing target), and kt/kn = 0.5 and 0: the run time of the static
-#   path (periodic homogenisation, sparse LDL^T) and of the quasi-static path (damped uniaxial
-#   compression of the periodic cell along x and along y), and the deviation of E, nu (both plane
-#   readings) from the converged value, the static path's mean over the seeds at 16000 discs.
-#   Every option of both paths is in the CSV's provenance (first line).
-# Run:    bash studies/error-vs-runtime/run.sh   (after bash scripts/setup.sh; ~5 min on 2 cores)
-#         DDEM=path/to/ddem bash studies/error-vs-runtime/run.sh   to use another build.
-# Writes: results/error-vs-runtime/error-vs-runtime.csv (one row per sample, kt/kn and path;
-#         provenance in its first line) and results/error-vs-runtime/error-vs-runtime.png
-#         (by plot.gp beside this script).
+# Reproduces: for random periodic packings of 250 to 16000 discs (4 packings each, kt/kn 0 and
+#   0.5) the run time and the deviation of E, nu (both readings) of the static path and of the
+#   quasi-static path from the converged value (static.json, quasi-static.json); and for the
+#   seed-like strip at refinement 1, 2, 4 and dt = 0.2 to 0.95 dt_cr the shear-wave speed error
+#   of every estimator against the strip's own continuum prediction (waves.json).
+# Run:    bash studies/error-vs-runtime/run.sh   (after bash scripts/setup.sh; ~6 min on 2 cores)
+# Writes: results/error-vs-runtime/{static,quasi-static,waves}/ (study folders: table.csv,
+#         points.csv, table.json with provenance), error-vs-runtime.png, waves.png.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-DDEM="${DDEM:-./build/src/ddem}"
-"$DDEM" error-vs-runtime -o results/error-vs-runtime
-gnuplot -e "csv='results/error-vs-runtime/error-vs-runtime.csv'; png='results/error-vs-runtime/error-vs-runtime.png'" \
+out=results/error-vs-runtime
+for s in static quasi-static waves; do ./build/src/ddem study --fresh "studies/error-vs-runtime/$s.json" -o "$out/$s"; done
+gnuplot -e "static='$out/static/points.csv'; qs='$out/quasi-static/points.csv'; png='$out/error-vs-runtime.png'" \
   studies/error-vs-runtime/plot.gp
-echo "wrote results/error-vs-runtime/error-vs-runtime.png"
+gnuplot -e "csv='$out/waves/points.csv'; png='$out/waves.png'" studies/error-vs-runtime/waves.gp

@@ -83,8 +83,17 @@ TEST_CASE("study: expansion order, realisations fastest, stable distinct keys") 
   CHECK(point_key(expand(s)[5]) == point_key(pts[5]));
   // The micro parameters go through to_material: kt = kt_over_kn kn.
   CHECK(pts[2].material.kt == 0.5 * s.kn);
-  // Realisations share the sample only within a realisation: 4 packings.
-  CHECK(work_units(pts).size() == 4);
+  // Realisations share the sample only within a realisation: 4 packings. Work units cover every
+  // point once; a small study is cut into single points (a 64th of it), each unit one sample.
+  std::set<std::string> samples;
+  std::size_t covered = 0;
+  for (const auto& u : work_units(pts)) {
+    for (const std::size_t k : u) CHECK(canonical(pts[k].sample) == canonical(pts[u.front()].sample));
+    covered += u.size();
+    samples.insert(canonical(pts[u.front()].sample));
+  }
+  CHECK(covered == pts.size());
+  CHECK(samples.size() == 4);
 }
 
 TEST_CASE("study: invalid axes and combinations are one line each") {
