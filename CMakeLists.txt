@@ -7,6 +7,7 @@ project(ddem VERSION 0.1.0 LANGUAGES CXX)
 
 option(DDEM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(DDEM_BUILD_TESTS "Build the Catch2 test suite" ON)
+option(DDEM_WITH_MPI "Run studies over MPI ranks (mpirun -np N ddem study ...; Debian libopenmpi-dev)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)

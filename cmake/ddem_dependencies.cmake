@@ -20,3 +20,11 @@ if(DDEM_BUILD_TESTS)
 endif()
 
 find_package(Git QUIET)
+
+if(DDEM_WITH_MPI)
+  set(MPI_CXX_SKIP_MPICXX ON)  # the C API from C++; not the deprecated C++ bindings
+  find_package(MPI QUIET COMPONENTS CXX)
+  if(NOT MPI_CXX_FOUND)
+    message(FATAL_ERROR "DDEM_WITH_MPI needs MPI: install it with  apt-get install libopenmpi-dev openmpi-bin")
+  endif()
+endif()

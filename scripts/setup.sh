@@ -4,6 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 packages=(g++ cmake make git libeigen3-dev libnlopt-cxx-dev nlohmann-json3-dev libcli11-dev catch2 libssl-dev
+          libopenmpi-dev openmpi-bin
           gnuplot-nox python3 python3-jsonschema)
 missing=()
 for p in "${packages[@]}"; do
@@ -17,5 +18,5 @@ if [ ${#missing[@]} -gt 0 ]; then
 fi
 build=${1:-build}
 shift || true
-cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release "$@"
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DDDEM_WITH_MPI=ON "$@"
 cmake --build "$build" -j"$(nproc)"

@@ -40,3 +40,11 @@ if(Python3_Interpreter_FOUND)
                    $<TARGET_FILE:ddem> ${PROJECT_SOURCE_DIR})
   set_tests_properties("io: scene files: jsonschema and ddem agree" PROPERTIES SKIP_RETURN_CODE 77)
 endif()
+
+# mpirun -np 2 gives the same table as a local run (needs the MPI build).
+if(DDEM_WITH_MPI)
+  find_program(DDEM_MPIRUN NAMES mpirun mpiexec REQUIRED)
+  add_test(NAME "cli: mpirun -np 2 ddem study gives the local table"
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_mpi.sh $<TARGET_FILE:ddem> ${DDEM_MPIRUN})
+  set_tests_properties("cli: mpirun -np 2 ddem study gives the local table" PROPERTIES TIMEOUT 600)
+endif()

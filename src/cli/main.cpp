@@ -8,8 +8,11 @@
 #include "cli/commands.hpp"
 #include "core/error.hpp"
 #include "core/version.hpp"
+#include "study/cluster.hpp"
 
-int main(int argc, char** argv) {
+namespace {
+
+int dispatch(int argc, char** argv) {
   CLI::App app{"ddem: calibrate bonded-disc DEM and DDEM models of elastic solids"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("ddem ") + ddem::version() + " (git " +
@@ -58,4 +61,19 @@ int main(int argc, char** argv) {
     std::cerr << "internal error: " << e.what() << "\n";
     return ddem::cli::kExitInternal;
   }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // Under mpirun (a build with DDEM_WITH_MPI), MPI starts here and ends after the command.
+  try {
+    ddem::cluster_init(&argc, &argv);
+  } catch (const std::exception& e) {
+    std::cerr << e.what() << "\n";
+    return ddem::cli::kExitInput;
+  }
+  const int code = dispatch(argc, argv);
+  ddem::cluster_finalize();
+  return code;
 }

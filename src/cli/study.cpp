@@ -6,6 +6,7 @@
 #include "core/error.hpp"
 #include "io/progress.hpp"
 #include "io/study_folder.hpp"
+#include "study/cluster.hpp"
 
 namespace ddem::cli {
 namespace {
@@ -28,11 +29,13 @@ void parse_shard(const std::string& text, RunnerOptions& o) {
 }
 
 int report(const StudyRunResult& r, const std::string& dir) {
+  if (r.follower || cluster_rank() != 0) return kExitOk;  // MPI: rank 0 reports
   std::cout << "ddem study -> " << dir << ": " << r.recorded << " of " << r.points
             << " points done (" << r.report.run << " now, " << r.report.skipped
             << " from the journal" << (r.torn_line ? ", its torn last line redone" : "") << "), "
             << r.failed << " failed; " << format_duration(r.report.seconds) << " on "
-            << r.report.jobs << " thread" << (r.report.jobs == 1 ? "" : "s") << "\n";
+            << r.report.jobs << (cluster_size() > 1 ? " MPI rank" : " thread")
+            << (r.report.jobs == 1 ? "" : "s") << "\n";
   if (r.table_written)
     std::cout << "  table: " << dir << "/table.json, " << dir << "/table.csv\n";
   else

@@ -6,6 +6,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <memory>
 #include <filesystem>
 #include <system_error>
 
@@ -14,6 +15,7 @@
 #include "io/output_dir.hpp"
 #include "io/progress.hpp"
 #include "io/provenance.hpp"
+#include "study/cluster.hpp"
 
 namespace fs = std::filesystem;
 
@@ -101,6 +103,12 @@ void write_table(const StudyInput& study, const std::map<std::string, PointRow>&
   write_text_file(dir + "/points.csv", points_csv(t, prov));
 }
 
+// The other ranks' sink: rank 0 journals every point.
+class NullSink : public PointSink {
+ public:
+  void record(const Point&, const std::string&, const PointOutcome&) override {}
+};
+
 json study_provenance(const StudyInput& study, const std::string& command) {
   return provenance(command, {{"study", study.path}, {"files", file_fingerprints(study.input_files)}});
 }
@@ -109,32 +117,46 @@ json study_provenance(const StudyInput& study, const std::string& command) {
 
 StudyRunResult run_study_folder(const StudyInput& study, const std::string& dir,
                                 const StudyRunOptions& o) {
+  StudyRunResult res;
+  res.points = study.points.size();
+  // Under mpirun every rank gets here; rank 0 owns the folder and the journal, the others only
+  // compute (study/cluster.hpp).
+  if (cluster_rank() != 0) {
+    if (!cluster_agree(false)) return res;  // rank 0 refused the folder and says why
+    NullSink none;
+    res.report = run_points_on_cluster(study.points, {}, none, o.runner);
+    res.follower = true;
+    return res;
+  }
   const json prov = study_provenance(study, o.command);
   const std::string shard =
       std::to_string(o.runner.shard) + "/" + std::to_string(o.runner.shards);
-  claim_folder(study, dir, prov, shard, o.fresh);
-  const Lock lock(dir + "/.lock");
-  Journal journal(dir + "/journal.jsonl");
-  StudyRunResult res;
-  res.points = study.points.size();
-  res.torn_line = journal.torn();
+  std::unique_ptr<Lock> lock;
+  std::unique_ptr<Journal> journal;
+  try {
+    claim_folder(study, dir, prov, shard, o.fresh);
+    lock = std::make_unique<Lock>(dir + "/.lock");
+    journal = std::make_unique<Journal>(dir + "/journal.jsonl");
+  } catch (...) {
+    cluster_agree(false);
+    throw;
+  }
+  cluster_agree(true);
+  res.torn_line = journal->torn();
   std::set<std::string> done;
-  for (const auto& [key, row] : journal.records())
+  for (const auto& [key, row] : journal->records())
     if (row.ok || !o.retry_failed) done.insert(key);
   ProgressPrinter printer("ddem study", o.quiet);
-  res.report = run_points(study.points, done, journal, o.runner,
-                          [&](const Progress& p) { printer(p); });
-  std::size_t recorded = 0, failed = 0;
+  res.report = run_points_on_cluster(study.points, done, *journal, o.runner,
+                                     [&](const Progress& p) { printer(p); });
   for (const Point& p : study.points) {
-    const auto it = journal.records().find(point_key(p));
-    if (it == journal.records().end()) continue;
-    ++recorded;
-    failed += it->second.ok ? 0 : 1;
+    const auto it = journal->records().find(point_key(p));
+    if (it == journal->records().end()) continue;
+    ++res.recorded;
+    res.failed += it->second.ok ? 0 : 1;
   }
-  res.recorded = recorded;
-  res.failed = failed;
-  if (recorded == study.points.size()) {
-    write_table(study, journal.records(), dir, prov, res.report.seconds, res.report.jobs);
+  if (res.recorded == study.points.size()) {
+    write_table(study, journal->records(), dir, prov, res.report.seconds, res.report.jobs);
     res.table_written = true;
   }
   return res;

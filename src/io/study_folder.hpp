@@ -37,6 +37,7 @@ struct StudyRunResult {
   std::size_t failed = 0;      ///< recorded as failed
   bool table_written = false;  ///< every point has a result: table.json and table.csv written
   bool torn_line = false;      ///< the journal's torn last line was cut off (its point redone)
+  bool follower = false;       ///< an MPI rank other than 0: it computed, rank 0 reports
 };
 
 /// Runs (or resumes) `study` into folder `dir`.

@@ -1,0 +1,257 @@
+#include "study/cluster.hpp"
+
+#include <chrono>
+#include <cstdlib>
+#include <cstring>
+#include <stdexcept>
+
+#ifdef DDEM_WITH_MPI
+#include <mpi.h>
+#endif
+
+namespace ddem {
+namespace {
+
+bool g_started = false;
+
+bool launched_by_mpirun() {
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK", "MPI_LOCALNRANKS"})
+    if (std::getenv(v)) return true;
+  return false;
+}
+
+}  // namespace
+
+#ifdef DDEM_WITH_MPI
+
+namespace {
+
+constexpr int kTagRequest = 1;  // worker -> master: ready for a unit (carries no data)
+constexpr int kTagUnit = 2;     // master -> worker: unit index, or -1: stop
+constexpr int kTagResult = 3;   // worker -> master: one point's outcome
+
+// A point's outcome as bytes: index, ok, seconds, values, reason.
+std::vector<char> pack(std::size_t index, const PointOutcome& o) {
+  const std::uint64_t idx = index, nv = o.values.size(), nr = o.reason.size();
+  const std::uint8_t ok = o.ok ? 1 : 0;
+  std::vector<char> b(sizeof idx + sizeof ok + sizeof o.seconds + sizeof nv + nv * sizeof(double) +
+                      sizeof nr + nr);
+  char* p = b.data();
+  auto put = [&](const void* src, std::size_t n) {
+    std::memcpy(p, src, n);
+    p += n;
+  };
+  put(&idx, sizeof idx);
+  put(&ok, sizeof ok);
+  put(&o.seconds, sizeof o.seconds);
+  put(&nv, sizeof nv);
+  put(o.values.data(), nv * sizeof(double));
+  put(&nr, sizeof nr);
+  put(o.reason.data(), nr);
+  return b;
+}
+
+std::size_t unpack(const std::vector<char>& b, PointOutcome& o) {
+  const char* p = b.data();
+  auto get = [&](void* dst, std::size_t n) {
+    std::memcpy(dst, p, n);
+    p += n;
+  };
+  std::uint64_t idx = 0, nv = 0, nr = 0;
+  std::uint8_t ok = 0;
+  get(&idx, sizeof idx);
+  get(&ok, sizeof ok);
+  get(&o.seconds, sizeof o.seconds);
+  get(&nv, sizeof nv);
+  o.values.resize(nv);
+  get(o.values.data(), nv * sizeof(double));
+  get(&nr, sizeof nr);
+  o.reason.assign(p, nr);
+  o.ok = ok != 0;
+  return idx;
+}
+
+}  // namespace
+
+void cluster_init(int* argc, char*** argv) {
+  if (g_started || !launched_by_mpirun()) return;
+  MPI_Init(argc, argv);
+  g_started = true;
+}
+
+void cluster_finalize() {
+  if (g_started) MPI_Finalize();
+  g_started = false;
+}
+
+void cluster_abort(int code) {
+  if (g_started) MPI_Abort(MPI_COMM_WORLD, code);
+  std::exit(code);
+}
+
+int cluster_rank() {
+  int r = 0;
+  if (g_started) MPI_Comm_rank(MPI_COMM_WORLD, &r);
+  return r;
+}
+
+int cluster_size() {
+  int s = 1;
+  if (g_started) MPI_Comm_size(MPI_COMM_WORLD, &s);
+  return s;
+}
+
+bool cluster_agree(bool ok) {
+  if (!g_started) return ok;
+  int v = ok ? 1 : 0;
+  MPI_Bcast(&v, 1, MPI_INT, 0, MPI_COMM_WORLD);
+  return v == 1;
+}
+
+RunnerReport run_points_on_cluster(const std::vector<Point>& points,
+                                   const std::set<std::string>& done, PointSink& sink,
+                                   const RunnerOptions& options, const ProgressFn& progress) {
+  if (cluster_size() == 1) return run_points(points, done, sink, options, progress);
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  // Every rank derives the same units and the same to-do list (done is broadcast from rank 0).
+  int n_done = static_cast<int>(done.size());
+  MPI_Bcast(&n_done, 1, MPI_INT, 0, MPI_COMM_WORLD);
+  std::string keys;
+  for (const auto& k : done) keys += k + "\n";
+  int bytes = static_cast<int>(keys.size());
+  MPI_Bcast(&bytes, 1, MPI_INT, 0, MPI_COMM_WORLD);
+  keys.resize(static_cast<std::size_t>(bytes));
+  MPI_Bcast(keys.data(), bytes, MPI_CHAR, 0, MPI_COMM_WORLD);
+  std::set<std::string> all_done;
+  for (std::size_t a = 0, b; (b = keys.find('\n', a)) != std::string::npos; a = b + 1)
+    all_done.insert(keys.substr(a, b - a));
+  std::vector<std::vector<std::size_t>> todo;
+  RunnerReport report;
+  const auto units = work_units(points);
+  for (std::size_t u = 0; u < units.size(); ++u) {
+    if (u % options.shards != options.shard) continue;
+    std::vector<std::size_t> left;
+    for (const std::size_t k : units[u])
+      if (all_done.count(point_key(points[k])))
+        ++report.skipped;
+      else
+        left.push_back(k);
+    if (!left.empty()) todo.push_back(std::move(left));
+  }
+  const int rank = cluster_rank(), size = cluster_size();
+  report.jobs = static_cast<unsigned>(size);
+  // Runs one unit here, handing each outcome to `emit`.
+  auto run_unit = [&](std::size_t u, auto&& emit) {
+    const Point& first = points[todo[u].front()];
+    Sample sample;
+    std::string problem;
+    try {
+      sample = make_sample(first.sample);
+    } catch (const std::exception& e) {
+      problem = std::string("rejected input: sample: ") + e.what();
+    }
+    for (const std::size_t k : todo[u]) {
+      PointOutcome o;
+      if (!problem.empty())
+        o.reason = problem;
+      else
+        o = run_point(points[k], sample);
+      emit(k, o);
+    }
+  };
+
+  if (rank != 0) {
+    for (;;) {
+      MPI_Send(nullptr, 0, MPI_CHAR, 0, kTagRequest, MPI_COMM_WORLD);
+      long long u = -1;
+      MPI_Recv(&u, 1, MPI_LONG_LONG, 0, kTagUnit, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      if (u < 0) break;
+      run_unit(static_cast<std::size_t>(u), [&](std::size_t k, const PointOutcome& o) {
+        std::vector<char> b = pack(k, o);
+        MPI_Send(b.data(), static_cast<int>(b.size()), MPI_CHAR, 0, kTagResult, MPI_COMM_WORLD);
+      });
+    }
+    return RunnerReport{};
+  }
+
+  // Rank 0: deal units on request, journal every result, and work between messages.
+  Progress prog;
+  for (const auto& u : todo) prog.total += u.size();
+  std::size_t next = 0;
+  int stopped = 0;
+  auto record = [&](std::size_t k, const PointOutcome& o) {
+    sink.record(points[k], point_key(points[k]), o);
+    ++prog.done;
+    if (!o.ok) ++prog.failed;
+    prog.elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+    prog.eta = prog.elapsed / static_cast<double>(prog.done) * static_cast<double>(prog.total - prog.done);
+    if (progress) progress(prog);
+  };
+  auto serve = [&](bool block) {
+    for (;;) {
+      int flag = 0;
+      MPI_Status st;
+      if (block)
+        MPI_Probe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &st), flag = 1;
+      else
+        MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st);
+      if (!flag) return;
+      if (st.MPI_TAG == kTagRequest) {
+        MPI_Recv(nullptr, 0, MPI_CHAR, st.MPI_SOURCE, kTagRequest, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+        long long u = next < todo.size() ? static_cast<long long>(next++) : -1;
+        if (u < 0) ++stopped;
+        MPI_Send(&u, 1, MPI_LONG_LONG, st.MPI_SOURCE, kTagUnit, MPI_COMM_WORLD);
+      } else {
+        int count = 0;
+        MPI_Get_count(&st, MPI_CHAR, &count);
+        std::vector<char> b(static_cast<std::size_t>(count));
+        MPI_Recv(b.data(), count, MPI_CHAR, st.MPI_SOURCE, kTagResult, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+        PointOutcome o;
+        const std::size_t k = unpack(b, o);
+        record(k, o);
+      }
+      if (block) return;
+    }
+  };
+  try {
+    while (next < todo.size()) {
+      serve(false);
+      if (next >= todo.size()) break;
+      const std::size_t u = next++;
+      run_unit(u, [&](std::size_t k, const PointOutcome& o) {
+        record(k, o);
+        serve(false);  // keep the other ranks fed while this unit runs
+      });
+    }
+    while (stopped < size - 1 || prog.done < prog.total) serve(true);
+  } catch (...) {
+    cluster_abort(1);  // e.g. the journal cannot be written: no rank may go on
+  }
+  report.run = prog.done;
+  report.failed = prog.failed;
+  report.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  return report;
+}
+
+#else  // no MPI in this build
+
+void cluster_init(int*, char***) {
+  if (launched_by_mpirun())
+    throw std::runtime_error(
+        "this ddem was built without MPI (cmake -DDDEM_WITH_MPI=ON): run it without mpirun");
+}
+void cluster_finalize() {}
+void cluster_abort(int code) { std::exit(code); }
+int cluster_rank() { return 0; }
+int cluster_size() { return 1; }
+bool cluster_agree(bool ok) { return ok; }
+RunnerReport run_points_on_cluster(const std::vector<Point>& points,
+                                   const std::set<std::string>& done, PointSink& sink,
+                                   const RunnerOptions& options, const ProgressFn& progress) {
+  return run_points(points, done, sink, options, progress);
+}
+
+#endif
+
+}  // namespace ddem

@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# The shipped micro-macro tables (issue: study runner): the embedded defaults of ddem-calibrate.
+#
+# Reproduces: Phi_E = E/kn and Phi_nu = nu of the standard DEM against kt/kn for 7 porosities
+#   (phi-dem), of the DDEM against kt/kn, kn/Ep, nu_p for 3 porosities (phi-ddem), with the
+#   realisation scatter and the leave-one-out interpolation error of each table.
+# Run:    bash studies/tables/run.sh   (after bash scripts/setup.sh; about 10 min on 2 cores).
+#         Interrupted, it resumes where it stopped (the study folders in build/studies/ keep their
+#         journals); --fresh as first argument starts over.
+# Writes: results/tables/phi-dem.{json,csv}, phi-ddem.{json,csv} (tables with provenance and
+#         leave-one-out statistics), results/tables/phi-dem.png, phi-ddem.png (by the .gp files
+#         beside this script).
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+fresh=${1:-}
+mkdir -p build/studies results/tables
+for t in phi-dem phi-ddem; do
+  ./build/src/ddem study $fresh "studies/tables/$t.json" -o "build/studies/$t"
+  cp "build/studies/$t/table.json" "results/tables/$t.json"
+  cp "build/studies/$t/table.csv" "results/tables/$t.csv"
+done
+gnuplot -e "csv='results/tables/phi-dem.csv'; png='results/tables/phi-dem.png'" studies/tables/phi-dem.gp
+gnuplot -e "csv='results/tables/phi-ddem.csv'; png='results/tables/phi-ddem.png'" studies/tables/phi-ddem.gp
