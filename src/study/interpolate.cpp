@@ -81,9 +81,12 @@ GridInterpolator::GridInterpolator(const Table& table) : table_(table) {
       fixed_.emplace_back(name, v.front());
       continue;
     }
-    GridAxis a{name, v, name == "kn_over_ep"};
-    if (a.log && v.front() <= 0)
-      problems.push_back("table: axis kn_over_ep must be > 0 to be interpolated in log (it has " +
+    GridAxis a{name, v, axis_scale(name)};
+    if (a.scale == AxisScale::log10 && v.front() <= 0)
+      problems.push_back("table: axis " + name + " must be > 0 to be interpolated in log10 (it has " +
+                         num(v.front()) + ")");
+    if (a.scale == AxisScale::sqrt && v.front() < 0)
+      problems.push_back("table: axis " + name + " must be >= 0 to be interpolated in sqrt (it has " +
                          num(v.front()) + ")");
     axes_.push_back(a);
   }
@@ -151,8 +154,19 @@ int GridInterpolator::axis(const std::string& name) const {
   return -1;
 }
 
+AxisScale axis_scale(const std::string& name) {
+  if (name == "kn_over_ep") return AxisScale::log10;
+  if (name == "kt_over_kn") return AxisScale::sqrt;
+  return AxisScale::linear;
+}
+
 double GridInterpolator::coordinate(std::size_t a, double x) const {
-  return axes_[a].log ? std::log10(x) : x;
+  switch (axes_[a].scale) {
+    case AxisScale::log10: return std::log10(x);
+    case AxisScale::sqrt: return std::sqrt(x);
+    case AxisScale::linear: break;
+  }
+  return x;
 }
 
 bool GridInterpolator::inside(const std::vector<double>& x, std::string* why) const {

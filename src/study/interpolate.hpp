@@ -13,8 +13,11 @@
 //  * it is monotone between nodes where the data are (Phi_nu falls with kt/kn): calibration's
 //    root of Phi_nu = nu stays unique where the table says it is, and no overshoot creates
 //    spurious solutions; it is C1, so gradient-based polishing sees a continuous gradient.
-// kn_over_ep is interpolated in log10 (its tables are log-spaced over five decades); the other
-// axes linearly. Axes with one value are fixed (not interpolated; a query must match them).
+// Coordinates: kn_over_ep in log10 (its tables are log-spaced over five decades); kt_over_kn in
+// sqrt(kt/kn): near-isostatic networks stiffen like the square root of the tangential stiffness
+// (measured on the DEM table at porosity 0.16: Phi_E(kt) - Phi_E(0) grows 0.286, 0.122, 0.084
+// over kt/kn 0-0.1-0.2-0.3, as sqrt does: 0.316, 0.131, 0.100), which a cubic in kt/kn cannot
+// follow near 0 while one in sqrt(kt/kn) can; the other axes linearly. Axes with one value are fixed (not interpolated; a query must match them).
 // Outside the grid nothing is extrapolated: an error names the axis and its covered range.
 //
 // Leave-one-out (LOO): each node interior along an axis with >= 3 nodes is predicted from that
@@ -30,11 +33,17 @@
 
 namespace ddem {
 
+/// The coordinate an axis is interpolated in.
+enum class AxisScale { linear, log10, sqrt };
+
 struct GridAxis {
   std::string name;
   std::vector<double> nodes;  ///< ascending, distinct
-  bool log = false;           ///< interpolated in log10
+  AxisScale scale = AxisScale::linear;
 };
+
+/// The scale of an axis (the one place that decides it; see the header).
+AxisScale axis_scale(const std::string& name);
 
 /// A value at a query point.
 struct Interpolated {

@@ -50,10 +50,12 @@ TEST_CASE("pchip: exact on linear data, monotone on monotone data, no overshoot"
   }
 }
 
-TEST_CASE("interpolation: exact on multilinear data, log axis included") {
-  // Multilinear in (kt_over_kn, log10 kn_over_ep, porosity): PCHIP reproduces every grid line's
-  // linear data, so the tensor product is exact to round-off.
-  auto f = [](double a, double k, double n) {
+TEST_CASE("interpolation: exact on multilinear data in the axes' coordinates") {
+  // Multilinear in (sqrt kt_over_kn, log10 kn_over_ep, porosity), the interpolation
+  // coordinates: PCHIP reproduces every grid line's linear data, so the tensor product is exact
+  // to round-off.
+  auto f = [](double kt, double k, double n) {
+    const double a = std::sqrt(kt);
     const double l = std::log10(k);
     return 1 + 2 * a - 0.5 * l + 3 * n + 0.7 * a * l - 1.1 * a * n + 0.4 * l * n + 0.9 * a * l * n;
   };
@@ -61,7 +63,8 @@ TEST_CASE("interpolation: exact on multilinear data, log axis included") {
                              {0.05, 0.1013, 0.16}, f);
   const GridInterpolator g(t);
   REQUIRE(g.axes().size() == 3);
-  CHECK(g.axes()[2].log);
+  CHECK(g.axes()[2].scale == AxisScale::log10);
+  CHECK(g.axes()[1].scale == AxisScale::sqrt);
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> ua(0, 2), ul(-3, 2), un(0.05, 0.16);
   for (int k = 0; k < 200; ++k) {
@@ -74,10 +77,14 @@ TEST_CASE("interpolation: exact on multilinear data, log axis included") {
 }
 
 TEST_CASE("interpolation: a smooth function's error falls like h^3, and LOO bounds it") {
-  auto f = [](double a, double, double) { return std::sqrt(1 + a) * std::exp(-a); };
-  std::vector<double> coarse, fine;
-  for (int i = 0; i <= 10; ++i) coarse.push_back(0.1 * i);
-  for (int i = 0; i <= 20; ++i) fine.push_back(0.05 * i);
+  // Smooth in the interpolation coordinate sqrt(kt/kn) = a.
+  auto f = [](double kt, double, double) {
+    const double a = std::sqrt(kt);
+    return std::sqrt(1 + a) * std::exp(-a);
+  };
+  std::vector<double> coarse, fine;  // uniform in the coordinate sqrt(kt/kn)
+  for (int i = 0; i <= 10; ++i) coarse.push_back(0.01 * i * i);
+  for (int i = 0; i <= 20; ++i) fine.push_back(0.0025 * i * i);
   const GridInterpolator gc(grid_table(coarse, {1.0}, {0.1}, f));
   const GridInterpolator gf(grid_table(fine, {1.0}, {0.1}, f));
   double ec = 0, ef = 0;
