@@ -53,6 +53,7 @@ struct StudyArgs {
   std::string shard;  ///< "K/N"
   bool retry_failed = false;
   bool fresh = false;
+  bool extend = false;
   bool quiet = false;
   // ddem study merge DIR... -o OUT
   std::vector<std::string> merge_dirs;

@@ -61,6 +61,8 @@ int study(const StudyArgs& args, bool merge) {
   if (!args.shard.empty()) parse_shard(args.shard, o.runner);
   o.retry_failed = args.retry_failed;
   o.fresh = args.fresh;
+  o.extend = args.extend;
+  if (o.fresh && o.extend) throw InputError("ddem study: give --fresh or --extend, not both");
   o.quiet = args.quiet;
   o.command = "ddem study " + args.study + " -o " + args.out +
               (args.shard.empty() ? "" : " --shard " + args.shard);
@@ -78,6 +80,9 @@ CLI::App* add_study(CLI::App& app, StudyArgs& args) {
   sub->add_flag("--retry-failed", args.retry_failed, "Redo the points the journal records as failed");
   sub->add_flag("--fresh", args.fresh,
                 "Start over in a study folder of this study (its journal and tables are discarded)");
+  sub->add_flag("--extend", args.extend,
+                "The folder holds an earlier version of this study: keep the results of the points "
+                "both have, run the rest");
   sub->add_flag("-q,--quiet", args.quiet, "No progress lines");
   CLI::App* merge = sub->add_subcommand("merge", "Join study folders of one study: ddem study merge DIR... -o DIR");
   merge->add_option("dirs", args.merge_dirs, "Study folders (shards)")->required();

@@ -33,7 +33,7 @@ std::string base_dir(const std::string& file) {
 
 // Creates `dir` for `study`, or checks that it already holds this study; returns the digest.
 std::string claim_folder(const StudyInput& study, const std::string& dir, const json& prov,
-                         const std::string& shard, bool fresh = false) {
+                         const std::string& shard, bool fresh = false, bool extend = false) {
   const std::string digest = study_digest(study.points);
   const std::string marker = dir + "/study.json";
   std::error_code ec;
@@ -53,11 +53,15 @@ std::string claim_folder(const StudyInput& study, const std::string& dir, const 
         fs::remove(fs::path(dir) / name, rm);
         if (rm) throw InputError(dir + "/" + name + ": cannot remove: " + rm.message());
       }
-    } else if (old.value("digest", "") != digest)
+    } else if (old.value("digest", "") != digest && !extend) {
       throw InputError(dir + ": holds another study (" + old.value("study_file", "?") +
                        ", digest " + old.value("digest", "?").substr(0, 12) +
-                       "); give -o a new folder to run this one, or --fresh to replace it");
-    if (!fresh) return digest;
+                       "); give -o a new folder to run this one, --extend to keep the results of "
+                       "the points both share, or --fresh to replace it");
+    }
+    if (!fresh && old.value("digest", "") == digest) return digest;
+    // --fresh, or --extend of a changed study: the folder now holds this study. With --extend the
+    // journal stays: a line is a point's result by its key, whatever study listed it.
   }
   const fs::path parent = fs::path(dir).parent_path();
   if (!parent.empty() && !fs::is_directory(parent, ec))
@@ -134,7 +138,7 @@ StudyRunResult run_study_folder(const StudyInput& study, const std::string& dir,
   std::unique_ptr<Lock> lock;
   std::unique_ptr<Journal> journal;
   try {
-    claim_folder(study, dir, prov, shard, o.fresh);
+    claim_folder(study, dir, prov, shard, o.fresh, o.extend);
     lock = std::make_unique<Lock>(dir + "/.lock");
     journal = std::make_unique<Journal>(dir + "/journal.jsonl");
   } catch (...) {

@@ -10,7 +10,8 @@
 //
 // Rules: DIR is created if it does not exist (its parent must); an existing DIR is resumed only
 // if its study.json holds the same study (same digest), otherwise it is an input error naming it
-// (a folder ddem did not make for this study is never written to). One process at a time: the
+// (a folder ddem did not make for this study is never written to) unless --extend (keep the
+// results of the points the two studies share) or --fresh (start over) is given. One process at a time: the
 // journal is locked (flock) for the run. Tables are written to a temporary file and renamed, so
 // a kill never leaves half a table.
 #include <string>
@@ -26,6 +27,9 @@ struct StudyRunOptions {
   /// Start over: an existing study folder of this study loses its journal and tables first
   /// (only ddem's own files are removed; any other file in it is left alone).
   bool fresh = false;
+  /// The folder holds an earlier version of this study (e.g. fewer axis values): keep the
+  /// results of the points both have (journal lines are results by point key) and run the rest.
+  bool extend = false;
   bool quiet = false;         ///< no progress lines
   std::string command;        ///< for provenance
 };

@@ -248,4 +248,13 @@ TEST_CASE("ddem study: never writes into a folder it did not make for this study
   const Outcome b = run_ddem("study -q " + study.string() + " -o " + a.string());
   CHECK(b.code == 2);
   CHECK_THAT(b.err, Catch::Contains("holds another study"));
+
+  // --extend: a grown study keeps the results of the points both versions have.
+  const fs::path grown = write_study("grown.json", R"({
+    "sample": {"random_cell": {"rmin": 1.003e-4, "rmax": 1.449e-4, "n_particles": 100}},
+    "axes": {"kt_over_kn": [0.5, 1]}})");
+  const Outcome c = run_ddem("study -q --extend " + grown.string() + " -o " + a.string());
+  INFO(c.out << c.err);
+  CHECK(c.code == 0);
+  CHECK_THAT(c.out, Catch::Contains("2 of 2 points done (1 now, 1 from the journal)"));
 }
