@@ -4,9 +4,12 @@ function(ddem_settings target)
   set_target_properties(${target} PROPERTIES CXX_EXTENSIONS OFF)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
   if(DDEM_SANITIZE)
-    target_compile_options(${target} PUBLIC -fsanitize=address,undefined -fno-omit-frame-pointer
-                                            -fno-sanitize-recover=undefined)
-    target_link_options(${target} PUBLIC -fsanitize=address,undefined)
+    # float-cast-overflow is not part of GCC's -fsanitize=undefined: a double too large for its
+    # integer (a step count, an index) must be caught too.
+    target_compile_options(${target} PUBLIC -fsanitize=address,undefined,float-cast-overflow
+                                            -fno-omit-frame-pointer
+                                            -fno-sanitize-recover=undefined,float-cast-overflow)
+    target_link_options(${target} PUBLIC -fsanitize=address,undefined,float-cast-overflow)
   endif()
 endfunction()
 
