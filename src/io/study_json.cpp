@@ -448,7 +448,9 @@ json table_json(const Table& t, const json& study, const json& provenance, doubl
                                 {"max_rel", s.max_rel},
                                 {"rms_rel", s.rms_rel},
                                 {"median_sd", number_or_null(s.median_sd)},
-                                {"median_se", number_or_null(s.median_se)}};
+                                {"median_se", number_or_null(s.median_se)},
+                                {"rms_sd", number_or_null(s.rms_sd)},
+                                {"rms_se", number_or_null(s.rms_se)}};
     }
   } catch (const InputError& e) {
     loo = {{"not_a_grid", join(e.problems(), "; ")}};

@@ -293,6 +293,13 @@ LooStats GridInterpolator::leave_one_out(int column) const {
   };
   s.median_sd = median(sds);
   s.median_se = median(ses);
+  auto rms = [](const std::vector<double>& v) {
+    double sum = 0;
+    for (const double x : v) sum += x * x;
+    return v.empty() ? kNaN : std::sqrt(sum / static_cast<double>(v.size()));
+  };
+  s.rms_sd = rms(sds);
+  s.rms_se = rms(ses);
   return s;
 }
 

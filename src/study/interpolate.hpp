@@ -57,7 +57,9 @@ struct LooStats {
   std::size_t nodes = 0;  ///< nodes with a LOO estimate
   double max_abs = 0, rms_abs = 0;
   double max_rel = 0, rms_rel = 0;  ///< relative to |value|
-  double median_sd = 0, median_se = 0;  ///< of the table's realisation scatter, for comparison
+  /// The table's realisation scatter, for comparison: median and root mean square over its rows
+  /// of the standard deviation and of the standard error of the mean.
+  double median_sd = 0, median_se = 0, rms_sd = 0, rms_se = 0;
 };
 
 class GridInterpolator {
