@@ -126,19 +126,8 @@ RunnerReport run_points_on_cluster(const std::vector<Point>& points,
   std::set<std::string> all_done;
   for (std::size_t a = 0, b; (b = keys.find('\n', a)) != std::string::npos; a = b + 1)
     all_done.insert(keys.substr(a, b - a));
-  std::vector<std::vector<std::size_t>> todo;
   RunnerReport report;
-  const auto units = work_units(points);
-  for (std::size_t u = 0; u < units.size(); ++u) {
-    if (u % options.shards != options.shard) continue;
-    std::vector<std::size_t> left;
-    for (const std::size_t k : units[u])
-      if (all_done.count(point_key(points[k])))
-        ++report.skipped;
-      else
-        left.push_back(k);
-    if (!left.empty()) todo.push_back(std::move(left));
-  }
+  const auto todo = units_to_run(points, all_done, options, report.skipped);
   const int rank = cluster_rank(), size = cluster_size();
   report.jobs = static_cast<unsigned>(size);
   // Runs one unit here, handing each outcome to `emit`.

@@ -99,27 +99,34 @@ std::vector<std::vector<std::size_t>> work_units(const std::vector<Point>& point
   return units;
 }
 
-RunnerReport run_points(const std::vector<Point>& points, const std::set<std::string>& done,
-                        PointSink& sink, const RunnerOptions& options, const ProgressFn& progress) {
-  using Clock = std::chrono::steady_clock;
+std::vector<std::vector<std::size_t>> units_to_run(const std::vector<Point>& points,
+                                                   const std::set<std::string>& done,
+                                                   const RunnerOptions& options,
+                                                   std::size_t& skipped) {
   if (options.shards < 1 || options.shard >= options.shards)
     throw std::logic_error("run_points: shard must be in [0, shards)");
-  const auto start = Clock::now();
-  // This shard's units, keeping only the points still to do.
   std::vector<std::vector<std::size_t>> todo;
-  RunnerReport report;
   const auto units = work_units(points);
   for (std::size_t u = 0; u < units.size(); ++u) {
     if (u % options.shards != options.shard) continue;
     std::vector<std::size_t> left;
     for (const std::size_t k : units[u]) {
       if (done.count(point_key(points[k])))
-        ++report.skipped;
+        ++skipped;
       else
         left.push_back(k);
     }
     if (!left.empty()) todo.push_back(std::move(left));
   }
+  return todo;
+}
+
+RunnerReport run_points(const std::vector<Point>& points, const std::set<std::string>& done,
+                        PointSink& sink, const RunnerOptions& options, const ProgressFn& progress) {
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  RunnerReport report;
+  const auto todo = units_to_run(points, done, options, report.skipped);
   Progress prog;
   for (const auto& u : todo) prog.total += u.size();
 

@@ -57,6 +57,13 @@ struct RunnerReport {
 /// The work units of `points` (index lists into points, study order) and the shard's share.
 std::vector<std::vector<std::size_t>> work_units(const std::vector<Point>& points);
 
+/// The work units this shard still has to run: those with unit index % shards == shard, less the
+/// points whose keys are in `done` (counted in `skipped`). Throws std::logic_error for a bad shard.
+std::vector<std::vector<std::size_t>> units_to_run(const std::vector<Point>& points,
+                                                   const std::set<std::string>& done,
+                                                   const RunnerOptions& options,
+                                                   std::size_t& skipped);
+
 /// Runs the points of this shard whose keys are not in `done`.
 RunnerReport run_points(const std::vector<Point>& points, const std::set<std::string>& done,
                         PointSink& sink, const RunnerOptions& options,

@@ -91,11 +91,11 @@ TEST_CASE("ddem study: killed with SIGKILL at random moments and resumed, the ta
   INFO(full.out << full.err);
   REQUIRE(full.code == 0);
 
+  // Six runs killed at random moments (whatever the machine's speed), then one left to finish.
   std::mt19937_64 rng(2026);
-  std::uniform_int_distribution<int> wait_ms(30, 700);
-  int kills = 0, attempts = 0;
-  for (;; ++attempts) {
-    REQUIRE(attempts < 60);
+  std::uniform_int_distribution<int> wait_ms(30, 900);
+  int kills = 0;
+  for (int attempt = 0; attempt < 7; ++attempt) {
     const pid_t pid = ::fork();
     REQUIRE(pid >= 0);
     if (pid == 0) {
@@ -106,23 +106,25 @@ TEST_CASE("ddem study: killed with SIGKILL at random moments and resumed, the ta
       ::execl(DDEM_BINARY, DDEM_BINARY, "study", "-q", study.c_str(), "-o", out.c_str(), nullptr);
       ::_exit(127);
     }
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(wait_ms(rng));
     int status = 0;
-    bool ended = false;
-    while (std::chrono::steady_clock::now() < deadline)
-      if (::waitpid(pid, &status, WNOHANG) == pid) {
-        ended = true;
-        break;
-      } else {
-        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    if (attempt < 6) {
+      const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(wait_ms(rng));
+      bool ended = false;
+      while (!ended && std::chrono::steady_clock::now() < deadline) {
+        ended = ::waitpid(pid, &status, WNOHANG) == pid;
+        if (!ended) std::this_thread::sleep_for(std::chrono::milliseconds(2));
       }
-    if (!ended) {
-      ::kill(pid, SIGKILL);
+      if (!ended) {
+        ::kill(pid, SIGKILL);
+        ::waitpid(pid, &status, 0);
+        ++kills;
+        // The journal is never left unreadable (a torn last line is allowed and ignored).
+        if (fs::exists(res / "journal.jsonl"))
+          CHECK_NOTHROW(ddem::read_journal((res / "journal.jsonl").string()));
+        continue;
+      }
+    } else {
       ::waitpid(pid, &status, 0);
-      ++kills;
-      // The journal is never left unreadable (a torn last line is allowed and ignored).
-      if (fs::exists(res / "journal.jsonl")) CHECK_NOTHROW(ddem::read_journal((res / "journal.jsonl").string()));
-      continue;
     }
     REQUIRE(WIFEXITED(status));
     REQUIRE(WEXITSTATUS(status) == 0);
