@@ -11,6 +11,8 @@
 #include <iostream>
 
 #include "cli/commands.hpp"
+#include "core/error.hpp"
+#include "core/format.hpp"
 #include "core/data_dir.hpp"
 #include "experiment/initial_fields.hpp"
 #include "io/output_dir.hpp"
@@ -71,6 +73,9 @@ nlohmann::json measure(const Case& c, double kt_over_kn, bool ddem, Kinematics k
 }  // namespace
 
 int bench(const BenchArgs& a) {
+  if (!(a.seconds > 0) || a.seconds > 3600)
+    throw InputError("--seconds = " + format_number(a.seconds) + ": must be in (0, 3600]");
+  if (!a.out.empty()) check_output_file(a.out);
   std::vector<Case> cases;
   const std::string seed_path = a.seed_sample.empty() ? data_file("seed682.json") : a.seed_sample;
   cases.push_back({"seed682", read_sample_json(seed_path)});
@@ -107,8 +112,6 @@ int bench(const BenchArgs& a) {
   if (!a.out.empty()) {
     nlohmann::json doc = {{"benchmark", rows},
                           {"provenance", provenance("ddem bench", {{"seed_sample", seed_print}})}};
-    const std::filesystem::path parent = std::filesystem::path(a.out).parent_path();
-    if (!parent.empty()) std::filesystem::create_directories(parent);
     write_text_file(a.out, doc.dump(2) + "\n");
   }
   return kExitOk;

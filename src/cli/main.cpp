@@ -3,6 +3,7 @@
 // Exit codes (documented in README.md):
 //   0 success, 1 internal error (a bug: please report), 2 invalid input, 3 numerical failure.
 #include <CLI/CLI.hpp>
+#include <filesystem>
 #include <iostream>
 
 #include "cli/commands.hpp"
@@ -53,6 +54,10 @@ int dispatch(int argc, char** argv) {
     return ddem::cli::kExitInternal;
   } catch (const ddem::InputError& e) {
     for (const auto& line : e.problems()) std::cerr << line << "\n";
+    return ddem::cli::kExitInput;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // The environment (a path that cannot be read, created or written): input, with the OS reason.
+    std::cerr << e.what() << "\n";
     return ddem::cli::kExitInput;
   } catch (const ddem::NumericalError& e) {
     std::cerr << "numerical failure: " << e.what() << "\n";

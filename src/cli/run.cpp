@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "cli/commands.hpp"
@@ -55,6 +56,10 @@ std::string default_out(const std::string& scene) {
 
 int run(const RunArgs& args) {
   SceneInput in = read_scene(args.scene);
+  // The output folder is checked (and its partial folder made) before any computation; --check
+  // writes nothing.
+  std::optional<OutputDir> out;
+  if (!args.check) out.emplace(args.out.empty() ? default_out(args.scene) : args.out, in.input_files);
   const VtkOptions vtk{in.resolved["outputs"]["vtk_bonds"], in.resolved["outputs"]["particle_strain"]};
   PreparedScene prepared = [&] {
     try {
@@ -71,10 +76,7 @@ int run(const RunArgs& args) {
               << prepared.critical.dt_cr << " s), " << prepared.steps << " steps\n";
     return kExitOk;
   }
-  // Input is valid from here on: the output folder may be created (and is removed again if
-  // the wave test's receivers turn out unusable).
-  OutputDir out(args.out.empty() ? default_out(args.scene) : args.out);
-  Writer writer(out, vtk, in.resolved["outputs"]["snapshot_csv"], args.quiet);
+  Writer writer(*out, vtk, in.resolved["outputs"]["snapshot_csv"], args.quiet);
   std::optional<WaveResult> wave;
   if (in.wave) {
     try {
@@ -97,22 +99,22 @@ int run(const RunArgs& args) {
                          {"probe_particles", prepared.probe_particles},
                          {"sample_origin", prepared.scene.sample.origin}};
   resolved["provenance"] = prov;
-  write_text_file(out.file("scene.resolved.json"), resolved.dump(2) + "\n");
+  write_text_file(out->file("scene.resolved.json"), resolved.dump(2) + "\n");
   nlohmann::json summary = summary_json(result);
   summary["provenance"] = prov;
-  write_text_file(out.file("summary.json"), summary.dump(2) + "\n");
+  write_text_file(out->file("summary.json"), summary.dump(2) + "\n");
   if (!result.probes.particles.empty())
-    write_text_file(out.file("probes.csv"), probes_csv(result.probes));
-  if (!result.energy.empty()) write_text_file(out.file("energy.csv"), energy_csv(result.energy));
-  if (!writer.entries.empty()) write_pvd(out.file("snapshots.pvd"), writer.entries);
+    write_text_file(out->file("probes.csv"), probes_csv(result.probes));
+  if (!result.energy.empty()) write_text_file(out->file("energy.csv"), energy_csv(result.energy));
+  if (!writer.entries.empty()) write_pvd(out->file("snapshots.pvd"), writer.entries);
   if (wave) {
     nlohmann::json wj = wave_json(*wave);
     wj["provenance"] = prov;
-    write_text_file(out.file("wave.json"), wj.dump(2) + "\n");
+    write_text_file(out->file("wave.json"), wj.dump(2) + "\n");
   }
-  out.commit();
+  out->commit();
 
-  std::cout << "ddem run " << args.scene << " -> " << out.final_path() << "\n"
+  std::cout << "ddem run " << args.scene << " -> " << out->final_path() << "\n"
             << "  particles " << result.stats.n_particles << ", bonds " << result.stats.n_bonds
             << ", porosity " << result.stats.porosity << ", Z " << result.stats.mean_coordination
             << "\n"

@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "cli/commands.hpp"
+#include "io/output_dir.hpp"
 #include "io/provenance.hpp"
 #include "io/sample_json.hpp"
 #include "io/scene_json.hpp"
@@ -13,6 +14,7 @@ namespace ddem::cli {
 int sample(const SampleArgs& args) {
   const auto start = std::chrono::steady_clock::now();
   const SceneInput in = read_scene(args.scene);
+  if (!args.out.empty()) check_output_file(args.out, in.input_files);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const Sample& s = in.scene.sample;

@@ -15,6 +15,7 @@ namespace ddem::cli {
 int wave_sweep(const WaveSweepArgs& args) {
   const SceneInput in = read_scene(args.scene);
   if (!in.wave) throw InputError(args.scene + ": /wave: missing; wave-sweep needs a wave scene");
+  check_output_file(args.out, in.input_files);
   std::ostringstream csv;
   csv.precision(10);
   csv << "# " << provenance("ddem wave-sweep " + args.scene, {{"scene", in.resolved}, {"files", file_fingerprints(in.input_files)}}).dump()

@@ -6,28 +6,17 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/format.hpp"
+#include "experiment/watchdog.hpp"
 
 namespace ddem {
 namespace {
 
-std::string num(double v) {
-  std::ostringstream o;
-  o.precision(6);
-  o << v;
-  return o.str();
-}
+std::string num(double v) { return format_number(v); }
 
 CellGradient lerp(const CellGradient& a, const CellGradient& b, double w) {
   return {a.xx + w * (b.xx - a.xx), a.xy + w * (b.xy - a.xy), a.yx + w * (b.yx - a.yx),
           a.yy + w * (b.yy - a.yy)};
-}
-
-bool finite_state(const System& s) {
-  for (std::size_t i = 0; i < s.n_particles(); ++i)
-    if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]) || !std::isfinite(s.vx[i]) ||
-        !std::isfinite(s.vy[i]))
-      return false;
-  return true;
 }
 
 std::int32_t nearest_particle(const Sample& s, double px, double py) {
@@ -114,10 +103,23 @@ PreparedScene prepare_scene(Scene scene) {
   }
   if (!std::isfinite(p.dt))
     throw InputError("/time: the sample has no stiffness to set a time step; give time.dt");
-  p.steps = scene.steps ? *scene.steps
-                        : static_cast<std::int64_t>(std::ceil(*scene.duration / p.dt - 1e-9));
-  for (const double t : scene.snapshot_times)
+  // Counts are formed in double and range-checked before any conversion to an integer.
+  const double steps = scene.steps ? static_cast<double>(*scene.steps)
+                                   : std::ceil(*scene.duration / p.dt - 1e-9);
+  if (!(steps >= 0 && steps <= static_cast<double>(kMaxSteps)))
+    throw InputError(std::string(scene.steps ? "/time/steps" : "/time/duration") + " = " +
+                     num(scene.steps ? static_cast<double>(*scene.steps) : *scene.duration) +
+                     ": " + num(steps) + " steps of " + num(p.dt) + " s; at most " +
+                     num(static_cast<double>(kMaxSteps)) + " steps");
+  p.steps = static_cast<std::int64_t>(steps);
+  for (std::size_t k = 0; k < scene.snapshot_times.size(); ++k) {
+    const double t = scene.snapshot_times[k];
+    if (!(t >= 0 && t <= static_cast<double>(p.steps) * p.dt * (1 + 1e-12)))
+      throw InputError("/outputs/snapshots/" + std::to_string(k) + " = " + num(t) +
+                       ": must be within the run, [0, " + num(static_cast<double>(p.steps) * p.dt) +
+                       "] s");
     p.snapshot_steps.push_back(std::min(p.steps, static_cast<std::int64_t>(std::llround(t / p.dt))));
+  }
   std::sort(p.snapshot_steps.begin(), p.snapshot_steps.end());
   p.snapshot_steps.erase(std::unique(p.snapshot_steps.begin(), p.snapshot_steps.end()),
                          p.snapshot_steps.end());
@@ -188,16 +190,12 @@ SceneResult run_scene(PreparedScene& p, SceneObserver* observer) {
   observe();
   const auto start = Clock::now();
   auto last_report = start;
-  // Check finiteness at least every ~10^7 particle-steps so a blow-up is caught early.
-  const std::int64_t check_every = std::max<std::int64_t>(
-      1, 10000000 / std::max<std::int64_t>(1, static_cast<std::int64_t>(s.n_particles())));
+  const Watchdog watchdog(s, scene.velocity_pulse || !scene.cell_motion.empty(), p.critical.dt_cr);
+  const std::int64_t check_every = Watchdog::cadence(s.n_particles());
   while (s.step < p.steps) {
     const std::int64_t target = std::min(next_event(s.step), s.step + check_every);
     stepper->advance(target - s.step);
-    if (!finite_state(s))
-      throw NumericalError("state is not finite at step " + std::to_string(s.step) + " (t = " +
-                           num(s.time) + " s): unstable; dt = " + num(p.dt) + " s, dt_cr = " +
-                           num(p.critical.dt_cr) + " s");
+    watchdog.check(s);
     observe();
     const auto now = Clock::now();
     if (observer && now - last_report > std::chrono::seconds(1)) {

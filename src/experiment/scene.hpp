@@ -85,6 +85,10 @@ struct EnergySample {
   Energies energies;
 };
 
+/// Most steps a run may have (the schema's maximum of time.steps): counts beyond it would
+/// overflow the integer arithmetic of event steps, and no useful run comes near it.
+inline constexpr std::int64_t kMaxSteps = 100'000'000'000;
+
 struct SceneResult {
   std::int64_t steps = 0;
   double dt = 0;

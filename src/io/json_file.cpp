@@ -9,6 +9,8 @@
 #include <memory>
 #include <utility>
 
+#include <sys/stat.h>
+
 #include "core/error.hpp"
 
 namespace ddem {
@@ -20,16 +22,29 @@ using nlohmann::json;
 
 // std::fopen/std::fread rather than iostreams: POSIX guarantees errno for them, so the message
 // can say *why* ("No such file or directory", "Permission denied", "Is a directory").
+// Only regular files are read (a FIFO, a device or /dev/zero would be read without bound), and
+// at most kMaxInputBytes of them.
 std::string read_text(const std::string& path) {
   errno = 0;
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(path.c_str(), "rb"),
                                                        &std::fclose);
   if (!file) throw InputError(path + ": cannot open: " + std::strerror(errno));
+  struct stat st {};
+  if (::fstat(::fileno(file.get()), &st) != 0)
+    throw InputError(path + ": cannot open: " + std::strerror(errno));
+  if (!S_ISREG(st.st_mode))
+    throw InputError(path + ": not a regular file (a folder, device or pipe); give a JSON file");
+  if (static_cast<std::uint64_t>(st.st_size) > kMaxInputBytes)
+    throw InputError(path + ": " + std::to_string(st.st_size) + " bytes: larger than the limit of " +
+                     std::to_string(kMaxInputBytes) + " bytes for an input file");
   std::string text;
   char buffer[1 << 16];
   for (;;) {
     const std::size_t n = std::fread(buffer, 1, sizeof buffer, file.get());
     text.append(buffer, n);
+    if (text.size() > kMaxInputBytes)
+      throw InputError(path + ": larger than the limit of " + std::to_string(kMaxInputBytes) +
+                       " bytes for an input file");
     if (n < sizeof buffer) break;
   }
   if (std::ferror(file.get())) {

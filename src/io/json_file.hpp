@@ -7,14 +7,19 @@
 //   scene.json:12:5: syntax error: unexpected '}'; expected string literal
 // (line and column are 1-based; the column counts characters, not bytes, of the UTF-8 text).
 #include <cstddef>
+#include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
 
 namespace ddem {
 
+/// Largest input file ddem reads (256 MiB: a sample of about 4 million discs).
+constexpr std::uint64_t kMaxInputBytes = std::uint64_t{256} << 20;
+
 /// Parses the JSON file at `path` (strict JSON: no comments, no trailing commas).
 /// Throws ddem::InputError with exactly one problem line, prefixed by `path` as given, when the
-/// file cannot be opened or read, or is not valid JSON (including numbers that overflow a double).
+/// file cannot be opened or read, is not a regular file, is larger than kMaxInputBytes, or is
+/// not valid JSON (including numbers that overflow a double).
 /// Note: nlohmann::json keeps object keys sorted, and a repeated key keeps its last value.
 nlohmann::json read_json_file(const std::string& path);
 

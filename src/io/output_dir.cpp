@@ -1,20 +1,156 @@
 #include "io/output_dir.hpp"
 
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <stdexcept>
 #include <system_error>
+
+#include "core/error.hpp"
 
 namespace fs = std::filesystem;
 
 namespace ddem {
+namespace {
 
-OutputDir::OutputDir(std::string dir) : dir_(std::move(dir)) {
-  while (dir_.size() > 1 && dir_.back() == '/') dir_.pop_back();
-  partial_ = dir_ + ".partial";
+std::string os_reason(int err) { return std::strerror(err); }
+
+[[noreturn]] void fail(const std::string& path, const std::string& rule) {
+  throw InputError(path + ": " + rule);
+}
+
+std::string strip_slashes(std::string p) {
+  while (p.size() > 1 && p.back() == '/') p.pop_back();
+  return p;
+}
+
+/// The folder a path lives in ("." for a bare name).
+fs::path parent_of(const fs::path& p) {
+  const fs::path parent = p.parent_path();
+  return parent.empty() ? fs::path(".") : parent;
+}
+
+void require_folder(const fs::path& dir, const std::string& what) {
   std::error_code ec;
-  fs::remove_all(partial_, ec);
-  fs::create_directories(partial_);
+  const fs::file_status st = fs::status(dir, ec);
+  if (ec || !fs::exists(st)) fail(what, "its folder " + dir.string() + " does not exist");
+  if (!fs::is_directory(st)) fail(what, dir.string() + " is not a folder");
+  if (::access(dir.c_str(), W_OK | X_OK) != 0)
+    fail(what, "cannot write into " + dir.string() + ": " + os_reason(errno));
+}
+
+/// Whether `path` is, or (for a folder) contains, one of `inputs`.
+bool holds_input(const fs::path& path, const std::vector<std::string>& inputs) {
+  std::error_code ec;
+  const fs::path target = fs::weakly_canonical(path, ec);
+  if (ec) return false;
+  for (const std::string& in : inputs) {
+    const fs::path p = fs::weakly_canonical(in, ec);
+    if (ec) continue;
+    auto t = target.begin();
+    auto q = p.begin();
+    for (; t != target.end() && q != p.end() && *t == *q; ++t, ++q) {
+    }
+    if (t == target.end()) return true;  // target is p or one of its ancestors
+  }
+  return false;
+}
+
+/// Removes the partial folders "<base>.partial.<pid>.<n>" of processes no longer running, if
+/// they carry the marker (ddem's own).
+void remove_stale_partials(const fs::path& dir) {
+  const std::string prefix = dir.filename().string() + ".partial.";
+  std::error_code ec;
+  for (fs::directory_iterator it(parent_of(dir), ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    const std::string rest = name.substr(prefix.size());
+    const std::size_t dot = rest.find('.');
+    if (dot == 0 || dot == std::string::npos) continue;
+    long pid = 0;
+    try {
+      pid = std::stol(rest.substr(0, dot));
+    } catch (const std::exception&) {
+      continue;
+    }
+    if (pid <= 0 || (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH)) continue;
+    if (!is_ddem_folder(it->path().string())) continue;
+    std::error_code rm;
+    fs::remove_all(it->path(), rm);
+  }
+}
+
+std::string unique_suffix() {
+  static std::atomic<unsigned long> counter{0};
+  return std::to_string(::getpid()) + "." + std::to_string(counter++);
+}
+
+void write_marker(const std::string& dir) {
+  const std::string m = dir + "/" + kOutputMarker;
+  std::ofstream f(m, std::ios::binary);
+  f << "This folder was written by ddem; ddem may replace it.\n";
+  if (!f) fail(m, "cannot write: " + os_reason(errno));
+}
+
+/// Whether the text of an existing file carries ddem's provenance (JSON, or a CSV whose first
+/// line is "# " + the provenance JSON).
+bool written_by_ddem(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::string head(1 << 16, '\0');
+  f.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<std::size_t>(f.gcount()));
+  // The provenance block, where JSON files put it, is at the end: read the tail too.
+  std::ifstream g(path, std::ios::binary | std::ios::ate);
+  const std::streamoff size = g.tellg();
+  std::string tail;
+  if (size > static_cast<std::streamoff>(head.size())) {
+    const std::streamoff n = std::min<std::streamoff>(size, 1 << 16);
+    g.seekg(size - n);
+    tail.resize(static_cast<std::size_t>(n));
+    g.read(tail.data(), n);
+  }
+  return head.find("\"ddem_version\"") != std::string::npos ||
+         tail.find("\"ddem_version\"") != std::string::npos;
+}
+
+}  // namespace
+
+bool is_ddem_folder(const std::string& dir) {
+  std::error_code ec;
+  return fs::is_directory(dir, ec) && fs::is_regular_file(fs::path(dir) / kOutputMarker, ec);
+}
+
+OutputDir::OutputDir(std::string dir, const std::vector<std::string>& inputs)
+    : dir_(strip_slashes(std::move(dir))) {
+  if (dir_.empty()) fail("-o", "an output folder name is required");
+  const fs::path path(dir_);
+  const std::string name = path.filename().string();
+  if (name == "." || name == ".." || name.empty())
+    fail(dir_, "name a new folder (or one ddem wrote), not . or ..");
+  require_folder(parent_of(path), dir_);
+  std::error_code ec;
+  const fs::file_status st = fs::symlink_status(path, ec);
+  if (fs::exists(st)) {
+    if (!fs::is_directory(st))
+      fail(dir_, "exists and is not a folder; ddem replaces only folders it wrote");
+    if (!is_ddem_folder(dir_))
+      fail(dir_, std::string("exists and was not written by ddem (no ") + kOutputMarker +
+                     " inside); choose another output folder");
+  }
+  if (holds_input(path, inputs))
+    fail(dir_, "holds an input of this command; choose another output folder");
+  remove_stale_partials(path);
+  partial_ = dir_ + ".partial." + unique_suffix();
+  if (::mkdir(partial_.c_str(), 0777) != 0)
+    fail(partial_, "cannot create the output folder: " + os_reason(errno));
+  write_marker(partial_);
 }
 
 OutputDir::~OutputDir() {
@@ -27,24 +163,83 @@ OutputDir::~OutputDir() {
 std::string OutputDir::file(const std::string& name) const { return partial_ + "/" + name; }
 
 void OutputDir::commit() {
-  std::error_code ec;
-  const std::string old = dir_ + ".old";
-  fs::remove_all(old, ec);
-  if (fs::exists(dir_)) fs::rename(dir_, old);
-  fs::rename(partial_, dir_);
-  fs::remove_all(old, ec);
+  if (::renameat2(AT_FDCWD, partial_.c_str(), AT_FDCWD, dir_.c_str(), RENAME_NOREPLACE) == 0) {
+    committed_ = true;
+    return;
+  }
+  if (errno != EEXIST && errno != ENOTEMPTY)
+    fail(dir_, "cannot move the finished output into place: " + os_reason(errno));
+  // An older output exists: replace it only if it is still ddem's (it may have changed since the
+  // check), by exchanging the two folders; the old one, now at the partial path, is removed.
+  if (!is_ddem_folder(dir_))
+    fail(dir_, std::string("appeared during the run and was not written by ddem (no ") +
+                   kOutputMarker + " inside); the output is left in " + partial_);
+  if (::renameat2(AT_FDCWD, partial_.c_str(), AT_FDCWD, dir_.c_str(), RENAME_EXCHANGE) != 0)
+    fail(dir_, "cannot replace the older output: " + os_reason(errno));
   committed_ = true;
+  std::error_code ec;
+  fs::remove_all(partial_, ec);
+}
+
+void check_output_file(const std::string& path, const std::vector<std::string>& inputs) {
+  if (path.empty()) fail("-o", "an output file name is required");
+  const fs::path p(path);
+  if (p.filename().empty() || p.filename() == "." || p.filename() == "..")
+    fail(path, "name a file, not a folder");
+  require_folder(parent_of(p), path);
+  std::error_code ec;
+  const fs::file_status st = fs::symlink_status(p, ec);
+  if (!fs::exists(st)) return;
+  if (!fs::is_regular_file(st))
+    fail(path, "exists and is not a regular file; ddem replaces only files it wrote");
+  if (holds_input(p, inputs)) fail(path, "is an input of this command; choose another output");
+  if (!written_by_ddem(path))
+    fail(path, "exists and was not written by ddem (no ddem provenance in it); choose another "
+               "output file");
+}
+
+void create_ddem_folder(const std::string& dir) {
+  const fs::path path(strip_slashes(dir));
+  std::error_code ec;
+  if (fs::exists(fs::symlink_status(path, ec))) {
+    if (!is_ddem_folder(path.string()))
+      fail(path.string(), std::string("exists and was not written by ddem (no ") + kOutputMarker +
+                              " inside); choose another output folder");
+    return;
+  }
+  fs::create_directories(path, ec);
+  if (ec) fail(path.string(), "cannot create the folder: " + ec.message());
+  write_marker(path.string());
 }
 
 void write_text_file(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    if (!f) throw std::runtime_error("cannot write " + tmp);
-    f << text;
-    if (!f) throw std::runtime_error("write failed: " + tmp);
+  const std::string tmp = path + ".tmp." + unique_suffix();
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+  if (fd < 0) fail(path, "cannot write: " + os_reason(errno));
+  const char* p = text.data();
+  std::size_t left = text.size();
+  while (left > 0) {
+    const ssize_t n = ::write(fd, p, left);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int err = n < 0 ? errno : EIO;
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      fail(path, "write failed: " + os_reason(err));
+    }
+    p += n;
+    left -= static_cast<std::size_t>(n);
   }
-  fs::rename(tmp, path);
+  if (::close(fd) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    fail(path, "write failed: " + os_reason(err));
+  }
+  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    fail(path, "cannot write: " + os_reason(err));
+  }
 }
 
 }  // namespace ddem

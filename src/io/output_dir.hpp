@@ -1,22 +1,42 @@
 #pragma once
-// An output folder that appears whole or not at all.
+// Outputs that appear whole or not at all, and never at the expense of someone else's data.
 //
-// Files are written into "<dir>.partial"; commit() renames it to <dir> (replacing an older run).
-// If the process stops before commit (error, exception, kill), <dir> is untouched; a stale
-// "<dir>.partial" from a killed run is removed by the next run.
+// Rules (the one place that decides them; every subcommand that writes goes through here):
+//  * An output folder is created new, or replaces an existing folder only if ddem wrote it: ddem
+//    puts a marker file (kOutputMarker) into every folder it creates. Anything else at that path
+//    (a file, a folder without the marker, a folder holding one of the command's inputs) is an
+//    input error naming the path, raised when the OutputDir is constructed: before computing.
+//  * Files are written into a partial folder beside it with a unique name,
+//    "<dir>.partial.<pid>.<n>"; commit() moves it into place atomically (rename without
+//    replacing when <dir> is new, an exchange of the two folders when it replaces ddem's older
+//    output). Two runs writing to one path concurrently each commit a whole folder; the last one
+//    wins, the results are never mixed. An uncommitted partial folder is removed by its
+//    destructor; the partial folders of killed processes (their pid no longer running) are removed
+//    by the next run into the same path. Nothing but ddem's own marked folders is ever deleted.
+//  * A single output file (`-o FILE`) may replace an existing file only if ddem wrote it (its
+//    text carries ddem's provenance, see io/provenance.hpp) and it is none of the inputs.
+//  * Failures of the environment (missing or unwritable folder, disk full, a name too long) are
+//    input errors carrying the path and the operating system's reason (exit 2).
 #include <string>
+#include <vector>
 
 namespace ddem {
 
+/// The marker file in every folder ddem creates.
+inline constexpr const char* kOutputMarker = ".ddem-output";
+
 class OutputDir {
  public:
-  explicit OutputDir(std::string dir);
+  /// Checks `dir` against the rules above (`inputs`: the command's input files, which the folder
+  /// must not hold) and creates the partial folder. Throws InputError.
+  explicit OutputDir(std::string dir, const std::vector<std::string>& inputs = {});
   ~OutputDir();  ///< removes the partial folder unless committed
   OutputDir(const OutputDir&) = delete;
   OutputDir& operator=(const OutputDir&) = delete;
 
   /// Path of a file inside the (partial) folder.
   std::string file(const std::string& name) const;
+  /// Moves the partial folder into place (see above).
   void commit();
   const std::string& final_path() const { return dir_; }
 
@@ -25,7 +45,19 @@ class OutputDir {
   bool committed_ = false;
 };
 
-/// Writes `text` to `path` atomically (temporary file + rename).
+/// Whether `dir` is a folder ddem created (it holds the marker).
+bool is_ddem_folder(const std::string& dir);
+
+/// Checks that `path` may be written as a single output file: its folder exists, and if the
+/// file exists it is a regular file that ddem wrote and none of `inputs`. Throws InputError.
+void check_output_file(const std::string& path, const std::vector<std::string>& inputs = {});
+
+/// Creates `dir` (and its missing parents) as a ddem folder, with the marker; an existing folder
+/// is accepted only if it is ddem's. Throws InputError.
+void create_ddem_folder(const std::string& dir);
+
+/// Writes `text` to `path` atomically (a uniquely named temporary file beside it, flushed, then
+/// renamed). Throws InputError with the path and the OS reason when the environment fails.
 void write_text_file(const std::string& path, const std::string& text);
 
 }  // namespace ddem

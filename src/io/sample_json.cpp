@@ -1,7 +1,5 @@
 #include "io/sample_json.hpp"
 
-#include "io/json_file.hpp"
-
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -21,6 +19,8 @@
 #include <tuple>
 
 #include "core/error.hpp"
+#include "core/format.hpp"
+#include "io/json_file.hpp"
 #include "io/provenance.hpp"
 #include "sample/hex_lattice.hpp"
 #include "sample/random_packing.hpp"
@@ -60,18 +60,13 @@ std::string join(const std::vector<std::string>& v) {
   return out;
 }
 
-
 std::string show(const json& v) {
   std::string s = v.dump(-1, ' ', false, json::error_handler_t::replace);
   if (s.size() > kMaxValueChars) s = s.substr(0, kMaxValueChars - 3) + "...";
   return s;
 }
 
-std::string num(double v) {
-  char buf[32];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, res.ptr);
-}
+std::string num(double v) { return format_number(v); }
 
 /// Collects "FILE: /pointer = value: rule" lines, at most kMaxProblems of them.
 class Problems {
@@ -503,23 +498,7 @@ Sample sample_from_json(const json& doc, const std::string& file) {
 }
 
 Sample read_sample_json(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open: " + std::strerror(errno));
-  std::ostringstream buf;
-  buf << in.rdbuf();
-  if (in.bad()) throw InputError(path + ": cannot read: " + std::strerror(errno));
-  json doc;
-  try {
-    doc = json::parse(buf.str());
-  } catch (const json::parse_error& e) {
-    // what(): "[json.exception.parse_error.101] parse error at line L, column C: ..."
-    std::string msg = e.what();
-    const auto p = msg.find("parse error");
-    if (p != std::string::npos) msg = msg.substr(p);
-    std::replace(msg.begin(), msg.end(), '\n', ' ');
-    throw InputError(path + ": " + msg);
-  }
-  return sample_from_json(doc, path);
+  return sample_from_json(read_json_file(path), path);
 }
 
 void write_sample_json(const Sample& s, const std::string& path, const json& extra) {

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "core/error.hpp"
+#include "core/format.hpp"
 #include "io/json_file.hpp"
 #include "io/json_schema.hpp"
 #include "io/sample_json.hpp"
@@ -40,12 +41,7 @@ Field field_of(const json& f, const Sample& sample) {
   return RandomField{r["amplitude"], r["seed"].get<std::uint64_t>()};
 }
 
-std::string num(double v) {
-  std::ostringstream o;
-  o.precision(6);
-  o << v;
-  return o.str();
-}
+std::string num(double v) { return format_number(v); }
 
 }  // namespace
 

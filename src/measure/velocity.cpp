@@ -1,10 +1,12 @@
-#include "core/random.hpp"
 #include "measure/velocity.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <random>
 #include <sstream>
+
+#include "core/format.hpp"
+#include "core/random.hpp"
 
 namespace ddem {
 
@@ -14,12 +16,7 @@ namespace {
 // estimators' resolution, far above the round-off of a solver's accumulated time (k eps t).
 constexpr double kTimeTolerance = 1e-3;
 
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(6);
-  os << v;
-  return os.str();
-}
+std::string num(double v) { return format_number(v); }
 
 // Why `s` cannot be used ("" if it can).
 std::string signal_problem(const Signal& s) {

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "core/error.hpp"
+#include "core/format.hpp"
 #include "sample/bonding.hpp"
 
 namespace ddem {
@@ -40,13 +41,17 @@ Sample make_hex_lattice(const HexLatticeParams& p) {
   const bool px = p.periodicity == HexPeriodicity::xy;
   std::vector<std::string> problems;
   if (!(p.radius > 0 && std::isfinite(p.radius)))
-    problems.push_back("hex_lattice: radius = " + std::to_string(p.radius) + ": must be > 0");
+    problems.push_back("hex_lattice: radius = " + format_number(p.radius) + ": must be > 0");
   if (p.nx < (px ? 3 : 1))
     problems.push_back("hex_lattice: nx = " + std::to_string(p.nx) +
                        ": must be >= " + (px ? "3 when periodic in x" : "1"));
   if (p.ny < 4 || p.ny % 2 != 0)
     problems.push_back("hex_lattice: ny = " + std::to_string(p.ny) +
                        ": must be even and >= 4 (periodic in y)");
+  if (problems.empty() && static_cast<double>(p.nx) * p.ny > static_cast<double>(kMaxParticles))
+    problems.push_back("hex_lattice: nx x ny = " + std::to_string(p.nx) + " x " +
+                       std::to_string(p.ny) + ": more than the " +
+                       std::to_string(kMaxParticles) + " particles a sample may have");
   if (!problems.empty()) throw InputError(problems);
 
   const double R = p.radius;

@@ -1,4 +1,3 @@
-#include "core/random.hpp"
 #include "sample/random_packing.hpp"
 
 #include <algorithm>
@@ -11,6 +10,8 @@
 #include <vector>
 
 #include "core/error.hpp"
+#include "core/format.hpp"
+#include "core/random.hpp"
 #include "sample/bonding.hpp"
 #include "sample/cell_grid.hpp"
 
@@ -32,12 +33,7 @@ constexpr double kFinc = 1.1, kFdec = 0.5, kAlphaStart = 0.25, kFalpha = 0.99;
 constexpr int kNDelay = 20;
 
 
-std::string fmt(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
+std::string fmt(double v) { return format_number(v); }
 
 double wrap(double v, double lo, double hi) {
   const double L = hi - lo;
@@ -289,8 +285,10 @@ Sample make_random_packing(const RandomPackingParams& p, RandomPackingReport* re
     problems.push_back(at + "lx = " + fmt(p.lx) + ": must be > 0");
   if (!ly_free && !(p.ly > 0 && std::isfinite(p.ly)))
     problems.push_back(at + "ly = " + fmt(p.ly) + ": must be > 0");
-  if (p.n_particles > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()))
-    problems.push_back(at + "n_particles = " + std::to_string(p.n_particles) + ": exceeds int32");
+  if (p.n_particles > kMaxParticles)
+    problems.push_back(at + "n_particles = " + std::to_string(p.n_particles) +
+                       ": more than the " + std::to_string(kMaxParticles) +
+                       " particles a sample may have");
   if (!std::isfinite(p.bond_tolerance))
     problems.push_back(at + "bond_tolerance = " + fmt(p.bond_tolerance) + ": must be finite");
   if (!(p.fire_tolerance > 0))
@@ -308,10 +306,9 @@ Sample make_random_packing(const RandomPackingParams& p, RandomPackingReport* re
     for (double& v : r) v = p.rmin + (p.rmax - p.rmin) * uniform01(gen);
   } else {
     const double target = solid * p.lx * p.ly;
-    if (target / (kPi * p.rmin * p.rmin) >
-        static_cast<double>(std::numeric_limits<std::int32_t>::max()))
-      throw InputError(at + "box: " + fmt(p.lx) + " x " + fmt(p.ly) +
-                       " needs too many discs for int32");
+    if (target / (kPi * p.rmin * p.rmin) > static_cast<double>(kMaxParticles))
+      throw InputError(at + "box: " + fmt(p.lx) + " x " + fmt(p.ly) + " m: needs more than the " +
+                       std::to_string(kMaxParticles) + " particles a sample may have");
     while (true) {
       const double v = p.rmin + (p.rmax - p.rmin) * uniform01(gen);
       const double a = kPi * v * v;

@@ -30,6 +30,11 @@ struct Bond {
   double r0 = 0;                    ///< stress-free centre distance (m)
 };
 
+/// Most particles a sample may have (generated, read or tiled): about 10 GB of solver state at
+/// ~200 bytes per particle, the memory of a large workstation; beyond it, use an MPI code (the
+/// LAMMPS export). Checked before anything that large is allocated.
+inline constexpr std::size_t kMaxParticles = 50'000'000;
+
 struct Sample {
   Box box;
   std::vector<double> x, y, r;      ///< centres and radii (m), structure of arrays

@@ -5,16 +5,13 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/format.hpp"
 #include "sample/tiling.hpp"
 
 namespace ddem {
 namespace {
 
-std::string num(double v) {
-  char buf[32];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, res.ptr);
-}
+std::string num(double v) { return format_number(v); }
 
 struct Canonical {
   std::ostringstream& o;
@@ -67,6 +64,11 @@ Sample make_sample(const SampleSpec& spec) {
   if (spec.tile_y > 1 && !s.box.periodic_y)
     problems.push_back("tile/1 = " + std::to_string(spec.tile_y) +
                        ": the sample is not periodic in y; only 1 is allowed");
+  if (static_cast<double>(s.size()) * spec.tile_x * spec.tile_y > static_cast<double>(kMaxParticles))
+    problems.push_back("tile = [" + std::to_string(spec.tile_x) + ", " +
+                       std::to_string(spec.tile_y) + "]: " + std::to_string(s.size()) +
+                       " particles tiled are more than the " + std::to_string(kMaxParticles) +
+                       " a sample may have");
   if (!problems.empty()) throw InputError(problems);
   try {
     return tile(s, spec.tile_x, spec.tile_y);

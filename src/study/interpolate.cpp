@@ -7,17 +7,14 @@
 #include <map>
 
 #include "core/error.hpp"
+#include "core/format.hpp"
 
 namespace ddem {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-std::string num(double v) {
-  char buf[32];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, res.ptr);
-}
+std::string num(double v) { return format_number(v); }
 
 int sign(double v) { return (v > 0) - (v < 0); }
 

@@ -9,6 +9,7 @@
 
 #include "core/digest.hpp"
 #include "core/error.hpp"
+#include "core/format.hpp"
 #include "core/random.hpp"
 
 namespace ddem {
@@ -23,11 +24,7 @@ constexpr std::array<std::pair<ExperimentKind, std::string_view>, 6> kKinds{{
     {ExperimentKind::strain_stability, "strain_stability"},
 }};
 
-std::string num(double v) {
-  char buf[32];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, res.ptr);
-}
+std::string num(double v) { return format_number(v); }
 
 std::string show(const AxisValue& v) {
   if (const auto* d = std::get_if<double>(&v)) return num(*d);

@@ -5,14 +5,12 @@
 #include <limits>
 #include <stdexcept>
 
+#include "core/format.hpp"
+
 namespace ddem {
 namespace {
 
-std::string num(double v) {
-  char buf[32];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, res.ptr);
-}
+std::string num(double v) { return format_number(v); }
 
 bool same_coords(const std::vector<Coordinate>& a, const std::vector<Coordinate>& b) {
   if (a.size() != b.size()) return false;

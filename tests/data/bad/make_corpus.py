@@ -1,0 +1,257 @@
+#!/usr/bin/env python3
+"""Writes the bad-input corpus: one input file per case under tests/data/bad/<group>/, and
+tests/data/bad/cases.json, the table that tests/cli/check_bad_inputs.py replays.
+
+Each case: the command (arguments; {case} is the case's file, {dir} this folder, {out} a fresh
+output path in a scratch folder), what the scratch folder holds before (`setup`), the expected
+exit code and a regular expression that one line of stderr must match. The rule every case
+checks besides: no "internal error", no crash, at most one line per problem, and no output left
+behind (the output path unchanged, no partial folders).
+
+Run it after changing a case (python3 tests/data/bad/make_corpus.py); the files are tracked.
+"""
+import copy
+import json
+import pathlib
+
+HERE = pathlib.Path(__file__).resolve().parent
+
+GOOD = {
+    "sample": {"hex": {"nx": 8, "ny": 8, "radius": 1e-4}},
+    "material": {"kn": 1e10, "kt_over_kn": 0.5, "rho_p": 2000},
+    "initial": {"displacement": [{"pulse": {"component": "y", "amplitude": 1e-7,
+                                            "wavelength": 1.2e-3}}]},
+    "time": {"steps": 50},
+    "probes": {"particles": [0, 5]},
+}
+WAVE = {
+    "sample": {"random": {"rmin": 1.003e-4, "rmax": 1.449e-4, "lx": 0.012, "ly": 0.0015,
+                          "porosity": 0.1013, "seed": 3}},
+    "material": {"kn": 1e10, "kt_over_kn": 0.5, "rho_p": 2000},
+    "initial": {"displacement": [{"pulse": {"component": "y", "amplitude": 1e-5,
+                                            "wavelength": 0.004, "x0": 0}}]},
+    "boundary": {"fixed_edges": ["right"]},
+    "time": {"duration": 1e-5},
+    "wave": {"pairs": 2},
+}
+DDEM = {"model": "ddem", "kn": 1e10, "kt_over_kn": 0.5, "rho_p": 2000, "kn_over_ep": 1,
+        "nu_p": 0.3}
+SAMPLE = {
+    "box": {"xlo": 0, "xhi": 1e-3, "ylo": 0, "yhi": 1e-3, "periodic_x": False,
+            "periodic_y": False},
+    "particles": [[2e-4, 5e-4, 1e-4], [4e-4, 5e-4, 1e-4], [6e-4, 5e-4, 1e-4]],
+    "bonds": [[0, 1], [1, 2]],
+}
+STUDY = {
+    "experiment": "elastic",
+    "sample": {"random_cell": {"n_particles": 60}},
+    "material": {"kn": 1e10},
+    "axes": {"kt_over_kn": [0.5]},
+}
+
+cases = []
+
+
+def patch(base, path, value):
+    """A copy of `base` with the value at `path` ("a/b/0/c") set (deleted for DELETE)."""
+    doc = copy.deepcopy(base)
+    keys = path.split("/")
+    node = doc
+    for k in keys[:-1]:
+        node = node[int(k)] if isinstance(node, list) else node.setdefault(k, {})
+    last = keys[-1]
+    if value is DELETE:
+        if isinstance(node, list):
+            del node[int(last)]
+        else:
+            del node[last]
+    elif isinstance(node, list):
+        node[int(last)] = value
+    else:
+        node[last] = value
+    return doc
+
+
+DELETE = object()
+
+
+def add(group, name, content, args, exit_code, pattern, setup=None, raw=False, extra=None):
+    """content: a JSON document (written as JSON) or, with raw, the file's exact text; None: no
+    file (the command names other things)."""
+    case = {"name": f"{group}/{name}", "args": args, "exit": exit_code, "stderr": pattern}
+    if content is not None:
+        path = HERE / group / name
+        path.parent.mkdir(parents=True, exist_ok=True)
+        text = content if raw else json.dumps(content, indent=1) + "\n"
+        path.write_text(text)
+        case["file"] = f"{group}/{name}"
+    if extra:
+        for fname, doc in extra.items():
+            p = HERE / group / fname
+            p.write_text(json.dumps(doc, indent=1) + "\n")
+    if setup:
+        case["setup"] = setup
+    cases.append(case)
+
+
+RUN = ["run", "-q", "{case}", "-o", "{out}"]
+SCENE_RULE = r"^{case}: /"  # "FILE: /json/pointer ..."
+
+# --- scenes: syntax and structure -----------------------------------------------------------
+add("scene", "empty.json", "", RUN, 2, r"{case}:.*(empty|syntax|unexpected)", raw=True)
+add("scene", "syntax-brace.json", '{"sample": {"hex": {"nx": 8}', RUN, 2, r"{case}:\d+:\d+: syntax error", raw=True)
+add("scene", "trailing-comma.json", '{"time": {"steps": 5},}', RUN, 2, r"{case}:\d+:\d+: syntax error", raw=True)
+add("scene", "comment.json", '// a comment\n{}', RUN, 2, r"{case}:\d+:\d+: syntax error", raw=True)
+add("scene", "number-overflow.json", '{"time": {"steps": 1e400}}', RUN, 2, r"{case}:\d+:\d+:", raw=True)
+add("scene", "nan-literal.json", '{"time": {"steps": NaN}}', RUN, 2, r"{case}:\d+:\d+: syntax error", raw=True)
+add("scene", "top-array.json", [1, 2], RUN, 2, SCENE_RULE + r"|{case}: .*object")
+add("scene", "top-string.json", "scene", RUN, 2, r"{case}: .*object")
+add("scene", "empty-object.json", {}, RUN, 2, r"{case}: .*(sample|required)")
+add("scene", "unknown-key.json", patch(GOOD, "colour", "red"), RUN, 2, r"{case}: /colour")
+add("scene", "misspelt-material-key.json", patch(GOOD, "material/rho", 2000), RUN, 2, r"{case}: /material")
+add("scene", "no-sample.json", patch(GOOD, "sample", DELETE), RUN, 2, r"{case}: .*sample")
+add("scene", "no-material.json", patch(GOOD, "material", DELETE), RUN, 2, r"{case}: .*material")
+add("scene", "no-time.json", patch(GOOD, "time", DELETE), RUN, 2, r"{case}: .*time")
+add("scene", "steps-and-duration.json", patch(GOOD, "time/duration", 1e-6), RUN, 2, r"{case}: /time")
+add("scene", "sample-two-sources.json", patch(GOOD, "sample/random", WAVE["sample"]["random"]), RUN, 2, r"{case}: /sample")
+add("scene", "null-kn.json", patch(GOOD, "material/kn", None), RUN, 2, r"{case}: /material/kn")
+add("scene", "string-kn.json", patch(GOOD, "material/kn", "1e10"), RUN, 2, r"{case}: /material/kn")
+add("scene", "bool-steps.json", patch(GOOD, "time/steps", True), RUN, 2, r"{case}: /time/steps")
+add("scene", "fractional-steps.json", patch(GOOD, "time/steps", 10.5), RUN, 2, r"{case}: /time/steps")
+add("scene", "deep-nesting.json", "[" * 100000 + "]" * 100000, RUN, 2, r"{case}", raw=True)
+add("scene", "binary-junk.json", "\x00\x01\x02\xff", RUN, 2, r"{case}", raw=True)
+
+# --- scenes: ranges ---------------------------------------------------------------------------
+add("scene", "negative-kn.json", patch(GOOD, "material/kn", -1), RUN, 2, r"{case}: /material/kn = -1")
+add("scene", "zero-kn.json", patch(GOOD, "material/kn", 0), RUN, 2, r"{case}: /material/kn = 0")
+add("scene", "negative-kt.json", patch(GOOD, "material/kt_over_kn", -0.5), RUN, 2, r"{case}: /material/kt_over_kn")
+add("scene", "zero-density.json", patch(GOOD, "material/rho_p", 0), RUN, 2, r"{case}: /material/rho_p")
+add("scene", "zero-thickness.json", patch(GOOD, "material/thickness", 0), RUN, 2, r"{case}: /material/thickness")
+add("scene", "safety-above-one.json", patch(GOOD, "time/safety", 1.5), RUN, 2, r"{case}: /time/safety = 1.5")
+add("scene", "negative-dt.json", patch(GOOD, "time/dt", -1e-9), RUN, 2, r"{case}: /time/dt")
+add("scene", "dt-above-critical.json", patch(GOOD, "time/dt", 1e-3), RUN, 2, r"{case}: /time/dt = 0.001: above the critical")
+add("scene", "model-misspelt.json", patch(GOOD, "material/model", "ddme"), RUN, 2, r"{case}: /material/model")
+add("scene", "ddem-nu-above-half.json", patch(patch(GOOD, "material", DDEM), "material/nu_p", 0.6), RUN, 2, r"{case}: /material/nu_p")
+add("scene", "ddem-without-nu.json", patch(patch(GOOD, "material", DDEM), "material/nu_p", DELETE), RUN, 2, r"{case}: /material")
+add("scene", "ddem-scheme-misspelt.json", patch(patch(GOOD, "material", DDEM), "material/strain_scheme", "jacobi"), RUN, 2, r"{case}: /material/strain_scheme")
+add("scene", "dem-with-nu.json", patch(GOOD, "material/nu_p", 0.3), RUN, 2, r"{case}: /material")
+add("scene", "relaxation-two.json", patch(patch(GOOD, "material", DDEM), "material/relaxation", 2), RUN, 2, r"{case}: /material/relaxation")
+add("scene", "steps-2p63.json", patch(GOOD, "time/steps", 2**63), RUN, 2, r"{case}: /time/steps")
+add("scene", "steps-above-limit.json", patch(GOOD, "time/steps", 10**12), RUN, 2, r"{case}: /time/steps = 1000000000000")
+add("scene", "duration-too-long.json", patch(patch(GOOD, "time/steps", DELETE), "time/duration", 1e9), RUN, 2, r"{case}: /time/duration = 1e\+09: .* steps")
+add("scene", "negative-duration.json", patch(patch(GOOD, "time/steps", DELETE), "time/duration", -1), RUN, 2, r"{case}: /time/duration")
+add("scene", "probe-id-2p32.json", patch(GOOD, "probes/particles", [2**32]), RUN, 2, r"{case}: /probes/particles/0 = 4294967296")
+add("scene", "probe-id-out-of-range.json", patch(GOOD, "probes/particles", [64]), RUN, 2, r"{case}: /probes/particles/0 = 64")
+add("scene", "probe-id-negative.json", patch(GOOD, "probes/particles", [-1]), RUN, 2, r"{case}: /probes/particles/0 = -1")
+add("scene", "probe-every-zero.json", patch(GOOD, "probes/every", 0), RUN, 2, r"{case}: /probes/every = 0")
+add("scene", "probe-every-1e30.json", patch(GOOD, "probes/every", 1e30), RUN, 2, r"{case}: /probes/every")
+add("scene", "energy-every-1e30.json", patch(GOOD, "outputs", {"energy_every": 1e30}), RUN, 2, r"{case}: /outputs/energy_every")
+add("scene", "snapshot-1e12.json", patch(GOOD, "outputs", {"snapshots": [1e12]}), RUN, 2, r"{case}: /outputs/snapshots/0 = 1e\+12")
+add("scene", "snapshot-negative.json", patch(GOOD, "outputs", {"snapshots": [-1]}), RUN, 2, r"{case}: /outputs/snapshots/0")
+add("scene", "hex-nx-2p32p3.json", patch(GOOD, "sample/hex/nx", 2**32 + 3), RUN, 2, r"{case}: /sample/hex/nx = 4294967299")
+add("scene", "hex-too-many.json", patch(GOOD, "sample/hex", {"nx": 10000, "ny": 10000, "radius": 1e-4}), RUN, 2, r"{case}: .*more than the 50000000 particles")
+add("scene", "hex-ny-odd.json", patch(GOOD, "sample/hex/ny", 7), RUN, 2, r"{case}: .*ny = 7")
+add("scene", "hex-zero-radius.json", patch(GOOD, "sample/hex/radius", 0), RUN, 2, r"{case}: /sample/hex/radius")
+add("scene", "tile-huge.json", patch(GOOD, "sample/tile", [1000, 1000]), RUN, 2, r"{case}: .*tile.*more than")
+add("scene", "tile-1e6.json", patch(GOOD, "sample/tile", [1000000, 1]), RUN, 2, r"{case}: /sample/tile/0")
+add("scene", "tile-zero.json", patch(GOOD, "sample/tile", [0, 1]), RUN, 2, r"{case}: /sample/tile/0 = 0")
+add("scene", "random-rmax-below-rmin.json", patch(WAVE, "sample/random/rmax", 5e-5), RUN, 2, r"{case}: .*rmax")
+add("scene", "random-porosity-one.json", patch(WAVE, "sample/random/porosity", 1), RUN, 2, r"{case}: /sample/random/porosity = 1")
+add("scene", "random-too-many.json", patch(WAVE, "sample/random/lx", 100.0), RUN, 2, r"{case}: .*more than the 50000000 particles")
+add("scene", "random-seed-negative.json", patch(WAVE, "sample/random/seed", -1), RUN, 2, r"{case}: /sample/random/seed = -1")
+add("scene", "pulse-component-z.json", patch(GOOD, "initial/displacement/0/pulse/component", "z"), RUN, 2, r"{case}: /initial/displacement/0/pulse/component")
+add("scene", "fixed-edge-misspelt.json", patch(GOOD, "boundary", {"fixed_edges": ["middle"]}), RUN, 2, r"{case}: /boundary/fixed_edges/0")
+add("scene", "sample-file-missing.json", patch(GOOD, "sample", {"file": "no-such-sample.json"}), RUN, 2, r"no-such-sample.json: cannot open")
+add("scene", "sample-file-folder.json", patch(GOOD, "sample", {"file": "."}), RUN, 2, r"not a regular file")
+add("scene", "sample-file-dev-zero.json", patch(GOOD, "sample", {"file": "/dev/zero"}), RUN, 2, r"/dev/zero: not a regular file")
+add("scene", "sample-file-empty-name.json", patch(GOOD, "sample", {"file": ""}), RUN, 2, r"{case}: /sample/file")
+
+# --- waves -------------------------------------------------------------------------------------
+add("wave", "pairs-1e9.json", patch(WAVE, "wave/pairs", 10**9), RUN, 2, r"{case}: /wave/pairs = 1000000000")
+add("wave", "periodic-sample.json", patch(GOOD, "wave", {"pairs": 2}), RUN, 2, r"{case}: .*(strip|walled|periodic)")
+add("wave", "no-pulse.json", patch(WAVE, "initial", DELETE), RUN, 2, r"{case}: .*pulse")
+add("wave", "zero-amplitude.json", patch(WAVE, "initial/displacement/0/pulse/amplitude", 0), RUN, 2, r"{case}: .*amplitude")
+add("wave", "receivers-outside.json", patch(WAVE, "wave/x_min", 1.0), RUN, 2, r"{case}: .*(x_min|receiver)")
+add("wave", "too-short.json", patch(WAVE, "time/duration", 1e-9), RUN, 2, r"{case}: .*(short|duration|receiver|signal|arriv)")
+
+# --- sample files ----------------------------------------------------------------------------
+SREF = patch(GOOD, "sample", {"file": "sample.json"})
+
+
+def sample_case(name, sample, pattern, raw=False):
+    """A scene naming sample file `name` (written beside it)."""
+    scene = patch(GOOD, "sample", {"file": name})
+    scene = patch(scene, "probes", {"particles": [0]})
+    p = HERE / "sample" / name
+    p.parent.mkdir(parents=True, exist_ok=True)
+    p.write_text(sample if raw else json.dumps(sample, indent=1) + "\n")
+    add("sample", "scene-" + name, scene, RUN, 2, pattern)
+
+
+sample_case("no-particles-with-bonds.json", patch(SAMPLE, "particles", DELETE), r"no-particles-with-bonds.json: .*particles")
+sample_case("empty-particles.json", patch(patch(SAMPLE, "particles", []), "bonds", []), r"empty-particles.json: .*particle")
+sample_case("negative-radius.json", patch(SAMPLE, "particles/1", [4e-4, 5e-4, -1e-4]), r"negative-radius.json: /particles/1")
+sample_case("zero-radius.json", patch(SAMPLE, "particles/1", [4e-4, 5e-4, 0]), r"zero-radius.json: /particles/1")
+sample_case("bond-out-of-range.json", patch(SAMPLE, "bonds/1", [1, 3]), r"bond-out-of-range.json: /bonds/1")
+sample_case("bond-2p32.json", patch(SAMPLE, "bonds/1", [1, 2**32]), r"bond-2p32.json: /bonds/1")
+sample_case("self-bond.json", patch(SAMPLE, "bonds/1", [1, 1]), r"self-bond.json: /bonds/1")
+sample_case("duplicate-bond.json", patch(SAMPLE, "bonds", [[0, 1], [1, 0]]), r"duplicate-bond.json: /bonds")
+sample_case("particle-two-numbers.json", patch(SAMPLE, "particles/0", [2e-4, 5e-4]), r"particle-two-numbers.json: /particles/0")
+sample_case("particle-string.json", patch(SAMPLE, "particles/0", "disc"), r"particle-string.json: /particles/0")
+sample_case("box-inverted.json", patch(SAMPLE, "box/xhi", -1e-3), r"box-inverted.json: /box")
+sample_case("box-missing.json", patch(SAMPLE, "box", DELETE), r"box-missing.json: .*box")
+sample_case("particle-outside-box.json", patch(SAMPLE, "particles/2", [6e-3, 5e-4, 1e-4]), r"particle-outside-box.json: /particles/2")
+sample_case("coincident-discs.json", patch(SAMPLE, "particles/1", [2e-4, 5e-4, 1e-4]), r"coincident-discs.json: .*(coincident|same|overlap|distance)")
+sample_case("bond-without-contact.json", patch(patch(SAMPLE, "particles/2", [9e-4, 5e-4, 1e-4]), "bonds", [[0, 1], [0, 2]]), r"bond-without-contact.json: /bonds/1")
+sample_case("top-array.json", [1, 2, 3], r"top-array.json: .*object")
+sample_case("syntax.json", '{"box": ', r"syntax.json:\d+:\d+: syntax error", raw=True)
+sample_case("unknown-key.json", patch(SAMPLE, "colours", [1]), r"unknown-key.json: /colours")
+
+# --- output safety (nothing someone else wrote is replaced or deleted) --------------------------
+add("output", "to-existing-file.json", GOOD, RUN, 2, r"{out}: exists and is not a folder", setup="out-is-file")
+add("output", "to-foreign-folder.json", GOOD, RUN, 2, r"{out}: exists and was not written by ddem", setup="out-is-foreign-folder")
+add("output", "to-scene-itself.json", GOOD, ["run", "-q", "{case}", "-o", "{case}"], 2, r"{case}: exists and is not a folder")
+add("output", "to-scene-folder.json", GOOD, ["run", "-q", "{case}", "-o", "{dir}/output"], 2, r"{dir}/output: exists and was not written by ddem")
+add("output", "under-a-file.json", GOOD, ["run", "-q", "{case}", "-o", "{case}/sub"], 2, r"{case}/sub: .*not a folder")
+add("output", "missing-parent.json", GOOD, ["run", "-q", "{case}", "-o", "{out}/a/b"], 2, r"{out}/a/b: its folder .* does not exist")
+add("output", "dot.json", GOOD, ["run", "-q", "{case}", "-o", "."], 2, r"^\.: ")
+add("output", "name-too-long.json", GOOD, ["run", "-q", "{case}", "-o", "{out}" + "x" * 300], 2, r"(File name too long|cannot create)")
+add("output", "sample-onto-scene.json", GOOD, ["sample", "{case}", "-o", "{case}"], 2, r"{case}: (is an input|exists and was not written by ddem)")
+add("output", "elastic-onto-scene.json", GOOD, ["elastic", "{case}", "-o", "{case}"], 2, r"{case}: (is an input|exists and was not written by ddem)")
+add("output", "elastic-onto-foreign.json", GOOD, ["elastic", "{case}", "-o", "{out}"], 2, r"{out}: exists and was not written by ddem", setup="out-is-file")
+add("output", "bench-onto-foreign.json", None, ["bench", "--quick", "-o", "{out}"], 2, r"{out}: exists and was not written by ddem", setup="out-is-file")
+(HERE / "output" / "output").mkdir(parents=True, exist_ok=True)
+(HERE / "output" / "output" / "README").write_text("A folder ddem did not write: a run must refuse to replace it.\n")
+
+# --- command lines -----------------------------------------------------------------------------
+add("cli", "no-subcommand", None, [], 2, r"(subcommand|required)")
+add("cli", "unknown-subcommand", None, ["frobnicate"], 2, r"frobnicate")
+add("cli", "run-missing-scene", None, ["run"], 2, r"(SCENE|required)")
+add("cli", "run-missing-file", None, ["run", "{dir}/no-such.json", "-o", "{out}"], 2, r"(no-such.json|not exist|cannot open)")
+add("cli", "bench-seconds-zero", None, ["bench", "--seconds", "0"], 2, r"--seconds = 0: must be in")
+add("cli", "bench-seconds-nan", None, ["bench", "--seconds", "nan"], 2, r"--seconds")
+add("cli", "study-jobs-text", None, ["study", "{dir}/../study/ok.json", "-o", "{out}", "--jobs", "many"], 2, r"--jobs")
+add("cli", "study-shard-3-of-2", None, ["study", "{dir}/../study/ok.json", "-o", "{out}", "--shard", "3/2"], 2, r"shard")
+add("cli", "study-shard-0-of-0", None, ["study", "{dir}/../study/ok.json", "-o", "{out}", "--shard", "0/0"], 2, r"shard")
+add("cli", "study-no-out", None, ["study", "{dir}/../study/ok.json"], 2, r"-o")
+add("cli", "table-missing", None, ["table", "query", "{dir}/no-table.json", "--kt-over-kn", "0.3"], 2, r"no-table.json")
+
+# --- study files ----------------------------------------------------------------------------
+STUDY_RUN = ["study", "-q", "{case}", "-o", "{out}"]
+add("study", "ok.json", STUDY, ["study", "-q", "{case}", "-o", "{out}", "--shard", "1/1000"], 0, r"")
+add("study", "unknown-experiment.json", patch(STUDY, "experiment", "bend"), STUDY_RUN, 2, r"{case}: /experiment")
+add("study", "unknown-axis.json", patch(STUDY, "axes/temperature", [1]), STUDY_RUN, 2, r"{case}: /axes/temperature")
+add("study", "empty-axis.json", patch(STUDY, "axes/kt_over_kn", []), STUDY_RUN, 2, r"{case}: /axes/kt_over_kn")
+add("study", "negative-kt.json", patch(STUDY, "axes/kt_over_kn", [-1]), STUDY_RUN, 2, r"{case}: /axes/kt_over_kn")
+add("study", "duplicate-values.json", patch(STUDY, "axes/kt_over_kn", [0.5, 0.5]), STUDY_RUN, 2, r"{case}: .*(duplicate|unique|twice)")
+add("study", "realisations-zero.json", patch(STUDY, "realisations", 0), STUDY_RUN, 2, r"{case}: /realisations = 0")
+add("study", "realisations-huge.json", patch(STUDY, "realisations", 10**9), STUDY_RUN, 2, r"{case}: /realisations")
+add("study", "n-particles-huge.json", patch(STUDY, "sample/random_cell/n_particles", 10**12), STUDY_RUN, 2, r"{case}: /sample/random_cell/n_particles")
+add("study", "porosity-one.json", patch(STUDY, "axes/porosity", [1.0]), STUDY_RUN, 2, r"{case}: /axes/porosity")
+add("study", "nu-above-half.json", patch(patch(STUDY, "axes/kn_over_ep", [1]), "axes/nu_p", [0.7]), STUDY_RUN, 2, r"{case}: /axes/nu_p")
+add("study", "syntax.json", '{"experiment": ', STUDY_RUN, 2, r"{case}:\d+:\d+: syntax error", raw=True)
+add("study", "top-array.json", [STUDY], STUDY_RUN, 2, r"{case}: .*object")
+add("study", "onto-foreign-folder.json", STUDY, STUDY_RUN, 2, r"{out}: exists and is not a study folder", setup="out-is-foreign-folder")
+
+(HERE / "cases.json").write_text(json.dumps({"cases": cases}, indent=1) + "\n")
+print(f"{len(cases)} cases written to {HERE / 'cases.json'}")
