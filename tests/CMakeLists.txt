@@ -41,6 +41,15 @@ if(Python3_Interpreter_FOUND)
   set_tests_properties("io: scene files: jsonschema and ddem agree" PROPERTIES SKIP_RETURN_CODE 77)
 endif()
 
+# The bad-input corpus (tests/data/bad/cases.json): expected exit code and message per case,
+# nothing left behind.
+if(Python3_Interpreter_FOUND)
+  add_test(NAME "cli: bad-input corpus"
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_bad_inputs.py
+                   $<TARGET_FILE:ddem> ${PROJECT_SOURCE_DIR})
+  set_tests_properties("cli: bad-input corpus" PROPERTIES TIMEOUT 900)
+endif()
+
 # mpirun -np 2 gives the same table as a local run (needs the MPI build).
 if(DDEM_WITH_MPI)
   find_program(DDEM_MPIRUN NAMES mpirun mpiexec REQUIRED)

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "core/error.hpp"
+#include "core/format.hpp"
 #include "solve/system.hpp"
 
 namespace ddem {
@@ -48,7 +49,7 @@ ElasticModuli kinematic_estimate_ddem(const Sample& sample, const Material& mate
   if (!(material.ep > 0))
     problems.push_back("kinematic_estimate: ddem particle modulus ep must be > 0");
   if (!(material.nu_p >= 0 && material.nu_p <= 0.5))
-    problems.push_back("kinematic_estimate: ddem nu_p = " + std::to_string(material.nu_p) +
+    problems.push_back("kinematic_estimate: ddem nu_p = " + format_number(material.nu_p) +
                        ": must be in [0, 0.5]");
   if (!problems.empty()) throw InputError(problems);
   const System sys(sample, material);  // stiffnesses times thickness, S_p, particle areas
@@ -212,7 +213,7 @@ StripModuli strip_moduli(const Sample& sample, const Material& material,
   for (std::size_t p = 0; p < sample.size(); ++p) {
     const bool left = sample.x[p] < xmin + width, right = sample.x[p] > xmax - width;
     if (left && right) {
-      throw InputError("strip_moduli: layer_width = " + std::to_string(width) +
+      throw InputError("strip_moduli: layer_width = " + format_number(width) +
                        " m: the end layers overlap (strip too short)");
     }
     if (left) out.left.push_back(static_cast<std::int32_t>(p));

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/format.hpp"
 #include "measure/stress.hpp"
 #include "solve/stepper.hpp"
 #include "solve/system.hpp"
@@ -28,20 +29,20 @@ void check_options(const QuasiStaticOptions& o, std::vector<std::string>& proble
     if (!ok) problems.push_back("quasi_static options: " + what);
   };
   rule(o.axis == 0 || o.axis == 1, "axis = " + std::to_string(o.axis) + ": must be 0 (x) or 1 (y)");
-  rule(o.strain > 0 && o.strain < 0.1, "strain = " + std::to_string(o.strain) + ": must be in (0, 0.1)");
+  rule(o.strain > 0 && o.strain < 0.1, "strain = " + format_number(o.strain) + ": must be in (0, 0.1)");
   rule(o.increments >= 1, "increments = " + std::to_string(o.increments) + ": must be >= 1");
   rule(o.local_damping > 0 && o.local_damping < 1,
-       "local_damping = " + std::to_string(o.local_damping) + ": must be in (0, 1)");
-  rule(o.safety > 0 && o.safety <= 1, "safety = " + std::to_string(o.safety) + ": must be in (0, 1]");
-  rule(o.ramp_crossings > 0, "ramp_crossings = " + std::to_string(o.ramp_crossings) + ": must be > 0");
+       "local_damping = " + format_number(o.local_damping) + ": must be in (0, 1)");
+  rule(o.safety > 0 && o.safety <= 1, "safety = " + format_number(o.safety) + ": must be in (0, 1]");
+  rule(o.ramp_crossings > 0, "ramp_crossings = " + format_number(o.ramp_crossings) + ": must be > 0");
   rule(o.tolerance > 0 && o.tolerance < 1,
-       "tolerance = " + std::to_string(o.tolerance) + ": must be in (0, 1)");
+       "tolerance = " + format_number(o.tolerance) + ": must be in (0, 1)");
   rule(o.max_steps > 0, "max_steps must be > 0");
   rule(o.servo_gain > 0 && o.servo_gain <= 1,
-       "servo_gain = " + std::to_string(o.servo_gain) + ": must be in (0, 1]");
+       "servo_gain = " + format_number(o.servo_gain) + ": must be in (0, 1]");
   rule(o.servo_every >= 1, "servo_every must be >= 1");
   rule(o.side_fraction > 0 && o.side_fraction <= 1,
-       "side_fraction = " + std::to_string(o.side_fraction) + ": must be in (0, 1]");
+       "side_fraction = " + format_number(o.side_fraction) + ": must be in (0, 1]");
 }
 
 void check_material(const Material& m, std::vector<std::string>& problems) {

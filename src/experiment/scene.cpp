@@ -70,16 +70,19 @@ PreparedScene prepare_scene(Scene scene) {
 
   PreparedScene p;
   const auto n = static_cast<std::int64_t>(sample.size());
-  for (std::size_t k = 0; k < scene.probes.size(); ++k) {
-    const Probe& probe = scene.probes[k];
+  if (n == 0) problems.push_back("/sample: has no particles");
+  // Probe k by index is /probes/particles/k of a scene file (listed before those by position).
+  std::size_t by_index = 0;
+  for (const Probe& probe : scene.probes) {
     if (probe.particle) {
       if (*probe.particle < 0 || *probe.particle >= n)
-        problems.push_back("/probes/" + std::to_string(k) + "/particle = " +
+        problems.push_back("/probes/particles/" + std::to_string(by_index) + " = " +
                            std::to_string(*probe.particle) + ": no such particle; expected 0 to " +
                            std::to_string(n - 1));
       else
         p.probe_particles.push_back(*probe.particle);
-    } else if (probe.near) {
+      ++by_index;
+    } else if (probe.near && n > 0) {
       p.probe_particles.push_back(nearest_particle(sample, probe.near->first, probe.near->second));
     }
   }

@@ -4,14 +4,18 @@
 #include <cmath>
 
 #include "core/error.hpp"
+#include "core/format.hpp"
 #include "experiment/elastic_constants.hpp"
 
 namespace ddem {
 namespace {
 
-const CosinePulse* find_pulse(const Scene& s) {
-  for (const Field& f : s.initial_displacement)
-    if (const auto* p = std::get_if<CosinePulse>(&f)) return p;
+const CosinePulse* find_pulse(const Scene& s, std::size_t* index = nullptr) {
+  for (std::size_t k = 0; k < s.initial_displacement.size(); ++k)
+    if (const auto* p = std::get_if<CosinePulse>(&s.initial_displacement[k])) {
+      if (index) *index = k;
+      return p;
+    }
   return nullptr;
 }
 
@@ -39,10 +43,18 @@ WavePrediction predict_wave(const Sample& sample, const Material& material, Axis
 
 WaveResult run_wave(const WaveTest& test, SceneObserver* observer) {
   const Scene& base = test.scene;
-  const CosinePulse* pulse = find_pulse(base);
+  std::size_t pulse_index = 0;
+  const CosinePulse* pulse = find_pulse(base, &pulse_index);
   if (!pulse && !base.velocity_pulse)
     throw InputError("/initial/displacement: a wave test needs a pulse field or "
                      "/boundary/velocity_pulse");
+  // No signal, no measurement: a zero pulse would give speeds read off round-off.
+  if (pulse && !(pulse->amplitude != 0 && std::isfinite(pulse->amplitude)))
+    throw InputError("/initial/displacement/" + std::to_string(pulse_index) +
+                     "/pulse/amplitude = " + format_number(pulse->amplitude) +
+                     ": a wave test needs a nonzero pulse");
+  if (!pulse && !(base.velocity_pulse->amplitude != 0))
+    throw InputError("/boundary/velocity_pulse/amplitude = 0: a wave test needs a nonzero pulse");
   const Box& box = base.sample.box;
   if (box.periodic_x || !box.periodic_y)
     throw InputError("/sample: a wave test needs a strip walled in x and periodic in y");
@@ -60,8 +72,9 @@ WaveResult run_wave(const WaveTest& test, SceneObserver* observer) {
   const double x_lo = test.receivers.x_min.value_or(x_start + 0.5 * len);
   const double x_hi = test.receivers.x_max.value_or(x_right - 0.5 * len);
   if (!(x_hi > x_lo))
-    throw InputError("/wave/receivers: no room for receivers between " + std::to_string(x_lo) +
-                     " and " + std::to_string(x_hi) + " m (the strip must exceed the wavelength)");
+    throw InputError("/wave: no room for receivers between x = " + format_number(x_lo) +
+                     " and " + format_number(x_hi) +
+                     " m (x_min, x_max; the strip must exceed the wavelength)");
 
   // Receiver pairs among the free particles.
   std::vector<double> cx, cy;
@@ -120,7 +133,18 @@ WaveResult run_wave(const WaveTest& test, SceneObserver* observer) {
   if (!scene.duration && !scene.steps) scene.duration = 1.3 * (x_far - x_start + len) / c;
   out.duration = scene.duration ? *scene.duration : 0;
 
+  const bool given = scene.duration || scene.steps;
   PreparedScene prepared = prepare_scene(std::move(scene));
+  // A run given by the scene must last at least until the pulse's peak (at x_start, moving at
+  // the predicted speed) reaches the farthest receiver, or that receiver measures no arrival.
+  const double needed = (x_far - x_start) / c;
+  if (given && static_cast<double>(prepared.steps) * prepared.dt < needed)
+    throw InputError(std::string(prepared.scene.duration ? "/time/duration" : "/time/steps") +
+                     ": the run lasts " +
+                     format_number(static_cast<double>(prepared.steps) * prepared.dt) +
+                     " s, too short for the receivers: the pulse's peak reaches the farthest one after " +
+                     format_number(needed) + " s at the predicted speed " + format_number(c) +
+                     " m/s");
   out.run = run_scene(prepared, observer);
   if (!out.duration) out.duration = static_cast<double>(out.run.steps) * out.run.dt;
 
@@ -152,6 +176,10 @@ WaveResult run_wave(const WaveTest& test, SceneObserver* observer) {
       out.estimates.push_back(we);
     }
   }
+  // A measurement without signal is an error, never a number.
+  if (std::none_of(out.estimates.begin(), out.estimates.end(),
+                   [](const WaveEstimate& e) { return e.velocity.valid; }))
+    throw NumericalError("the wave test measured no speed: " + out.estimates.front().velocity.reason);
   return out;
 }
 

@@ -25,11 +25,16 @@ using nlohmann::json;
 // Only regular files are read (a FIFO, a device or /dev/zero would be read without bound), and
 // at most kMaxInputBytes of them.
 std::string read_text(const std::string& path) {
+  // stat before open: opening a FIFO would block until someone writes to it.
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0)
+    throw InputError(path + ": cannot open: " + std::strerror(errno));
+  if (!S_ISREG(st.st_mode))
+    throw InputError(path + ": not a regular file (a folder, device or pipe); give a JSON file");
   errno = 0;
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(path.c_str(), "rb"),
                                                        &std::fclose);
   if (!file) throw InputError(path + ": cannot open: " + std::strerror(errno));
-  struct stat st {};
   if (::fstat(::fileno(file.get()), &st) != 0)
     throw InputError(path + ": cannot open: " + std::strerror(errno));
   if (!S_ISREG(st.st_mode))

@@ -403,6 +403,8 @@ Sample sample_from_json(const json& doc, const std::string& file) {
     }
     bond_ok[k] = ok;
   }
+  // Without a particle list no bond can be checked against its particles (already reported).
+  if (!parts) std::fill(bond_ok.begin(), bond_ok.end(), 0);
   if (const json* r0 = require_array(doc, "bond_r0", pr)) {
     if (r0->size() != nb) {
       pr.add("/bond_r0", nullptr,

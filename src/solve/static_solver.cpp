@@ -13,6 +13,7 @@
 #include <string>
 
 #include "core/error.hpp"
+#include "core/format.hpp"
 #include "core/random.hpp"
 
 namespace ddem {
@@ -244,14 +245,14 @@ void StaticSolver::Impl::build(const Sample& sample, const Material& material,
   if (material.model == Model::ddem) {
     if (!(material.ep > 0))
       problems.push_back("static solver: ddem particle modulus ep = " +
-                         std::to_string(material.ep) + ": must be > 0");
+                         format_number(material.ep) + ": must be > 0");
     if (!(material.nu_p >= 0 && material.nu_p <= 0.5))
       problems.push_back("static solver: ddem particle Poisson's ratio nu_p = " +
-                         std::to_string(material.nu_p) + ": must be in [0, 0.5]");
+                         format_number(material.nu_p) + ": must be in [0, 0.5]");
   }
   if (!(options.near_zero_pivot > 0 && options.near_zero_pivot < 1))
     problems.push_back("static options: near_zero_pivot = " +
-                       std::to_string(options.near_zero_pivot) + ": must be in (0, 1)");
+                       format_number(options.near_zero_pivot) + ": must be in (0, 1)");
   if (!problems.empty()) throw InputError(problems);
 
   // The System is the one place that turns (sample, material) into bond constants: its rest
@@ -547,7 +548,7 @@ void StaticSolver::Impl::find_null_space(const SpMat& k, const std::vector<doubl
     if (null == p && p < nd) continue;  // the block may be too small: grow it
     if (null == 0)
       throw NumericalError("static solver: " + std::to_string(n_bad) +
-                           " near-zero pivots (d_k <= " + std::to_string(options.near_zero_pivot) +
+                           " near-zero pivots (d_k <= " + format_number(options.near_zero_pivot) +
                            " K_kk) but no mechanism: the network is too ill-conditioned");
     const Eigen::MatrixXd m = x * ritz.eigenvectors().leftCols(null);
     null_basis = Eigen::HouseholderQR<Eigen::MatrixXd>(m).householderQ() *
@@ -583,7 +584,7 @@ Eigen::MatrixXd StaticSolver::Impl::solve_dofs(const Eigen::MatrixXd& rhs) const
     if (work.col(l).norm() > 1e-8 * size)
       throw NumericalError("static solver: load " + std::to_string(l) +
                            " works on a mechanism of the network (|M^T f| / |f| = " +
-                           std::to_string(work.col(l).norm() / size) + "): no equilibrium exists");
+                           format_number(work.col(l).norm() / size) + "): no equilibrium exists");
   }
   // Projected iterative refinement on K + eps D: on range(K) each sweep contracts the error by
   // ~eps / (lowest physical quotient); the result is K^+ f to round-off (no mechanism component).

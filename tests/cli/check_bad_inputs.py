@@ -33,7 +33,7 @@ def snapshot(path):
 
 
 def main():
-    binary, source = sys.argv[1], pathlib.Path(sys.argv[2])
+    binary, source = os.path.abspath(sys.argv[1]), pathlib.Path(sys.argv[2]).resolve()
     corpus = source / "tests" / "data" / "bad"
     cases = json.loads((corpus / "cases.json").read_text())["cases"]
     failures = []

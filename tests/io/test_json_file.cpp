@@ -1,5 +1,6 @@
 // Tests for io/json_file.hpp: reading JSON files with one-line errors, and display_value.
 #include <catch2/catch.hpp>
+#include <sys/stat.h>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -74,7 +75,27 @@ TEST_CASE("read_json_file reports a file it cannot open or read in one line", "[
   TempDir dir;
   const std::string missing = dir.path() + "/scene.json";
   CHECK(the_problem(missing) == missing + ": cannot open: No such file or directory");
-  CHECK(the_problem(dir.path()) == dir.path() + ": cannot read: Is a directory");
+  CHECK(the_problem(dir.path()) ==
+        dir.path() + ": not a regular file (a folder, device or pipe); give a JSON file");
+  // A device is never read (/dev/zero would be read without bound), nor a pipe.
+  CHECK(the_problem("/dev/zero") ==
+        "/dev/zero: not a regular file (a folder, device or pipe); give a JSON file");
+  const std::string fifo = dir.path() + "/fifo.json";
+  REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+  CHECK(the_problem(fifo) == fifo + ": not a regular file (a folder, device or pipe); give a JSON file");
+}
+
+TEST_CASE("read_json_file refuses a file above the input size limit", "[io][json_file]") {
+  TempDir dir;
+  const std::string big = dir.path() + "/big.json";
+  {
+    std::ofstream f(big);
+    f << "[";
+  }
+  std::filesystem::resize_file(big, ddem::kMaxInputBytes + 1);  // sparse: no disk used
+  CHECK(the_problem(big) == big + ": " + std::to_string(ddem::kMaxInputBytes + 1) +
+                                " bytes: larger than the limit of " +
+                                std::to_string(ddem::kMaxInputBytes) + " bytes for an input file");
 }
 
 TEST_CASE("read_json_file reports a syntax error with line and column", "[io][json_file]") {

@@ -305,7 +305,7 @@ TEST_CASE("bad sample files give one line per problem", "[sample_json]") {
       FAIL("no exception");
     } catch (const InputError& e) {
       REQUIRE(e.problems().size() == 1);
-      CHECK_THAT(e.problems()[0], Catch::StartsWith(f + ": parse error at line 2, column 20:"));
+      CHECK_THAT(e.problems()[0], Catch::StartsWith(f + ":2:20: syntax error:"));
     }
   }
   SECTION("a missing file") {
