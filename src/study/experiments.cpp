@@ -100,6 +100,20 @@ std::vector<Column> make_stability_columns() {
           {"runs", "stability runs of the bisection"}};
 }
 
+std::vector<Column> make_step_limit_columns() {
+  std::vector<Column> c = {
+      {"dt_cr", "critical time step ddem reports for the sample (s)"},
+      {"measured_over_reported", "largest stable dt / dt_cr, measured (>= 1: dt_cr is safe)"},
+      {"capped", "1: stable up to the search's upper end (2 dt_cr)"},
+      {"unstable_below", "1: unstable already at 0.25 dt_cr (e.g. the lagged scheme)"},
+      {"stable_at_default", "1: a run at the default safety 0.8 stays bounded"},
+      {"runs", "stability runs of the bisection"}};
+  append(c, {{"porosity", "1 - sum(pi r^2) / box area of the built sample"},
+             {"Z", "mean coordination number 2 bonds / particles"},
+             {"particles", "particles of the built sample"}});
+  return c;
+}
+
 std::vector<double> readings_values(const PlaneReadings& r, double kn) {
   return {r.plane_strain.E / kn, r.plane_strain.nu, r.plane_stress.E / kn, r.plane_stress.nu};
 }
@@ -184,6 +198,15 @@ std::vector<double> wave_values(const Point& p, const Sample& s) {
   return v;
 }
 
+std::vector<double> step_limit_values(const Point& p, const Sample& s) {
+  const StepLimit l = measure_step_limit(s, p.material);
+  std::vector<double> v = {l.dt_cr, l.measured_over_reported, l.capped ? 1.0 : 0.0,
+                           l.unstable_below ? 1.0 : 0.0, l.stable_at_default ? 1.0 : 0.0,
+                           static_cast<double>(l.runs)};
+  push(v, sample_values(s));
+  return v;
+}
+
 std::vector<double> stability_values(const Point& p) {
   StrainStabilityCase c;
   c.scheme = p.strain_scheme;
@@ -207,7 +230,8 @@ std::vector<double> stability_values(const Point& p) {
 const std::vector<Column>& experiment_columns(ExperimentKind kind) {
   static const std::vector<Column> elastic = make_elastic_columns(), strip = make_strip_columns(),
                                    qs = make_quasi_static_columns(), wave = make_wave_columns(),
-                                   stability = make_stability_columns();
+                                   stability = make_stability_columns(),
+                                   step_limit = make_step_limit_columns();
   switch (kind) {
     case ExperimentKind::elastic: return elastic;
     case ExperimentKind::strip: return strip;
@@ -215,6 +239,7 @@ const std::vector<Column>& experiment_columns(ExperimentKind kind) {
     case ExperimentKind::shear_wave:
     case ExperimentKind::longitudinal_wave: return wave;
     case ExperimentKind::strain_stability: return stability;
+    case ExperimentKind::step_limit: return step_limit;
   }
   return elastic;
 }
@@ -230,6 +255,7 @@ PointOutcome run_point(const Point& p, const Sample& sample) {
       case ExperimentKind::shear_wave:
       case ExperimentKind::longitudinal_wave: out.values = wave_values(p, sample); break;
       case ExperimentKind::strain_stability: out.values = stability_values(p); break;
+      case ExperimentKind::step_limit: out.values = step_limit_values(p, sample); break;
     }
     out.ok = true;
   } catch (const InputError& e) {

@@ -15,13 +15,14 @@
 namespace ddem {
 namespace {
 
-constexpr std::array<std::pair<ExperimentKind, std::string_view>, 6> kKinds{{
+constexpr std::array<std::pair<ExperimentKind, std::string_view>, 7> kKinds{{
     {ExperimentKind::elastic, "elastic"},
     {ExperimentKind::strip, "strip"},
     {ExperimentKind::quasi_static, "quasi_static"},
     {ExperimentKind::shear_wave, "shear_wave"},
     {ExperimentKind::longitudinal_wave, "longitudinal_wave"},
     {ExperimentKind::strain_stability, "strain_stability"},
+    {ExperimentKind::step_limit, "step_limit"},
 }};
 
 std::string num(double v) { return format_number(v); }
@@ -388,6 +389,13 @@ std::string canonical(const Point& p) {
         << ";min_separation=" << (r.min_separation ? num(*r.min_separation) : "default")
         << ";band=" << num(r.band_half_width_rmax) << "|";
       append_estimator(o, r.estimator);
+      break;
+    }
+    case ExperimentKind::step_limit: {
+      const StepLimitOptions st;  // its settings are the defaults
+      o << "step_limit:steps=" << st.steps << ";lo=" << num(st.lo) << ";hi=" << num(st.hi)
+        << ";rel=" << num(st.rel) << ";safety=" << num(st.default_safety) << ";seed=" << st.seed
+        << "|";
       break;
     }
     case ExperimentKind::strain_stability: {

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "experiment/quasi_static.hpp"
+#include "experiment/step_limit.hpp"
 #include "experiment/strain_stability.hpp"
 #include "experiment/wave.hpp"
 #include "physics/material.hpp"
@@ -36,6 +37,7 @@ enum class ExperimentKind {
   shear_wave,         ///< the seed's wave test, shear pulse
   longitudinal_wave,  ///< the same with a longitudinal pulse
   strain_stability,   ///< DDEM strain-coupling stability on a hexagonal cell: largest stable kn/Ep
+  step_limit,         ///< measured largest stable dt / reported dt_cr of the sample (step_limit.hpp)
 };
 std::string_view to_string(ExperimentKind k);
 std::optional<ExperimentKind> parse_experiment(std::string_view s);

@@ -1,0 +1,73 @@
+#!/usr/bin/env python3
+"""Held-out check of a shipped table's interpolation: every aggregated row of a check study
+(points between the table's nodes) against the table interpolated there by `ddem table query`.
+
+Usage: check-interpolation.py DDEM TABLE.json CHECK_TABLE.json OUT.csv
+Writes OUT.csv (one line per row and column: the computed mean and its standard error, the
+interpolated value, its leave-one-out error estimate, the table's realisation scatter there, and
+the difference) with the provenance of both tables in its header, and prints per column the RMS
+and largest difference beside the RMS realisation standard deviation and standard error.
+"""
+import csv
+import json
+import math
+import subprocess
+import sys
+
+COLUMNS = ["phi_E_plane_strain", "phi_nu_plane_strain", "c_s_over_sqrt_kn_rho",
+           "c_l_over_sqrt_kn_rho"]
+
+
+def query(ddem, table, coords):
+    args = [ddem, "table", "query", table]
+    for k, v in coords.items():
+        args += ["--" + k.replace("_", "-"), repr(v)]
+    for c in COLUMNS:
+        args += ["-c", c]
+    out = subprocess.run(args, capture_output=True, text=True, check=True).stdout.splitlines()
+    values = {}
+    for line in out[1:]:
+        name, value, err, sd, se = line.split()
+        values[name] = (float(value), float(err), float(sd), float(se))
+    return values
+
+
+def main():
+    ddem, table, check, out = sys.argv[1:5]
+    t = json.load(open(table))
+    c = json.load(open(check))
+    index = {col["name"]: k for k, col in enumerate(c["columns"])}
+    rows = []
+    for row in c["rows"]:
+        if row["n"] == 0:
+            continue
+        got = query(ddem, table, row["coords"])
+        for col in COLUMNS:
+            k = index[col]
+            mean, se = row["mean"][k], row["se"][k]
+            value, err, sd, tse = got[col]
+            rows.append({**{a: row["coords"][a] for a in sorted(row["coords"])},
+                         "column": col, "computed": mean, "computed_se": se,
+                         "interpolated": value, "loo_error_estimate": err, "table_sd": sd,
+                         "difference": value - mean})
+    with open(out, "w", newline="") as f:
+        f.write("# check-interpolation.py " + " ".join(sys.argv[2:4]) + "; table provenance " +
+                json.dumps(t["provenance"]) + "; check provenance " +
+                json.dumps(c["provenance"]) + "\n")
+        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
+        w.writeheader()
+        w.writerows(rows)
+    print(f"{check} against {table} ({len(c['rows'])} held-out points):")
+    for col in COLUMNS:
+        r = [x for x in rows if x["column"] == col]
+        rms = math.sqrt(sum(x["difference"] ** 2 for x in r) / len(r))
+        worst = max(abs(x["difference"]) for x in r)
+        sd = math.sqrt(sum(x["table_sd"] ** 2 for x in r) / len(r))
+        se = math.sqrt(sum(x["computed_se"] ** 2 for x in r) / len(r))
+        loo = math.sqrt(sum(x["loo_error_estimate"] ** 2 for x in r) / len(r))
+        print(f"  {col:22s} rms difference {rms:.2e}, largest {worst:.2e}; rms realisation sd "
+              f"{sd:.2e}, se {se:.2e}; rms LOO estimate {loo:.2e}")
+
+
+if __name__ == "__main__":
+    main()
