@@ -24,7 +24,8 @@ ddem_stage(core DEPENDS OpenSSL::Crypto)
 target_sources(ddem_core PRIVATE ${DDEM_VERSION_CPP})
 add_dependencies(ddem_core ddem_version_stamp)
 # core/data_dir.cpp falls back to the source tree's data/ for a build that is not installed.
-target_compile_definitions(ddem_core PRIVATE DDEM_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+target_compile_definitions(ddem_core PRIVATE DDEM_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+                                             DDEM_SOURCE_TABLES_DIR="${PROJECT_SOURCE_DIR}/results/tables")
 ddem_stage(sample  DEPENDS ddem_core)
 ddem_stage(physics DEPENDS ddem_sample Eigen3::Eigen)
 ddem_stage(solve   DEPENDS ddem_physics Eigen3::Eigen)
@@ -35,7 +36,9 @@ if(DDEM_WITH_MPI)
   target_link_libraries(ddem_study PUBLIC MPI::MPI_CXX)
   target_compile_definitions(ddem_study PRIVATE DDEM_WITH_MPI)
 endif()
-ddem_stage(io      DEPENDS ddem_study nlohmann_json::nlohmann_json)
+# calibrate/ inverts the study tables with NLopt and verifies by running study points.
+ddem_stage(calibrate DEPENDS ddem_study NLopt::nlopt)
+ddem_stage(io      DEPENDS ddem_calibrate nlohmann_json::nlohmann_json)
 target_sources(ddem_io PRIVATE ${DDEM_SCHEMA_CPP})
 
 add_executable(ddem cli/main.cpp)
@@ -43,5 +46,14 @@ file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 target_sources(ddem PRIVATE ${cli_sources})
 target_link_libraries(ddem PRIVATE ddem_io CLI11::CLI11)
 ddem_settings(ddem)
-install(TARGETS ddem RUNTIME DESTINATION bin)
+# ddem-calibrate: the calibration command as an executable of its own (same code as ddem calibrate).
+add_executable(ddem-calibrate cli/ddem-calibrate/main.cpp cli/calibrate.cpp)
+target_link_libraries(ddem-calibrate PRIVATE ddem_io CLI11::CLI11)
+ddem_settings(ddem-calibrate)
+install(TARGETS ddem ddem-calibrate RUNTIME DESTINATION bin)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/data/ DESTINATION share/ddem/data)
+# The shipped tables (core/data_dir.hpp tables_dir), when they have been made.
+if(EXISTS ${PROJECT_SOURCE_DIR}/results/tables)
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/results/tables/ DESTINATION share/ddem/tables
+          FILES_MATCHING PATTERN "*.json" PATTERN "*.csv")
+endif()

@@ -28,7 +28,7 @@ function(ddem_test_stage stage)
   catch_discover_tests(test_${stage} TEST_PREFIX "${stage}: " PROPERTIES TIMEOUT 900)
 endfunction()
 
-foreach(stage core sample physics solve measure experiment study io cli)
+foreach(stage core sample physics solve measure experiment study calibrate io cli)
   ddem_test_stage(${stage})
 endforeach()
 

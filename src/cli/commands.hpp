@@ -11,7 +11,7 @@ constexpr int kExitOk = 0;
 constexpr int kExitInternal = 1;
 constexpr int kExitInput = 2;
 constexpr int kExitNumerical = 3;
-/// 4 is reserved for calibration (a target no model reaches).
+constexpr int kExitInfeasible = 4;  ///< calibration: no model reaches the target
 constexpr int kExitPointsFailed = 5;  ///< a study finished, but some of its points failed
 
 struct RunArgs {
@@ -71,6 +71,21 @@ struct TableArgs {
 /// ddem table query TABLE.json --kt-over-kn 0.3 ... [--column NAME]
 CLI::App* add_table(CLI::App& app, TableArgs& args);
 int table_query(const TableArgs& args);
+
+struct CalibrateArgs {
+  std::string target;
+  std::string out;
+  std::string tables;  ///< empty: core/data_dir.hpp's tables_dir()
+  bool no_verify = false;
+  unsigned jobs = 0;
+  bool quiet = false;
+};
+/// ddem calibrate TARGET.json -o DIR [--tables DIR] [--no-verify] [--jobs N] [-q]
+CLI::App* add_calibrate(CLI::App& app, CalibrateArgs& args);
+/// The same options on an app of its own (the ddem-calibrate executable).
+CLI::App* add_calibrate_options(CLI::App& app, CalibrateArgs& args);
+/// `program` names the command in messages ("ddem calibrate", "ddem-calibrate").
+int calibrate(const CalibrateArgs& args, const std::string& program);
 
 struct BenchArgs {
   std::string seed_sample;  ///< empty: data/seed682.json of ddem's data folder

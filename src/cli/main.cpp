@@ -1,7 +1,8 @@
 // ddem: command-line entry point. Subcommands live in cli/<name>.cpp; this file only wires them.
 //
 // Exit codes (documented in README.md):
-//   0 success, 1 internal error (a bug: please report), 2 invalid input, 3 numerical failure.
+//   0 success, 1 internal error (a bug: please report), 2 invalid input, 3 numerical failure,
+//   4 calibration: no model reaches the target, 5 some points of a study failed.
 #include <CLI/CLI.hpp>
 #include <iostream>
 
@@ -24,6 +25,7 @@ int dispatch(int argc, char** argv) {
   ddem::cli::BenchArgs bench_args;
   ddem::cli::StudyArgs study_args;
   ddem::cli::TableArgs table_args;
+  ddem::cli::CalibrateArgs calibrate_args;
   CLI::App* run = ddem::cli::add_run(app, run_args);
   CLI::App* sample = ddem::cli::add_sample(app, sample_args);
   CLI::App* elastic = ddem::cli::add_elastic(app, elastic_args);
@@ -31,6 +33,7 @@ int dispatch(int argc, char** argv) {
   CLI::App* bench = ddem::cli::add_bench(app, bench_args);
   CLI::App* study = ddem::cli::add_study(app, study_args);
   CLI::App* table = ddem::cli::add_table(app, table_args);
+  CLI::App* calibrate = ddem::cli::add_calibrate(app, calibrate_args);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -50,6 +53,7 @@ int dispatch(int argc, char** argv) {
       return ddem::cli::study(study_args, merge);
     }
     if (table->parsed()) return ddem::cli::table_query(table_args);
+    if (calibrate->parsed()) return ddem::cli::calibrate(calibrate_args, "ddem calibrate");
     return ddem::cli::kExitInternal;
   } catch (const ddem::InputError& e) {
     for (const auto& line : e.problems()) std::cerr << line << "\n";

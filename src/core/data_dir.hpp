@@ -18,4 +18,9 @@ std::string data_dir();
 /// data_dir() + "/" + name.
 std::string data_file(const std::string& name);
 
+/// The folder of the shipped micro-macro tables (phi-dem.json, phi-ddem.json), found the same
+/// way: $DDEM_TABLES_DIR (must exist), <prefix>/share/ddem/tables, the source tree's
+/// results/tables. Throws InputError naming every place tried when none exists.
+std::string tables_dir();
+
 }  // namespace ddem

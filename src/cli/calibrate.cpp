@@ -1,0 +1,325 @@
+// ddem calibrate TARGET.json -o DIR [--tables DIR] [--no-verify] [--jobs N] [-q] (and the
+// ddem-calibrate executable, the same code): finds the tables, computes the table points a
+// porosity outside them needs, calibrates (calibrate/calibrate.hpp), verifies by direct
+// simulation (calibrate/verify.hpp) and writes the output folder:
+//
+//   DIR/target.json      the resolved target (every default filled in); marks DIR as ddem's
+//   DIR/calibrated.json  the answer (io/target_json.hpp); only when the target is reached
+//   DIR/scene.json       a scene for `ddem run` with the calibrated material
+//   DIR/infeasible.json  instead of the two above when no model reaches the target (exit 4)
+//   DIR/tables/...       study folders of computed table points (a cache: a rerun reuses them)
+//
+// DIR is created if needed; an existing DIR is written to only if ddem calibrate made it (its
+// target.json says so), and only ddem's own files in it are replaced.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "calibrate/calibrate.hpp"
+#include "calibrate/missing_points.hpp"
+#include "calibrate/verify.hpp"
+#include "cli/commands.hpp"
+#include "core/data_dir.hpp"
+#include "core/error.hpp"
+#include "io/json_file.hpp"
+#include "io/output_dir.hpp"
+#include "io/progress.hpp"
+#include "io/provenance.hpp"
+#include "io/study_folder.hpp"
+#include "io/target_json.hpp"
+
+namespace fs = std::filesystem;
+
+namespace ddem::cli {
+namespace {
+
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string fmt(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+// Creates DIR or checks that ddem calibrate made it.
+void claim_folder(const std::string& dir) {
+  std::error_code ec;
+  if (fs::exists(dir, ec)) {
+    if (!fs::is_directory(dir, ec)) throw InputError(dir + ": exists and is not a folder; give -o a new folder");
+    const std::string marker = dir + "/target.json";
+    bool ours = false;
+    if (fs::exists(marker, ec)) {
+      try {
+        ours = read_json_file(marker).contains("ddem_calibration_folder");
+      } catch (const InputError&) {
+      }
+    }
+    if (!ours)
+      throw InputError(dir + ": exists and is not an output folder of ddem calibrate (no target.json of "
+                       "it); give -o a new folder (ddem never writes into a folder it did not make)");
+    return;
+  }
+  const fs::path parent = fs::path(dir).parent_path();
+  if (!parent.empty() && !fs::is_directory(parent, ec))
+    throw InputError(dir + ": its parent folder " + parent.string() + " does not exist");
+  if (!fs::create_directory(dir, ec)) throw InputError(dir + ": cannot create the folder: " + ec.message());
+}
+
+std::string num(double v) {
+  std::ostringstream o;
+  o.precision(6);
+  o << v;
+  return o.str();
+}
+
+// The study file text of a typed StudySpec built by missing_points_study (elastic, random cell).
+json study_doc(const StudySpec& s, const std::string& description) {
+  json axes = json::object();
+  for (const auto& a : s.axes) {
+    json v = json::array();
+    for (const auto& x : a.values) v.push_back(std::get<double>(x));
+    axes[a.name] = v;
+  }
+  return {{"description", description},
+          {"experiment", "elastic"},
+          {"sample",
+           {{"random_cell",
+             {{"rmin", s.sample.rmin},
+              {"rmax", s.sample.rmax},
+              {"n_particles", s.sample.n_particles},
+              {"porosity", s.sample.porosity},
+              {"bond_tolerance_rmin", s.sample.bond_tolerance_rmin}}}}},
+          {"material",
+           {{"kn", s.kn},
+            {"rho_p", s.rho_p},
+            {"plane", std::string(to_string(s.micro.plane))},
+            {"particle_area", std::string(to_string(s.micro.particle_area))}}},
+          {"axes", axes},
+          {"realisations", s.realisations},
+          {"first_seed", s.first_seed}};
+}
+
+bool covers(const Table& t, double porosity) {
+  double lo = INFINITY, hi = -INFINITY;
+  bool axis = false;
+  for (const auto& r : t.rows)
+    for (const auto& c : r.coords)
+      if (c.axis == "porosity") {
+        axis = true;
+        lo = std::min(lo, std::get<double>(c.value));
+        hi = std::max(hi, std::get<double>(c.value));
+      }
+  if (axis) return porosity >= lo && porosity <= hi;
+  for (const auto& [k, v] : t.family)
+    if (k == "porosity") return std::abs(std::stod(v) - porosity) < 1e-12;
+  return false;
+}
+
+struct LoadedTable {
+  Table table;
+  std::string source;
+  std::unique_ptr<GridInterpolator> grid;
+};
+
+}  // namespace
+
+int calibrate(const CalibrateArgs& args, const std::string& program) {
+  const auto t_all = Clock::now();
+  const TargetInput in = read_target(args.target);
+  const CalibrationTarget& t = in.target;
+  if (args.out.empty()) throw InputError(program + ": give -o DIR (the output folder)");
+  claim_folder(args.out);
+  const std::string command = program + " " + args.target + " -o " + args.out +
+                              (args.tables.empty() ? "" : " --tables " + args.tables) +
+                              (args.no_verify ? " --no-verify" : "");
+
+  // The tables: shipped (or --tables), or computed for a porosity outside them / a custom family.
+  const auto t_tables = Clock::now();
+  const std::string dir = args.tables.empty() ? tables_dir() : args.tables;
+  const bool want_dem = t.model != ModelChoice::ddem, want_ddem = t.model != ModelChoice::dem;
+  std::vector<std::string> inputs = {args.target};
+  LoadedTable dem, ddem;
+  std::vector<std::string> notes;
+  for (const bool is_dem : {true, false}) {
+    if ((is_dem && !want_dem) || (!is_dem && !want_ddem)) continue;
+    LoadedTable& lt = is_dem ? dem : ddem;
+    const std::string name = is_dem ? "phi-dem" : "phi-ddem";
+    const std::string path = dir + "/" + name + ".json";
+    std::error_code ec;
+    if (!fs::exists(path, ec)) {
+      if ((is_dem && t.model == ModelChoice::dem) || (!is_dem && t.model == ModelChoice::ddem))
+        throw InputError(path + ": no such table (model " + std::string(to_string(t.model)) +
+                         " needs it; give --tables DIR)");
+      notes.push_back("no " + name + ".json in " + dir + ": that model is not tried");
+      continue;
+    }
+    Table table = read_table(path);
+    std::string source = path;
+    if (t.custom_family || !covers(table, t.porosity)) {
+      const StudySpec spec = missing_points_study(table, t.porosity, t.custom_family);
+      const std::size_t points =
+          static_cast<std::size_t>(study_work(spec) / static_cast<double>(spec.sample.n_particles));
+      const std::string why = t.custom_family ? "the target's own packing family"
+                                              : "porosity " + num(t.porosity) + " outside " + path;
+      if (study_work(spec) > kMaxMissingWork) {
+        const std::string msg = why + " needs " + std::to_string(points) + " table points of " +
+                                std::to_string(spec.sample.n_particles) +
+                                " discs: more than ddem calibrate computes on its own (" +
+                                num(kMaxMissingWork) + " point-discs); run them with ddem study "
+                                "(a study like studies/tables/" + name + ".json at this porosity) and "
+                                "give its table with --tables";
+        if ((is_dem && t.model == ModelChoice::dem) || (!is_dem && t.model == ModelChoice::ddem) ||
+            (!is_dem && !want_dem))
+          throw InputError(in.path + ": " + msg);
+        notes.push_back(name + ": " + msg + "; that model is not tried");
+        continue;
+      }
+      const std::string cache = args.out + "/tables";
+      std::error_code mk;
+      fs::create_directories(cache, mk);
+      const std::string sdir = cache + "/" + name + "-porosity-" + num(t.porosity);
+      const std::string sfile = cache + "/" + name + "-porosity-" + num(t.porosity) + ".study.json";
+      const json doc = study_doc(spec, "Table points computed by ddem calibrate for " + in.path + ": " + why);
+      write_text_file(sfile, doc.dump(2) + "\n");
+      if (!args.quiet)
+        std::cerr << program << ": " << why << ": computing " << points << " table points of "
+                  << spec.sample.n_particles << " discs into " << sdir << "\n";
+      const StudyInput study = study_from_json(doc, sfile, cache);
+      StudyRunOptions o;
+      o.runner.jobs = args.jobs;
+      o.quiet = args.quiet;
+      o.command = command;
+      const StudyRunResult rr = run_study_folder(study, sdir, o);
+      if (!rr.table_written || rr.failed > 0)
+        throw NumericalError(std::to_string(rr.failed) + " computed table points failed; see " + sdir +
+                             "/journal.jsonl");
+      table = read_table(sdir + "/table.json");
+      source = sdir + "/table.json";
+    }
+    inputs.push_back(source);
+    lt.table = std::move(table);
+    lt.source = source;
+    lt.grid = std::make_unique<GridInterpolator>(lt.table);
+  }
+  // One packing family per calibration (design.md §6): never mix.
+  if (dem.grid && ddem.grid) {
+    const PackingFamily a = packing_family(dem.table), b = packing_family(ddem.table);
+    if (a.rmin != b.rmin || a.rmax != b.rmax || a.bond_tolerance_rmin != b.bond_tolerance_rmin)
+      throw InputError(dem.source + " and " + ddem.source +
+                       ": tables of different packing families (radii or bond tolerance differ)");
+  }
+  const double tables_seconds = since(t_tables);
+
+  CalibrationTables tabs;
+  tabs.dem = dem.grid.get();
+  tabs.ddem = ddem.grid.get();
+  tabs.dem_source = dem.source;
+  tabs.ddem_source = ddem.source;
+  const auto t_inv = Clock::now();
+  const CalibrationResult r = ddem::calibrate(t, tabs);
+  const double inversion_seconds = since(t_inv);
+  const json prov = provenance(command, {{"target", args.target}, {"files", file_fingerprints(inputs)}});
+
+  json marker = {{"ddem_calibration_folder", 1}, {"target_file", args.target}, {"target", in.resolved},
+                 {"provenance", prov}};
+  write_text_file(args.out + "/target.json", marker.dump(2) + "\n");
+  for (const auto& n : notes)
+    if (!args.quiet) std::cerr << program << ": " << n << "\n";
+
+  if (!r.feasible) {
+    std::error_code ec;
+    for (const char* f : {"calibrated.json", "scene.json"}) fs::remove(fs::path(args.out) / f, ec);
+    write_text_file(args.out + "/infeasible.json", infeasible_json(in, r, prov).dump(2) + "\n");
+    std::cerr << program << ": " << in.path << ": no model reaches the target (best fit: "
+              << to_string(r.model) << ", largest residual " << fmt("%.3g", r.answer.max_residual)
+              << " tolerances)\n";
+    for (const auto& res : r.residuals)
+      std::cerr << "  " << res.quantity << ": target " << num(res.target) << ", best " << num(res.predicted)
+                << " (tolerance " << num(res.tolerance) << ")\n";
+    for (const auto& a : r.attempts)
+      for (const auto& rr : a.reachable)
+        std::cerr << "  reachable with " << to_string(a.model) << " at porosity " << num(t.porosity) << ": "
+                  << rr.quantity << " in [" << num(rr.min) << ", " << num(rr.max) << "]\n";
+    for (const auto& s : r.suggestions) std::cerr << "  would reach it: " << s << "\n";
+    std::cerr << "  details: " << args.out << "/infeasible.json\n";
+    return kExitInfeasible;
+  }
+  std::error_code ec;
+  fs::remove(fs::path(args.out) / "infeasible.json", ec);
+
+  std::optional<Verification> v;
+  const bool run_verify = t.verification.enabled && !args.no_verify;
+  const PackingFamily family = packing_family(r.model == Model::dem ? dem.table : ddem.table);
+  if (run_verify) v = verify(t, r, family, args.jobs, args.quiet);
+
+  write_text_file(args.out + "/calibrated.json",
+                  calibrated_json(in, r, v ? &*v : nullptr, prov).dump(2) + "\n");
+  write_text_file(args.out + "/scene.json", calibrated_scene_json(in, r, family).dump(2) + "\n");
+
+  // The summary.
+  const Candidate& c = r.answer;
+  const Uncertainty& u = r.uncertainty;
+  std::cout << program << " " << in.path << " -> " << args.out << "/calibrated.json\n";
+  std::cout << "  model " << to_string(r.model) << " (table " << r.table << ")"
+            << (r.under_determined ? ", under-determined: " + std::to_string(r.family.size()) +
+                                         " family members reported, picked by: most interior"
+                                   : "")
+            << "\n";
+  std::cout << "  kn = " << fmt("%.5g", c.kn) << " Pa (+-" << fmt("%.2g", 100 * u.kn_rel) << " %), kt/kn = "
+            << fmt("%.4f", c.micro.kt_over_kn) << " (+-" << fmt("%.2g", u.kt_over_kn) << ")";
+  if (r.model == Model::ddem)
+    std::cout << ", kn/Ep = " << fmt("%.4g", c.micro.kn_over_ep) << " (Ep = " << fmt("%.5g", c.ep)
+              << " Pa), nu_p = " << fmt("%.4f", c.micro.nu_p) << " (+-" << fmt("%.2g", u.nu_p) << ")";
+  std::cout << ", rho_p = " << fmt("%.6g", r.rho_p) << " kg/m^3\n";
+  if (u.ill_posed) std::cout << "  warning: " << u.note << "\n";
+  std::cout << "  predicted: E = " << fmt("%.5g", r.predicted.E_plane_strain) << " Pa, nu = "
+            << fmt("%.4f", r.predicted.nu_plane_strain) << " (plane strain); E = "
+            << fmt("%.5g", r.predicted.E_plane_stress) << " Pa, nu = " << fmt("%.4f", r.predicted.nu_plane_stress)
+            << " (plane stress); c_l = " << fmt("%.5g", r.predicted.c_l) << " m/s, c_s = "
+            << fmt("%.5g", r.predicted.c_s) << " m/s\n";
+  int evals = 0;
+  for (const auto& s : r.stages) {
+    std::cout << "  nlopt " << s.algorithm << ": " << s.result << ", " << s.evaluations << " evaluations\n";
+    evals += s.evaluations;
+  }
+  std::cout << "  time: tables " << fmt("%.2f", tables_seconds) << " s, inversion "
+            << fmt("%.3f", inversion_seconds) << " s";
+  if (v) {
+    std::cout << ", verification " << fmt("%.1f", v->seconds) << " s (static "
+              << fmt("%.1f", v->static_check.seconds) << " s";
+    for (const auto& w : v->waves) std::cout << ", " << w.kind << " wave " << fmt("%.1f", w.seconds) << " s";
+    std::cout << ")";
+  }
+  std::cout << ", total " << fmt("%.1f", since(t_all)) << " s\n";
+  if (v) std::cout << "  verification: " << v->verdict << "\n";
+  else std::cout << "  verification: not run\n";
+  std::cout << "  scene: " << args.out << "/scene.json (ddem run " << args.out << "/scene.json -o DIR)\n";
+  return kExitOk;
+}
+
+CLI::App* add_calibrate_options(CLI::App& sub, CalibrateArgs& args) {
+  sub.add_option("target", args.target, "Target file (schemas/target.schema.json)")->required();
+  sub.add_option("-o,--out", args.out, "Output folder (created; or one that ddem calibrate made)")->required();
+  sub.add_option("--tables", args.tables,
+                 "Folder with phi-dem.json and phi-ddem.json (default: $DDEM_TABLES_DIR, the installed "
+                 "share/ddem/tables, the source tree's results/tables)");
+  sub.add_flag("--no-verify", args.no_verify, "Skip the verification by direct simulation");
+  sub.add_option("-j,--jobs", args.jobs, "Threads for computed points and verification (default: all cores)");
+  sub.add_flag("-q,--quiet", args.quiet, "No progress lines");
+  return &sub;
+}
+
+CLI::App* add_calibrate(CLI::App& app, CalibrateArgs& args) {
+  CLI::App* sub = app.add_subcommand(
+      "calibrate", "Calibrate micro parameters to a target (schemas/target.schema.json): ddem calibrate TARGET.json -o DIR");
+  return add_calibrate_options(*sub, args);
+}
+
+}  // namespace ddem::cli
