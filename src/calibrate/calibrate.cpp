@@ -845,20 +845,15 @@ CalibrationResult calibrate(const CalibrationTarget& target, const CalibrationTa
     res.uncertainty = propagate(p, s);
     return res;
   }
-  // Infeasible: what would reach the target.
+  // Infeasible: what would reach the target (the reachable ranges are in the attempts).
+  const bool tried_ddem = std::find(models.begin(), models.end(), Model::ddem) != models.end();
+  bool above = false;
   for (const auto& a : res.attempts)
     for (const auto& r : a.reachable)
-      if (r.target < r.min || r.target > r.max)
-        res.suggestions.push_back(std::string(to_string(a.model)) + " at porosity " +
-                                  num(target.porosity) + " reaches " + r.quantity + " in [" +
-                                  num(r.min) + ", " + num(r.max) + "]; the target is " + num(r.target));
-  const bool tried_ddem = std::find(models.begin(), models.end(), Model::ddem) != models.end();
-  if (target.nu && !tried_ddem && tables.ddem)
+      above = above || (r.quantity.rfind("nu", 0) == 0 && r.target > r.max);
+  if (target.nu && above && !tried_ddem)
     res.suggestions.push_back("DDEM with nu_p above the target (nu_p > " + num(target.nu->value) +
-                              ") reaches higher nu: set model to ddem or auto");
-  else if (target.nu && !tried_ddem)
-    res.suggestions.push_back("DDEM with nu_p above the target (nu_p > " + num(target.nu->value) +
-                              ") reaches higher nu (no DDEM table was given)");
+                              ") reaches higher nu: model ddem or auto");
   for (const Model m : models) {
     const GridInterpolator& g = m == Model::dem ? *tables.dem : *tables.ddem;
     for (auto& line : porosity_suggestions(target, g, m, m == Model::dem ? tables.dem_source : tables.ddem_source))

@@ -14,6 +14,9 @@
 #include <mutex>
 #include <sstream>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include "approx.hpp"
 #include "calibrate/calibrate.hpp"
 #include "calibrate/verify.hpp"
@@ -83,7 +86,7 @@ const Table& ddem_table() {
     s.realisations = 2;
     s.axes = {{"porosity", {0.1}},
               {"kt_over_kn", {0.2, 0.5, 1.0}},
-              {"kn_over_ep", {0.01, 0.1, 1.0, 10.0}},
+              {"kn_over_ep", {0.01, 0.03, 0.1, 0.3, 1.0, 3.0, 10.0}},
               {"nu_p", {0.0, 0.25, 0.49}}};
     return run_table(s);
   }();
@@ -183,9 +186,11 @@ TEST_CASE("calibrate: DEM round trip in both readings recovers kt/kn and kn with
     CHECK(std::abs(r.answer.kn / kn - 1) <= 3 * r.uncertainty.kn_rel);
     // Both readings of the prediction describe the same 2D material (design.md §1).
     const PlaneReadings pr = plane_readings(r.predicted.E_plane_stress, r.predicted.nu_plane_stress);
-    REQUIRE_CLOSE(pr.plane_strain.E, r.predicted.E_plane_strain, 1e-9);  // interpolation of two
-    // columns that are exact transforms of each other at the nodes: equal to interpolation error
-    CHECK(std::abs(pr.plane_strain.nu - r.predicted.nu_plane_strain) < 2e-3);
+    // The two readings' columns are exact transforms of each other at the nodes but are
+    // interpolated separately; between nodes they differ by a second-order interpolation term
+    // (3.6e-5 measured here), far below the table's leave-one-out error (~1e-2).
+    REQUIRE_CLOSE(pr.plane_strain.E, r.predicted.E_plane_strain, 1e-3);
+    CHECK(std::abs(pr.plane_strain.nu - r.predicted.nu_plane_strain) < 1e-3);
     // NLopt ran both stages and says how they ended, in words.
     REQUIRE(r.stages.size() == 2);
     CHECK(r.stages[0].algorithm == "GN_DIRECT_L");
