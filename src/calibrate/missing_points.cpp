@@ -20,6 +20,8 @@ StudySpec missing_points_study(const Table& like, double porosity,
     if (k == "plane") s.micro.plane = parse_plane(v).value_or(Plane::plane_strain);
     if (k == "particle_area") s.micro.particle_area = parse_particle_area(v).value_or(ParticleArea::particle);
   }
+  // Porosity as an axis of one value, so the table records it (its rows' coordinates).
+  s.axes.push_back({"porosity", {porosity}});
   // The micro axes of the table with their node values.
   for (const auto& name : like.axes) {
     if (name == "porosity") continue;

@@ -18,7 +18,7 @@ constexpr double kMaxMissingWork = 1e6;
 
 /// The study of the points that cover `porosity` for the model table `like` (its grid of micro
 /// axes, its family: radii, bond tolerance, cell size, realisations), or, with a custom family,
-/// that family's. The porosity is a single value (not an axis).
+/// that family's. The porosity is an axis of one value (so the table's rows record it).
 StudySpec missing_points_study(const Table& like, double porosity,
                                const std::optional<CustomFamily>& custom);
 

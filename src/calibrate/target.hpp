@@ -49,18 +49,18 @@ struct CustomFamily {
 /// Direct simulation with the calibrated parameters (on by default).
 struct VerificationSettings {
   bool enabled = true;
-  std::size_t n_particles = 3000;  ///< discs of each fresh periodic cell
+  std::size_t n_particles = 10000;  ///< discs of each fresh periodic cell (the DEM table: 8000)
   std::size_t realisations = 2;    ///< fresh packings (seeds first_seed, first_seed + 1, ...)
   std::uint64_t first_seed = 1001; ///< different from the tables' seeds (1, 2, ...)
   bool waves = true;               ///< shear and longitudinal wave tests
   /// Strip of the wave tests: length and nominal height in pulse wavelengths L, with L in mean
   /// disc diameters (the strip is walled in x, periodic in y).
-  double wavelength_over_diameter = 12;
+  double wavelength_over_diameter = 20;
   double length_over_wavelength = 3;
   double height_over_wavelength = 0.5;
   /// Tolerance of a measured wave speed against the continuum prediction of the calibrated
   /// E, nu and rho when the target gives no speed (the method's own dispersion and estimator
-  /// error, a few percent at 12 diameters per wavelength; design.md §4).
+  /// error, a few percent at 20 diameters per wavelength; design.md §4).
   double wave_tolerance = 0.05;
 };
 

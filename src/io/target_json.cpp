@@ -251,7 +251,7 @@ json infeasible_json(const TargetInput& in, const CalibrationResult& r, const js
 }
 
 json calibrated_scene_json(const TargetInput& in, const CalibrationResult& r, const PackingFamily& f) {
-  const double L = 16 * mean_diameter(f.rmin, f.rmax);
+  const double L = 20 * mean_diameter(f.rmin, f.rmax);
   const double lx = 3 * L, ly = L;
   json material = {{"model", std::string(to_string(r.model))},
                    {"kn", r.answer.kn},

@@ -414,3 +414,50 @@ TEST_CASE("calibrate: the command writes calibrated.json and a scene; a rerun gi
   CHECK(slurp(d + "/foreign/mine.txt") == "x");
   fs::remove_all(d);
 }
+
+TEST_CASE("calibrate: a porosity outside the table is computed with the runner, cached, and verified") {
+  const std::string d = scratch("missing");
+  // Porosity 0.15 is outside the test table's [0.08, 0.12]: its 8 kt/kn x 3 realisations of
+  // 400 discs are run into out/tables/. Verification on small cells and a short strip.
+  write(d + "/target.json", R"({"E": 1.2e10, "nu": 0.15, "density": {"bulk": 2100}, "porosity": 0.15,
+                                "verification": {"n_particles": 400, "realisations": 2,
+                                                 "wavelength_over_diameter": 10}})");
+  const Run a = run_cli(d + "/target.json -o " + d + "/out --tables " + d + "/tables --jobs 2", d);
+  INFO(a.err);
+  REQUIRE(a.code == 0);
+  CHECK_THAT(a.err, Catch::Contains("porosity 0.15 outside"));
+  const std::string cache = d + "/out/tables/phi-dem-porosity-0.15";
+  REQUIRE(fs::exists(cache + "/table.json"));
+  const auto j = nlohmann::json::parse(slurp(d + "/out/calibrated.json"));
+  CHECK(j["table"] == cache + "/table.json");
+  CHECK(j["porosity"] == 0.15);
+  // The computed table is that porosity's: the answer reproduces the target from it.
+  const Table t = read_table(cache + "/table.json");
+  CHECK(t.rows.size() == 8);
+  for (const auto& r : j["residuals"])
+    CHECK(std::abs(r["residual"].get<double>()) <= r["tolerance"].get<double>());
+  // Verification ran, static and both waves, each with its time and error.
+  const auto& v = j["verification"];
+  REQUIRE(v.is_object());
+  CHECK(v["static"]["realisations"] == 2);
+  CHECK(std::isfinite(v["static"]["E_error"].get<double>()));
+  REQUIRE(v["waves"].size() == 2);
+  for (const auto& w : v["waves"]) {
+    CHECK(w["ok"] == true);
+    CHECK(w["seconds"].get<double>() > 0);
+    // The measured speed is close to the strip's own prediction (dispersion at 10 diameters
+    // per wavelength and estimator error stay within 10 %; design.md §4).
+    CHECK(std::abs(w["error_vs_strip"].get<double>()) < 0.1);
+  }
+  CHECK_THAT(v["verdict"].get<std::string>(), Catch::Contains("static"));
+  CHECK_THAT(a.out, Catch::Contains("verification: "));
+  // A rerun reuses the cached points: the journal does not grow.
+  const auto size = fs::file_size(cache + "/journal.jsonl");
+  const Run b = run_cli(d + "/target.json -o " + d + "/out --tables " + d + "/tables -q --no-verify", d);
+  REQUIRE(b.code == 0);
+  CHECK(fs::file_size(cache + "/journal.jsonl") == size);
+  const auto jb = nlohmann::json::parse(slurp(d + "/out/calibrated.json"));
+  CHECK(jb["micro"] == j["micro"]);
+  CHECK(jb["verification"].is_null());
+  fs::remove_all(d);
+}
