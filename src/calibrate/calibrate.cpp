@@ -527,6 +527,7 @@ Solved solve(const Problem& p) {
     std::vector<std::size_t> stride(d, 1);
     for (std::size_t a = d - 1; a-- > 0;) stride[a] = stride[a + 1] * m;
     std::vector<int> axis_of;
+    int evaluations = static_cast<int>(2 * scan.size());
     for (std::size_t k = 0; k < scan.size(); ++k)
       for (std::size_t a = 0; a < d; ++a) {
         const std::size_t ia = (k / stride[a]) % m;
@@ -545,6 +546,7 @@ Solved solve(const Problem& p) {
           u = scan[k];
           for (int it = 0; it < 40; ++it) {
             u[a] = 0.5 * (lo + hi);
+            ++evaluations;
             const double f = p.primary(u);
             if ((f > 0) == (flo > 0)) {
               lo = u[a];
@@ -560,7 +562,9 @@ Solved solve(const Problem& p) {
           // The root satisfies the shape equation; the Ep constraint needs the polish.
           std::vector<int> mask;
           for (std::size_t i = 0; i < d; ++i) mask.push_back(static_cast<int>(i));
-          u = run_cobyla(p, u, &mask).u;
+          const StageRun polished = run_cobyla(p, u, &mask);
+          evaluations += polished.stage.evaluations;
+          u = polished.u;
         }
         if (!p.reaches(p.eval(u))) continue;
         s.member_u.push_back(u);
@@ -577,6 +581,10 @@ Solved solve(const Problem& p) {
       for (const auto& u : s.member_u) s.members.push_back(p.candidate(u));
       s.attempt.best = p.candidate(s.u);
       s.attempt.feasible = true;
+      s.attempt.stages.push_back({"family sampling (roots on a " + std::to_string(m) + "^" +
+                                      std::to_string(d) + " grid, bisection)",
+                                  std::to_string(s.member_u.size()) + " members", evaluations,
+                                  s.attempt.best.misfit});
       return s;
     }
     // No member reaches the target: fall through to the best fit (infeasible report).

@@ -286,7 +286,9 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
             << fmt("%.5g", r.predicted.c_s) << " m/s\n";
   int evals = 0;
   for (const auto& s : r.stages) {
-    std::cout << "  nlopt " << s.algorithm << ": " << s.result << ", " << s.evaluations << " evaluations\n";
+    const bool nlopt = s.algorithm.rfind("family", 0) != 0;
+    std::cout << "  " << (nlopt ? "nlopt " : "") << s.algorithm << ": " << s.result << ", "
+              << s.evaluations << " evaluations\n";
     evals += s.evaluations;
   }
   std::cout << "  time: tables " << fmt("%.2f", tables_seconds) << " s, inversion "
