@@ -326,7 +326,6 @@ class Problem {
       if (g_.axis("kn_over_ep") >= 0 || (fixed_value("kn_over_ep", v) && v != 0))
         problems.push_back(source_ + ": not a DEM table (kn_over_ep is not 0)");
     }
-    if (model_ == Model::dem) kt_axis_ = kt_axis_ < 0 ? -1 : kt_axis_;
     if (kt_axis_ < 0 && problems.empty())
       problems.push_back(source_ + ": the table has no kt_over_kn axis");
     if (model_ == Model::ddem && (kn_axis_ < 0 || nu_axis_ < 0) && problems.empty())
@@ -647,7 +646,6 @@ Uncertainty propagate(Problem& p, const Solved& s) {
   double dkt = 0, dknep = 0, dnu = 0, dkn = 0, dep = 0;
   double worst = 0;
   for (int c = 0; c < 4; ++c) {
-    if (!p.uses(c) && c != kE) continue;
     if (!p.uses(c)) continue;
     const Interpolated st = p.stats(c, s.u);
     const double sd = std::isfinite(st.sd) ? st.sd : 0;
