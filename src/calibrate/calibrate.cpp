@@ -209,6 +209,18 @@ class Problem {
     return c;
   }
 
+  // The column shift equivalent to one target tolerance (E, c: relative; nu: absolute).
+  double tolerance_shift(int c, const std::vector<double>& u) const {
+    const double v = g_.value(cols_[c], point(u));
+    switch (c) {
+      case kE: return t_.E ? t_.E->tolerance * std::abs(v) : 0;
+      case kNu: return t_.nu ? t_.nu->tolerance : 0;
+      case kCl: return t_.c_l ? t_.c_l->tolerance * std::abs(v) : 0;
+      case kCs: return t_.c_s ? t_.c_s->tolerance * std::abs(v) : 0;
+      default: return 0;
+    }
+  }
+
   // Interpolated statistics of a column at u (uncertainty).
   Interpolated stats(int c, const std::vector<double>& u) const { return g_.at(cols_[c], point(u)); }
   bool uses(int c) const { return use_[c]; }
@@ -631,11 +643,14 @@ Solved solve(const Problem& p) {
   return s;
 }
 
-Uncertainty propagate(Problem& p, const Solved& s) {
-  Uncertainty out;
-  if (p.dims() == 0) {
-    out.note = "no free parameter: kn from the scale targets alone";
-  }
+// The parameter shifts (added in quadrature over the columns) when each used column is shifted
+// by shift_of(c); `worst` is the largest move in scaled coordinates.
+struct Spread {
+  double kt = 0, knep = 0, nu_p = 0, kn_rel = 0, ep_rel = 0, worst = 0;
+};
+
+template <class F>
+Spread spread(Problem& p, const Solved& s, F shift_of) {
   const Candidate base = p.candidate(s.u);
   std::vector<int> mask;
   if (s.family) {
@@ -643,35 +658,48 @@ Uncertainty propagate(Problem& p, const Solved& s) {
   } else {
     for (std::size_t i = 0; i < p.dims(); ++i) mask.push_back(static_cast<int>(i));
   }
-  double dkt = 0, dknep = 0, dnu = 0, dkn = 0, dep = 0;
-  double worst = 0;
+  Spread out;
   for (int c = 0; c < 4; ++c) {
     if (!p.uses(c)) continue;
-    const Interpolated st = p.stats(c, s.u);
-    const double sd = std::isfinite(st.sd) ? st.sd : 0;
-    const double u = std::sqrt(sd * sd + st.loo_error * st.loo_error);
-    if (u == 0) continue;
+    const double u = shift_of(c);
+    if (!(u > 0)) continue;
     p.shift[c] = u;
     std::vector<double> moved = s.u;
     if (!mask.empty()) moved = run_cobyla(p, s.u, &mask).u;
     const Candidate c2 = p.candidate(moved);
     p.shift[c] = 0;
-    dkt += std::pow(c2.micro.kt_over_kn - base.micro.kt_over_kn, 2);
-    dknep += std::pow(c2.micro.kn_over_ep - base.micro.kn_over_ep, 2);
-    dnu += std::pow(c2.micro.nu_p - base.micro.nu_p, 2);
-    dkn += std::pow(c2.kn / base.kn - 1, 2);
-    if (base.ep > 0) dep += std::pow(c2.ep / base.ep - 1, 2);
-    for (std::size_t i = 0; i < moved.size(); ++i) worst = std::max(worst, std::abs(moved[i] - s.u[i]));
+    out.kt += std::pow(c2.micro.kt_over_kn - base.micro.kt_over_kn, 2);
+    out.knep += std::pow(c2.micro.kn_over_ep - base.micro.kn_over_ep, 2);
+    out.nu_p += std::pow(c2.micro.nu_p - base.micro.nu_p, 2);
+    out.kn_rel += std::pow(c2.kn / base.kn - 1, 2);
+    if (base.ep > 0) out.ep_rel += std::pow(c2.ep / base.ep - 1, 2);
+    for (std::size_t i = 0; i < moved.size(); ++i)
+      out.worst = std::max(out.worst, std::abs(moved[i] - s.u[i]));
   }
-  out.kt_over_kn = std::sqrt(dkt);
-  out.kn_over_ep = std::sqrt(dknep);
-  out.nu_p = std::sqrt(dnu);
-  out.kn_rel = std::sqrt(dkn);
-  out.ep_rel = std::sqrt(dep);
-  if (worst > 0.1) {
+  for (double* v : {&out.kt, &out.knep, &out.nu_p, &out.kn_rel, &out.ep_rel}) *v = std::sqrt(*v);
+  return out;
+}
+
+Uncertainty propagate(Problem& p, const Solved& s) {
+  Uncertainty out;
+  if (p.dims() == 0) out.note = "no free parameter: kn from the scale targets alone";
+  const Spread table = spread(p, s, [&](int c) {
+    const Interpolated st = p.stats(c, s.u);
+    const double sd = std::isfinite(st.sd) ? st.sd : 0;
+    return std::sqrt(sd * sd + st.loo_error * st.loo_error);
+  });
+  out.kt_over_kn = table.kt;
+  out.kn_over_ep = table.knep;
+  out.nu_p = table.nu_p;
+  out.kn_rel = table.kn_rel;
+  out.ep_rel = table.ep_rel;
+  const Spread tol = spread(p, s, [&](int c) { return p.tolerance_shift(c, s.u); });
+  out.tolerance_band = {tol.kt, tol.knep, tol.nu_p, tol.kn_rel, tol.ep_rel};
+  if (table.worst > 0.1) {
     out.ill_posed = true;
     out.note = "ill-posed: a one-sigma change of the table moves the answer by " +
-               num(std::round(worst * 100)) + " % of its axis range (the target depends weakly on it)";
+               num(std::round(table.worst * 100)) +
+               " % of its axis range (the target depends weakly on it)";
   } else if (out.note.empty()) {
     out.note = std::string("1 sigma from the table's realisation scatter (sd of one table-sized sample) "
                            "and interpolation (leave-one-out) error") +

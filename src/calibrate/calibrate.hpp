@@ -46,7 +46,9 @@
 // answer is re-solved (local polish from the answer) with each column shifted by
 // sqrt(sd^2 + loo^2), and the parameter shifts add in quadrature. For a family member, the
 // re-solve moves only the axis its root was found along. An answer whose shift exceeds 10 %
-// of its axis' range is flagged ill-posed (a flat Phi_nu).
+// of its axis' range is flagged ill-posed (a flat Phi_nu). The same re-solve with each target
+// shifted by its tolerance gives the tolerance band: how far the parameters may move while the
+// target is still reached.
 //
 // No global state: calibrate() is a pure function of its arguments.
 #include <optional>
@@ -95,6 +97,12 @@ struct Uncertainty {
   double kn_rel = 0, ep_rel = 0;                    ///< relative
   bool ill_posed = false;
   std::string note;  ///< why it is ill-posed, or what the numbers mean
+  /// How far the parameters may move while the target is still reached: the same re-solve with
+  /// each target shifted by its tolerance (quadrature). Any value within it reproduces the
+  /// target as well as the answer does.
+  struct Band {
+    double kt_over_kn = 0, kn_over_ep = 0, nu_p = 0, kn_rel = 0, ep_rel = 0;
+  } tolerance_band;
 };
 
 /// A reachable range of a quantity at the target's porosity.

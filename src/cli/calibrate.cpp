@@ -278,6 +278,12 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
     std::cout << ", kn/Ep = " << fmt("%.4g", c.micro.kn_over_ep) << " (Ep = " << fmt("%.5g", c.ep)
               << " Pa), nu_p = " << fmt("%.4f", c.micro.nu_p) << " (+-" << fmt("%.2g", u.nu_p) << ")";
   std::cout << ", rho_p = " << fmt("%.6g", r.rho_p) << " kg/m^3\n";
+  std::cout << "  within the target's tolerances: kt/kn +-" << fmt("%.2g", u.tolerance_band.kt_over_kn)
+            << ", kn +-" << fmt("%.2g", 100 * u.tolerance_band.kn_rel) << " %";
+  if (r.model == Model::ddem)
+    std::cout << ", kn/Ep +-" << fmt("%.2g", u.tolerance_band.kn_over_ep) << ", nu_p +-"
+              << fmt("%.2g", u.tolerance_band.nu_p);
+  std::cout << "\n";
   if (u.ill_posed) std::cout << "  warning: " << u.note << "\n";
   std::cout << "  predicted: E = " << fmt("%.5g", r.predicted.E_plane_strain) << " Pa, nu = "
             << fmt("%.4f", r.predicted.nu_plane_strain) << " (plane strain); E = "

@@ -184,6 +184,10 @@ TEST_CASE("calibrate: DEM round trip in both readings recovers kt/kn and kn with
     // time for an honest estimate; the fresh sample's seed is fixed, so the test is repeatable).
     CHECK(std::abs(r.answer.micro.kt_over_kn - truth.kt_over_kn) <= 3 * r.uncertainty.kt_over_kn);
     CHECK(std::abs(r.answer.kn / kn - 1) <= 3 * r.uncertainty.kn_rel);
+    // The tolerance band of targets given to 1e-4 is narrower than the table's own uncertainty
+    // (sd of nu of the 400-disc cells is ~1e-3), and not zero.
+    CHECK(r.uncertainty.tolerance_band.kt_over_kn > 0);
+    CHECK(r.uncertainty.tolerance_band.kt_over_kn < r.uncertainty.kt_over_kn);
     // Both readings of the prediction describe the same 2D material (design.md §1).
     const PlaneReadings pr = plane_readings(r.predicted.E_plane_stress, r.predicted.nu_plane_stress);
     // The two readings' columns are exact transforms of each other at the nodes but are
