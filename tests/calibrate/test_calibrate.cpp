@@ -259,6 +259,38 @@ TEST_CASE("calibrate: DDEM round trip with kt/kn and nu_p known recovers kn/Ep")
   }
 }
 
+TEST_CASE("calibrate: DDEM with Ep known (a nonlinear equality: kn depends on the rest) recovers nu_p and kn/Ep") {
+  const GridInterpolator g(ddem_table());
+  CalibrationTables tabs{nullptr, &g, "", "ddem-table"};
+  MicroParameters truth;
+  truth.kt_over_kn = 0.5;
+  truth.kn_over_ep = 0.5;
+  truth.nu_p = 0.4;
+  const double kn = 2e10, porosity = 0.1, ep = kn / truth.kn_over_ep;
+  const ElasticConstants ec = simulate(truth, kn, porosity, 999);
+  CalibrationTarget t = target_from(ec, Plane::plane_strain, porosity);
+  t.model = ModelChoice::ddem;
+  t.kt_over_kn.fixed = truth.kt_over_kn;
+  t.ep.fixed = ep;
+  const CalibrationResult r = calibrate(t, tabs);
+  INFO("kn/Ep " << r.answer.micro.kn_over_ep << " +- " << r.uncertainty.kn_over_ep << ", nu_p "
+                << r.answer.micro.nu_p << " +- " << r.uncertainty.nu_p << ", Ep " << r.answer.ep);
+  REQUIRE(r.feasible);
+  CHECK_FALSE(r.under_determined);
+  // The equality holds to its stated tolerance (1e-6 relative in Ep).
+  CHECK(std::abs(r.answer.ep / ep - 1) <= 1e-6);
+  CHECK(r.answer.max_residual <= 1);
+  CHECK(std::abs(r.answer.micro.nu_p - truth.nu_p) <= 3 * r.uncertainty.nu_p + 1e-9);
+  CHECK(std::abs(r.answer.micro.kn_over_ep - truth.kn_over_ep) <= 3 * r.uncertainty.kn_over_ep + 1e-9);
+  // A bound instead: Ep at least twice the truth excludes it; the answer (or, if no answer
+  // reaches the target, the best fit) respects the bound.
+  t.ep = KnownParameter{};
+  t.ep.min = 2 * ep;
+  const CalibrationResult b = calibrate(t, tabs);
+  INFO("bounded: feasible " << b.feasible << ", Ep " << b.answer.ep);
+  CHECK(b.answer.ep >= 2 * ep * (1 - 1e-8));
+}
+
 TEST_CASE("calibrate: an under-determined DDEM target (E and nu only) reports a family containing the true point") {
   const GridInterpolator g(ddem_table());
   CalibrationTables tabs{nullptr, &g, "", "ddem-table"};
