@@ -519,6 +519,7 @@ Solved solve(const Problem& p) {
   const std::size_t d = p.dims();
   if (d == 0) {
     s.u = {};
+    s.attempt.reachable = reachable(p, {s.u});  // one point: min = max
     s.attempt.best = p.candidate(s.u);
     s.attempt.feasible = p.reaches(p.eval(s.u));
     return s;
