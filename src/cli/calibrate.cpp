@@ -147,8 +147,7 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
   std::vector<std::string> inputs = {args.target};
   LoadedTable dem, ddem;
   std::vector<std::string> notes;
-  for (const bool is_dem : {true, false}) {
-    if ((is_dem && !want_dem) || (!is_dem && !want_ddem)) continue;
+  auto load = [&](bool is_dem) {
     LoadedTable& lt = is_dem ? dem : ddem;
     const std::string name = is_dem ? "phi-dem" : "phi-ddem";
     const std::string path = dir + "/" + name + ".json";
@@ -158,7 +157,7 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
         throw InputError(path + ": no such table (model " + std::string(to_string(t.model)) +
                          " needs it; give --tables DIR)");
       notes.push_back("no " + name + ".json in " + dir + ": that model is not tried");
-      continue;
+      return;
     }
     Table table = read_table(path);
     std::string source = path;
@@ -179,7 +178,7 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
             (!is_dem && !want_dem))
           throw InputError(in.path + ": " + msg);
         notes.push_back(name + ": " + msg + "; that model is not tried");
-        continue;
+        return;
       }
       const std::string cache = args.out + "/tables";
       std::error_code mk;
@@ -207,24 +206,39 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
     lt.table = std::move(table);
     lt.source = source;
     lt.grid = std::make_unique<GridInterpolator>(lt.table);
+  };
+  // auto: the DDEM table is read (or computed) only when DEM does not reach the target.
+  const bool ddem_only = !t.ep.free() || !t.nu_p.free() ||
+                         (t.kn_over_ep.fixed && *t.kn_over_ep.fixed > 0) ||
+                         (t.kn_over_ep.min && *t.kn_over_ep.min > 0);
+  double inversion_seconds = 0;
+  auto run = [&]() {
+    // One packing family per calibration (design.md §6): never mix.
+    if (dem.grid && ddem.grid) {
+      const PackingFamily a = packing_family(dem.table), b = packing_family(ddem.table);
+      if (a.rmin != b.rmin || a.rmax != b.rmax || a.bond_tolerance_rmin != b.bond_tolerance_rmin)
+        throw InputError(dem.source + " and " + ddem.source +
+                         ": tables of different packing families (radii or bond tolerance differ)");
+    }
+    CalibrationTables tabs;
+    tabs.dem = dem.grid.get();
+    tabs.ddem = ddem.grid.get();
+    tabs.dem_source = dem.source;
+    tabs.ddem_source = ddem.source;
+    const auto t_inv = Clock::now();
+    CalibrationResult res = ddem::calibrate(t, tabs);
+    inversion_seconds += since(t_inv);
+    return res;
+  };
+  if (want_dem && !(t.model == ModelChoice::automatic && ddem_only)) load(true);
+  std::optional<CalibrationResult> result;
+  if (t.model == ModelChoice::automatic && dem.grid && !ddem_only) result = run();
+  if (!result || (!result->feasible && want_ddem)) {
+    if (want_ddem) load(false);
+    result = run();
   }
-  // One packing family per calibration (design.md §6): never mix.
-  if (dem.grid && ddem.grid) {
-    const PackingFamily a = packing_family(dem.table), b = packing_family(ddem.table);
-    if (a.rmin != b.rmin || a.rmax != b.rmax || a.bond_tolerance_rmin != b.bond_tolerance_rmin)
-      throw InputError(dem.source + " and " + ddem.source +
-                       ": tables of different packing families (radii or bond tolerance differ)");
-  }
-  const double tables_seconds = since(t_tables);
-
-  CalibrationTables tabs;
-  tabs.dem = dem.grid.get();
-  tabs.ddem = ddem.grid.get();
-  tabs.dem_source = dem.source;
-  tabs.ddem_source = ddem.source;
-  const auto t_inv = Clock::now();
-  const CalibrationResult r = ddem::calibrate(t, tabs);
-  const double inversion_seconds = since(t_inv);
+  const CalibrationResult& r = *result;
+  const double tables_seconds = since(t_tables) - inversion_seconds;
   const json prov = provenance(command, {{"target", args.target}, {"files", file_fingerprints(inputs)}});
 
   json marker = {{"ddem_calibration_folder", 1}, {"target_file", args.target}, {"target", in.resolved},
