@@ -72,6 +72,10 @@ struct CalibrationTarget {
   std::optional<double> bulk_density, particle_density;  ///< exactly one
   double porosity = 0.1013;
   std::optional<CustomFamily> custom_family;  ///< none: the shipped tables' family
+  /// A given sample (a file, path as io/ resolved it): its own table points are computed on it
+  /// (one realisation; static periodic homogenisation if it is periodic in x and y, else the
+  /// strip's moduli); the porosity must be the file's. Empty: a generated packing.
+  std::string sample_file;
   KnownParameter kt_over_kn, kn_over_ep, ep, nu_p;
   VerificationSettings verification;
 

@@ -29,6 +29,7 @@
 #include "io/output_dir.hpp"
 #include "io/progress.hpp"
 #include "io/provenance.hpp"
+#include "io/sample_json.hpp"
 #include "io/study_folder.hpp"
 #include "io/target_json.hpp"
 
@@ -161,18 +162,40 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
     }
     Table table = read_table(path);
     std::string source = path;
-    if (t.custom_family || !covers(table, t.porosity)) {
+    const bool given = !t.sample_file.empty();
+    if (t.custom_family || given || !covers(table, t.porosity)) {
       const StudySpec spec = missing_points_study(table, t.porosity, t.custom_family);
-      const std::size_t points =
-          static_cast<std::size_t>(study_work(spec) / static_cast<double>(spec.sample.n_particles));
-      const std::string why = t.custom_family ? "the target's own packing family"
-                                              : "porosity " + num(t.porosity) + " outside " + path;
-      if (study_work(spec) > kMaxMissingWork) {
+      const std::string why = given ? "the given sample " + t.sample_file
+                              : t.custom_family ? "the target's own packing family"
+                                                : "porosity " + num(t.porosity) + " outside " + path;
+      const std::string cache = args.out + "/tables";
+      const std::string tag = given ? "-sample-" + fs::path(t.sample_file).stem().string()
+                                    : "-porosity-" + num(t.porosity);
+      const std::string sdir = cache + "/" + name + tag;
+      const std::string sfile = cache + "/" + name + tag + ".study.json";
+      json doc = study_doc(spec, "Table points computed by ddem calibrate for " + in.path + ": " + why);
+      std::size_t discs = spec.sample.n_particles;
+      if (given) {
+        // The given sample's own points: one realisation, no porosity axis (it is the file's).
+        const Sample sample = read_sample_json(t.sample_file);
+        const double n = compute_stats(sample).porosity;
+        if (std::abs(n - t.porosity) > 1e-3)
+          throw InputError(in.path + ": /porosity = " + num(t.porosity) + ": the sample file " +
+                           t.sample_file + " has porosity " + num(n));
+        doc["sample"] = {{"file", t.sample_file}};
+        doc["experiment"] = sample.box.periodic_x && sample.box.periodic_y ? "elastic" : "strip";
+        doc["axes"].erase("porosity");
+        doc["realisations"] = 1;
+        discs = sample.size();
+      }
+      const StudyInput study = study_from_json(doc, sfile, cache);
+      const std::size_t points = study.points.size();
+      if (static_cast<double>(points) * static_cast<double>(discs) > kMaxMissingWork) {
         const std::string msg = why + " needs " + std::to_string(points) + " table points of " +
-                                std::to_string(spec.sample.n_particles) +
+                                std::to_string(discs) +
                                 " discs: more than ddem calibrate computes on its own (" +
                                 num(kMaxMissingWork) + " point-discs); run them with ddem study "
-                                "(a study like studies/tables/" + name + ".json at this porosity) and "
+                                "(a study like studies/tables/" + name + ".json for this sample) and "
                                 "give its table with --tables";
         if ((is_dem && t.model == ModelChoice::dem) || (!is_dem && t.model == ModelChoice::ddem) ||
             (!is_dem && !want_dem))
@@ -180,17 +203,12 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
         notes.push_back(name + ": " + msg + "; that model is not tried");
         return;
       }
-      const std::string cache = args.out + "/tables";
       std::error_code mk;
       fs::create_directories(cache, mk);
-      const std::string sdir = cache + "/" + name + "-porosity-" + num(t.porosity);
-      const std::string sfile = cache + "/" + name + "-porosity-" + num(t.porosity) + ".study.json";
-      const json doc = study_doc(spec, "Table points computed by ddem calibrate for " + in.path + ": " + why);
       write_text_file(sfile, doc.dump(2) + "\n");
       if (!args.quiet)
         std::cerr << program << ": " << why << ": computing " << points << " table points of "
-                  << spec.sample.n_particles << " discs into " << sdir << "\n";
-      const StudyInput study = study_from_json(doc, sfile, cache);
+                  << discs << " discs into " << sdir << "\n";
       StudyRunOptions o;
       o.runner.jobs = args.jobs;
       o.quiet = args.quiet;
@@ -269,7 +287,11 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
   fs::remove(fs::path(args.out) / "infeasible.json", ec);
 
   std::optional<Verification> v;
-  const bool run_verify = t.verification.enabled && !args.no_verify;
+  // Verification needs fresh packings of a family; a given sample has none.
+  const bool run_verify = t.verification.enabled && !args.no_verify && t.sample_file.empty();
+  if (!t.sample_file.empty() && t.verification.enabled && !args.no_verify && !args.quiet)
+    std::cerr << program << ": no verification: a given sample has no fresh realisations to "
+                 "verify on (its table points are its own)\n";
   const PackingFamily family = packing_family(r.model == Model::dem ? dem.table : ddem.table);
   if (run_verify) v = verify(t, r, family, args.jobs, args.quiet);
 

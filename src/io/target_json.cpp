@@ -1,6 +1,7 @@
 #include "io/target_json.hpp"
 
 #include <cmath>
+#include <filesystem>
 
 #include "core/error.hpp"
 #include "io/json_file.hpp"
@@ -11,6 +12,7 @@ namespace ddem {
 namespace {
 
 using nlohmann::json;
+namespace fs = std::filesystem;
 
 json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
@@ -107,7 +109,11 @@ TargetInput target_from_json(const json& raw, const std::string& file) {
   if (j["density"].contains("bulk")) t.bulk_density = j["density"]["bulk"].get<double>();
   if (j["density"].contains("particle")) t.particle_density = j["density"]["particle"].get<double>();
   t.porosity = j["porosity"];
-  if (j.contains("sample")) {
+  if (j.contains("sample") && j["sample"].contains("file")) {
+    fs::path f = j["sample"]["file"].get<std::string>();
+    if (f.is_relative()) f = fs::absolute(fs::path(file).parent_path() / f);
+    t.sample_file = f.lexically_normal().string();
+  } else if (j.contains("sample")) {
     const json& c = j["sample"]["random_cell"];
     CustomFamily f;
     f.rmin = c["rmin"];

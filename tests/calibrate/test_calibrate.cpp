@@ -23,6 +23,7 @@
 #include "core/error.hpp"
 #include "experiment/elastic_constants.hpp"
 #include "io/provenance.hpp"
+#include "io/sample_json.hpp"
 #include "io/study_json.hpp"
 #include "io/target_json.hpp"
 #include "sample/sample_spec.hpp"
@@ -495,5 +496,36 @@ TEST_CASE("calibrate: a porosity outside the table is computed with the runner, 
   const auto jb = nlohmann::json::parse(slurp(d + "/out/calibrated.json"));
   CHECK(jb["micro"] == j["micro"]);
   CHECK(jb["verification"].is_null());
+  fs::remove_all(d);
+}
+
+TEST_CASE("calibrate: a given sample file gets its own table points and gives back its parameters") {
+  const std::string d = scratch("file");
+  // The seed strip's own moduli at kt/kn = 0.35 (a node of the test table's kt/kn grid, which
+  // the computed points share): PCHIP passes through its nodes, so the inversion must return
+  // kt/kn = 0.35 and kn to the polish's tolerance, not merely within the scatter.
+  const std::string file = std::string(DDEM_DATA_DIR) + "/seed682.json";
+  const Sample seed = read_sample_json(file);
+  MicroParameters m;
+  m.kt_over_kn = 0.35;
+  const double kn = 2e10;
+  const StripModuli sm = strip_moduli(seed, to_material(m, kn, 2000));
+  const double n = compute_stats(seed).porosity;
+  nlohmann::json target = {{"model", "dem"},
+                           {"E", sm.isotropic.plane_strain.E},
+                           {"E_tolerance", 1e-6},
+                           {"nu", sm.isotropic.plane_strain.nu},
+                           {"nu_tolerance", 1e-6},
+                           {"density", {{"particle", 2000}}},
+                           {"porosity", n},
+                           {"sample", {{"file", file}}}};
+  write(d + "/target.json", target.dump());
+  const Run r = run_cli(d + "/target.json -o " + d + "/out --tables " + d + "/tables -q", d);
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  const auto j = nlohmann::json::parse(slurp(d + "/out/calibrated.json"));
+  CHECK(j["micro"]["kt_over_kn"]["value"].get<double>() == Approx(0.35).margin(1e-4));
+  CHECK(j["micro"]["kn"]["value"].get<double>() == Approx(kn).epsilon(1e-4));
+  CHECK(j["verification"].is_null());  // a given sample has no fresh realisations
   fs::remove_all(d);
 }
