@@ -49,8 +49,8 @@ std::string fmt(const char* f, double v) {
   return buf;
 }
 
-// Creates DIR or checks that ddem calibrate made it.
-void claim_folder(const std::string& dir) {
+// Checks that DIR is new or made by ddem calibrate; with `create`, creates a new one.
+void claim_folder(const std::string& dir, bool create) {
   std::error_code ec;
   if (fs::exists(dir, ec)) {
     if (!fs::is_directory(dir, ec)) throw InputError(dir + ": exists and is not a folder; give -o a new folder");
@@ -70,7 +70,8 @@ void claim_folder(const std::string& dir) {
   const fs::path parent = fs::path(dir).parent_path();
   if (!parent.empty() && !fs::is_directory(parent, ec))
     throw InputError(dir + ": its parent folder " + parent.string() + " does not exist");
-  if (!fs::create_directory(dir, ec)) throw InputError(dir + ": cannot create the folder: " + ec.message());
+  if (create && !fs::create_directory(dir, ec))
+    throw InputError(dir + ": cannot create the folder: " + ec.message());
 }
 
 std::string num(double v) {
@@ -136,10 +137,20 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
   const TargetInput in = read_target(args.target);
   const CalibrationTarget& t = in.target;
   if (args.out.empty()) throw InputError(program + ": give -o DIR (the output folder)");
-  claim_folder(args.out);
+  claim_folder(args.out, false);  // refused early; created only when something is written
   const std::string command = program + " " + args.target + " -o " + args.out +
                               (args.tables.empty() ? "" : " --tables " + args.tables) +
                               (args.no_verify ? " --no-verify" : "");
+
+  // The folder is created, and marked as ddem's (target.json), before the first file in it.
+  bool claimed = false;
+  auto ensure_folder = [&]() {
+    if (claimed) return;
+    claim_folder(args.out, true);
+    const json marker = {{"ddem_calibration_folder", 1}, {"target_file", args.target}, {"target", in.resolved}};
+    write_text_file(args.out + "/target.json", marker.dump(2) + "\n");
+    claimed = true;
+  };
 
   // The tables: shipped (or --tables), or computed for a porosity outside them / a custom family.
   const auto t_tables = Clock::now();
@@ -203,6 +214,7 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
         notes.push_back(name + ": " + msg + "; that model is not tried");
         return;
       }
+      ensure_folder();
       std::error_code mk;
       fs::create_directories(cache, mk);
       write_text_file(sfile, doc.dump(2) + "\n");
@@ -259,6 +271,7 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
   const double tables_seconds = since(t_tables) - inversion_seconds;
   const json prov = provenance(command, {{"target", args.target}, {"files", file_fingerprints(inputs)}});
 
+  ensure_folder();
   json marker = {{"ddem_calibration_folder", 1}, {"target_file", args.target}, {"target", in.resolved},
                  {"provenance", prov}};
   write_text_file(args.out + "/target.json", marker.dump(2) + "\n");

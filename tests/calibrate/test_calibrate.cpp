@@ -421,7 +421,7 @@ TEST_CASE("calibrate: bad targets give one line per problem and exit 2") {
       INFO("expected once: " << e);
       CHECK(n == 1);
     }
-    CHECK_FALSE(fs::exists(d + "/out" + std::to_string(k) + "/calibrated.json"));
+    CHECK_FALSE(fs::exists(d + "/out" + std::to_string(k)));  // nothing written
   }
   fs::remove_all(d);
 }
