@@ -426,7 +426,7 @@ TEST_CASE("calibrate: bad targets give one line per problem and exit 2") {
   fs::remove_all(d);
 }
 
-TEST_CASE("calibrate: the command writes calibrated.json and a scene; a rerun gives the same answer") {
+TEST_CASE("calibrate: the command writes calibrated.json and a scene, and a rerun gives the same answer") {
   const std::string d = scratch("cli");
   write(d + "/target.json", R"({"E": 1.5e10, "nu": 0.2, "density": {"bulk": 2300}, "porosity": 0.1,
                                 "verification": {"enabled": false}})");
