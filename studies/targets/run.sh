@@ -7,16 +7,16 @@
 #   verified by direct simulation (static cells and wave tests), with the time of each stage.
 # Run:    bash studies/targets/run.sh   (after the build; uses the shipped tables in results/tables,
 #         or the folder given as first argument)
-# Writes: build/calibrate/<target>/ (calibrated.json, scene.json, target.json; infeasible.json for
+# Writes: results/calibrate/<target>/ (calibrated.json, scene.json, target.json; infeasible.json for
 #         the infeasible one) and prints each summary.
 set -uo pipefail
 cd "$(dirname "$0")/../.."
 tables=()
 [ $# -ge 1 ] && tables=(--tables "$1")
-mkdir -p build/calibrate
+mkdir -p results/calibrate
 for t in sandstone seed-material ddem-nu035 wave-speeds infeasible; do
   echo "== $t"
-  ./build/src/ddem-calibrate "studies/targets/$t.json" -o "build/calibrate/$t" "${tables[@]}"
+  ./build/src/ddem-calibrate "studies/targets/$t.json" -o "results/calibrate/$t" "${tables[@]}"
   code=$?
   expected=0
   [ "$t" = infeasible ] && expected=4
