@@ -61,6 +61,18 @@ struct Eval {
   double phi[4] = {0, 0, 0, 0};
 };
 
+// The wave speeds over sqrt(kn / rho) of the isotropic projection, exact functions of its E and
+// nu in the plane-strain reading:
+//   c_l^2 rho / kn = Phi_E (1 - Phi_nu) / ((1 + Phi_nu)(1 - 2 Phi_nu)),
+//   c_s^2 rho / kn = Phi_E / (2 (1 + Phi_nu)).
+// They are derived from the interpolated Phi_E, Phi_nu rather than interpolated on their own:
+// the held-out check of the DDEM table (results/tables/) finds c_l's own interpolation off by up
+// to 4 % where nu_p -> 0.5 and the particles are soft, Phi_E and Phi_nu by < 0.3 %.
+double speed_over_sqrt_kn_rho(bool longitudinal, double phi_E, double phi_nu) {
+  return longitudinal ? std::sqrt(phi_E * (1 - phi_nu) / ((1 + phi_nu) * (1 - 2 * phi_nu)))
+                      : std::sqrt(phi_E / (2 * (1 + phi_nu)));
+}
+
 // A shape quantity (independent of kn): for residual roots and reachable ranges.
 struct Shape {
   std::string name;
@@ -80,6 +92,10 @@ class Problem {
       if (cols_[c] < 0)
         throw InputError(source_ + ": not a table of elastic constants (no column " + names[c] + ")");
     }
+    strain_E_ = g.table().column("phi_E_plane_strain");
+    strain_nu_ = g.table().column("phi_nu_plane_strain");
+    if (strain_E_ < 0 || strain_nu_ < 0)
+      throw InputError(source_ + ": not a table of elastic constants (no plane-strain E, nu)");
     use_[kE] = t.E.has_value();
     use_[kNu] = t.nu.has_value();
     use_[kCl] = t.c_l.has_value();
@@ -124,7 +140,7 @@ class Problem {
     const std::vector<double> x = point(u);
     Eval e;
     for (int c = 0; c < 4; ++c)
-      if (use_[c] || c == kE) e.phi[c] = g_.value(cols_[c], x) + shift[c];
+      if (use_[c] || c == kE) e.phi[c] = column(c, x) + shift[c];
     // kn: weighted least squares in log kn of the scale targets (see the header).
     double sw = 0, swl = 0;
     if (use_[kE] && e.phi[kE] > 0) {
@@ -185,7 +201,7 @@ class Problem {
   }
   double shape_value(std::size_t s, const std::vector<double>& u) const {
     const std::vector<double> x = point(u);
-    auto v = [&](int c) { return g_.value(cols_[c], x) + shift[c]; };
+    auto v = [&](int c) { return column(c, x) + shift[c]; };
     const std::string& n = shapes_[s].name;
     if (n.rfind("nu", 0) == 0) return v(kNu);
     if (n == "c_l / c_s") return v(kCl) / v(kCs);
@@ -211,7 +227,7 @@ class Problem {
 
   // The column shift equivalent to one target tolerance (E, c: relative; nu: absolute).
   double tolerance_shift(int c, const std::vector<double>& u) const {
-    const double v = g_.value(cols_[c], point(u));
+    const double v = column(c, point(u));
     switch (c) {
       case kE: return t_.E ? t_.E->tolerance * std::abs(v) : 0;
       case kNu: return t_.nu ? t_.nu->tolerance : 0;
@@ -221,7 +237,15 @@ class Problem {
     }
   }
 
-  // Interpolated statistics of a column at u (uncertainty).
+  // The value of quantity c at grid point x (wave speeds: see speed_over_sqrt_kn_rho).
+  double column(int c, const std::vector<double>& x) const {
+    if (c == kE || c == kNu) return g_.value(cols_[c], x);
+    return speed_over_sqrt_kn_rho(c == kCl, g_.value(strain_E_, x), g_.value(strain_nu_, x));
+  }
+
+  // Interpolated statistics of a column at u (uncertainty). For the wave speeds, the table's own
+  // speed columns: their realisation scatter is the speeds', and their leave-one-out error bounds
+  // that of the derived value.
   Interpolated stats(int c, const std::vector<double>& u) const { return g_.at(cols_[c], point(u)); }
   bool uses(int c) const { return use_[c]; }
 
@@ -350,6 +374,7 @@ class Problem {
   Model model_;
   std::string source_;
   int cols_[4] = {-1, -1, -1, -1};
+  int strain_E_ = -1, strain_nu_ = -1;
   bool use_[4] = {false, false, false, false};
   double rho_ = 0;
   std::vector<double> base_;
@@ -779,8 +804,8 @@ Prediction predict(const GridInterpolator& g, const MicroParameters& micro, doub
   p.E_plane_stress = kn * col("phi_E_plane_stress");
   p.nu_plane_stress = col("phi_nu_plane_stress");
   const double scale = std::sqrt(kn / rho);
-  p.c_l = scale * col("c_l_over_sqrt_kn_rho");
-  p.c_s = scale * col("c_s_over_sqrt_kn_rho");
+  p.c_l = scale * speed_over_sqrt_kn_rho(true, p.E_plane_strain / kn, p.nu_plane_strain);
+  p.c_s = scale * speed_over_sqrt_kn_rho(false, p.E_plane_strain / kn, p.nu_plane_strain);
   return p;
 }
 

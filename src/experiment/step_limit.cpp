@@ -56,8 +56,9 @@ StepLimit measure_step_limit(const Sample& sample, const Material& material,
     out.dt_cr = critical_time_step(s).dt_cr;
   }
   out.stable_at_default = stable_at(sample, material, options.default_safety, options);
+  out.stable_just_below = stable_at(sample, material, kJustBelow, options);
   double lo = options.lo, hi = options.hi;
-  out.runs = 1;
+  out.runs = 2;
   if (stable_at(sample, material, hi, options)) {
     out.capped = true;
     out.measured_over_reported = hi;
@@ -76,7 +77,7 @@ StepLimit measure_step_limit(const Sample& sample, const Material& material,
     (stable_at(sample, material, mid, options) ? lo : hi) = mid;
     ++out.runs;
   }
-  out.measured_over_reported = lo;
+  out.measured_over_reported = std::sqrt(lo * hi);
   return out;
 }
 

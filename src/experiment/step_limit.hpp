@@ -28,16 +28,23 @@ struct StepLimitOptions {
 
 struct StepLimit {
   double dt_cr = 0;               ///< reported critical step (s)
-  double measured_over_reported = 0;  ///< largest stable dt / dt_cr (lower end of the bracket)
+  /// The measured limit over dt_cr: the middle of the final bisection bracket (its relative
+  /// width is `rel`; lo, hi when the limit lies outside the search range).
+  double measured_over_reported = 0;
   bool capped = false;            ///< stable up to `hi`
   bool unstable_below = false;    ///< unstable at `lo` already
   bool stable_at_default = false; ///< a run at default_safety x dt_cr stays bounded
+  /// A run at kJustBelow x dt_cr stays bounded: the reported dt_cr is not above the limit (to
+  /// within 1 - kJustBelow). At exactly the limit the marginal mode grows linearly, so the test
+  /// sits just below it.
+  bool stable_just_below = false;
   int runs = 0;
 };
 
 /// An energy growth beyond this factor is instability (a bounded linear response keeps the
 /// energy of its initial perturbation).
 constexpr double kUnstableGrowth = 1e4;
+constexpr double kJustBelow = 0.999;
 
 /// Whether a perturbation of `sample` stays bounded at dt = factor x dt_cr.
 bool stable_at(const Sample& sample, const Material& material, double factor,

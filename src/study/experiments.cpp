@@ -103,10 +103,11 @@ std::vector<Column> make_stability_columns() {
 std::vector<Column> make_step_limit_columns() {
   std::vector<Column> c = {
       {"dt_cr", "critical time step ddem reports for the sample (s)"},
-      {"measured_over_reported", "largest stable dt / dt_cr, measured (>= 1: dt_cr is safe)"},
+      {"measured_over_reported", "largest stable dt / dt_cr, measured to 0.1 % (>= 1: dt_cr is safe)"},
       {"capped", "1: stable up to the search's upper end (2 dt_cr)"},
       {"unstable_below", "1: unstable already at 0.25 dt_cr (e.g. the lagged scheme)"},
       {"stable_at_default", "1: a run at the default safety 0.8 stays bounded"},
+      {"stable_just_below", "1: a run at 0.999 dt_cr stays bounded (dt_cr is not above the limit)"},
       {"runs", "stability runs of the bisection"}};
   append(c, {{"porosity", "1 - sum(pi r^2) / box area of the built sample"},
              {"Z", "mean coordination number 2 bonds / particles"},
@@ -202,7 +203,7 @@ std::vector<double> step_limit_values(const Point& p, const Sample& s) {
   const StepLimit l = measure_step_limit(s, p.material);
   std::vector<double> v = {l.dt_cr, l.measured_over_reported, l.capped ? 1.0 : 0.0,
                            l.unstable_below ? 1.0 : 0.0, l.stable_at_default ? 1.0 : 0.0,
-                           static_cast<double>(l.runs)};
+                           l.stable_just_below ? 1.0 : 0.0, static_cast<double>(l.runs)};
   push(v, sample_values(s));
   return v;
 }
