@@ -358,7 +358,9 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
   if (v) std::cout << "  verification: " << v->verdict << "\n";
   else std::cout << "  verification: not run\n";
   std::cout << "  scene: " << args.out << "/scene.json (ddem run " << args.out << "/scene.json -o DIR)\n";
-  return kExitOk;
+  // The answer is written either way (calibrated.json records the verdict); the exit code says
+  // whether the direct simulation confirmed it, so a script cannot miss a failed check.
+  return v && !v->pass ? kExitVerificationFailed : kExitOk;
 }
 
 CLI::App* add_calibrate_options(CLI::App& sub, CalibrateArgs& args) {

@@ -13,6 +13,9 @@ constexpr int kExitInput = 2;
 constexpr int kExitNumerical = 3;
 constexpr int kExitInfeasible = 4;  ///< calibration: no model reaches the target
 constexpr int kExitPointsFailed = 5;  ///< a study finished, but some of its points failed
+/// calibration: the answer is written, but the verification by direct simulation missed the
+/// target's tolerances (the verdict line and calibrated.json say which check).
+constexpr int kExitVerificationFailed = 6;
 
 struct RunArgs {
   std::string scene;

@@ -2,7 +2,8 @@
 //
 // Exit codes (documented in README.md):
 //   0 success, 1 internal error (a bug: please report), 2 invalid input, 3 numerical failure,
-//   4 calibration: no model reaches the target, 5 some points of a study failed.
+//   4 calibration: no model reaches the target, 5 some points of a study failed, 6 calibration:
+//   the verification by direct simulation missed the target.
 #include <CLI/CLI.hpp>
 #include <filesystem>
 #include <iostream>
