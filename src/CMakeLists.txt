@@ -47,7 +47,7 @@ target_sources(ddem PRIVATE ${cli_sources})
 target_link_libraries(ddem PRIVATE ddem_io CLI11::CLI11)
 ddem_settings(ddem)
 # ddem-calibrate: the calibration command as an executable of its own (same code as ddem calibrate).
-add_executable(ddem-calibrate cli/ddem-calibrate/main.cpp cli/calibrate.cpp)
+add_executable(ddem-calibrate cli/ddem-calibrate/main.cpp cli/calibrate.cpp cli/exit_codes.cpp)
 target_link_libraries(ddem-calibrate PRIVATE ddem_io CLI11::CLI11)
 ddem_settings(ddem-calibrate)
 install(TARGETS ddem ddem-calibrate RUNTIME DESTINATION bin)

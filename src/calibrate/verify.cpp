@@ -16,26 +16,10 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// Collects the outcomes of run_points by point index.
-class Collect : public PointSink {
- public:
-  explicit Collect(std::size_t n) : rows(n) {}
-  void record(const Point& p, const std::string& key, const PointOutcome& o) override {
-    std::lock_guard<std::mutex> lock(m_);
-    rows[p.index] = PointRow{key, p.coords, o.ok, o.reason, o.values, o.seconds};
-  }
-  std::vector<PointRow> rows;
-
- private:
-  std::mutex m_;
-};
-
 std::vector<PointRow> run_all(const std::vector<Point>& pts, unsigned jobs) {
-  Collect sink(pts.size());
   RunnerOptions o;
   o.jobs = jobs;
-  run_points(pts, {}, sink, o);
-  return sink.rows;
+  return run_points_in_memory(pts, o);
 }
 
 double value(const std::vector<Column>& cols, const PointRow& r, const std::string& name) {

@@ -2,6 +2,7 @@
 // Subcommands of the ddem executable: each registers its options into an args struct owned by
 // main() and runs from it.
 #include <CLI/CLI.hpp>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,10 @@ constexpr int kExitPointsFailed = 5;  ///< a study finished, but some of its poi
 /// calibration: the answer is written, but the verification by direct simulation missed the
 /// target's tolerances (the verdict line and calibrated.json say which check).
 constexpr int kExitVerificationFailed = 6;
+
+/// Runs a command and maps its errors to the exit codes above (one line per input problem on
+/// stderr): the one place that decides them, for every executable.
+int run_command(const std::function<int()>& command);
 
 struct RunArgs {
   std::string scene;

@@ -5,7 +5,6 @@
 //   4 calibration: no model reaches the target, 5 some points of a study failed, 6 calibration:
 //   the verification by direct simulation missed the target.
 #include <CLI/CLI.hpp>
-#include <filesystem>
 #include <iostream>
 
 #include "cli/commands.hpp"
@@ -42,7 +41,7 @@ int dispatch(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? 0 : ddem::cli::kExitInput;
   }
-  try {
+  return ddem::cli::run_command([&] {
     if (run->parsed()) return ddem::cli::run(run_args);
     if (sample->parsed()) return ddem::cli::sample(sample_args);
     if (elastic->parsed()) return ddem::cli::elastic(elastic_args);
@@ -57,20 +56,7 @@ int dispatch(int argc, char** argv) {
     if (table->parsed()) return ddem::cli::table_query(table_args);
     if (calibrate->parsed()) return ddem::cli::calibrate(calibrate_args, "ddem calibrate");
     return ddem::cli::kExitInternal;
-  } catch (const ddem::InputError& e) {
-    for (const auto& line : e.problems()) std::cerr << line << "\n";
-    return ddem::cli::kExitInput;
-  } catch (const std::filesystem::filesystem_error& e) {
-    // The environment (a path that cannot be read, created or written): input, with the OS reason.
-    std::cerr << e.what() << "\n";
-    return ddem::cli::kExitInput;
-  } catch (const ddem::NumericalError& e) {
-    std::cerr << "numerical failure: " << e.what() << "\n";
-    return ddem::cli::kExitNumerical;
-  } catch (const std::exception& e) {
-    std::cerr << "internal error: " << e.what() << "\n";
-    return ddem::cli::kExitInternal;
-  }
+  });
 }
 
 }  // namespace

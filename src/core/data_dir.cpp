@@ -24,51 +24,43 @@ bool is_dir(const fs::path& p) {
   return fs::is_directory(p, ec);
 }
 
-}  // namespace
-
-std::string data_dir() {
+// The first of: $env (which must then exist), <prefix>/share/ddem/<share> of an installed ddem,
+// the source tree's `source` folder. `hint` ends the message when none exists.
+std::string find_dir(const char* env_name, const char* share, const char* source,
+                     const std::string& hint) {
   std::vector<std::string> tried;
-  if (const char* env = std::getenv("DDEM_DATA_DIR"); env && *env) {
+  if (const char* env = std::getenv(env_name); env && *env) {
     if (is_dir(env)) return env;
-    throw InputError(std::string("DDEM_DATA_DIR = ") + env + ": not a folder");
+    throw InputError(std::string(env_name) + " = " + env + ": not a folder");
   }
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) {
-    const fs::path installed = exe.parent_path().parent_path() / "share" / "ddem" / "data";
+    const fs::path installed = exe.parent_path().parent_path() / "share" / "ddem" / share;
     if (is_dir(installed)) return installed.string();
     tried.push_back(installed.string());
   }
-  if (is_dir(DDEM_SOURCE_DATA_DIR)) return DDEM_SOURCE_DATA_DIR;
-  tried.push_back(DDEM_SOURCE_DATA_DIR);
+  if (is_dir(source)) return source;
+  tried.push_back(source);
   std::string where;
   for (const auto& t : tried) where += (where.empty() ? "" : ", ") + t;
-  throw InputError("ddem's data folder was not found (tried " + where +
-                   "); set DDEM_DATA_DIR to the data/ folder of the ddem sources");
+  throw InputError(std::string("ddem's ") + share + " folder was not found (tried " + where +
+                   "); " + hint);
+}
+
+}  // namespace
+
+std::string data_dir() {
+  return find_dir("DDEM_DATA_DIR", "data", DDEM_SOURCE_DATA_DIR,
+                  "set DDEM_DATA_DIR to the data/ folder of the ddem sources");
 }
 
 std::string data_file(const std::string& name) { return data_dir() + "/" + name; }
 
 std::string tables_dir() {
-  std::vector<std::string> tried;
-  if (const char* env = std::getenv("DDEM_TABLES_DIR"); env && *env) {
-    if (is_dir(env)) return env;
-    throw InputError(std::string("DDEM_TABLES_DIR = ") + env + ": not a folder");
-  }
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    const fs::path installed = exe.parent_path().parent_path() / "share" / "ddem" / "tables";
-    if (is_dir(installed)) return installed.string();
-    tried.push_back(installed.string());
-  }
-  if (is_dir(DDEM_SOURCE_TABLES_DIR)) return DDEM_SOURCE_TABLES_DIR;
-  tried.push_back(DDEM_SOURCE_TABLES_DIR);
-  std::string where;
-  for (const auto& t : tried) where += (where.empty() ? "" : ", ") + t;
-  throw InputError("ddem's tables folder was not found (tried " + where +
-                   "); give --tables DIR or set DDEM_TABLES_DIR (bash studies/tables/run.sh makes "
-                   "the tables)");
+  return find_dir("DDEM_TABLES_DIR", "tables", DDEM_SOURCE_TABLES_DIR,
+                  "give --tables DIR or set DDEM_TABLES_DIR (bash studies/tables/run.sh makes the "
+                  "tables)");
 }
 
 }  // namespace ddem

@@ -190,4 +190,29 @@ RunnerReport run_points(const std::vector<Point>& points, const std::set<std::st
   return report;
 }
 
+namespace {
+
+// Collects outcomes by point index.
+class Collect final : public PointSink {
+ public:
+  explicit Collect(std::size_t n) : rows(n) {}
+  void record(const Point& p, const std::string& key, const PointOutcome& o) override {
+    std::lock_guard<std::mutex> lock(m_);
+    rows[p.index] = PointRow{key, p.coords, o.ok, o.reason, o.values, o.seconds};
+  }
+  std::vector<PointRow> rows;
+
+ private:
+  std::mutex m_;
+};
+
+}  // namespace
+
+std::vector<PointRow> run_points_in_memory(const std::vector<Point>& points,
+                                           const RunnerOptions& options) {
+  Collect sink(points.size());
+  run_points(points, {}, sink, options);
+  return std::move(sink.rows);
+}
+
 }  // namespace ddem

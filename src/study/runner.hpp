@@ -22,6 +22,8 @@
 
 #include "study/experiments.hpp"
 #include "study/study.hpp"
+#include "study/table.hpp"
+#include "study/table.hpp"
 
 namespace ddem {
 
@@ -68,5 +70,10 @@ std::vector<std::vector<std::size_t>> units_to_run(const std::vector<Point>& poi
 RunnerReport run_points(const std::vector<Point>& points, const std::set<std::string>& done,
                         PointSink& sink, const RunnerOptions& options,
                         const ProgressFn& progress = {});
+
+/// Runs every point in this process, without a journal, and returns the outcomes in point order
+/// (for callers that need a handful of points now: calibration's verification, tests).
+std::vector<PointRow> run_points_in_memory(const std::vector<Point>& points,
+                                           const RunnerOptions& options);
 
 }  // namespace ddem

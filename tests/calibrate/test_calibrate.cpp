@@ -34,28 +34,16 @@ namespace fs = std::filesystem;
 
 namespace {
 
-class Collect : public PointSink {
- public:
-  explicit Collect(std::size_t n) : rows(n) {}
-  void record(const Point& p, const std::string& key, const PointOutcome& o) override {
-    std::lock_guard<std::mutex> lock(m);
-    rows[p.index] = PointRow{key, p.coords, o.ok, o.reason, o.values, o.seconds};
-  }
-  std::vector<PointRow> rows;
-  std::mutex m;
-};
-
 constexpr double kRmin = 1.003e-4, kRmax = 1.449e-4;
 constexpr std::size_t kCell = 400;  // discs per table cell: a few ms per static point
 
 Table run_table(const StudySpec& s) {
   const auto pts = expand(s);
-  Collect sink(pts.size());
   RunnerOptions o;
   o.jobs = 2;
-  run_points(pts, {}, sink, o);
-  for (const auto& r : sink.rows) REQUIRE(r.ok);
-  return make_table(s, pts, sink.rows);
+  const std::vector<PointRow> rows = run_points_in_memory(pts, o);
+  for (const auto& r : rows) REQUIRE(r.ok);
+  return make_table(s, pts, rows);
 }
 
 StudySpec cell_study() {

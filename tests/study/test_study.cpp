@@ -15,18 +15,6 @@ using namespace ddem;
 
 namespace {
 
-// Collects outcomes by point index.
-class Collect : public PointSink {
- public:
-  explicit Collect(std::size_t n) : rows(n) {}
-  void record(const Point& p, const std::string& key, const PointOutcome& o) override {
-    std::lock_guard<std::mutex> lock(m);
-    rows[p.index] = PointRow{key, p.coords, o.ok, o.reason, o.values, o.seconds};
-  }
-  std::vector<PointRow> rows;
-  std::mutex m;
-};
-
 StudySpec small_cells() {
   StudySpec s;
   s.experiment = ExperimentKind::elastic;
@@ -56,11 +44,9 @@ double value(const Table& t, const AggregateRow& r, const std::string& column) {
 }
 
 std::vector<PointRow> run_all(const std::vector<Point>& pts, unsigned jobs) {
-  Collect sink(pts.size());
   RunnerOptions o;
   o.jobs = jobs;
-  run_points(pts, {}, sink, o);
-  return sink.rows;
+  return run_points_in_memory(pts, o);
 }
 
 }  // namespace
