@@ -123,8 +123,11 @@ int run(const RunArgs& args) {
             << result.particle_steps_per_second << " particle-steps/s, "
             << result.bytes_per_particle << " bytes/particle\n";
   if (result.final_energy)
-    std::cout << "  energy initial " << result.initial_energy->total() << " J, final "
+    std::cout << "  full-step energy initial " << result.initial_energy->total() << " J, final "
               << result.final_energy->total() << " J\n";
+  if (result.final_invariant)
+    std::cout << "  leapfrog invariant (conserved) initial " << *result.initial_invariant
+              << " J, final " << *result.final_invariant << " J\n";
   if (wave) {
     const WavePrediction& p = wave->prediction;
     std::cout << "  wave test (" << (p.component == Axis::y ? "shear" : "longitudinal")
@@ -134,6 +137,12 @@ int run(const RunArgs& args) {
       std::printf("    %-18s %-9s c = %9.2f +- %7.2f m/s  (%zu pairs)  error %+7.2f %%\n",
                   std::string(to_string(e.estimator)).c_str(), e.bands ? "bands" : "particles",
                   e.velocity.mean, e.velocity.stddev, e.velocity.n_valid, 100 * e.error);
+    for (const WaveStripFit& f : wave->strip_fits)
+      std::printf("    %-18s %-9s c = %9.2f +- %7.2f m/s  (%zu bands) error %+7.2f %% (whole %+7.2f %%)\n",
+                  std::string(to_string(f.fit.estimator)).c_str(), "strip fit", f.fit.c,
+                  f.fit.c_stderr, f.fit.n_used, 100 * f.error, 100 * f.error_whole);
+    std::cout << "  (errors against the material between the receivers; whole strip: "
+              << p.c << " m/s)\n";
   }
   return kExitOk;
 }

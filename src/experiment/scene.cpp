@@ -167,7 +167,8 @@ SceneResult run_scene(PreparedScene& p, SceneObserver* observer) {
   auto observe = [&]() {
     const std::int64_t k = s.step;
     if (probing && k % pe == 0) record(s, r.probes);
-    if (ee > 0 && (k % ee == 0 || k == p.steps)) r.energy.push_back({s.time, energies(s)});
+    if (ee > 0 && (k % ee == 0 || k == p.steps))
+      r.energy.push_back({s.time, energies(s), leapfrog_invariant(s)});
     while (next_snapshot < p.snapshot_steps.size() && p.snapshot_steps[next_snapshot] == k) {
       r.snapshot_times.push_back(s.time);
       if (observer) observer->snapshot(s, snapshot_index);
@@ -184,7 +185,10 @@ SceneResult run_scene(PreparedScene& p, SceneObserver* observer) {
     return next;
   };
 
-  if (ee > 0) r.initial_energy = energies(s);
+  if (ee > 0) {
+    r.initial_energy = energies(s);
+    r.initial_invariant = leapfrog_invariant(s);
+  }
   observe();
   const auto start = Clock::now();
   auto last_report = start;
@@ -211,7 +215,10 @@ SceneResult run_scene(PreparedScene& p, SceneObserver* observer) {
       r.wall_seconds > 0 ? static_cast<double>(s.n_particles()) * static_cast<double>(r.steps) /
                                r.wall_seconds
                          : 0.0;
-  if (ee > 0) r.final_energy = energies(s);
+  if (ee > 0) {
+    r.final_energy = energies(s);
+    r.final_invariant = leapfrog_invariant(s);
+  }
   return r;
 }
 

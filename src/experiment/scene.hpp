@@ -82,7 +82,8 @@ class SceneObserver {
 
 struct EnergySample {
   double time = 0;
-  Energies energies;
+  Energies energies;  ///< full-step energies: oscillate by O((omega dt)^2) about the invariant
+  double leapfrog_invariant = 0;  ///< measure/energy.hpp: the conserved one (undamped, linear)
 };
 
 struct SceneResult {
@@ -96,6 +97,9 @@ struct SceneResult {
   double wall_seconds = 0;
   double particle_steps_per_second = 0;
   std::optional<Energies> initial_energy, final_energy;
+  /// The leapfrog invariant at the first and last step (measure/energy.hpp): what an undamped
+  /// run conserves; the full-step total above dips below it by dt^2/8 sum |f|^2/m.
+  std::optional<double> initial_invariant, final_invariant;
   ProbeHistory probes;
   std::vector<EnergySample> energy;
   std::vector<double> snapshot_times;  ///< actual times of the snapshots written

@@ -30,7 +30,9 @@ double strain_growth(const StrainStabilityCase& c, double kn_over_ep) {
   m.plane = c.plane;
   m.strain_scheme = c.scheme;
   System s(make_hex_lattice(p), m);
-  const double dt = c.dt_factor * critical_time_step(s).dt_cr;
+  CriticalStepOptions dem_step;
+  dem_step.coupled = false;  // dt_factor is relative to DEM's step (strain_stability.hpp)
+  const double dt = c.dt_factor * critical_time_step(s, dem_step).dt_cr;
   auto stepper = make_stepper(s, StepperOptions{dt, 0, {}});
   const double e0 = 1e-6;
   for (std::size_t k = 0; k < s.strain.size(); ++k) s.strain[k] += e0 * std::sin(1.0 + 7.0 * k);

@@ -21,7 +21,63 @@ double eq1(Axis component, const YoungPoisson& r, double rho) {
              : std::sqrt(r.E * (1 - r.nu) / ((1 + r.nu) * (1 - 2 * r.nu) * rho));
 }
 
+// Area of the disc (xc, r) with x <= u.
+double disc_area_left_of(double xc, double r, double u) {
+  const double d = std::clamp((u - xc) / r, -1.0, 1.0);
+  return r * r * (M_PI - std::acos(d) + d * std::sqrt(1 - d * d));
+}
+
+// Bulk density of the slab x_a <= x <= x_b over the whole height.
+double slab_density(const Sample& sample, double rho_p, double x_a, double x_b) {
+  double area = 0;
+  for (std::size_t i = 0; i < sample.size(); ++i)
+    area += disc_area_left_of(sample.x[i], sample.r[i], x_b) -
+            disc_area_left_of(sample.x[i], sample.r[i], x_a);
+  return rho_p * area / ((x_b - x_a) * sample.box.ly());
+}
+
+double mean_x(const Sample& sample, const std::vector<std::int32_t>& ids) {
+  double x = 0;
+  for (const auto i : ids) x += sample.x[static_cast<std::size_t>(i)];
+  return ids.empty() ? NAN : x / static_cast<double>(ids.size());
+}
+
 }  // namespace
+
+RegionPrediction predict_region(const Sample& sample, const Material& material, Axis component,
+                                double x_a, double x_b, double w) {
+  RegionPrediction out;
+  out.x_a = x_a;
+  out.x_b = x_b;
+  Sample sub;
+  sub.box = sample.box;
+  sub.box.xlo = x_a - w;
+  sub.box.xhi = x_b + w;
+  std::vector<std::int32_t> map(sample.size(), -1);
+  for (std::size_t i = 0; i < sample.size(); ++i)
+    if (sample.x[i] >= x_a - w && sample.x[i] <= x_b + w) {
+      map[i] = static_cast<std::int32_t>(sub.size());
+      sub.x.push_back(sample.x[i]);
+      sub.y.push_back(sample.y[i]);
+      sub.r.push_back(sample.r[i]);
+    }
+  for (const Bond& b : sample.bonds) {
+    const auto i = map[static_cast<std::size_t>(b.i)], j = map[static_cast<std::size_t>(b.j)];
+    if (i < 0 || j < 0) continue;
+    Bond nb = b;
+    nb.i = i;
+    nb.j = j;
+    sub.bonds.push_back(nb);
+  }
+  normalise_bonds(sub);
+  StripOptions so;
+  so.layer_width = 2 * w;  // the end layers are the receivers' bands
+  const StripModuli sm = strip_moduli(sub, material, so);
+  out.modulus = component == Axis::y ? sm.c66 : sm.c11;
+  out.bulk_density = slab_density(sample, material.rho_p, x_a, x_b);
+  out.c = std::sqrt(out.modulus / out.bulk_density);
+  return out;
+}
 
 WavePrediction predict_wave(const Sample& sample, const Material& material, Axis component) {
   WavePrediction p;
@@ -110,6 +166,27 @@ WaveResult run_wave(const WaveTest& test, SceneObserver* observer) {
       band_probes.push_back(members);
       out.bands.push_back(ids);
     }
+  // Region predictions: per pair, and the interior density over the receivers' range.
+  for (const ReceiverPair& rp : out.pairs.pairs)
+    out.prediction.pairs.push_back(
+        predict_region(base.sample, base.material, component, rp.x_a, rp.x_b, half));
+  out.prediction.interior_density = slab_density(base.sample, base.material.rho_p, x_lo, x_hi);
+  // Strip-fit bands at regular x over the receivers' range.
+  std::vector<std::vector<std::size_t>> fit_probes;
+  const std::size_t n_fit = test.receivers.strip_fit_bands;
+  for (std::size_t k = 0; k < n_fit && n_fit >= 2; ++k) {
+    const double xk = x_lo + (x_hi - x_lo) * static_cast<double>(k) / static_cast<double>(n_fit - 1);
+    std::vector<std::size_t> members;
+    std::vector<std::int32_t> ids;
+    for (std::size_t i = 0; i < base.sample.size(); ++i)
+      if (!fixed[i] && std::abs(base.sample.x[i] - xk) <= half) {
+        members.push_back(probe_index(static_cast<std::int32_t>(i)));
+        ids.push_back(static_cast<std::int32_t>(i));
+      }
+    if (members.empty()) continue;
+    fit_probes.push_back(members);
+    out.strip_fit_x.push_back(mean_x(base.sample, ids));
+  }
   for (const auto p : probes) scene.probes.push_back(Probe{p, {}});
   scene.probe_every = 1;
 
@@ -117,6 +194,7 @@ WaveResult run_wave(const WaveTest& test, SceneObserver* observer) {
   // unless the scene says otherwise.
   double x_far = 0;
   for (const ReceiverPair& rp : out.pairs.pairs) x_far = std::max(x_far, rp.x_b);
+  for (const double xk : out.strip_fit_x) x_far = std::max(x_far, xk);
   if (!scene.duration && !scene.steps) scene.duration = 1.3 * (x_far - x_start + len) / c;
   out.duration = scene.duration ? *scene.duration : 0;
 
@@ -137,8 +215,11 @@ WaveResult run_wave(const WaveTest& test, SceneObserver* observer) {
         return bands ? band_average(h, band_probes[2 * k + end], q)
                      : probe_series(h, pair_probe[2 * k + end], q);
       };
-      signals.push_back(PairSignals{make_signal(h.time, series(0)), make_signal(h.time, series(1)),
-                                    rp.x_a, rp.x_b});
+      // Band receivers at their members' centroid, particles at their own x.
+      const double xa = bands ? mean_x(base.sample, out.bands[2 * k]) : rp.x_a;
+      const double xb = bands ? mean_x(base.sample, out.bands[2 * k + 1]) : rp.x_b;
+      signals.push_back(
+          PairSignals{make_signal(h.time, series(0)), make_signal(h.time, series(1)), xa, xb});
     }
     for (const Estimator e :
          {Estimator::kPeakToPeak, Estimator::kCrossCorrelation, Estimator::kFirstArrival}) {
@@ -146,10 +227,34 @@ WaveResult run_wave(const WaveTest& test, SceneObserver* observer) {
       we.estimator = e;
       we.bands = bands;
       we.velocity = average_velocity(e, signals, test.receivers.estimator);
-      we.error = we.velocity.valid ? we.velocity.mean / c - 1 : NAN;
+      we.error_whole = we.velocity.valid ? we.velocity.mean / c - 1 : NAN;
+      double local = 0;
+      std::size_t n_local = 0;
+      for (std::size_t k = 0; k < we.velocity.pairs.size(); ++k)
+        if (we.velocity.pairs[k].valid && k < out.prediction.pairs.size()) {
+          local += we.velocity.pairs[k].c / out.prediction.pairs[k].c - 1;
+          ++n_local;
+        }
+      we.error = n_local ? local / static_cast<double>(n_local) : we.error_whole;
       we.error_kinematic =
           we.velocity.valid ? we.velocity.mean / out.prediction.c_kinematic - 1 : NAN;
       out.estimates.push_back(we);
+    }
+  }
+  // Strip fits over the regular bands.
+  if (out.strip_fit_x.size() >= 2) {
+    std::vector<Signal> fit_signals;
+    for (const auto& members : fit_probes) fit_signals.push_back(make_signal(h.time, band_average(h, members, q)));
+    const RegionPrediction region =
+        predict_region(base.sample, base.material, component, out.strip_fit_x.front(),
+                       out.strip_fit_x.back(), half);
+    for (const Estimator e : kEstimators) {
+      WaveStripFit f;
+      f.fit = strip_fit(e, fit_signals, out.strip_fit_x, test.receivers.estimator);
+      f.region = region;
+      f.error = f.fit.valid ? f.fit.c / region.c - 1 : NAN;
+      f.error_whole = f.fit.valid ? f.fit.c / c - 1 : NAN;
+      out.strip_fits.push_back(f);
     }
   }
   return out;

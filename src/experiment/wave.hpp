@@ -41,6 +41,7 @@ struct WaveReceivers {
   std::optional<double> x_min, x_max;       ///< receiver range (m); defaults above
   std::optional<double> min_separation;     ///< m; default (x_max - x_min) / 4
   double band_half_width_rmax = 1.0;        ///< band half width in units of the largest radius
+  std::size_t strip_fit_bands = 16;         ///< band receivers of the strip fit over [x_min, x_max]
   EstimatorOptions estimator;
 };
 
@@ -55,8 +56,32 @@ struct WaveEstimate {
   Estimator estimator = Estimator::kPeakToPeak;
   bool bands = false;          ///< band receivers (else single particles)
   VelocityAverage velocity;
-  double error = 0;            ///< mean / predicted - 1 (strip moduli)
+  /// Against the prediction for the region measured: the mean over valid pairs of
+  /// c_pair / c_local(pair) - 1 (WavePrediction::pairs); = error_whole if there is none.
+  double error = 0;
+  double error_whole = 0;      ///< mean / prediction.c - 1 (the whole strip's moduli)
   double error_kinematic = 0;  ///< mean / kinematic - 1
+};
+
+/// The continuum prediction for the material between two receiver positions x_a < x_b: the
+/// static modulus of the sub-strip cut at x_a - w and x_b + w (w the band half width) with its
+/// end layers (strip_moduli's default width 1.5 rmax) at the receivers, and the bulk density of
+/// the slab x_a <= x <= x_b (disc area inside the slab, exact circle-slab intersections, over the
+/// slab's area).
+struct RegionPrediction {
+  double x_a = 0, x_b = 0;   ///< m
+  double bulk_density = 0;   ///< kg/m^3
+  double modulus = 0;        ///< C66 or C11 of the sub-strip (Pa)
+  double c = 0;              ///< sqrt(modulus / bulk_density), m/s
+};
+
+/// A strip fit over band receivers at regular x (measure/velocity.hpp strip_fit), their x the
+/// bands' actual centroids.
+struct WaveStripFit {
+  StripFit fit;
+  double error = 0;        ///< c / region.c - 1 (the region the receivers span)
+  double error_whole = 0;  ///< c / prediction.c - 1
+  RegionPrediction region;
 };
 
 struct WavePrediction {
@@ -67,11 +92,17 @@ struct WavePrediction {
   double c_kinematic = 0;   ///< from the kinematic estimate (m/s)
   double c_eq1_plane_stress = 0;  ///< the seed's Eq. 1 fed with plane-stress E, nu (a pitfall)
   PlaneReadings readings;   ///< the strip's E, nu (isotropic from C11, C66)
+  /// Interior bulk density: disc area within the receivers' range over its area (the box
+  /// density above counts the strip's ragged ends as material-free).
+  double interior_density = 0;
+  std::vector<RegionPrediction> pairs;  ///< per receiver pair, in WaveResult::pairs order
 };
 
 struct WaveResult {
   WavePrediction prediction;
   std::vector<WaveEstimate> estimates;  ///< every estimator, particles then bands
+  std::vector<WaveStripFit> strip_fits;  ///< every estimator, on the strip-fit bands
+  std::vector<double> strip_fit_x;       ///< centroids of the strip-fit bands (m)
   PairSelection pairs;
   std::vector<std::vector<std::int32_t>> bands;  ///< particles of each band receiver (per pair: a, b)
   SceneResult run;
@@ -80,6 +111,10 @@ struct WaveResult {
 
 /// The continuum prediction for a strip sample (walled in x, periodic in y).
 WavePrediction predict_wave(const Sample& sample, const Material& material, Axis component);
+
+/// The prediction for the material between x_a and x_b (RegionPrediction).
+RegionPrediction predict_region(const Sample& sample, const Material& material, Axis component,
+                                double x_a, double x_b, double band_half_width);
 
 /// Prepares (receivers, duration, probes) and runs the wave test; InputError for an unusable
 /// setup (no pulse, sample not a strip, no admissible receiver pairs).

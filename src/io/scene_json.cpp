@@ -188,7 +188,11 @@ json summary_json(const SceneResult& r) {
         {"omega_max", r.critical.omega_max},
         {"omega_bound", r.critical.omega_bound},
         {"iterations", r.critical.iterations},
-        {"converged", r.critical.converged}}},
+        {"converged", r.critical.converged},
+        {"dt_cr_dem", r.critical.dt_cr_dem},
+        {"omega_condensed", r.critical.omega_condensed},
+        {"probe_safety", r.critical.probe_safety},
+        {"probe_runs", r.critical.probe_runs}}},
       {"simulated_time", static_cast<double>(r.steps) * r.dt},
       {"kernel", r.kernel},
       {"sample",
@@ -213,6 +217,17 @@ json summary_json(const SceneResult& r) {
     }
     s["energy_total_range"] = {lo, hi};
   }
+  if (r.initial_invariant && r.final_invariant) {
+    s["leapfrog_invariant"] = {
+        {"initial", *r.initial_invariant},
+        {"final", *r.final_invariant},
+        {"relative_change", (*r.final_invariant - *r.initial_invariant) / *r.initial_invariant}};
+    s["energy_note"] =
+        "leapfrog_invariant is the energy the central-difference scheme conserves (undamped, "
+        "linear regime: to round-off); energy_initial/energy_final/energy_total_range are "
+        "full-step energies, which oscillate below it by dt^2/8 sum |f|^2/m: a dip there is not "
+        "a loss";
+  }
   return s;
 }
 
@@ -230,16 +245,36 @@ json wave_json(const WaveResult& w) {
                          {"stddev", e.velocity.stddev},
                          {"n_valid", e.velocity.n_valid},
                          {"error", e.error},
+                         {"error_whole", e.error_whole},
                          {"error_kinematic", e.error_kinematic},
                          {"pairs", pairs}});
   }
   json pairs = json::array();
   for (std::size_t k = 0; k < w.pairs.pairs.size(); ++k) {
     const ReceiverPair& rp = w.pairs.pairs[k];
-    pairs.push_back({{"x_a", rp.x_a}, {"y_a", rp.y_a}, {"x_b", rp.x_b}, {"y_b", rp.y_b},
-                     {"band_particles_a", w.bands[2 * k].size()},
-                     {"band_particles_b", w.bands[2 * k + 1].size()}});
+    json pj = {{"x_a", rp.x_a}, {"y_a", rp.y_a}, {"x_b", rp.x_b}, {"y_b", rp.y_b},
+               {"band_particles_a", w.bands[2 * k].size()},
+               {"band_particles_b", w.bands[2 * k + 1].size()}};
+    if (k < p.pairs.size())
+      pj["prediction"] = {{"c", p.pairs[k].c}, {"modulus", p.pairs[k].modulus},
+                          {"bulk_density", p.pairs[k].bulk_density}};
+    pairs.push_back(pj);
   }
+  json fits = json::array();
+  for (const WaveStripFit& f : w.strip_fits)
+    fits.push_back({{"estimator", to_string(f.fit.estimator)},
+                    {"receivers", "bands"},
+                    {"valid", f.fit.valid},
+                    {"c", f.fit.c},
+                    {"c_stderr", f.fit.c_stderr},
+                    {"n_used", f.fit.n_used},
+                    {"residual_rms", f.fit.residual_rms},
+                    {"error", f.error},
+                    {"error_whole", f.error_whole},
+                    {"prediction_local",
+                     {{"x_a", f.region.x_a}, {"x_b", f.region.x_b}, {"c", f.region.c},
+                      {"modulus", f.region.modulus}, {"bulk_density", f.region.bulk_density}}},
+                    {"reason", f.fit.reason}});
   return {{"wave", p.component == Axis::y ? "shear" : "longitudinal"},
           {"prediction",
            {{"c", p.c},
@@ -250,8 +285,15 @@ json wave_json(const WaveResult& w) {
             {"c_eq1_with_plane_stress_E_nu", p.c_eq1_plane_stress},
             {"plane_strain", {{"E", p.readings.plane_strain.E}, {"nu", p.readings.plane_strain.nu}}},
             {"plane_stress", {{"E", p.readings.plane_stress.E}, {"nu", p.readings.plane_stress.nu}}},
-            {"source", "strip between prescribed end layers (static)"}}},
+            {"interior_bulk_density", p.interior_density},
+            {"source", "strip between prescribed end layers (static)"},
+            {"local",
+             "per receiver pair (receiver_pairs[].prediction): the sub-strip between the pair's "
+             "bands and the density of the slab between them; estimates[].error is against it, "
+             "error_whole against the whole strip"}}},
           {"estimates", estimates},
+          {"strip_fits", fits},
+          {"strip_fit_x", w.strip_fit_x},
           {"receiver_pairs", pairs},
           {"duration", w.duration}};
 }
@@ -275,11 +317,11 @@ std::string probes_csv(const ProbeHistory& h) {
 std::string energy_csv(const std::vector<EnergySample>& energy) {
   std::ostringstream o;
   o.precision(15);
-  o << "t,kinetic,rotational,normal,tangential,particle,total\n";
+  o << "t,kinetic,rotational,normal,tangential,particle,total,leapfrog_invariant\n";
   for (const auto& e : energy)
     o << e.time << "," << e.energies.kinetic << "," << e.energies.rotational << ","
       << e.energies.normal << "," << e.energies.tangential << "," << e.energies.particle << ","
-      << e.energies.total() << "\n";
+      << e.energies.total() << "," << e.leapfrog_invariant << "\n";
   return o.str();
 }
 

@@ -36,7 +36,8 @@ nlohmann::json summary_json(const SceneResult& result);
 /// The wave test's measurements and prediction.
 nlohmann::json wave_json(const WaveResult& result);
 
-/// CSV texts: "t,<probe>_ux,..." and "t,kinetic,rotational,normal,tangential,total".
+/// CSV texts: "t,<probe>_ux,..." and "t,kinetic,rotational,normal,tangential,particle,total,
+/// leapfrog_invariant" (total: full-step energy; leapfrog_invariant: the conserved one).
 std::string probes_csv(const ProbeHistory& history);
 std::string energy_csv(const std::vector<EnergySample>& energy);
 

@@ -592,4 +592,87 @@ PairSelection select_pairs(const std::vector<double>& x, const std::vector<doubl
   return r;
 }
 
+StripFit strip_fit(Estimator e, const std::vector<Signal>& receivers, const std::vector<double>& x,
+                   const EstimatorOptions& o) {
+  StripFit out;
+  out.estimator = e;
+  if (receivers.size() != x.size()) {
+    out.reason = "receivers and positions differ in number";
+    return out;
+  }
+  if (receivers.size() < 2) {
+    out.reason = "fewer than two receivers";
+    return out;
+  }
+  std::size_t ref = 0;
+  for (std::size_t k = 1; k < x.size(); ++k)
+    if (x[k] < x[ref]) ref = k;
+  std::ostringstream why;
+  for (std::size_t k = 0; k < receivers.size(); ++k) {
+    double t = 0;
+    bool ok = std::isfinite(x[k]);
+    std::string reason = ok ? "" : "position not finite";
+    if (ok && e == Estimator::kPeakToPeak) {
+      const Arrival a = main_peak(receivers[k], o);
+      ok = a.valid;
+      t = a.time;
+      reason = a.reason;
+    } else if (ok && e == Estimator::kFirstArrival) {
+      const Arrival a = first_arrival(receivers[k], o);
+      ok = a.valid;
+      t = a.time;
+      reason = a.reason;
+    } else if (ok && k != ref) {
+      const Delay d = cross_correlation_delay(receivers[ref], receivers[k], o);
+      ok = d.valid;
+      t = d.tau;
+      reason = d.reason;
+    }
+    if (!ok) {
+      why << (why.tellp() > 0 ? "; " : "") << "receiver " << k << ": " << reason;
+      continue;
+    }
+    out.x.push_back(x[k]);
+    out.t.push_back(t);
+  }
+  out.reason = why.str();
+  const std::size_t n = out.x.size();
+  out.n_used = n;
+  if (n < 2) {
+    out.reason = "fewer than two valid arrivals" + (out.reason.empty() ? "" : ": " + out.reason);
+    return out;
+  }
+  double xbar = 0, tbar = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    xbar += out.x[k] / static_cast<double>(n);
+    tbar += out.t[k] / static_cast<double>(n);
+  }
+  double sxx = 0, sxt = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    sxx += (out.x[k] - xbar) * (out.x[k] - xbar);
+    sxt += (out.x[k] - xbar) * (out.t[k] - tbar);
+  }
+  if (!(sxx > 0)) {
+    out.reason = "receivers at one position";
+    return out;
+  }
+  out.slowness = sxt / sxx;
+  out.intercept = tbar - out.slowness * xbar;
+  double rss = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double r = out.t[k] - out.intercept - out.slowness * out.x[k];
+    rss += r * r;
+  }
+  out.residual_rms = std::sqrt(rss / static_cast<double>(n));
+  out.slowness_stderr = n >= 3 ? std::sqrt(rss / static_cast<double>(n - 2) / sxx) : NAN;
+  if (!(out.slowness > 0)) {
+    out.reason = "arrival times do not increase with x";
+    return out;
+  }
+  out.c = 1 / out.slowness;
+  out.c_stderr = out.slowness_stderr / (out.slowness * out.slowness);
+  out.valid = true;
+  return out;
+}
+
 }  // namespace ddem

@@ -230,6 +230,37 @@ struct VelocityAverage {
 VelocityAverage average_velocity(Estimator estimator, const std::vector<PairSignals>& pairs,
                                  const EstimatorOptions& options = {});
 
+// --- Strip fit -------------------------------------------------------------------------------
+
+/// A speed from many receivers along x: the arrival time t_k of every receiver, regressed on
+/// its position by ordinary least squares, t = t_0 + s x, c = 1 / s.
+///  Arrival times by estimator: kPeakToPeak the main peak's time, kFirstArrival the first
+///  arrival, kCrossCorrelation the cross-correlation delay of receiver k behind the reference
+///  receiver (the one at the smallest x; its own time is 0; windowed as above).
+///  Standard errors: residual variance sigma^2 = sum r_k^2 / (n - 2), se(s) = sigma / sqrt(Sxx)
+///  with Sxx = sum (x_k - xbar)^2, se(c) = se(s) / s^2 (first order; n >= 3, else NaN).
+/// Receivers whose arrival is invalid are left out (listed in `reason`); invalid if fewer than
+/// two remain, if the x span is zero, or if the slope is <= 0. Unlike a pair, the fit averages
+/// the receivers' position errors and a pulse's shape change along the path instead of taking
+/// them at two points.
+struct StripFit {
+  Estimator estimator = Estimator::kPeakToPeak;
+  bool valid = false;
+  double c = 0.0;          ///< m/s
+  double c_stderr = 0.0;   ///< m/s (NaN if n_used < 3)
+  double slowness = 0.0;   ///< s/m, the fitted slope
+  double slowness_stderr = 0.0;
+  double intercept = 0.0;  ///< s
+  double residual_rms = 0.0;  ///< s
+  std::size_t n_used = 0;
+  std::vector<double> x, t;  ///< the receivers used: positions (m) and arrival times (s)
+  std::string reason;
+};
+
+/// The strip fit of `estimator` over `receivers` at positions `x` (same length; any order).
+StripFit strip_fit(Estimator estimator, const std::vector<Signal>& receivers,
+                   const std::vector<double>& x, const EstimatorOptions& options = {});
+
 // --- Pair selection --------------------------------------------------------------------------
 
 struct PairSelectionOptions {

@@ -46,6 +46,7 @@ void strain_update_matrices(StrainScheme scheme, const Mat3& compliance, const M
       m = from_eigen(beta * s / area);
       n = from_eigen((1 - beta) * M3::Identity());
       return;
+    case StrainScheme::equilibrated:  // its per-particle part; the stepper solves the coupling
     case StrainScheme::block_jacobi: {
       const M3 b = to_eigen(self);
       const M3 inv = (M3::Identity() + s * b).inverse();  // I + S B: eigenvalues >= 1

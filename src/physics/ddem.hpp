@@ -20,6 +20,8 @@
 //   relaxed:       eps += beta (S_p sigma - eps)   M = beta S_p / A_i,        N = (1 - beta) I
 //   block_jacobi:  (I + S_p B_i) eps = S_p sigma^0, sigma^0 = sigma + B_i eps_old:
 //                  M = (I + S_p B_i)^-1 S_p / A_i,  N = (I + S_p B_i)^-1 S_p B_i
+//   equilibrated:  the strains of the static balance at every step, all particles together
+//                  (solve/strain_condensation.hpp); (M, N) are block_jacobi's, its diagonal part.
 // where B_i = (r_i^2 / A_i) sum_c [kn n(x)n(x)n(x)n + kt sym(n(x)t)(x)sym(n(x)t)] is how
 // particle i's own strain enters its own stress (sigma_i = sigma_i^0 - B_i eps_i), PSD.
 #include <array>

@@ -12,10 +12,11 @@ constexpr std::array<std::pair<Plane, std::string_view>, 2> kPlanes{{
     {Plane::plane_strain, "plane_strain"}, {Plane::plane_stress, "plane_stress"}}};
 constexpr std::array<std::pair<Kinematics, std::string_view>, 2> kKinematics{{
     {Kinematics::finite, "finite"}, {Kinematics::small_strain, "small_strain"}}};
-constexpr std::array<std::pair<StrainScheme, std::string_view>, 3> kSchemes{{
+constexpr std::array<std::pair<StrainScheme, std::string_view>, 4> kSchemes{{
     {StrainScheme::block_jacobi, "block_jacobi"},
     {StrainScheme::relaxed, "relaxed"},
-    {StrainScheme::lagged, "lagged"}}};
+    {StrainScheme::lagged, "lagged"},
+    {StrainScheme::equilibrated, "equilibrated"}}};
 constexpr std::array<std::pair<ParticleArea, std::string_view>, 2> kAreas{{
     {ParticleArea::particle, "particle"}, {ParticleArea::porosity_scaled, "porosity_scaled"}}};
 

@@ -18,8 +18,12 @@ enum class Model { dem, ddem };
 /// How 2D results are read as E and nu (design.md §1), for the material and DDEM particles.
 enum class Plane { plane_strain, plane_stress };
 
-/// DDEM strain update scheme (physics/ddem.hpp, design.md §3 item 4).
-enum class StrainScheme { block_jacobi, relaxed, lagged };
+/// DDEM strain update scheme (physics/ddem.hpp, design.md §3 item 4). `equilibrated` balances
+/// the strains within every step (solve/strain_condensation.hpp) and conserves energy, at 3 to 6
+/// times block_jacobi's cost per step (seed sample); the others update them once per step from
+/// the last forces and dissipate (block_jacobi, the default, and relaxed) or are unstable above a
+/// stiffness ratio (lagged).
+enum class StrainScheme { equilibrated, block_jacobi, relaxed, lagged };
 
 /// Bond kinematics (physics/bond_law.hpp): finite (geometrically exact, objective under any
 /// rotation) or small_strain (linearised about the reference configuration: exactly linear,

@@ -5,6 +5,8 @@
 #include <vector>
 
 #include "core/random.hpp"
+#include "solve/stepper.hpp"
+#include "solve/strain_condensation.hpp"
 
 namespace ddem {
 namespace {
@@ -105,33 +107,49 @@ double omega_max_squared_bound(const System& s) {
   return bound;
 }
 
-CriticalStep critical_time_step(const System& s, const CriticalStepOptions& o) {
-  CriticalStep out;
-  const double bound = omega_max_squared_bound(s);
-  out.omega_bound = std::sqrt(bound);
-  const Dofs d = make_dofs(s);
+namespace {
+
+// Largest eigenvalue of a symmetric PSD operator on the dofs (v already M^{-1/2} scaled), by
+// power iteration from a seeded start; lambda and whether it settled.
+template <class Apply>
+double power_iteration(const Dofs& d, const CriticalStepOptions& o, Apply apply_op, int& iterations,
+                       bool& converged) {
   std::vector<double> v(d.inv_sqrt_mass.size()), w(v.size());
   std::uint64_t state = o.seed;
   for (std::size_t k = 0; k < v.size(); ++k) v[k] = d.inv_sqrt_mass[k] > 0 ? unit_random(state) : 0;
   double norm = std::sqrt(dot(v, v));
   double lambda = 0;
-  if (norm > 0 && bound > 0) {
-    for (double& e : v) e /= norm;
-    for (int it = 1; it <= o.max_iterations; ++it) {
-      apply(s, d, v, w);
-      const double next = dot(v, w);  // Rayleigh quotient, v normalised
-      norm = std::sqrt(dot(w, w));
-      out.iterations = it;
-      if (!(norm > 0)) break;
-      for (std::size_t k = 0; k < v.size(); ++k) v[k] = w[k] / norm;
-      const bool settled = std::abs(next - lambda) <= o.tolerance * next;
-      lambda = next;
-      if (settled && it > 10) {
-        out.converged = true;
-        break;
-      }
+  iterations = 0;
+  converged = false;
+  if (!(norm > 0)) return 0;
+  for (double& e : v) e /= norm;
+  for (int it = 1; it <= o.max_iterations; ++it) {
+    apply_op(v, w);
+    const double next = dot(v, w);  // Rayleigh quotient, v normalised
+    norm = std::sqrt(dot(w, w));
+    iterations = it;
+    if (!(norm > 0)) break;
+    for (std::size_t k = 0; k < v.size(); ++k) v[k] = w[k] / norm;
+    const bool settled = std::abs(next - lambda) <= o.tolerance * next;
+    lambda = next;
+    if (settled && it > 10) {
+      converged = true;
+      break;
     }
   }
+  return lambda;
+}
+
+CriticalStep dem_critical_step(const System& s, const CriticalStepOptions& o) {
+  CriticalStep out;
+  const double bound = omega_max_squared_bound(s);
+  out.omega_bound = std::sqrt(bound);
+  const Dofs d = make_dofs(s);
+  double lambda = 0;
+  if (bound > 0)
+    lambda = power_iteration(
+        d, o, [&](const std::vector<double>& v, std::vector<double>& w) { apply(s, d, v, w); },
+        out.iterations, out.converged);
   if (out.converged && lambda <= bound * (1 + 1e-12)) {
     out.method = "power_iteration";
     out.omega_max = std::sqrt(lambda);
@@ -141,6 +159,182 @@ CriticalStep critical_time_step(const System& s, const CriticalStepOptions& o) {
   }
   out.dt_cr = out.omega_max > 0 ? 2.0 / (out.omega_max * std::sqrt(1 + o.local_damping))
                                 : std::numeric_limits<double>::infinity();
+  return out;
+}
+
+// omega*_max of the condensed system M^{-1/2} K* M^{-1/2}.
+double condensed_omega(const System& s, const CriticalStepOptions& o) {
+  const Dofs d = make_dofs(s);
+  const StrainCondensation cond(s);
+  std::vector<double> q(d.inv_sqrt_mass.size()), f, tau, eps(s.strain.size(), 0.0);
+  int iterations = 0;
+  bool converged = false;
+  const double lambda = power_iteration(
+      d, o,
+      [&](const std::vector<double>& v, std::vector<double>& w) {
+        for (std::size_t k = 0; k < q.size(); ++k) q[k] = v[k] * d.inv_sqrt_mass[k];
+        std::fill(eps.begin(), eps.end(), 0.0);
+        linear_forces(s, q, eps, f, tau);
+        cond.balanced_strains(tau, eps);
+        linear_forces(s, q, eps, f, tau);
+        for (std::size_t k = 0; k < q.size(); ++k) w[k] = -f[k] * d.inv_sqrt_mass[k];
+      },
+      iterations, converged);
+  return std::sqrt(std::max(lambda, 0.0));
+}
+
+}  // namespace
+
+void linear_forces(const System& s, const std::vector<double>& q, const std::vector<double>& eps,
+                   std::vector<double>& f, std::vector<double>& tau) {
+  const int per = s.has_rotation() ? 3 : 2;
+  f.assign(q.size(), 0.0);
+  tau.assign(3 * s.n_particles(), 0.0);
+  const bool strain = !eps.empty();
+  for (std::size_t b = 0; b < s.n_bonds(); ++b) {
+    const LinearBond lb = reference_linear_bond(s, b);
+    long idx[6];
+    bond_dofs(s, b, per, idx);
+    double sn = 0, st = 0;
+    for (int k = 0; k < 6; ++k) {
+      if (idx[k] < 0) continue;
+      const double qk = q[static_cast<std::size_t>(idx[k])];
+      sn += lb.gn[k] * qk;
+      st += lb.gt[k] * qk;
+    }
+    double nx, ny;
+    s.rest_direction(b, nx, ny);
+    const double gnn[3] = {nx * nx, ny * ny, nx * ny};
+    const double gtn[3] = {-nx * ny, nx * ny, 0.5 * (nx * nx - ny * ny)};
+    const std::size_t i = static_cast<std::size_t>(s.bi[b]), j = static_cast<std::size_t>(s.bj[b]);
+    if (strain)
+      for (int k = 0; k < 3; ++k) {
+        sn -= s.r[i] * gnn[k] * eps[3 * i + k] + s.r[j] * gnn[k] * eps[3 * j + k];
+        st -= s.r[i] * gtn[k] * eps[3 * i + k] + s.r[j] * gtn[k] * eps[3 * j + k];
+      }
+    const double fn = s.kn * sn, ft = s.kt * st;
+    for (int k = 0; k < 6; ++k)
+      if (idx[k] >= 0) f[static_cast<std::size_t>(idx[k])] -= fn * lb.gn[k] + ft * lb.gt[k];
+    for (int k = 0; k < 3; ++k) {
+      const double t = fn * gnn[k] + ft * gtn[k];
+      tau[3 * i + k] += s.r[i] * t;
+      tau[3 * j + k] += s.r[j] * t;
+    }
+  }
+}
+
+bool step_map_unstable(const System& system, double dt, int steps, std::uint64_t seed) {
+  System s = system;
+  s.kinematics = Kinematics::small_strain;
+  if (s.rest.size() != s.n_bonds()) {
+    s.rest.resize(s.n_bonds());
+    for (std::size_t b = 0; b < s.n_bonds(); ++b) {
+      double nx, ny;
+      s.rest_direction(b, nx, ny);
+      const double ri = s.r[static_cast<std::size_t>(s.bi[b])], rj = s.r[static_cast<std::size_t>(s.bj[b])];
+      s.rest[b] = TangentialRest{nx, ny, contact_arm_i(ri, rj, s.r0[b]), contact_arm_j(ri, rj, s.r0[b])};
+    }
+  }
+  s.set_cell(CellGradient{});
+  s.step = 0;
+  s.time = 0;
+  // A seeded random state (the map is linear: the amplitude is arbitrary).
+  std::uint64_t state = seed;
+  double rmin = INFINITY;
+  for (const double r : s.r) rmin = std::min(rmin, r);
+  for (std::size_t i = 0; i < s.n_particles(); ++i) {
+    const bool free = s.inv_mass[i] > 0;
+    s.x[i] = s.x0[i] + (free ? 1e-6 * rmin * unit_random(state) : 0.0);
+    s.y[i] = s.y0[i] + (free ? 1e-6 * rmin * unit_random(state) : 0.0);
+    s.vx[i] = s.vy[i] = 0;
+    if (s.has_rotation()) {
+      s.theta[i] = free ? 1e-6 * unit_random(state) : 0.0;
+      s.omega[i] = 0;
+      s.cos_theta[i] = 1;
+      s.sin_theta[i] = 0;
+    }
+  }
+  std::fill(s.strain.begin(), s.strain.end(), 0.0);
+  auto stepper = make_stepper(s, StepperOptions{dt});
+  for (double& e : s.strain) e += 1e-6 * unit_random(state);
+  auto norm = [&]() {
+    double v2 = 0, e2 = 0;
+    for (std::size_t i = 0; i < s.n_particles(); ++i) {
+      v2 += s.mass[i] * (s.vx[i] * s.vx[i] + s.vy[i] * s.vy[i]);
+      if (s.has_rotation() && s.inv_inertia[i] > 0) v2 += s.omega[i] * s.omega[i] / s.inv_inertia[i];
+    }
+    for (const double e : s.strain) e2 += e * e;
+    return std::sqrt(v2) + std::sqrt(e2);
+  };
+  auto rescale = [&](double c) {
+    for (std::size_t i = 0; i < s.n_particles(); ++i) {
+      s.x[i] = s.x0[i] + c * (s.x[i] - s.x0[i]);
+      s.y[i] = s.y0[i] + c * (s.y[i] - s.y0[i]);
+      s.vx[i] *= c;
+      s.vy[i] *= c;
+      s.fx[i] *= c;
+      s.fy[i] *= c;
+      if (s.has_rotation()) {
+        s.theta[i] *= c;
+        s.omega[i] *= c;
+        s.torque[i] *= c;
+      }
+    }
+    for (double& e : s.strain) e *= c;
+    for (double& t : s.tau) t *= c;
+  };
+  const int window = 200;
+  const int windows = std::max(4, steps / window);
+  std::vector<double> log_max;
+  double log_scale = 0;
+  for (int w = 0; w < windows; ++w) {
+    double top = 0;
+    for (int k = 0; k < window; ++k) {
+      stepper->advance(1);
+      top = std::max(top, norm());
+    }
+    if (!std::isfinite(top)) return true;
+    log_max.push_back(log_scale + std::log(top));
+    if (log_max.back() - log_max.front() > std::log(1e6)) return true;  // plainly growing
+    if (top > 0) {
+      rescale(1 / top);
+      log_scale += std::log(top);
+    }
+  }
+  return log_max.back() - log_max[log_max.size() / 2] > std::log(1.05);
+}
+
+CriticalStep critical_time_step(const System& s, const CriticalStepOptions& o) {
+  CriticalStep out = dem_critical_step(s, o);
+  out.dt_cr_dem = out.dt_cr;
+  if (!s.has_strain() || !o.coupled || !std::isfinite(out.dt_cr)) return out;
+  if (s.strain_scheme == StrainScheme::equilibrated) {
+    out.omega_condensed = condensed_omega(s, o);
+    return out;
+  }
+  // Lagged schemes: bisection on the safety of DEM's (undamped) step with the step-map probe.
+  const double dt_dem = 2.0 / out.omega_max;
+  auto unstable = [&](double safety) {
+    ++out.probe_runs;
+    return step_map_unstable(s, safety * dt_dem, o.probe_steps, o.seed);
+  };
+  double lo = 1.0 / 64, hi = 0.99;
+  if (!unstable(hi)) {
+    out.probe_safety = 1;
+  } else if (unstable(lo)) {
+    out.probe_safety = lo;  // unstable at every step tried (the lagged scheme above its limit)
+  } else {
+    while (hi / lo > 1.01) {
+      const double mid = std::sqrt(lo * hi);
+      (unstable(mid) ? hi : lo) = mid;
+    }
+    out.probe_safety = lo;
+  }
+  if (out.probe_safety < 1) {
+    out.method = "step_map_probe";
+    out.dt_cr *= out.probe_safety;
+    out.omega_max /= out.probe_safety;
+  }
   return out;
 }
 

@@ -11,8 +11,25 @@
 // Cundall local damping with coefficient alpha scales a force by up to (1 + alpha) while it
 // decelerates a particle, so the damped scheme's step is dt_cr / sqrt(1 + alpha): with
 // options.local_damping the returned dt_cr includes that factor.
+//
+// DDEM (the coupled system, strain update included):
+//  - equilibrated scheme: the stepper integrates the condensed system, whose stiffness
+//    K* = K_xx - K_xe (K_ee)^{-1} K_ex is below DEM's K_xx (a Schur complement of a PSD matrix),
+//    so omega*_max <= omega_max and DEM's dt_cr is safe (and is used: DDEM never allows a larger
+//    step than DEM with the same kn). omega_condensed reports omega*_max (power iteration on
+//    M^{-1/2} K* M^{-1/2}, strains balanced by solve/strain_condensation.hpp).
+//  - block_jacobi, relaxed, lagged: the lagged strain update makes the one-step map of the
+//    state (x, v, eps) non-symmetric and its stability limit can lie below DEM's (the seed strip
+//    at kt/kn 0, kn/Ep 5, nu_p 0.45 blows up at 0.8 of DEM's dt_cr). The limit is measured on
+//    the operator the stepper applies: the linearised (small-strain) copy of the system is
+//    advanced by the stepper itself from a seeded random state, renormalised every window (the
+//    map is linear), and a safety s of DEM's step is unstable when the velocity norm's window
+//    maximum grows by more than 5 % over the second half of the probe (a per-step growth of
+//    ~1e-5: far below any blow-up within a run). Bisection on s in [1/64, 1] to 1 %; dt_cr is
+//    the stable end (method "step_map_probe"); s = 1: DEM's step stands.
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "solve/system.hpp"
 
@@ -23,18 +40,36 @@ struct CriticalStepOptions {
   double tolerance = 1e-7;  ///< stop when the Rayleigh quotient changes less than this (relative)
   std::uint64_t seed = 1;   ///< start vector (deterministic)
   double local_damping = 0; ///< Cundall alpha of the run: dt_cr is divided by sqrt(1 + alpha)
+  /// DDEM: account for the strain update (above). false: DEM's step of the same network (the
+  /// strain stability study measures against it).
+  bool coupled = true;
+  int probe_steps = 8000;   ///< steps of one step-map probe (lagged schemes)
 };
 
 struct CriticalStep {
   double dt_cr = 0;               ///< 2 / (omega_max sqrt(1 + alpha)) (s)
   double omega_max = 0;           ///< rad/s, from the method below
   double omega_bound = 0;         ///< guaranteed upper bound (Gershgorin), rad/s
-  std::string method;             ///< "power_iteration" or "gershgorin_bound"
+  std::string method;             ///< "power_iteration", "gershgorin_bound" or "step_map_probe"
   int iterations = 0;
   bool converged = false;
+  double dt_cr_dem = 0;           ///< DEM's step of the same bonded network (s)
+  double omega_condensed = 0;     ///< equilibrated DDEM: omega*_max of the condensed system
+  double probe_safety = 1;        ///< lagged DDEM schemes: dt_cr / dt_cr_dem from the probe
+  int probe_runs = 0;             ///< lagged DDEM schemes: probes run by the bisection
 };
 
 CriticalStep critical_time_step(const System& system, const CriticalStepOptions& options = {});
+
+/// Whether the stepper's one-step map at dt = safety * dem_dt_cr grows on the linearised copy of
+/// `system` (above; exposed for tests).
+bool step_map_unstable(const System& system, double dt, int steps, std::uint64_t seed = 1);
+
+/// Linear DDEM operator at the rest geometry (physics/bond_law.hpp linear_bond with the strain
+/// terms of physics/ddem.hpp): generalised forces f = -dU/dq (per dof of q, M-unscaled) and
+/// stress sums tau = -dU/deps for dofs q (ux, uy[, theta] per particle) and strains eps.
+void linear_forces(const System& system, const std::vector<double>& q,
+                   const std::vector<double>& eps, std::vector<double>& f, std::vector<double>& tau);
 
 /// Gershgorin bound on omega_max^2 (always >= the true value).
 double omega_max_squared_bound(const System& system);

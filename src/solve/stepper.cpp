@@ -4,13 +4,19 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "solve/strain_condensation.hpp"
+
 namespace ddem {
 namespace {
 
 template <bool kSmall, bool kRotation, bool kStrain, bool kDamping>
 class Kernel final : public Stepper {
  public:
-  Kernel(System& s, const StepperOptions& o, const Features& f) : s_(s), opt_(o), features_(f) {}
+  Kernel(System& s, const StepperOptions& o, const Features& f) : s_(s), opt_(o), features_(f) {
+    if constexpr (kStrain)
+      if (s_.strain_scheme == StrainScheme::equilibrated)
+        condensation_ = std::make_unique<StrainCondensation>(s_);
+  }
 
   std::string kernel() const override {
     std::string name = kRotation ? "translation+rotation" : "translation";
@@ -35,6 +41,10 @@ class Kernel final : public Stepper {
 
   void update_strains() override {
     if constexpr (kStrain) {
+      if (condensation_) {
+        condensation_->correct(s_);
+        return;
+      }
       double* e = s_.strain.data();
       double* tau = s_.tau.data();
       const Mat3* m = s_.strain_m.data();
@@ -62,8 +72,34 @@ class Kernel final : public Stepper {
       s_.time = static_cast<double>(s_.step) * s_.dt;
       if (opt_.cell_motion) s_.set_cell(opt_.cell_motion(s_.time));
       bond_forces();
-      if constexpr (kStrain) update_strains();
+      if constexpr (kStrain) {
+        if (condensation_) {
+          // Balance the strains at x_{n+1}, then the forces of the balanced state: the step
+          // integrates the condensed conservative system (solve/strain_condensation.hpp).
+          condensation_->correct(s_);
+          compute_forces();
+        } else {
+          update_strains();  // from the forces of the previous strains: lagged by a step
+        }
+      }
     }
+  }
+
+  double equilibrate() override {
+    if constexpr (kStrain) {
+      if (condensation_) {
+        double change = 0;
+        for (int sweep = 0; sweep < 200; ++sweep) {
+          compute_forces();
+          change = condensation_->correct(s_);
+          double size = 0;
+          for (const double e : s_.strain) size = std::max(size, std::abs(e));
+          if (change <= 1e-14 * size) break;
+        }
+        return change;
+      }
+    }
+    return -1;
   }
 
  private:
@@ -188,6 +224,7 @@ class Kernel final : public Stepper {
   System& s_;
   StepperOptions opt_;
   Features features_;
+  std::unique_ptr<StrainCondensation> condensation_;  ///< equilibrated scheme only
 };
 
 // Dispatch, once per stepper: one branch per compiled axis.
@@ -266,7 +303,7 @@ std::unique_ptr<Stepper> make_stepper(System& system, const StepperOptions& opti
   std::unique_ptr<Stepper> stepper = features.small_strain
                                          ? pick_rotation<true>(system, options, features)
                                          : pick_rotation<false>(system, options, features);
-  if (features.strain) equilibrate_strains(system, *stepper);
+  if (features.strain && stepper->equilibrate() < 0) equilibrate_strains(system, *stepper);
   // Full-step velocities in, half-step velocities out: v_{-1/2} = v_0 - dt/2 f_0 / m.
   stepper->compute_forces();
   const double h = 0.5 * options.dt;

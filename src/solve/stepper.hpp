@@ -52,8 +52,12 @@ class Stepper {
   virtual void advance(std::int64_t steps) = 0;
   /// Recomputes the forces (and moments) of the current configuration.
   virtual void compute_forces() = 0;
-  /// One strain update eps <- M tau + N eps from the last force evaluation (DDEM only).
+  /// One strain update from the last force evaluation (DDEM only): eps <- M tau + N eps, or for
+  /// the equilibrated scheme one defect correction of the coupled balance.
   virtual void update_strains() = 0;
+  /// Equilibrated scheme: brings the strains into balance with the configuration (corrections
+  /// until they change by < 1e-14 relative) and returns the last change; other schemes: -1.
+  virtual double equilibrate() = 0;
   /// Name of the compiled combination, e.g. "translation+rotation" or "translation".
   virtual std::string kernel() const = 0;
   virtual const Features& features() const = 0;
@@ -63,8 +67,22 @@ class Stepper {
 /// Takes the system's velocities as the full-step velocities at t = system.time, computes the
 /// forces and shifts the velocities to the half step, so that advance() can start.
 /// DDEM: first brings the particle strains into equilibrium with the initial configuration
-/// (block-Jacobi sweeps, whatever the scheme, until they change by < 1e-14 relative), so that a
-/// run starts from its own static strain state.
+/// (block-Jacobi sweeps, or the equilibrated scheme's coupled corrections, until they change by
+/// < 1e-14 relative), so that a run starts from its own static strain state.
+///
+/// DDEM strain schemes (System::strain_scheme, from the material; this is the one place that
+/// acts on it):
+///  - equilibrated: after the drift the strains are balanced with the new positions
+///    (solve/strain_condensation.hpp) and the forces recomputed with them: two bond loops and
+///    one sparse triangular solve pair per step. The step is the leapfrog of the condensed
+///    conservative system: leapfrog_invariant is conserved (linear regime: to round-off), no
+///    attenuation, stable at DEM's critical step. Cost per step 3.4 (kt/kn 0.5) to 5.6 (kt/kn 0)
+///    times block_jacobi's on the seed sample (the solve, ~50k factor non-zeros, dominates), so it
+///    is not the default; choose it where amplitudes matter (wave tests).
+///  - block_jacobi (default), relaxed, lagged: one update per step from the forces of the previous
+///    strains (a one-step lag): first-order dissipative in dt (block_jacobi, seed-like hex strip:
+///    pulse amplitude -1.3 %/mm at 0.8 dt_cr, -0.33 %/mm at 0.2), and their stability limit is
+///    the coupled one of critical_time_step, below DEM's.
 /// `features` overrides required_features (tests use it to force a kernel); it must include
 /// everything required.
 std::unique_ptr<Stepper> make_stepper(System& system, const StepperOptions& options);

@@ -66,6 +66,7 @@ System::System(const Sample& sample, const Material& material)
   if (material.model == Model::ddem) {
     strain.assign(3 * n, 0.0);
     tau.assign(3 * n, 0.0);
+    strain_scheme = material.strain_scheme;
     compliance = particle_compliance(material.ep, material.nu_p, material.plane);
     if (material.particle_area == ParticleArea::porosity_scaled)
       area_factor = 1.0 / (1.0 - compute_stats(sample).porosity);

@@ -52,6 +52,7 @@ struct System {
   std::vector<double> strain;          ///< Voigt strain, 3 per particle
   std::vector<double> tau;             ///< sum_c r n (x) f of the last force evaluation, 3 per particle
   std::vector<Mat3> strain_m, strain_n;  ///< update eps <- M tau + N eps of the scheme
+  StrainScheme strain_scheme = StrainScheme::block_jacobi;  ///< the material's (physics/ddem.hpp)
   Mat3 compliance{};                   ///< particle compliance S_p
   double area_factor = 1;              ///< A_i = area_factor pi r_i^2 t (1 or 1/(1-n))
   double thickness = 1;

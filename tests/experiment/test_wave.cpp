@@ -51,6 +51,53 @@ TEST_CASE("wave test on a hexagonal strip: c_s and c_l within 1 % of the lattice
         REQUIRE(e.velocity.n_valid == 4);
         REQUIRE_CLOSE(e.velocity.mean, exact, 0.01);
       }
+      // The strip fit over 16 bands: the lattice is homogeneous, so whole and local predictions
+      // agree with the closed form, and the fit removes the pairs' sampling of position.
+      REQUIRE(w.strip_fits.size() == kEstimators.size());
+      for (const WaveStripFit& f : w.strip_fits) {
+        INFO("kt/kn = " << a << ", " << (component == Axis::y ? "shear" : "longitudinal")
+                        << ", strip fit " << to_string(f.fit.estimator) << ": c = " << f.fit.c
+                        << " +- " << f.fit.c_stderr << ", exact " << exact << ", local "
+                        << f.region.c << "; " << f.fit.reason);
+        REQUIRE(f.fit.valid);
+        REQUIRE(f.fit.n_used == 16);
+        // The region's static prediction of a hex strip is the closed form up to the rigid
+        // end layers' effect (zero with prescribed rotation, elastic_constants.hpp) and the
+        // slab density's edge discreteness (a slab between two band centroids cuts columns of
+        // discs exactly in half on average): 0.5 %.
+        REQUIRE_CLOSE(f.region.c, exact, 0.005);
+        // 0.1 % (the issue's): lattice dispersion at 50 spacings per wavelength is ~0.1 %.
+        WARN("hex strip fit " << to_string(f.fit.estimator) << ", kt/kn " << a << ", "
+                              << (component == Axis::y ? "shear" : "longitudinal") << ": "
+                              << f.fit.c / exact - 1 << " against the closed form");
+        REQUIRE_CLOSE(f.fit.c, exact, 0.001);
+      }
+    }
+}
+
+TEST_CASE("seed sample: band strip fit within 1 % of the local prediction, kt/kn 0 to 1, shear "
+          "and longitudinal", "[slow]") {
+  const Sample seed = read_sample_json(std::string(DDEM_DATA_DIR) + "/seed682.json");
+  for (const double a : {0.0, 0.2, 0.5, 1.0})
+    for (const Axis component : {Axis::y, Axis::x}) {
+      WaveTest t = wave_test(seed, a, component, 1e-5, 0.01);
+      t.scene.fixed_edges.clear();  // the seed file carries its fixed right edge
+      const WaveResult w = run_wave(t);
+      const char* kind = component == Axis::y ? "shear" : "longitudinal";
+      for (const WaveEstimate& e : w.estimates)
+        WARN("seed " << kind << " kt/kn " << a << " " << to_string(e.estimator)
+                     << (e.bands ? " bands" : " particles") << ": error local " << e.error
+                     << ", whole " << e.error_whole);
+      for (const WaveStripFit& f : w.strip_fits) {
+        WARN("seed " << kind << " kt/kn " << a << " strip fit " << to_string(f.fit.estimator)
+                     << ": c " << f.fit.c << " +- " << f.fit.c_stderr << ", error local "
+                     << f.error << ", whole " << f.error_whole << " (local c " << f.region.c
+                     << ", whole c " << w.prediction.c << ")");
+        REQUIRE(f.fit.valid);
+        // 1 % (the issue's): the fit averages 16 bands across a ~9-disc-high strip; the local
+        // prediction is the static response of the same material.
+        if (f.fit.estimator == Estimator::kCrossCorrelation) REQUIRE(std::abs(f.error) < 0.01);
+      }
     }
 }
 

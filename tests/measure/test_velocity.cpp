@@ -593,3 +593,96 @@ TEST_CASE("velocity: pair selection: seeded, one pair per band, spread distances
   bad.n_pairs = 0;
   CHECK_FALSE(select_pairs(x, y, bad).valid);
 }
+
+namespace {
+// Receivers along a strip: a bump of duration T (samples) arriving at t_k = t_a + x_k / c +
+// jitter_k; returns the signals and the arrival times put in (s).
+std::vector<Signal> strip_receivers(const std::vector<double>& x, double c, double dt,
+                                    double period, const std::vector<double>& jitter,
+                                    std::vector<double>& arrivals) {
+  std::vector<Signal> out;
+  arrivals.clear();
+  const double t_a = 30 * dt;
+  double t_last = 0;
+  for (std::size_t k = 0; k < x.size(); ++k) t_last = std::max(t_last, t_a + x[k] / c + jitter[k]);
+  const auto n = static_cast<std::size_t>((t_last + period * dt) / dt) + 30;
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    const double tc = t_a + x[k] / c + jitter[k];
+    arrivals.push_back(tc);
+    Signal s;
+    s.dt = dt;
+    for (std::size_t i = 0; i < n; ++i)
+      s.values.push_back(bump(static_cast<double>(i) * dt, tc, period * dt, 1e-5));
+    out.push_back(s);
+  }
+  return out;
+}
+}  // namespace
+
+TEST_CASE("strip fit recovers c and its standard error on synthetic arrivals") {
+  const double c = 1234.5, dt = 1e-8, period = 40;  // T = 40 samples
+  std::vector<double> x;
+  for (int k = 0; k < 16; ++k) x.push_back(1e-3 * k + 1e-5 * std::sin(3.0 * k));  // irregular
+  SECTION("exact arrivals: c to the sampling error, stderr near zero") {
+    std::vector<double> t_in;
+    const auto rec = strip_receivers(x, c, dt, period, std::vector<double>(x.size(), 0.0), t_in);
+    for (const Estimator e : kEstimators) {
+      const StripFit f = strip_fit(e, rec, x);
+      INFO(to_string(e) << ": c = " << f.c << " +- " << f.c_stderr << "; " << f.reason);
+      REQUIRE(f.valid);
+      REQUIRE(f.n_used == x.size());
+      // Per-receiver time errors are below 0.02 samples (file comment of velocity.hpp at
+      // theta = 2 pi / 40: the vertex bias 0.016 theta^2 and theta/6 |2f - 1| / ... for the
+      // crossing, ~0.01 samples); over a travel of 15 mm / c = 1215 samples that is < 2e-5.
+      REQUIRE_CLOSE(f.c, c, 2e-5);
+      REQUIRE(f.c_stderr < 2e-5 * c);
+    }
+  }
+  SECTION("jittered arrivals: the least-squares slope and its standard error") {
+    std::vector<double> jitter, t_in;
+    for (std::size_t k = 0; k < x.size(); ++k) jitter.push_back(3 * dt * std::sin(1.7 * k + 0.4));
+    const auto rec = strip_receivers(x, c, dt, period, jitter, t_in);
+    // The expected fit: ordinary least squares of the times put in.
+    double xb = 0, tb = 0;
+    const double n = static_cast<double>(x.size());
+    for (std::size_t k = 0; k < x.size(); ++k) {
+      xb += x[k] / n;
+      tb += t_in[k] / n;
+    }
+    double sxx = 0, sxt = 0, rss = 0;
+    for (std::size_t k = 0; k < x.size(); ++k) {
+      sxx += (x[k] - xb) * (x[k] - xb);
+      sxt += (x[k] - xb) * (t_in[k] - tb);
+    }
+    const double slope = sxt / sxx;
+    for (std::size_t k = 0; k < x.size(); ++k) {
+      const double r = t_in[k] - tb - slope * (x[k] - xb);
+      rss += r * r;
+    }
+    const double c_fit = 1 / slope, se = std::sqrt(rss / (n - 2) / sxx) / (slope * slope);
+    for (const Estimator e : kEstimators) {
+      const StripFit f = strip_fit(e, rec, x);
+      INFO(to_string(e) << ": c = " << f.c << " +- " << f.c_stderr << ", expected " << c_fit
+                        << " +- " << se);
+      REQUIRE(f.valid);
+      // The jitter (3 samples rms-ish) dominates the 0.01-sample estimator error by 300x: c
+      // to 2e-5 as above, the standard error to 1 % (its own estimator error / jitter).
+      REQUIRE_CLOSE(f.c, c_fit, 2e-5);
+      REQUIRE_CLOSE(f.c_stderr, se, 0.01);
+      // And the fit is a real one: c is off the true speed by about its standard error.
+      REQUIRE(std::abs(f.c - c) < 4 * f.c_stderr);
+      REQUIRE(std::abs(f.c - c) > 1e-3 * f.c_stderr);
+    }
+  }
+  SECTION("invalid input") {
+    std::vector<double> t_in;
+    const auto rec = strip_receivers(x, c, dt, period, std::vector<double>(x.size(), 0.0), t_in);
+    REQUIRE_FALSE(strip_fit(Estimator::kPeakToPeak, rec, {0.0}).valid);
+    REQUIRE_FALSE(strip_fit(Estimator::kPeakToPeak, {rec[0]}, {0.0}).valid);
+    REQUIRE_FALSE(strip_fit(Estimator::kPeakToPeak, {rec[0], rec[1]}, {1e-3, 1e-3}).valid);
+    // Arrivals decreasing with x: reported as such.
+    const StripFit back = strip_fit(Estimator::kPeakToPeak, {rec[0], rec[5]}, {5e-3, 0.0});
+    REQUIRE_FALSE(back.valid);
+    REQUIRE(back.reason == "arrival times do not increase with x");
+  }
+}
