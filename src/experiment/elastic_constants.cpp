@@ -250,6 +250,8 @@ StripModuli strip_moduli(const Sample& sample, const Material& material,
   out.c66 = ty;
   traction(sol[2], tx, ty);
   out.c12 = tx;
+  out.ux_c11 = sol[0].ux;
+  out.uy_c66 = sol[1].uy;
   const double k = out.c11 - out.c66, mu = out.c66;
   out.isotropic = plane_readings(4 * k * mu / (k + mu), (k - mu) / (k + mu));
   out.modes = solver.modes();

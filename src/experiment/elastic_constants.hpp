@@ -145,6 +145,10 @@ struct StripModuli {
   /// (isotropic: c12 = c11 - 2 c66).
   PlaneReadings isotropic;
   std::vector<std::int32_t> left, right;  ///< the end layers, ascending
+  /// The static displacement fields of the unit loads (per particle, m per unit strain): ux of
+  /// the c11 case, uy of the c66 case. The traction is uniform along a strip (equilibrium), so
+  /// the local modulus between two x is the traction over the local slope of these fields.
+  std::vector<double> ux_c11, uy_c66;
   ZeroEnergyModes modes;
   double wall_seconds = 0;
 };

@@ -44,36 +44,35 @@ double mean_x(const Sample& sample, const std::vector<std::int32_t>& ids) {
 
 }  // namespace
 
-RegionPrediction predict_region(const Sample& sample, const Material& material, Axis component,
-                                double x_a, double x_b, double w) {
+RegionPrediction predict_region(const Sample& sample, const Material& material,
+                                const StripModuli& whole, Axis component, double x_a, double x_b,
+                                double w) {
   RegionPrediction out;
   out.x_a = x_a;
   out.x_b = x_b;
-  Sample sub;
-  sub.box = sample.box;
-  sub.box.xlo = x_a - w;
-  sub.box.xhi = x_b + w;
-  std::vector<std::int32_t> map(sample.size(), -1);
-  for (std::size_t i = 0; i < sample.size(); ++i)
-    if (sample.x[i] >= x_a - w && sample.x[i] <= x_b + w) {
-      map[i] = static_cast<std::int32_t>(sub.size());
-      sub.x.push_back(sample.x[i]);
-      sub.y.push_back(sample.y[i]);
-      sub.r.push_back(sample.r[i]);
+  const std::vector<double>& u = component == Axis::y ? whole.uy_c66 : whole.ux_c11;
+  double ua = 0, ub = 0, xa = 0, xb = 0;
+  std::size_t na = 0, nb = 0;
+  for (std::size_t i = 0; i < sample.size() && i < u.size(); ++i) {
+    if (std::abs(sample.x[i] - x_a) <= w) {
+      ua += u[i];
+      xa += sample.x[i];
+      ++na;
     }
-  for (const Bond& b : sample.bonds) {
-    const auto i = map[static_cast<std::size_t>(b.i)], j = map[static_cast<std::size_t>(b.j)];
-    if (i < 0 || j < 0) continue;
-    Bond nb = b;
-    nb.i = i;
-    nb.j = j;
-    sub.bonds.push_back(nb);
+    if (std::abs(sample.x[i] - x_b) <= w) {
+      ub += u[i];
+      xb += sample.x[i];
+      ++nb;
+    }
   }
-  normalise_bonds(sub);
-  StripOptions so;
-  so.layer_width = 2 * w;  // the end layers are the receivers' bands
-  const StripModuli sm = strip_moduli(sub, material, so);
-  out.modulus = component == Axis::y ? sm.c66 : sm.c11;
+  const double traction = component == Axis::y ? whole.c66 : whole.c11;  // unit end strain
+  if (na && nb) {
+    const double strain = (ub / static_cast<double>(nb) - ua / static_cast<double>(na)) /
+                          (xb / static_cast<double>(nb) - xa / static_cast<double>(na));
+    out.modulus = traction / strain;
+  } else {
+    out.modulus = NAN;
+  }
   out.bulk_density = slab_density(sample, material.rho_p, x_a, x_b);
   out.c = std::sqrt(out.modulus / out.bulk_density);
   return out;
@@ -87,6 +86,7 @@ WavePrediction predict_wave(const Sample& sample, const Material& material, Axis
   p.modulus = component == Axis::y ? sm.c66 : sm.c11;
   p.c = std::sqrt(p.modulus / p.bulk_density);
   p.readings = sm.isotropic;
+  p.strip = sm;
   const ElasticModuli k = kinematic_estimate(sample, material);
   p.c_kinematic = std::sqrt((component == Axis::y ? k.c66 : k.c11) / p.bulk_density);
   p.c_eq1_plane_stress = eq1(component, sm.isotropic.plane_stress, p.bulk_density);
@@ -169,7 +169,8 @@ WaveResult run_wave(const WaveTest& test, SceneObserver* observer) {
   // Region predictions: per pair, and the interior density over the receivers' range.
   for (const ReceiverPair& rp : out.pairs.pairs)
     out.prediction.pairs.push_back(
-        predict_region(base.sample, base.material, component, rp.x_a, rp.x_b, half));
+        predict_region(base.sample, base.material, out.prediction.strip, component, rp.x_a,
+                       rp.x_b, half));
   out.prediction.interior_density = slab_density(base.sample, base.material.rho_p, x_lo, x_hi);
   // Strip-fit bands at regular x over the receivers' range.
   std::vector<std::vector<std::size_t>> fit_probes;
@@ -246,13 +247,34 @@ WaveResult run_wave(const WaveTest& test, SceneObserver* observer) {
     std::vector<Signal> fit_signals;
     for (const auto& members : fit_probes) fit_signals.push_back(make_signal(h.time, band_average(h, members, q)));
     const RegionPrediction region =
-        predict_region(base.sample, base.material, component, out.strip_fit_x.front(),
-                       out.strip_fit_x.back(), half);
+        predict_region(base.sample, base.material, out.prediction.strip, component,
+                       out.strip_fit_x.front(), out.strip_fit_x.back(), half);
+    // Predicted arrivals band to band, regressed like the measured ones.
+    std::vector<double> t_pred{0.0};
+    for (std::size_t k = 0; k + 1 < out.strip_fit_x.size(); ++k) {
+      const RegionPrediction seg =
+          predict_region(base.sample, base.material, out.prediction.strip, component,
+                         out.strip_fit_x[k], out.strip_fit_x[k + 1], half);
+      t_pred.push_back(t_pred.back() + (out.strip_fit_x[k + 1] - out.strip_fit_x[k]) / seg.c);
+    }
+    double xb = 0, tb = 0;
+    const double nf = static_cast<double>(t_pred.size());
+    for (std::size_t k = 0; k < t_pred.size(); ++k) {
+      xb += out.strip_fit_x[k] / nf;
+      tb += t_pred[k] / nf;
+    }
+    double sxx = 0, sxt = 0;
+    for (std::size_t k = 0; k < t_pred.size(); ++k) {
+      sxx += (out.strip_fit_x[k] - xb) * (out.strip_fit_x[k] - xb);
+      sxt += (out.strip_fit_x[k] - xb) * (t_pred[k] - tb);
+    }
+    const double c_local = sxx / sxt;
     for (const Estimator e : kEstimators) {
       WaveStripFit f;
       f.fit = strip_fit(e, fit_signals, out.strip_fit_x, test.receivers.estimator);
       f.region = region;
-      f.error = f.fit.valid ? f.fit.c / region.c - 1 : NAN;
+      f.c_local = c_local;
+      f.error = f.fit.valid ? f.fit.c / c_local - 1 : NAN;
       f.error_whole = f.fit.valid ? f.fit.c / c - 1 : NAN;
       out.strip_fits.push_back(f);
     }

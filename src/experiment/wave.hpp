@@ -63,11 +63,13 @@ struct WaveEstimate {
   double error_kinematic = 0;  ///< mean / kinematic - 1
 };
 
-/// The continuum prediction for the material between two receiver positions x_a < x_b: the
-/// static modulus of the sub-strip cut at x_a - w and x_b + w (w the band half width) with its
-/// end layers (strip_moduli's default width 1.5 rmax) at the receivers, and the bulk density of
-/// the slab x_a <= x <= x_b (disc area inside the slab, exact circle-slab intersections, over the
-/// slab's area).
+/// The continuum prediction for the material between two receiver positions x_a < x_b, from the
+/// whole strip's static solution (strip_moduli): the traction of a unit end strain is uniform
+/// along the strip, so the local modulus is that traction over the local strain, the difference
+/// of the mean static displacement of the particles within w (the band half width) of x_b and of
+/// x_a over the difference of their centroids: what band receivers there see. The bulk density
+/// is that of the slab x_a <= x <= x_b (disc area inside the slab, exact circle-slab
+/// intersections, over the slab's area).
 struct RegionPrediction {
   double x_a = 0, x_b = 0;   ///< m
   double bulk_density = 0;   ///< kg/m^3
@@ -79,9 +81,13 @@ struct RegionPrediction {
 /// bands' actual centroids.
 struct WaveStripFit {
   StripFit fit;
-  double error = 0;        ///< c / region.c - 1 (the region the receivers span)
+  /// The local prediction for this fit: arrival times predicted from the region predictions
+  /// between consecutive bands (t_{k+1} = t_k + (x_{k+1} - x_k) / c_k), regressed on the
+  /// bands' x like the measured ones: what the fit would read in the static material.
+  double c_local = 0;
+  double error = 0;        ///< c / c_local - 1
   double error_whole = 0;  ///< c / prediction.c - 1
-  RegionPrediction region;
+  RegionPrediction region;  ///< end-to-end prediction between the first and last band
 };
 
 struct WavePrediction {
@@ -92,6 +98,7 @@ struct WavePrediction {
   double c_kinematic = 0;   ///< from the kinematic estimate (m/s)
   double c_eq1_plane_stress = 0;  ///< the seed's Eq. 1 fed with plane-stress E, nu (a pitfall)
   PlaneReadings readings;   ///< the strip's E, nu (isotropic from C11, C66)
+  StripModuli strip;        ///< the whole strip's static solution
   /// Interior bulk density: disc area within the receivers' range over its area (the box
   /// density above counts the strip's ragged ends as material-free).
   double interior_density = 0;
@@ -113,8 +120,9 @@ struct WaveResult {
 WavePrediction predict_wave(const Sample& sample, const Material& material, Axis component);
 
 /// The prediction for the material between x_a and x_b (RegionPrediction).
-RegionPrediction predict_region(const Sample& sample, const Material& material, Axis component,
-                                double x_a, double x_b, double band_half_width);
+RegionPrediction predict_region(const Sample& sample, const Material& material,
+                                const StripModuli& whole, Axis component, double x_a, double x_b,
+                                double band_half_width);
 
 /// Prepares (receivers, duration, probes) and runs the wave test; InputError for an unusable
 /// setup (no pulse, sample not a strip, no admissible receiver pairs).

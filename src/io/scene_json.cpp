@@ -271,7 +271,8 @@ json wave_json(const WaveResult& w) {
                     {"residual_rms", f.fit.residual_rms},
                     {"error", f.error},
                     {"error_whole", f.error_whole},
-                    {"prediction_local",
+                    {"c_local", f.c_local},
+                    {"prediction_end_to_end",
                      {{"x_a", f.region.x_a}, {"x_b", f.region.x_b}, {"c", f.region.c},
                       {"modulus", f.region.modulus}, {"bulk_density", f.region.bulk_density}}},
                     {"reason", f.fit.reason}});

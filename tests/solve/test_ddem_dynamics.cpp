@@ -185,6 +185,10 @@ TEST_CASE("DDEM shear pulse on a hex strip: equilibrated keeps its amplitude, bl
   // The issue's bound, 0.05 %/mm: what is left is dispersion (the pulse's peak spreads by
   // ~0.1 % over this distance at 50 spacings per length).
   REQUIRE(std::abs(att_eq) < 5e-4);
+  const auto eq2 = pulse_peaks(StrainScheme::equilibrated, 0.2, x1, x2, seconds_eq);
+  const double att_eq2 = (1 - eq2.second / eq2.first) / mm;
+  WARN("equilibrated, safety 0.2: " << 100 * att_eq2 << " % per mm");
+  REQUIRE(std::abs(att_eq2) < 5e-4);
   for (const double safety : {0.8, 0.2}) {
     const auto bj = pulse_peaks(StrainScheme::block_jacobi, safety, x1, x2, seconds_bj);
     const double att_bj = (1 - bj.second / bj.first) / mm;
