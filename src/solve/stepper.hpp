@@ -76,13 +76,16 @@ class Stepper {
 ///    (solve/strain_condensation.hpp) and the forces recomputed with them: two bond loops and
 ///    one sparse triangular solve pair per step. The step is the leapfrog of the condensed
 ///    conservative system: leapfrog_invariant is conserved (linear regime: to round-off), no
-///    attenuation, stable at DEM's critical step. Cost per step 3.4 (kt/kn 0.5) to 5.6 (kt/kn 0)
-///    times block_jacobi's on the seed sample (the solve, ~50k factor non-zeros, dominates), so it
-///    is not the default; choose it where amplitudes matter (wave tests).
+///    attenuation, stable at DEM's critical step. Cost per step 3.1 (kt/kn 0.5) to 4.2 (kt/kn 0)
+///    times block_jacobi's on the seed sample (3.4 to 5.6 on a loaded machine; the solve, ~51k
+///    factor non-zeros, dominates), above the 2x that would make it the default; choose it
+///    where amplitudes and energies matter (wave tests).
 ///  - block_jacobi (default), relaxed, lagged: one update per step from the forces of the previous
-///    strains (a one-step lag): first-order dissipative in dt (block_jacobi, seed-like hex strip:
-///    pulse amplitude -1.3 %/mm at 0.8 dt_cr, -0.33 %/mm at 0.2), and their stability limit is
-///    the coupled one of critical_time_step, below DEM's.
+///    strains (a one-step lag): dissipative, first order in dt. Measured (tests/solve/
+///    test_ddem_dynamics.cpp, shear pulse on a hex strip, kt/kn 0, kn/Ep 1, nu_p 0.3): amplitude
+///    -0.40 %/mm at 0.8 dt_cr and -0.10 %/mm at 0.2 (equilibrated: 0.00 %/mm at both); on a
+///    hex cell (kn/Ep 5) the energy falls by 90 % in 2e4 steps at 0.2 dt_cr. Their stability
+///    limit is the coupled one of critical_time_step, which can lie below DEM's.
 /// `features` overrides required_features (tests use it to force a kernel); it must include
 /// everything required.
 std::unique_ptr<Stepper> make_stepper(System& system, const StepperOptions& options);

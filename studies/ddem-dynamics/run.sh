@@ -12,7 +12,7 @@
 #         test_ddem_dynamics.cpp and test_coupled_critical_dt.cpp state their setups).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-./build/tests/test_solve "equilibrated DDEM conserves the leapfrog invariant over 1e5 steps; block_jacobi dissipates"
+./build/tests/test_solve "equilibrated DDEM conserves the leapfrog invariant over 1e5 steps, block_jacobi dissipates"
 ./build/tests/test_solve "DDEM shear pulse on a hex strip: equilibrated keeps its amplitude, block_jacobi attenuates"
 ./build/tests/test_solve "seed strip, DDEM kt/kn 0, kn/Ep 5, nu_p 0.45, block_jacobi: bounded at 0.8 dt_cr"
 ./build/tests/test_solve "[bench]"

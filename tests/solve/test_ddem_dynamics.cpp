@@ -81,7 +81,7 @@ TEST_CASE("equilibrated DDEM: the strains are those of the static balance") {
   }
 }
 
-TEST_CASE("equilibrated DDEM conserves the leapfrog invariant over 1e5 steps; block_jacobi "
+TEST_CASE("equilibrated DDEM conserves the leapfrog invariant over 1e5 steps, block_jacobi "
           "dissipates") {
   // Linear regime (small-strain kinematics): the condensed system is linear and the leapfrog
   // conserves its invariant exactly; what is left is round-off of the solve and the bond loop
