@@ -25,7 +25,62 @@ double eq1(Axis component, const YoungPoisson& r, double rho) {
              : std::sqrt(r.E * (1 - r.nu) / ((1 + r.nu) * (1 - 2 * r.nu) * rho));
 }
 
+// Area of the disc (xc, r) with x <= u.
+double disc_area_left_of(double xc, double r, double u) {
+  const double d = std::clamp((u - xc) / r, -1.0, 1.0);
+  return r * r * (M_PI - std::acos(d) + d * std::sqrt(1 - d * d));
+}
+
+// Bulk density of the slab x_a <= x <= x_b over the whole height.
+double slab_density(const Sample& sample, double rho_p, double x_a, double x_b) {
+  double area = 0;
+  for (std::size_t i = 0; i < sample.size(); ++i)
+    area += disc_area_left_of(sample.x[i], sample.r[i], x_b) -
+            disc_area_left_of(sample.x[i], sample.r[i], x_a);
+  return rho_p * area / ((x_b - x_a) * sample.box.ly());
+}
+
+double mean_x(const Sample& sample, const std::vector<std::int32_t>& ids) {
+  double x = 0;
+  for (const auto i : ids) x += sample.x[static_cast<std::size_t>(i)];
+  return ids.empty() ? NAN : x / static_cast<double>(ids.size());
+}
+
 }  // namespace
+
+RegionPrediction predict_region(const Sample& sample, const Material& material,
+                                const StripModuli& whole, Axis component, double x_a, double x_b,
+                                double w) {
+  RegionPrediction out;
+  out.x_a = x_a;
+  out.x_b = x_b;
+  const std::vector<double>& u = component == Axis::y ? whole.uy_c66 : whole.ux_c11;
+  double ua = 0, ub = 0, xa = 0, xb = 0;
+  std::size_t na = 0, nb = 0;
+  for (std::size_t i = 0; i < sample.size() && i < u.size(); ++i) {
+    if (std::abs(sample.x[i] - x_a) <= w) {
+      ua += u[i];
+      xa += sample.x[i];
+      ++na;
+    }
+    if (std::abs(sample.x[i] - x_b) <= w) {
+      ub += u[i];
+      xb += sample.x[i];
+      ++nb;
+    }
+  }
+  const double traction = component == Axis::y ? whole.c66 : whole.c11;  // unit end strain
+  if (na && nb) {
+    const double strain = (ub / static_cast<double>(nb) - ua / static_cast<double>(na)) /
+                          (xb / static_cast<double>(nb) - xa / static_cast<double>(na));
+    out.modulus = traction / strain;
+  } else {
+    out.modulus = NAN;
+  }
+  out.bulk_density = slab_density(sample, material.rho_p, x_a, x_b);
+  out.c = std::sqrt(out.modulus / out.bulk_density);
+  return out;
+}
 
 WavePrediction predict_wave(const Sample& sample, const Material& material, Axis component) {
   WavePrediction p;
@@ -35,6 +90,7 @@ WavePrediction predict_wave(const Sample& sample, const Material& material, Axis
   p.modulus = component == Axis::y ? sm.c66 : sm.c11;
   p.c = std::sqrt(p.modulus / p.bulk_density);
   p.readings = sm.isotropic;
+  p.strip = sm;
   const ElasticModuli k = kinematic_estimate(sample, material);
   p.c_kinematic = std::sqrt((component == Axis::y ? k.c66 : k.c11) / p.bulk_density);
   p.c_eq1_plane_stress = eq1(component, sm.isotropic.plane_stress, p.bulk_density);
@@ -123,6 +179,28 @@ WaveResult run_wave(const WaveTest& test, SceneObserver* observer) {
       band_probes.push_back(members);
       out.bands.push_back(ids);
     }
+  // Region predictions: per pair, and the interior density over the receivers' range.
+  for (const ReceiverPair& rp : out.pairs.pairs)
+    out.prediction.pairs.push_back(
+        predict_region(base.sample, base.material, out.prediction.strip, component, rp.x_a,
+                       rp.x_b, half));
+  out.prediction.interior_density = slab_density(base.sample, base.material.rho_p, x_lo, x_hi);
+  // Strip-fit bands at regular x over the receivers' range.
+  std::vector<std::vector<std::size_t>> fit_probes;
+  const std::size_t n_fit = test.receivers.strip_fit_bands;
+  for (std::size_t k = 0; k < n_fit && n_fit >= 2; ++k) {
+    const double xk = x_lo + (x_hi - x_lo) * static_cast<double>(k) / static_cast<double>(n_fit - 1);
+    std::vector<std::size_t> members;
+    std::vector<std::int32_t> ids;
+    for (std::size_t i = 0; i < base.sample.size(); ++i)
+      if (!fixed[i] && std::abs(base.sample.x[i] - xk) <= half) {
+        members.push_back(probe_index(static_cast<std::int32_t>(i)));
+        ids.push_back(static_cast<std::int32_t>(i));
+      }
+    if (members.empty()) continue;
+    fit_probes.push_back(members);
+    out.strip_fit_x.push_back(mean_x(base.sample, ids));
+  }
   for (const auto p : probes) scene.probes.push_back(Probe{p, {}});
   scene.probe_every = 1;
 
@@ -130,6 +208,7 @@ WaveResult run_wave(const WaveTest& test, SceneObserver* observer) {
   // unless the scene says otherwise.
   double x_far = 0;
   for (const ReceiverPair& rp : out.pairs.pairs) x_far = std::max(x_far, rp.x_b);
+  for (const double xk : out.strip_fit_x) x_far = std::max(x_far, xk);
   if (!scene.duration && !scene.steps) scene.duration = 1.3 * (x_far - x_start + len) / c;
   out.duration = scene.duration ? *scene.duration : 0;
 
@@ -161,8 +240,11 @@ WaveResult run_wave(const WaveTest& test, SceneObserver* observer) {
         return bands ? band_average(h, band_probes[2 * k + end], q)
                      : probe_series(h, pair_probe[2 * k + end], q);
       };
-      signals.push_back(PairSignals{make_signal(h.time, series(0)), make_signal(h.time, series(1)),
-                                    rp.x_a, rp.x_b});
+      // Band receivers at their members' centroid, particles at their own x.
+      const double xa = bands ? mean_x(base.sample, out.bands[2 * k]) : rp.x_a;
+      const double xb = bands ? mean_x(base.sample, out.bands[2 * k + 1]) : rp.x_b;
+      signals.push_back(
+          PairSignals{make_signal(h.time, series(0)), make_signal(h.time, series(1)), xa, xb});
     }
     for (const Estimator e :
          {Estimator::kPeakToPeak, Estimator::kCrossCorrelation, Estimator::kFirstArrival}) {
@@ -170,15 +252,62 @@ WaveResult run_wave(const WaveTest& test, SceneObserver* observer) {
       we.estimator = e;
       we.bands = bands;
       we.velocity = average_velocity(e, signals, test.receivers.estimator);
-      we.error = we.velocity.valid ? we.velocity.mean / c - 1 : NAN;
+      we.error_whole = we.velocity.valid ? we.velocity.mean / c - 1 : NAN;
+      double local = 0;
+      std::size_t n_local = 0;
+      for (std::size_t k = 0; k < we.velocity.pairs.size(); ++k)
+        if (we.velocity.pairs[k].valid && k < out.prediction.pairs.size()) {
+          local += we.velocity.pairs[k].c / out.prediction.pairs[k].c - 1;
+          ++n_local;
+        }
+      we.error = n_local ? local / static_cast<double>(n_local) : we.error_whole;
       we.error_kinematic =
           we.velocity.valid ? we.velocity.mean / out.prediction.c_kinematic - 1 : NAN;
       out.estimates.push_back(we);
     }
   }
+  // Strip fits over the regular bands.
+  if (out.strip_fit_x.size() >= 2) {
+    std::vector<Signal> fit_signals;
+    for (const auto& members : fit_probes) fit_signals.push_back(make_signal(h.time, band_average(h, members, q)));
+    const RegionPrediction region =
+        predict_region(base.sample, base.material, out.prediction.strip, component,
+                       out.strip_fit_x.front(), out.strip_fit_x.back(), half);
+    // Predicted arrivals band to band, regressed like the measured ones.
+    std::vector<double> t_pred{0.0};
+    for (std::size_t k = 0; k + 1 < out.strip_fit_x.size(); ++k) {
+      const RegionPrediction seg =
+          predict_region(base.sample, base.material, out.prediction.strip, component,
+                         out.strip_fit_x[k], out.strip_fit_x[k + 1], half);
+      t_pred.push_back(t_pred.back() + (out.strip_fit_x[k + 1] - out.strip_fit_x[k]) / seg.c);
+    }
+    double xb = 0, tb = 0;
+    const double nf = static_cast<double>(t_pred.size());
+    for (std::size_t k = 0; k < t_pred.size(); ++k) {
+      xb += out.strip_fit_x[k] / nf;
+      tb += t_pred[k] / nf;
+    }
+    double sxx = 0, sxt = 0;
+    for (std::size_t k = 0; k < t_pred.size(); ++k) {
+      sxx += (out.strip_fit_x[k] - xb) * (out.strip_fit_x[k] - xb);
+      sxt += (out.strip_fit_x[k] - xb) * (t_pred[k] - tb);
+    }
+    const double c_local = sxx / sxt;
+    for (const Estimator e : kEstimators) {
+      WaveStripFit f;
+      f.fit = strip_fit(e, fit_signals, out.strip_fit_x, test.receivers.estimator);
+      f.region = region;
+      f.c_local = c_local;
+      f.error = f.fit.valid ? f.fit.c / c_local - 1 : NAN;
+      f.error_whole = f.fit.valid ? f.fit.c / c - 1 : NAN;
+      out.strip_fits.push_back(f);
+    }
+  }
   // A measurement without signal is an error, never a number.
   if (std::none_of(out.estimates.begin(), out.estimates.end(),
-                   [](const WaveEstimate& e) { return e.velocity.valid; }))
+                   [](const WaveEstimate& e) { return e.velocity.valid; }) &&
+      std::none_of(out.strip_fits.begin(), out.strip_fits.end(),
+                   [](const WaveStripFit& f) { return f.fit.valid; }))
     throw NumericalError("the wave test measured no speed: " + out.estimates.front().velocity.reason);
   return out;
 }

@@ -41,6 +41,7 @@ struct WaveReceivers {
   std::optional<double> x_min, x_max;       ///< receiver range (m); defaults above
   std::optional<double> min_separation;     ///< m; default (x_max - x_min) / 4
   double band_half_width_rmax = 1.0;        ///< band half width in units of the largest radius
+  std::size_t strip_fit_bands = 16;         ///< band receivers of the strip fit over [x_min, x_max]
   EstimatorOptions estimator;
 };
 
@@ -55,8 +56,38 @@ struct WaveEstimate {
   Estimator estimator = Estimator::kPeakToPeak;
   bool bands = false;          ///< band receivers (else single particles)
   VelocityAverage velocity;
-  double error = 0;            ///< mean / predicted - 1 (strip moduli)
+  /// Against the prediction for the region measured: the mean over valid pairs of
+  /// c_pair / c_local(pair) - 1 (WavePrediction::pairs); = error_whole if there is none.
+  double error = 0;
+  double error_whole = 0;      ///< mean / prediction.c - 1 (the whole strip's moduli)
   double error_kinematic = 0;  ///< mean / kinematic - 1
+};
+
+/// The continuum prediction for the material between two receiver positions x_a < x_b, from the
+/// whole strip's static solution (strip_moduli): the traction of a unit end strain is uniform
+/// along the strip, so the local modulus is that traction over the local strain, the difference
+/// of the mean static displacement of the particles within w (the band half width) of x_b and of
+/// x_a over the difference of their centroids: what band receivers there see. The bulk density
+/// is that of the slab x_a <= x <= x_b (disc area inside the slab, exact circle-slab
+/// intersections, over the slab's area).
+struct RegionPrediction {
+  double x_a = 0, x_b = 0;   ///< m
+  double bulk_density = 0;   ///< kg/m^3
+  double modulus = 0;        ///< C66 or C11 of the sub-strip (Pa)
+  double c = 0;              ///< sqrt(modulus / bulk_density), m/s
+};
+
+/// A strip fit over band receivers at regular x (measure/velocity.hpp strip_fit), their x the
+/// bands' actual centroids.
+struct WaveStripFit {
+  StripFit fit;
+  /// The local prediction for this fit: arrival times predicted from the region predictions
+  /// between consecutive bands (t_{k+1} = t_k + (x_{k+1} - x_k) / c_k), regressed on the
+  /// bands' x like the measured ones: what the fit would read in the static material.
+  double c_local = 0;
+  double error = 0;        ///< c / c_local - 1
+  double error_whole = 0;  ///< c / prediction.c - 1
+  RegionPrediction region;  ///< end-to-end prediction between the first and last band
 };
 
 struct WavePrediction {
@@ -67,11 +98,18 @@ struct WavePrediction {
   double c_kinematic = 0;   ///< from the kinematic estimate (m/s)
   double c_eq1_plane_stress = 0;  ///< the seed's Eq. 1 fed with plane-stress E, nu (a pitfall)
   PlaneReadings readings;   ///< the strip's E, nu (isotropic from C11, C66)
+  StripModuli strip;        ///< the whole strip's static solution
+  /// Interior bulk density: disc area within the receivers' range over its area (the box
+  /// density above counts the strip's ragged ends as material-free).
+  double interior_density = 0;
+  std::vector<RegionPrediction> pairs;  ///< per receiver pair, in WaveResult::pairs order
 };
 
 struct WaveResult {
   WavePrediction prediction;
   std::vector<WaveEstimate> estimates;  ///< every estimator, particles then bands
+  std::vector<WaveStripFit> strip_fits;  ///< every estimator, on the strip-fit bands
+  std::vector<double> strip_fit_x;       ///< centroids of the strip-fit bands (m)
   PairSelection pairs;
   std::vector<std::vector<std::int32_t>> bands;  ///< particles of each band receiver (per pair: a, b)
   SceneResult run;
@@ -80,6 +118,11 @@ struct WaveResult {
 
 /// The continuum prediction for a strip sample (walled in x, periodic in y).
 WavePrediction predict_wave(const Sample& sample, const Material& material, Axis component);
+
+/// The prediction for the material between x_a and x_b (RegionPrediction).
+RegionPrediction predict_region(const Sample& sample, const Material& material,
+                                const StripModuli& whole, Axis component, double x_a, double x_b,
+                                double band_half_width);
 
 /// Prepares (receivers, duration, probes) and runs the wave test; InputError for an unusable
 /// setup (no pulse, sample not a strip, no admissible receiver pairs).
