@@ -55,7 +55,7 @@ struct VerificationSettings {
   bool waves = true;               ///< shear and longitudinal wave tests
   /// Strip of the wave tests: length and nominal height in pulse wavelengths L, with L in mean
   /// disc diameters (the strip is walled in x, periodic in y).
-  double wavelength_over_diameter = 20;
+  double wavelength_over_diameter = 40;
   double length_over_wavelength = 3;
   double height_over_wavelength = 0.5;
   /// Tolerance of a measured wave speed against the continuum prediction of the calibrated

@@ -163,9 +163,12 @@ Verification verify(const CalibrationTarget& t, const CalibrationResult& r, cons
         const auto& cols = experiment_columns(kind);
         const double bulk = r.rho;  // the strip's porosity is exact (fit adjusts its height)
         const double scale = std::sqrt(s.kn / bulk);
-        const std::string tag = std::string(to_string(Estimator::kPeakToPeak)) + "_bands";
+        // The strip fit of first arrivals over the strip's bands: the estimator that agrees with
+        // the static prediction for the same bands to 0.1 % at kt/kn >= 0.2 (issue 11's checks;
+        // pair estimators read the local heterogeneity of a small strip).
+        const std::string tag = "strip_fit_" + std::string(to_string(Estimator::kFirstArrival));
         w.measured = scale * value(cols, row, "c_" + tag + "_over_sqrt_kn_rho");
-        w.strip_prediction = scale * value(cols, row, "c_predicted_over_sqrt_kn_rho");
+        w.strip_prediction = scale * value(cols, row, "c_local_strip_fit_over_sqrt_kn_rho");
         w.particles = static_cast<std::size_t>(value(cols, row, "particles"));
         w.wavelength_over_diameter = value(cols, row, "wavelength_over_diameter");
         w.ok = std::isfinite(w.measured);
@@ -173,7 +176,7 @@ Verification verify(const CalibrationTarget& t, const CalibrationResult& r, cons
         w.error_strip = w.measured / w.strip_prediction - 1;
         w.error_target = tc ? w.measured / tc->value - 1 : kNaN;
         w.pass = w.ok && std::abs(tc ? w.error_target : w.error_calibrated) <= w.tolerance;
-        if (!w.ok) w.failure = "no valid peak-to-peak estimate";
+        if (!w.ok) w.failure = "no valid strip fit of the first arrivals";
       }
       if (!quiet)
         std::cerr << "verification: " << w.kind << " wave, strip of " << w.particles
@@ -204,7 +207,8 @@ Verification verify(const CalibrationTarget& t, const CalibrationResult& r, cons
       o << "failed (" << w.failure << ")";
     else
       o << pct(w.target > 0 ? w.error_target : w.error_calibrated) << " vs "
-        << (w.target > 0 ? "target" : "calibrated continuum") << " (tol " << 100 * w.tolerance << " %)";
+        << (w.target > 0 ? "target" : "calibrated continuum") << " (tol " << 100 * w.tolerance
+        << " %; " << pct(w.error_strip) << " vs the strip's own statics)";
   }
   v.verdict = o.str();
   v.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -32,10 +32,9 @@ double total_energy(const System& s) { return energies(s).total(); }
 
 }  // namespace
 
-bool stable_at(const Sample& sample, const Material& material, double factor,
+bool stable_at(const Sample& sample, const Material& material, double dt_cr, double factor,
                const StepLimitOptions& options) {
   System s(sample, material);
-  const double dt_cr = critical_time_step(s).dt_cr;
   perturb(s, options.seed, dt_cr);
   auto stepper = make_stepper(s, StepperOptions{factor * dt_cr, 0, {}});
   const double e0 = total_energy(s);
@@ -55,17 +54,17 @@ StepLimit measure_step_limit(const Sample& sample, const Material& material,
     const System s(sample, material);
     out.dt_cr = critical_time_step(s).dt_cr;
   }
-  out.stable_at_default = stable_at(sample, material, options.default_safety, options);
-  out.stable_just_below = stable_at(sample, material, kJustBelow, options);
+  out.stable_at_default = stable_at(sample, material, out.dt_cr, options.default_safety, options);
+  out.stable_just_below = stable_at(sample, material, out.dt_cr, kJustBelow, options);
   double lo = options.lo, hi = options.hi;
   out.runs = 2;
-  if (stable_at(sample, material, hi, options)) {
+  if (stable_at(sample, material, out.dt_cr, hi, options)) {
     out.capped = true;
     out.measured_over_reported = hi;
     out.runs += 1;
     return out;
   }
-  if (!stable_at(sample, material, lo, options)) {
+  if (!stable_at(sample, material, out.dt_cr, lo, options)) {
     out.unstable_below = true;
     out.measured_over_reported = 0;
     out.runs += 2;
@@ -74,7 +73,7 @@ StepLimit measure_step_limit(const Sample& sample, const Material& material,
   out.runs += 2;
   while (hi / lo - 1 > options.rel) {
     const double mid = std::sqrt(lo * hi);
-    (stable_at(sample, material, mid, options) ? lo : hi) = mid;
+    (stable_at(sample, material, out.dt_cr, mid, options) ? lo : hi) = mid;
     ++out.runs;
   }
   out.measured_over_reported = std::sqrt(lo * hi);

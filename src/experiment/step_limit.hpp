@@ -47,7 +47,7 @@ constexpr double kUnstableGrowth = 1e4;
 constexpr double kJustBelow = 0.999;
 
 /// Whether a perturbation of `sample` stays bounded at dt = factor x dt_cr.
-bool stable_at(const Sample& sample, const Material& material, double factor,
+bool stable_at(const Sample& sample, const Material& material, double dt_cr, double factor,
                const StepLimitOptions& options = {});
 
 StepLimit measure_step_limit(const Sample& sample, const Material& material,

@@ -85,6 +85,14 @@ std::vector<Column> make_wave_columns() {
       c.push_back({"error_" + tag, "measured / predicted - 1"});
       c.push_back({"sd_" + tag + "_over_sqrt_kn_rho", "standard deviation over the pairs"});
     }
+  c.push_back({"c_local_strip_fit_over_sqrt_kn_rho",
+               "static prediction for the strip fit's bands (region predictions, regressed alike)"});
+  for (const Estimator e : kEstimators) {
+    const std::string tag = "strip_fit_" + std::string(to_string(e));
+    c.push_back({"c_" + tag + "_over_sqrt_kn_rho", "arrival time regressed on band position"});
+    c.push_back({"error_" + tag, "strip fit / its local static prediction - 1"});
+    c.push_back({"se_" + tag + "_over_sqrt_kn_rho", "standard error of the fitted speed"});
+  }
   append(c, {{"wavelength_over_diameter", "pulse wavelength / mean disc diameter"},
              {"steps", "explicit steps run"},
              {"dt_over_dt_cr", "time step / critical step"}});
@@ -187,6 +195,16 @@ std::vector<double> wave_values(const Point& p, const Sample& s) {
       else
         push(v, {kNaN, kNaN, kNaN});
     }
+  push(v, {w.strip_fits.empty() ? kNaN : w.strip_fits.front().c_local / scale});
+  for (const Estimator e : kEstimators) {
+    const WaveStripFit* found = nullptr;
+    for (const WaveStripFit& f : w.strip_fits)
+      if (f.fit.estimator == e) found = &f;
+    if (found && found->fit.valid)
+      push(v, {found->fit.c / scale, found->error, found->fit.c_stderr / scale});
+    else
+      push(v, {kNaN, kNaN, kNaN});
+  }
   const auto& pulse = std::get<CosinePulse>(t.scene.initial_displacement.front());
   double rmin = INFINITY, rmax = 0;
   for (const double r : s.r) {
