@@ -42,6 +42,14 @@ int wave_sweep(const WaveSweepArgs& args) {
           << p.bulk_density << "," << p.readings.plane_strain.E << ","
           << p.readings.plane_strain.nu << "," << p.readings.plane_stress.E << ","
           << p.readings.plane_stress.nu << "\n";
+    // Strip fits: receivers "strip_fit", stddev its standard error, n_pairs the bands used,
+    // c_predicted the fit's local static prediction (error against it).
+    for (const WaveStripFit& f : w.strip_fits)
+      csv << a << "," << to_string(f.fit.estimator) << ",strip_fit," << f.fit.c << ","
+          << f.fit.c_stderr << "," << f.fit.n_used << "," << f.c_local << "," << p.c_kinematic
+          << "," << f.error << "," << f.fit.c / p.c_kinematic - 1 << "," << p.bulk_density << ","
+          << p.readings.plane_strain.E << "," << p.readings.plane_strain.nu << ","
+          << p.readings.plane_stress.E << "," << p.readings.plane_stress.nu << "\n";
     std::cerr << "ddem wave-sweep: kt/kn = " << a << ": predicted " << p.c << " m/s, peak-to-peak "
               << w.estimates.front().velocity.mean << " m/s\n";
   }

@@ -10,7 +10,8 @@
 #   and DDEM with soft, nearly incompressible particles whose strip Poisson ratio exceeds the
 #   DEM limit, c_s and c_l against the continuum values.
 # Run:    bash studies/seed-wave/run.sh       (after bash scripts/setup.sh; ~10 s)
-# Writes: results/seed-wave/fig1-run/ (the ddem run folder: snapshot_*.vtp + snapshots.pvd for
+# Writes: results/seed-wave/fig2-table.csv, longitudinal-table.csv (the DEM table's curves),
+#         results/seed-wave/fig1-run/ (the ddem run folder: snapshot_*.vtp + snapshots.pvd for
 #         ParaView, snapshot_*.csv, wave.json, summary.json), results/seed-wave/fig1.png,
 #         results/seed-wave/fig2.csv, results/seed-wave/fig2.png,
 #         results/seed-wave/longitudinal.csv, results/seed-wave/longitudinal.png,
@@ -23,10 +24,24 @@ mkdir -p "$out"
 ./build/src/ddem wave-sweep studies/seed-wave/shear-seed682.json \
   --kt-over-kn 0,0.1,0.2,0.3,0.4,0.5,0.6,0.7,0.8,0.9,1.0 -o "$out/fig2.csv"
 gnuplot -e "dir='$out/fig1-run'; png='$out/fig1.png'" studies/seed-wave/fig1.gp
-gnuplot -e "csv='$out/fig2.csv'; png='$out/fig2.png'" studies/seed-wave/fig2.gp
+# The paper's analytical curve: Eq. 1 (plane-strain reading) with Phi_E, Phi_nu of the shipped
+# DEM table at the seed's porosity, i.e. the table's continuum speeds, times sqrt(kn / rho) of the
+# seed scene (kn = 1e10 Pa, rho = 2000 (1 - 0.1013) kg/m^3).
+table_curve() {  # column -> CSV kt_over_kn,c
+  local col=$1
+  echo "# ddem table query results/tables/phi-dem.json --porosity 0.1013 -c $col, times sqrt(1e10 / 1797.4)"
+  echo "kt_over_kn,c"
+  for k in 0 0.05 0.1 0.2 0.3 0.4 0.5 0.6 0.7 0.8 0.9 1; do
+    v=$(./build/src/ddem table query results/tables/phi-dem.json --porosity 0.1013 --kt-over-kn "$k" -c "$col" | awk 'NR == 2 {print $2}')
+    awk -v k="$k" -v v="$v" 'BEGIN {printf "%s,%.6f\n", k, v * sqrt(1e10 / (2000 * (1 - 0.1013)))}'
+  done
+}
+table_curve c_s_over_sqrt_kn_rho > "$out/fig2-table.csv"
+table_curve c_l_over_sqrt_kn_rho > "$out/longitudinal-table.csv"
+gnuplot -e "csv='$out/fig2.csv'; png='$out/fig2.png'; table='$out/fig2-table.csv'" studies/seed-wave/fig2.gp
 ./build/src/ddem wave-sweep studies/seed-wave/longitudinal-seed682.json \
   --kt-over-kn 0,0.1,0.2,0.3,0.4,0.5,0.6,0.7,0.8,0.9,1.0 -o "$out/longitudinal.csv"
-gnuplot -e "csv='$out/longitudinal.csv'; png='$out/longitudinal.png'; wave='longitudinal'" \
+gnuplot -e "csv='$out/longitudinal.csv'; png='$out/longitudinal.png'; wave='longitudinal'; table='$out/longitudinal-table.csv'" \
   studies/seed-wave/fig2.gp
 # DDEM beyond the DEM Poisson limit: the sample's elastic constants (DEM at kt/kn = 0 for the
 # limit, DDEM) and both waves against their continuum predictions.

@@ -200,7 +200,7 @@ TEST_CASE("ddem study: bad study files give one line per problem, exit 2, nothin
   const std::vector<Case> cases = {
       {R"({"experiment": "elastik", "sample": {"random_cell": {"rmin": 1e-4, "rmax": 2e-4}}})",
        {": /experiment = \"elastik\": unknown; expected one of: elastic, strip, quasi_static, "
-        "shear_wave, longitudinal_wave, strain_stability"}},
+        "shear_wave, longitudinal_wave, strain_stability, step_limit"}},
       {R"({"sample": {"random_cell": {"rmin": 2e-4, "rmax": 1e-4}}, "axes": {"nu_p": [0.2, 0.6]}})",
        {": /sample/random_cell/rmax = 0.0001: must be >= rmin = 0.0002"}},
       {R"({"sample": {"random_cell": {"rmin": 1e-4, "rmax": 2e-4}}, "axes": {"nu_p": [0.2, 0.6], "porosity": {"linear": [0.1, 1.2, 3]}}})",
