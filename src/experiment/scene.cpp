@@ -49,6 +49,14 @@ double VelocityPulse::at(double t) const {
   return 0.5 * amplitude * (1 - std::cos(2 * M_PI * t / duration));
 }
 
+void require_stable_step(const CriticalStep& critical, const Material& material) {
+  if (critical.stable_step_exists) return;
+  throw InputError("/material/strain_scheme = \"" + std::string(to_string(material.strain_scheme)) +
+                   "\": unstable at every time step on this sample (kn/Ep = " +
+                   format_number(material.kn / material.ep) +
+                   " is above the scheme's limit); use equilibrated, block_jacobi or relaxed");
+}
+
 PreparedScene prepare_scene(Scene scene) {
   std::vector<std::string> problems;
   Sample& sample = scene.sample;
@@ -94,6 +102,7 @@ PreparedScene prepare_scene(Scene scene) {
   CriticalStepOptions cso = scene.critical_step;
   cso.local_damping = scene.local_damping;
   p.critical = critical_time_step(s, cso);
+  require_stable_step(p.critical, scene.material);
   if (scene.dt) {
     if (*scene.dt > p.critical.dt_cr)
       throw InputError("/time/dt = " + num(*scene.dt) +

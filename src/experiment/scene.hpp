@@ -120,6 +120,10 @@ struct PreparedScene {
   std::vector<std::int32_t> driven;  ///< particles moved by the velocity pulse
 };
 
+/// Throws InputError when no time step runs the system stably (CriticalStep::stable_step_exists),
+/// naming the strain scheme: such a scene is refused, not run into a blow-up.
+void require_stable_step(const CriticalStep& critical, const Material& material);
+
 /// Builds the system, applies initial fields and checks what needs it. Throws InputError
 /// (lines "/json/pointer = value: rule", no file prefix) for a dt above dt_cr, bad probe ids, ...
 PreparedScene prepare_scene(Scene scene);

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <random>
 
+#include "experiment/scene.hpp"
 #include "measure/energy.hpp"
 #include "solve/critical_dt.hpp"
 #include "solve/stepper.hpp"
@@ -52,7 +53,9 @@ StepLimit measure_step_limit(const Sample& sample, const Material& material,
   StepLimit out;
   {
     const System s(sample, material);
-    out.dt_cr = critical_time_step(s).dt_cr;
+    const CriticalStep critical = critical_time_step(s);
+    require_stable_step(critical, material);  // ddem refuses such a scene: classified as rejected
+    out.dt_cr = critical.dt_cr;
   }
   out.stable_at_default = stable_at(sample, material, out.dt_cr, options.default_safety, options);
   out.stable_just_below = stable_at(sample, material, out.dt_cr, kJustBelow, options);

@@ -323,6 +323,7 @@ CriticalStep critical_time_step(const System& s, const CriticalStepOptions& o) {
     out.probe_safety = 1;
   } else if (unstable(lo)) {
     out.probe_safety = lo;  // unstable at every step tried (the lagged scheme above its limit)
+    out.stable_step_exists = false;
   } else {
     while (hi / lo > 1.01) {
       const double mid = std::sqrt(lo * hi);

@@ -57,6 +57,9 @@ struct CriticalStep {
   double omega_condensed = 0;     ///< equilibrated DDEM: omega*_max of the condensed system
   double probe_safety = 1;        ///< lagged DDEM schemes: dt_cr / dt_cr_dem from the probe
   int probe_runs = 0;             ///< lagged DDEM schemes: probes run by the bisection
+  /// false: unstable even at 1/64 of DEM's step (a lagged scheme above its kn/Ep limit): no
+  /// time step runs this system; callers refuse it (experiment/scene.hpp require_stable_step).
+  bool stable_step_exists = true;
 };
 
 CriticalStep critical_time_step(const System& system, const CriticalStepOptions& options = {});
