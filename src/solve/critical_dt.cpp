@@ -320,7 +320,7 @@ CriticalStep critical_time_step(const System& s, const CriticalStepOptions& o) {
   };
   double lo = 1.0 / 64, hi = 0.99;
   if (!unstable(hi)) {
-    out.probe_safety = 1;
+    out.probe_safety = hi;  // the largest safety probed; the limit may lie between it and 1
   } else if (unstable(lo)) {
     out.probe_safety = lo;  // unstable at every step tried (the lagged scheme above its limit)
     out.stable_step_exists = false;

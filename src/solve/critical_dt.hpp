@@ -25,8 +25,10 @@
 //    advanced by the stepper itself from a seeded random state, renormalised every window (the
 //    map is linear), and a safety s of DEM's step is unstable when the velocity norm's window
 //    maximum grows by more than 5 % over the second half of the probe (a per-step growth of
-//    ~1e-5: far below any blow-up within a run). Bisection on s in [1/64, 1] to 1 %; dt_cr is
-//    the stable end (method "step_map_probe"); s = 1: DEM's step stands.
+//    ~1e-5: far below any blow-up within a run). Bisection on s in [1/64, 0.99] to 1 %; dt_cr is
+//    the stable end (method "step_map_probe"), 0.99 of DEM's step at most: the extreme-case
+//    sweep (studies/extreme-cases/) measured limits down to 0.991 of DEM's step on random
+//    packings where the probe found 0.99 stable, so DEM's own step is not claimed.
 #include <cstdint>
 #include <string>
 #include <vector>
