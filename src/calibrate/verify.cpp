@@ -38,6 +38,9 @@ StudySpec base_spec(const CalibrationTarget& t, const CalibrationResult& r, cons
   s.sample.bond_tolerance_rmin = f.bond_tolerance_rmin;
   s.sample.porosity = t.porosity;
   s.first_seed = t.verification.first_seed;
+  // DDEM wave tests with the energy-conserving scheme: block_jacobi dissipates and reads the
+  // first arrivals 5-6 % fast on 40-diameter pulses (measured); it does not change the statics.
+  s.base.strain_scheme = StrainScheme::equilibrated;
   return s;
 }
 

@@ -278,6 +278,9 @@ json calibrated_scene_json(const TargetInput& in, const CalibrationResult& r, co
     // material, so the scene uses the table's (they agree for the shipped tables).
     material["plane"] = std::string(to_string(r.answer.micro.plane));
     material["particle_area"] = std::string(to_string(r.answer.micro.particle_area));
+    // The energy-conserving scheme: a wave test with the dissipative default (block_jacobi)
+    // reads the first arrivals several % fast (issue 11's measurements).
+    material["strain_scheme"] = std::string(to_string(StrainScheme::equilibrated));
   }
   const double duration = 1.2 * lx / r.predicted.c_s;
   return {{"description", "Calibrated material of " + in.path + " (ddem calibrate): the seed's shear-pulse test "
