@@ -5,7 +5,7 @@ set datafile separator ","
 set datafile columnheaders
 set terminal pngcairo size 1200,700 font ",11" noenhanced
 set output png
-set title "Measured stability limit / reported dt_cr (>= 1: the reported step is safe; lagged above its kn/Ep limit plotted at 0)"
+set title "Measured stability limit / reported dt_cr (>= 1: the reported step is safe); rejected cases (lagged above its kn/Ep limit) are not plotted"
 set xlabel "case (rows of extreme-cases.csv)"
 set ylabel "largest stable dt / dt_cr"
 set yrange [0:2.1]
