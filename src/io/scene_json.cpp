@@ -51,17 +51,19 @@ json schema(const std::string& name) {
   return json::parse(text);
 }
 
+json validated(const json& raw, const std::string& schema_name, const std::string& file) {
+  const json sch = schema(schema_name);
+  std::vector<std::string> problems;
+  for (const auto& p : validate(raw, sch)) problems.push_back(format_problem(file, p));
+  if (!problems.empty()) throw InputError(problems);
+  return with_defaults(raw, sch);
+}
+
 SceneInput read_scene(const std::string& path) {
   const json raw = read_json_file(path);
-  const json sch = schema("scene");
-  {
-    std::vector<std::string> problems;
-    for (const auto& p : validate(raw, sch)) problems.push_back(format_problem(path, p));
-    if (!problems.empty()) throw InputError(problems);
-  }
   SceneInput in;
   in.path = path;
-  in.resolved = with_defaults(raw, sch);
+  in.resolved = validated(raw, "scene", path);
   const json& j = in.resolved;
 
   // Semantic rules the schema cannot state.

@@ -28,6 +28,12 @@ struct SceneInput {
 /// The embedded schema by name ("scene"); throws std::logic_error when it does not exist.
 nlohmann::json schema(const std::string& name);
 
+/// The one validation path of every input file: `raw` checked against the embedded schema
+/// `schema_name` (InputError with one "FILE: /pointer = value: rule" line per problem), then
+/// returned with every default filled in.
+nlohmann::json validated(const nlohmann::json& raw, const std::string& schema_name,
+                         const std::string& file);
+
 SceneInput read_scene(const std::string& path);
 
 /// Summary of a run (steps, dt, dt_cr, energies, wall time, particle-steps per second, ...).

@@ -100,15 +100,9 @@ std::string join(const std::vector<std::string>& v, const char* sep) {
 }  // namespace
 
 StudyInput study_from_json(const json& raw, const std::string& file, const std::string& base_dir) {
-  const json sch = schema("study");
-  {
-    std::vector<std::string> problems;
-    for (const auto& p : validate(raw, sch)) problems.push_back(format_problem(file, p));
-    if (!problems.empty()) throw InputError(problems);
-  }
   StudyInput in;
   in.path = file;
-  in.resolved = with_defaults(raw, sch);
+  in.resolved = validated(raw, "study", file);
   json& j = in.resolved;
   StudySpec& s = in.spec;
   std::vector<std::string> problems;

@@ -84,15 +84,9 @@ json residuals_json(const CalibrationResult& r) {
 }  // namespace
 
 TargetInput target_from_json(const json& raw, const std::string& file) {
-  const json sch = schema("target");
-  {
-    std::vector<std::string> problems;
-    for (const auto& p : validate(raw, sch)) problems.push_back(format_problem(file, p));
-    if (!problems.empty()) throw InputError(problems);
-  }
   TargetInput in;
   in.path = file;
-  in.resolved = with_defaults(raw, sch);
+  in.resolved = validated(raw, "target", file);
   const json& j = in.resolved;
   CalibrationTarget& t = in.target;
   t.name = file;
