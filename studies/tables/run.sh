@@ -9,7 +9,8 @@
 #         journals); --fresh as first argument starts over.
 # Writes: results/tables/phi-dem.{json,csv}, phi-ddem.{json,csv} (tables with provenance and
 #         leave-one-out statistics), results/tables/{phi-dem,phi-ddem}-interpolation-check.csv
-#         (held-out points between the nodes against the interpolated tables), results/tables/phi-dem.png, phi-ddem.png (by the .gp files
+#         (held-out points between the nodes against the interpolated tables),
+#         results/tables/waves-{shear,longitudinal}.{json,csv} (measured wave speeds), results/tables/phi-dem.png, phi-ddem.png (by the .gp files
 #         beside this script).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -19,6 +20,12 @@ for t in phi-dem phi-ddem; do
   # Exit code 5: the study finished with failed points (e.g. floppy networks at kt = 0 and high
   # porosity); the table records them, so it is shipped all the same.
   ./build/src/ddem study $fresh "studies/tables/$t.json" -o "build/studies/$t" || [ $? -eq 5 ]
+  cp "build/studies/$t/table.json" "results/tables/$t.json"
+  cp "build/studies/$t/table.csv" "results/tables/$t.csv"
+done
+# The waves tables: measured speeds at 20, 40, 80 diameters per wavelength.
+for t in waves-shear waves-longitudinal; do
+  ./build/src/ddem study $fresh -q "studies/tables/$t.json" -o "build/studies/$t" || [ $? -eq 5 ]
   cp "build/studies/$t/table.json" "results/tables/$t.json"
   cp "build/studies/$t/table.csv" "results/tables/$t.csv"
 done
