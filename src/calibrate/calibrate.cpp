@@ -3,12 +3,12 @@
 #include <nlopt.h>
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 
 #include "core/error.hpp"
+#include "core/format.hpp"
 
 namespace ddem {
 namespace {
@@ -19,12 +19,6 @@ constexpr double kEpTolerance = 1e-6;
 /// Penalty scale of the Ep constraints in the global stage (which takes no constraints): a
 /// violation of 1e-3 in log Ep costs as much as one tolerance of a target.
 constexpr double kEpPenaltyScale = 1e-3;
-
-std::string num(double v) {
-  char buf[32];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, res.ptr);
-}
 
 double to_coord(AxisScale s, double x) {
   switch (s) {
@@ -284,8 +278,8 @@ class Problem {
     if (pa >= 0) {
       const auto& nodes = axes[static_cast<std::size_t>(pa)].nodes;
       if (t_.porosity < nodes.front() || t_.porosity > nodes.back())
-        problems.push_back(source_ + ": /porosity = " + num(t_.porosity) + ": outside the table's [" +
-                           num(nodes.front()) + ", " + num(nodes.back()) + "]");
+        problems.push_back(source_ + ": /porosity = " + format_number(t_.porosity) + ": outside the table's [" +
+                           format_number(nodes.front()) + ", " + format_number(nodes.back()) + "]");
       base_[static_cast<std::size_t>(pa)] = t_.porosity;
     } else {
       bool found = false;
@@ -293,14 +287,14 @@ class Problem {
         if (k == "porosity") {
           found = true;
           if (std::abs(v - t_.porosity) > 1e-12)
-            problems.push_back(source_ + ": /porosity = " + num(t_.porosity) +
-                               ": the table holds porosity " + num(v) + " only");
+            problems.push_back(source_ + ": /porosity = " + format_number(t_.porosity) +
+                               ": the table holds porosity " + format_number(v) + " only");
         }
       if (!found) {
         // A table without a porosity axis: its family's single porosity.
         for (const auto& [k, v] : g_.table().family)
           if (k == "porosity" && std::abs(std::stod(v) - t_.porosity) > 1e-12)
-            problems.push_back(source_ + ": /porosity = " + num(t_.porosity) +
+            problems.push_back(source_ + ": /porosity = " + format_number(t_.porosity) +
                                ": the table holds porosity " + v + " only");
       }
     }
@@ -327,8 +321,8 @@ class Problem {
             if (fk == name) v = std::stod(fv);
         }
         if (k.fixed && *k.fixed != v)
-          problems.push_back(at + " = " + num(*k.fixed) + ": outside the table (" + source_ +
-                             " holds " + name + " = " + num(v) + " only)");
+          problems.push_back(at + " = " + format_number(*k.fixed) + ": outside the table (" + source_ +
+                             " holds " + name + " = " + format_number(v) + " only)");
         continue;
       }
       const GridAxis& ax = axes[static_cast<std::size_t>(a)];
@@ -338,16 +332,16 @@ class Problem {
       if (name == "nu_p") nu_axis_ = a;
       if (k.fixed) {
         if (*k.fixed < lo || *k.fixed > hi)
-          problems.push_back(at + " = " + num(*k.fixed) + ": outside the table's [" + num(lo) +
-                             ", " + num(hi) + "] (" + source_ + ")");
+          problems.push_back(at + " = " + format_number(*k.fixed) + ": outside the table's [" + format_number(lo) +
+                             ", " + format_number(hi) + "] (" + source_ + ")");
         base_[static_cast<std::size_t>(a)] = *k.fixed;
         continue;
       }
       const double blo = k.min ? std::max(lo, *k.min) : lo, bhi = k.max ? std::min(hi, *k.max) : hi;
       if (blo > bhi) {
-        problems.push_back(at + ": bounds [" + num(k.min ? *k.min : lo) + ", " +
-                           num(k.max ? *k.max : hi) + "] do not meet the table's [" + num(lo) +
-                           ", " + num(hi) + "] (" + source_ + ")");
+        problems.push_back(at + ": bounds [" + format_number(k.min ? *k.min : lo) + ", " +
+                           format_number(k.max ? *k.max : hi) + "] do not meet the table's [" + format_number(lo) +
+                           ", " + format_number(hi) + "] (" + source_ + ")");
         continue;
       }
       if (blo == bhi) {
@@ -724,7 +718,7 @@ Uncertainty propagate(Problem& p, const Solved& s) {
   if (table.worst > 0.1) {
     out.ill_posed = true;
     out.note = "ill-posed: a one-sigma change of the table moves the answer by " +
-               num(std::round(table.worst * 100)) +
+               format_number(std::round(table.worst * 100)) +
                " % of its axis range (the target depends weakly on it)";
   } else if (out.note.empty()) {
     out.note = std::string("1 sigma from the table's realisation scatter (sd of one table-sized sample) "
@@ -750,16 +744,16 @@ std::vector<std::string> porosity_suggestions(const CalibrationTarget& t, const 
       const auto r = reachable(p, scan_points(p.dims(), scan_size(p.dims())));
       if (!r.empty() && t.nu->value >= r[0].min - t.nu->tolerance &&
           t.nu->value <= r[0].max + t.nu->tolerance)
-        reach += (reach.empty() ? "" : ", ") + num(n) + " (nu " + num(r[0].min) + " to " +
-                 num(r[0].max) + ")";
+        reach += (reach.empty() ? "" : ", ") + format_number(n) + " (nu " + format_number(r[0].min) + " to " +
+                 format_number(r[0].max) + ")";
     } catch (const InputError&) {
     }
   }
   if (!reach.empty())
-    out.push_back(std::string(to_string(model)) + " reaches nu = " + num(t.nu->value) +
+    out.push_back(std::string(to_string(model)) + " reaches nu = " + format_number(t.nu->value) +
                   " at porosity " + reach);
   else
-    out.push_back(std::string(to_string(model)) + " reaches nu = " + num(t.nu->value) +
+    out.push_back(std::string(to_string(model)) + " reaches nu = " + format_number(t.nu->value) +
                   " at none of the table's porosities");
   return out;
 }
@@ -912,7 +906,7 @@ CalibrationResult calibrate(const CalibrationTarget& target, const CalibrationTa
     for (const auto& r : a.reachable)
       above = above || (r.quantity.rfind("nu", 0) == 0 && r.target > r.max);
   if (target.nu && above && !tried_ddem)
-    res.suggestions.push_back("DDEM with nu_p above the target (nu_p > " + num(target.nu->value) +
+    res.suggestions.push_back("DDEM with nu_p above the target (nu_p > " + format_number(target.nu->value) +
                               ") reaches higher nu: model ddem or auto");
   for (const Model m : models) {
     const GridInterpolator& g = m == Model::dem ? *tables.dem : *tables.ddem;

@@ -1,18 +1,10 @@
 #include "calibrate/target.hpp"
 
-#include <charconv>
 #include <cmath>
 
+#include "core/format.hpp"
+
 namespace ddem {
-namespace {
-
-std::string num(double v) {
-  char buf[32];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, res.ptr);
-}
-
-}  // namespace
 
 std::string_view to_string(ModelChoice m) {
   switch (m) {
@@ -43,9 +35,9 @@ std::vector<std::string> check_target(const CalibrationTarget& t) {
   std::vector<std::string> p;
   auto positive = [&](const std::optional<TargetValue>& v, const char* name) {
     if (!v) return;
-    if (!(v->value > 0)) p.push_back(std::string("/") + name + " = " + num(v->value) + ": must be > 0");
+    if (!(v->value > 0)) p.push_back(std::string("/") + name + " = " + format_number(v->value) + ": must be > 0");
     if (!(v->tolerance > 0))
-      p.push_back(std::string("/") + name + "_tolerance = " + num(v->tolerance) + ": must be > 0");
+      p.push_back(std::string("/") + name + "_tolerance = " + format_number(v->tolerance) + ": must be > 0");
   };
   positive(t.E, "E");
   positive(t.c_l, "c_l");
@@ -53,10 +45,10 @@ std::vector<std::string> check_target(const CalibrationTarget& t) {
   if (t.nu) {
     const double hi = t.plane == Plane::plane_strain ? 0.5 : 1.0;
     if (!(t.nu->value < hi) || !(t.nu->value > -1))
-      p.push_back("/nu = " + num(t.nu->value) + ": must be in (-1, " + num(hi) + ") in the " +
+      p.push_back("/nu = " + format_number(t.nu->value) + ": must be in (-1, " + format_number(hi) + ") in the " +
                   std::string(to_string(t.plane)) + " reading");
     if (!(t.nu->tolerance > 0))
-      p.push_back("/nu_tolerance = " + num(t.nu->tolerance) + ": must be > 0");
+      p.push_back("/nu_tolerance = " + format_number(t.nu->tolerance) + ": must be > 0");
   }
   if (!t.E && !t.c_l && !t.c_s)
     p.push_back("/: missing E, c_l or c_s: one of them must set the scale kn");
@@ -65,11 +57,11 @@ std::vector<std::string> check_target(const CalibrationTarget& t) {
   if (!t.bulk_density && !t.particle_density)
     p.push_back("/density: missing: give bulk (rho) or particle (rho_p), kg/m^3");
   for (const auto* d : {&t.bulk_density, &t.particle_density})
-    if (*d && !(**d > 0)) p.push_back("/density = " + num(**d) + ": must be > 0");
+    if (*d && !(**d > 0)) p.push_back("/density = " + format_number(**d) + ": must be > 0");
   if (!(t.porosity >= 0 && t.porosity < 1))
-    p.push_back("/porosity = " + num(t.porosity) + ": must be in [0, 1)");
+    p.push_back("/porosity = " + format_number(t.porosity) + ": must be in [0, 1)");
   if (t.c_l && t.c_s && !(t.c_s->value < t.c_l->value))
-    p.push_back("/c_s = " + num(t.c_s->value) + ": must be < c_l = " + num(t.c_l->value) +
+    p.push_back("/c_s = " + format_number(t.c_s->value) + ": must be < c_l = " + format_number(t.c_l->value) +
                 " (a stable isotropic solid)");
   const std::pair<const KnownParameter*, const char*> known[] = {
       {&t.kt_over_kn, "kt_over_kn"}, {&t.kn_over_ep, "kn_over_ep"}, {&t.ep, "Ep"}, {&t.nu_p, "nu_p"}};
@@ -78,7 +70,7 @@ std::vector<std::string> check_target(const CalibrationTarget& t) {
     if (k->fixed && (k->min || k->max))
       p.push_back(at + ": both fixed and bounded; give a value or min/max, not both");
     if (k->min && k->max && *k->min > *k->max)
-      p.push_back(at + "/min = " + num(*k->min) + ": must be <= max = " + num(*k->max));
+      p.push_back(at + "/min = " + format_number(*k->min) + ": must be <= max = " + format_number(*k->max));
   }
   if (t.model == ModelChoice::dem)
     for (const auto& [k, name] : known)

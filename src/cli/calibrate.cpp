@@ -25,6 +25,7 @@
 #include "cli/commands.hpp"
 #include "core/data_dir.hpp"
 #include "core/error.hpp"
+#include "core/format.hpp"
 #include "io/json_file.hpp"
 #include "io/output_dir.hpp"
 #include "io/progress.hpp"
@@ -72,13 +73,6 @@ void claim_folder(const std::string& dir, bool create) {
     throw InputError(dir + ": its parent folder " + parent.string() + " does not exist");
   if (create && !fs::create_directory(dir, ec))
     throw InputError(dir + ": cannot create the folder: " + ec.message());
-}
-
-std::string num(double v) {
-  std::ostringstream o;
-  o.precision(6);
-  o << v;
-  return o.str();
 }
 
 // The study file text of a typed StudySpec built by missing_points_study (elastic, random cell).
@@ -178,10 +172,10 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
       const StudySpec spec = missing_points_study(table, t.porosity, t.custom_family);
       const std::string why = given ? "the given sample " + t.sample_file
                               : t.custom_family ? "the target's own packing family"
-                                                : "porosity " + num(t.porosity) + " outside " + path;
+                                                : "porosity " + format_number(t.porosity) + " outside " + path;
       const std::string cache = args.out + "/tables";
       const std::string tag = given ? "-sample-" + fs::path(t.sample_file).stem().string()
-                                    : "-porosity-" + num(t.porosity);
+                                    : "-porosity-" + format_number(t.porosity);
       const std::string sdir = cache + "/" + name + tag;
       const std::string sfile = cache + "/" + name + tag + ".study.json";
       json doc = study_doc(spec, "Table points computed by ddem calibrate for " + in.path + ": " + why);
@@ -191,8 +185,8 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
         const Sample sample = read_sample_json(t.sample_file);
         const double n = compute_stats(sample).porosity;
         if (std::abs(n - t.porosity) > 1e-3)
-          throw InputError(in.path + ": /porosity = " + num(t.porosity) + ": the sample file " +
-                           t.sample_file + " has porosity " + num(n));
+          throw InputError(in.path + ": /porosity = " + format_number(t.porosity) + ": the sample file " +
+                           t.sample_file + " has porosity " + format_number(n));
         doc["sample"] = {{"file", t.sample_file}};
         doc["experiment"] = sample.box.periodic_x && sample.box.periodic_y ? "elastic" : "strip";
         doc["axes"].erase("porosity");
@@ -205,7 +199,7 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
         const std::string msg = why + " needs " + std::to_string(points) + " table points of " +
                                 std::to_string(discs) +
                                 " discs: more than ddem calibrate computes on its own (" +
-                                num(kMaxMissingWork) + " point-discs); run them with ddem study "
+                                format_number(kMaxMissingWork) + " point-discs); run them with ddem study "
                                 "(a study like studies/tables/" + name + ".json for this sample) and "
                                 "give its table with --tables";
         if ((is_dem && t.model == ModelChoice::dem) || (!is_dem && t.model == ModelChoice::ddem) ||
@@ -286,12 +280,12 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
               << to_string(r.model) << ", largest residual " << fmt("%.3g", r.answer.max_residual)
               << " tolerances)\n";
     for (const auto& res : r.residuals)
-      std::cerr << "  " << res.quantity << ": target " << num(res.target) << ", best " << num(res.predicted)
-                << " (tolerance " << num(res.tolerance) << ")\n";
+      std::cerr << "  " << res.quantity << ": target " << format_number(res.target) << ", best " << format_number(res.predicted)
+                << " (tolerance " << format_number(res.tolerance) << ")\n";
     for (const auto& a : r.attempts)
       for (const auto& rr : a.reachable)
-        std::cerr << "  reachable with " << to_string(a.model) << " at porosity " << num(t.porosity) << ": "
-                  << rr.quantity << " in [" << num(rr.min) << ", " << num(rr.max) << "]\n";
+        std::cerr << "  reachable with " << to_string(a.model) << " at porosity " << format_number(t.porosity) << ": "
+                  << rr.quantity << " in [" << format_number(rr.min) << ", " << format_number(rr.max) << "]\n";
     for (const auto& s : r.suggestions) std::cerr << "  would reach it: " << s << "\n";
     std::cerr << "  details: " << args.out << "/infeasible.json\n";
     return kExitInfeasible;

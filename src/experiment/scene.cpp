@@ -12,8 +12,6 @@
 namespace ddem {
 namespace {
 
-std::string num(double v) { return format_number(v); }
-
 CellGradient lerp(const CellGradient& a, const CellGradient& b, double w) {
   return {a.xx + w * (b.xx - a.xx), a.xy + w * (b.xy - a.xy), a.yx + w * (b.yx - a.yx),
           a.yy + w * (b.yy - a.yy)};
@@ -105,10 +103,10 @@ PreparedScene prepare_scene(Scene scene) {
   require_stable_step(p.critical, scene.material);
   if (scene.dt) {
     if (*scene.dt > p.critical.dt_cr)
-      throw InputError("/time/dt = " + num(*scene.dt) +
-                       ": above the critical time step dt_cr = " + num(p.critical.dt_cr) + " s (" +
+      throw InputError("/time/dt = " + format_number(*scene.dt) +
+                       ": above the critical time step dt_cr = " + format_number(p.critical.dt_cr) + " s (" +
                        p.critical.method + "); use dt <= dt_cr, e.g. 0.8 dt_cr = " +
-                       num(0.8 * p.critical.dt_cr) + " s");
+                       format_number(0.8 * p.critical.dt_cr) + " s");
     p.dt = *scene.dt;
   } else {
     p.dt = scene.safety * p.critical.dt_cr;
@@ -120,15 +118,15 @@ PreparedScene prepare_scene(Scene scene) {
                                    : std::ceil(*scene.duration / p.dt - 1e-9);
   if (!(steps >= 0 && steps <= static_cast<double>(kMaxSteps)))
     throw InputError(std::string(scene.steps ? "/time/steps" : "/time/duration") + " = " +
-                     num(scene.steps ? static_cast<double>(*scene.steps) : *scene.duration) +
-                     ": " + num(steps) + " steps of " + num(p.dt) + " s; at most " +
-                     num(static_cast<double>(kMaxSteps)) + " steps");
+                     format_number(scene.steps ? static_cast<double>(*scene.steps) : *scene.duration) +
+                     ": " + format_number(steps) + " steps of " + format_number(p.dt) + " s; at most " +
+                     format_number(static_cast<double>(kMaxSteps)) + " steps");
   p.steps = static_cast<std::int64_t>(steps);
   for (std::size_t k = 0; k < scene.snapshot_times.size(); ++k) {
     const double t = scene.snapshot_times[k];
     if (!(t >= 0 && t <= static_cast<double>(p.steps) * p.dt * (1 + 1e-12)))
-      throw InputError("/outputs/snapshots/" + std::to_string(k) + " = " + num(t) +
-                       ": must be within the run, [0, " + num(static_cast<double>(p.steps) * p.dt) +
+      throw InputError("/outputs/snapshots/" + std::to_string(k) + " = " + format_number(t) +
+                       ": must be within the run, [0, " + format_number(static_cast<double>(p.steps) * p.dt) +
                        "] s");
     p.snapshot_steps.push_back(std::min(p.steps, static_cast<std::int64_t>(std::llround(t / p.dt))));
   }

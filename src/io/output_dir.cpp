@@ -198,20 +198,6 @@ void check_output_file(const std::string& path, const std::vector<std::string>& 
                "output file");
 }
 
-void create_ddem_folder(const std::string& dir) {
-  const fs::path path(strip_slashes(dir));
-  std::error_code ec;
-  if (fs::exists(fs::symlink_status(path, ec))) {
-    if (!is_ddem_folder(path.string()))
-      fail(path.string(), std::string("exists and was not written by ddem (no ") + kOutputMarker +
-                              " inside); choose another output folder");
-    return;
-  }
-  fs::create_directories(path, ec);
-  if (ec) fail(path.string(), "cannot create the folder: " + ec.message());
-  write_marker(path.string());
-}
-
 void write_text_file(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp." + unique_suffix();
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);

@@ -52,10 +52,6 @@ bool is_ddem_folder(const std::string& dir);
 /// file exists it is a regular file that ddem wrote and none of `inputs`. Throws InputError.
 void check_output_file(const std::string& path, const std::vector<std::string>& inputs = {});
 
-/// Creates `dir` (and its missing parents) as a ddem folder, with the marker; an existing folder
-/// is accepted only if it is ddem's. Throws InputError.
-void create_ddem_folder(const std::string& dir);
-
 /// Writes `text` to `path` atomically (a uniquely named temporary file beside it, flushed, then
 /// renamed). Throws InputError with the path and the OS reason when the environment fails.
 void write_text_file(const std::string& path, const std::string& text);

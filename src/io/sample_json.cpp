@@ -66,8 +66,6 @@ std::string show(const json& v) {
   return s;
 }
 
-std::string num(double v) { return format_number(v); }
-
 /// Collects "FILE: /pointer = value: rule" lines, at most kMaxProblems of them.
 class Problems {
  public:
@@ -199,11 +197,11 @@ BoxRead read_box(const json& doc, Problems& pr) {
     }
   }
   if (ok && !(out.box.xhi > out.box.xlo)) {
-    pr.add("/box/xhi", b["xhi"], "must be > /box/xlo = " + num(out.box.xlo));
+    pr.add("/box/xhi", b["xhi"], "must be > /box/xlo = " + format_number(out.box.xlo));
     ok = false;
   }
   if (ok && !(out.box.yhi > out.box.ylo)) {
-    pr.add("/box/yhi", b["yhi"], "must be > /box/ylo = " + num(out.box.ylo));
+    pr.add("/box/yhi", b["yhi"], "must be > /box/ylo = " + format_number(out.box.ylo));
     ok = false;
   }
   out.ok = ok;
@@ -359,8 +357,8 @@ Sample sample_from_json(const json& doc, const std::string& file) {
         const bool inside = v[c] >= lo && (periodic ? v[c] < hi : v[c] <= hi);
         if (!inside) {
           pr.add(idx(ptr, c), e[c],
-                 std::string("centre must lie in the box ") + axis + " range [" + num(lo) + ", " +
-                     num(hi) + (periodic ? ") (periodic: wrapped)" : "]"));
+                 std::string("centre must lie in the box ") + axis + " range [" + format_number(lo) + ", " +
+                     format_number(hi) + (periodic ? ") (periodic: wrapped)" : "]"));
           ok = false;
         }
       };
@@ -450,7 +448,7 @@ Sample sample_from_json(const json& doc, const std::string& file) {
     const double d = std::sqrt(dx * dx + dy * dy);
     if (!(std::abs(d - b.r0) <= kStressFreeRel * b.r0))
       pr.add(idx("/bond_r0", k), (*doc.find("bond_r0"))[k],
-             "must equal the reference centre distance " + num(d) +
+             "must equal the reference centre distance " + format_number(d) +
                  " of bond [i, j] with its images (stress free, to 1e-9 relative)");
   }
   std::sort(pairs.begin(), pairs.end());

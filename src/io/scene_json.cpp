@@ -41,8 +41,6 @@ Field field_of(const json& f, const Sample& sample) {
   return RandomField{r["amplitude"], r["seed"].get<std::uint64_t>()};
 }
 
-std::string num(double v) { return format_number(v); }
-
 }  // namespace
 
 json schema(const std::string& name) {
@@ -71,8 +69,8 @@ SceneInput read_scene(const std::string& path) {
   if (j["sample"].contains("random")) {
     const json& r = j["sample"]["random"];
     if (r["rmax"].get<double>() < r["rmin"].get<double>())
-      problems.push_back(path + ": /sample/random/rmax = " + num(r["rmax"]) +
-                         ": must be >= rmin = " + num(r["rmin"]));
+      problems.push_back(path + ": /sample/random/rmax = " + format_number(r["rmax"]) +
+                         ": must be >= rmin = " + format_number(r["rmin"]));
   }
   if (j["boundary"].contains("cell_motion")) {
     const json& cm = j["boundary"]["cell_motion"];
@@ -82,7 +80,7 @@ SceneInput read_scene(const std::string& path) {
     for (std::size_t k = 1; k < cm["times"].size(); ++k)
       if (!(cm["times"][k].get<double>() > cm["times"][k - 1].get<double>()))
         problems.push_back(path + ": /boundary/cell_motion/times/" + std::to_string(k) + " = " +
-                           num(cm["times"][k]) + ": times must increase");
+                           format_number(cm["times"][k]) + ": times must increase");
   }
   if (!problems.empty()) throw InputError(problems);
 

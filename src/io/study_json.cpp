@@ -6,7 +6,6 @@
 
 #include <cctype>
 #include <cerrno>
-#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -25,8 +24,6 @@ namespace {
 
 using nlohmann::json;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-std::string num(double v) { return format_number(v); }
 
 json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 double number_or_nan(const json& v) { return v.is_number() ? v.get<double>() : kNaN; }
@@ -479,7 +476,7 @@ std::string table_csv(const Table& t, const json& provenance) {
   for (const auto& c : t.columns) o << c.name << "," << c.name << "_sd," << c.name << "_se,";
   o << "n,failed,seconds\n";
   auto put = [&](double v) {
-    if (std::isfinite(v)) o << num(v);
+    if (std::isfinite(v)) o << format_number(v);
   };
   for (const auto& r : t.rows) {
     for (const auto& a : t.axes) {
@@ -500,7 +497,7 @@ std::string table_csv(const Table& t, const json& provenance) {
       put(r.se[c]);
       o << ",";
     }
-    o << r.n_ok << "," << r.n_failed << "," << num(r.seconds) << "\n";
+    o << r.n_ok << "," << r.n_failed << "," << format_number(r.seconds) << "\n";
   }
   return o.str();
 }
@@ -519,7 +516,7 @@ std::string points_csv(const Table& t, const json& provenance) {
       for (const auto& c : p.coords)
         if (c.axis == a) {
           if (std::holds_alternative<double>(c.value)) {
-            if (std::isfinite(std::get<double>(c.value))) o << num(std::get<double>(c.value));
+            if (std::isfinite(std::get<double>(c.value))) o << format_number(std::get<double>(c.value));
           } else {
             o << std::get<std::string>(c.value);
           }
@@ -528,13 +525,13 @@ std::string points_csv(const Table& t, const json& provenance) {
     }
     o << (p.ok ? 1 : 0) << ",";
     for (std::size_t c = 0; c < t.columns.size(); ++c) {
-      if (p.ok && std::isfinite(p.values[c])) o << num(p.values[c]);
+      if (p.ok && std::isfinite(p.values[c])) o << format_number(p.values[c]);
       o << ",";
     }
     std::string reason = p.reason;
     for (char& ch : reason)
       if (ch == '"') ch = '\'';
-    o << num(p.seconds) << ",\"" << reason << "\"\n";
+    o << format_number(p.seconds) << ",\"" << reason << "\"\n";
   }
   return o.str();
 }

@@ -16,14 +16,12 @@ namespace {
 // estimators' resolution, far above the round-off of a solver's accumulated time (k eps t).
 constexpr double kTimeTolerance = 1e-3;
 
-std::string num(double v) { return format_number(v); }
-
 // Why `s` cannot be used ("" if it can).
 std::string signal_problem(const Signal& s) {
   if (!s.problem.empty()) return s.problem;
   if (s.values.empty()) return "empty signal";
-  if (!std::isfinite(s.t0)) return "t0 = " + num(s.t0) + ": must be finite";
-  if (!(s.dt > 0) || !std::isfinite(s.dt)) return "dt = " + num(s.dt) + ": must be > 0";
+  if (!std::isfinite(s.t0)) return "t0 = " + format_number(s.t0) + ": must be finite";
+  if (!(s.dt > 0) || !std::isfinite(s.dt)) return "dt = " + format_number(s.dt) + ": must be > 0";
   if (s.values.size() < 3) return "only " + std::to_string(s.values.size()) + " samples: need >= 3";
   for (std::size_t k = 0; k < s.values.size(); ++k)
     if (!std::isfinite(s.values[k])) return "sample " + std::to_string(k) + " is not finite";
@@ -33,16 +31,16 @@ std::string signal_problem(const Signal& s) {
 std::string options_problem(const EstimatorOptions& o) {
   auto in01 = [](double f) { return f > 0 && f < 1; };
   if (!in01(o.strong_fraction))
-    return "options: strong_fraction = " + num(o.strong_fraction) + ": must be in (0, 1)";
+    return "options: strong_fraction = " + format_number(o.strong_fraction) + ": must be in (0, 1)";
   if (!in01(o.lobe_fraction) || !(o.lobe_fraction < o.strong_fraction))
-    return "options: lobe_fraction = " + num(o.lobe_fraction) +
+    return "options: lobe_fraction = " + format_number(o.lobe_fraction) +
            ": must be in (0, strong_fraction)";
   if (o.fit_half_width < 1) return "options: fit_half_width = 0: must be >= 1";
   if (!in01(o.threshold_fraction))
-    return "options: threshold_fraction = " + num(o.threshold_fraction) + ": must be in (0, 1)";
-  if (!std::isfinite(o.max_lag)) return "options: max_lag = " + num(o.max_lag) + ": must be finite";
+    return "options: threshold_fraction = " + format_number(o.threshold_fraction) + ": must be in (0, 1)";
+  if (!std::isfinite(o.max_lag)) return "options: max_lag = " + format_number(o.max_lag) + ": must be finite";
   if (!std::isfinite(o.window_half_width))
-    return "options: window_half_width = " + num(o.window_half_width) + ": must be finite";
+    return "options: window_half_width = " + format_number(o.window_half_width) + ": must be finite";
   return {};
 }
 
@@ -53,8 +51,8 @@ std::string sampling_mismatch(const Signal& a, const Signal& b) {
   const double n1 = static_cast<double>(a.values.size() - 1);
   const double tol = kTimeTolerance * a.dt;
   if (std::abs(a.t0 - b.t0) > tol || std::abs((a.t0 + n1 * a.dt) - (b.t0 + n1 * b.dt)) > tol)
-    return "signals a and b are sampled at different times (t0 " + num(a.t0) + " vs " +
-           num(b.t0) + " s, dt " + num(a.dt) + " vs " + num(b.dt) + " s)";
+    return "signals a and b are sampled at different times (t0 " + format_number(a.t0) + " vs " +
+           format_number(b.t0) + " s, dt " + format_number(a.dt) + " vs " + format_number(b.dt) + " s)";
   return {};
 }
 
@@ -242,15 +240,15 @@ Signal make_signal(const std::vector<double>& time, std::vector<double> values) 
   s.t0 = time.front();
   s.dt = (time.back() - time.front()) / static_cast<double>(n - 1);
   if (!(s.dt > 0) || !std::isfinite(s.dt) || !std::isfinite(s.t0)) {
-    s.problem = "sample times not increasing (t0 = " + num(time.front()) +
-                " s, t_last = " + num(time.back()) + " s)";
+    s.problem = "sample times not increasing (t0 = " + format_number(time.front()) +
+                " s, t_last = " + format_number(time.back()) + " s)";
     return s;
   }
   for (std::size_t k = 0; k < n; ++k) {
     const double expected = s.t0 + static_cast<double>(k) * s.dt;
     if (!(std::abs(time[k] - expected) <= kTimeTolerance * s.dt)) {
-      s.problem = "sample times not uniform: t_" + std::to_string(k) + " = " + num(time[k]) +
-                  " s, expected " + num(expected) + " s for dt = " + num(s.dt) + " s";
+      s.problem = "sample times not uniform: t_" + std::to_string(k) + " = " + format_number(time[k]) +
+                  " s, expected " + format_number(expected) + " s for dt = " + format_number(s.dt) + " s";
       return s;
     }
   }
@@ -355,8 +353,8 @@ Delay peak_to_peak_delay(const Signal& a, const Signal& b, const EstimatorOption
   if (!pa.valid) return invalid_delay("signal a: " + pa.reason);
   if (!pb.valid) return invalid_delay("signal b: " + pb.reason);
   if ((pa.amplitude > 0) != (pb.amplitude > 0))
-    return invalid_delay("main peaks of opposite sign (a: " + num(pa.amplitude) +
-                         ", b: " + num(pb.amplitude) + ")");
+    return invalid_delay("main peaks of opposite sign (a: " + format_number(pa.amplitude) +
+                         ", b: " + format_number(pb.amplitude) + ")");
   Delay d;
   d.valid = true;
   d.tau = pb.time - pa.time;
@@ -386,7 +384,7 @@ Delay cross_correlation_delay(const Signal& a, const Signal& b, const EstimatorO
     lag_max = std::min<std::ptrdiff_t>(n - 1, static_cast<std::ptrdiff_t>(
                                                   std::floor(o.max_lag / dt + 1e-9)));
   if (lag_max < 2)
-    return invalid_delay("max_lag = " + num(o.max_lag) + " s: shorter than 2 sample intervals");
+    return invalid_delay("max_lag = " + format_number(o.max_lag) + " s: shorter than 2 sample intervals");
 
   // Windows [lo, hi] (sample indices) outside which a signal counts as zero.
   std::ptrdiff_t lo_a = 0, hi_a = n - 1, lo_b = 0, hi_b = n - 1;
@@ -462,7 +460,7 @@ VelocityEstimate pair_velocity(Estimator e, const Signal& a, const Signal& b, do
   VelocityEstimate v;
   v.distance = x_b - x_a;
   if (!std::isfinite(x_a) || !std::isfinite(x_b) || !(x_b > x_a)) {
-    v.reason = "x_b = " + num(x_b) + " m: must be finite and > x_a = " + num(x_a) + " m";
+    v.reason = "x_b = " + format_number(x_b) + " m: must be finite and > x_a = " + format_number(x_a) + " m";
     return v;
   }
   const Delay d = estimate_delay(e, a, b, o);
@@ -472,7 +470,7 @@ VelocityEstimate pair_velocity(Estimator e, const Signal& a, const Signal& b, do
     return v;
   }
   if (!(d.tau > 0)) {
-    v.reason = "non-positive delay tau = " + num(d.tau) + " s: no wave from a to b";
+    v.reason = "non-positive delay tau = " + format_number(d.tau) + " s: no wave from a to b";
     return v;
   }
   v.valid = true;
@@ -527,15 +525,15 @@ PairSelection select_pairs(const std::vector<double>& x, const std::vector<doubl
                 " y positions");
   if (o.n_pairs < 1) return fail("n_pairs = 0: must be >= 1");
   if (!(o.min_separation > 0) || !std::isfinite(o.min_separation))
-    return fail("min_separation = " + num(o.min_separation) + " m: must be > 0");
+    return fail("min_separation = " + format_number(o.min_separation) + " m: must be > 0");
   if (!(o.max_separation >= o.min_separation) || !std::isfinite(o.max_separation))
-    return fail("max_separation = " + num(o.max_separation) +
-                " m: must be finite and >= min_separation = " + num(o.min_separation) + " m");
+    return fail("max_separation = " + format_number(o.max_separation) +
+                " m: must be finite and >= min_separation = " + format_number(o.min_separation) + " m");
   if (!(o.height > 0) || !std::isfinite(o.height) || !std::isfinite(o.y_min))
-    return fail("height = " + num(o.height) + " m (y_min = " + num(o.y_min) +
+    return fail("height = " + format_number(o.height) + " m (y_min = " + format_number(o.y_min) +
                 " m): must be > 0 and finite");
   if (!(o.x_max >= o.x_min))
-    return fail("x_max = " + num(o.x_max) + " m: must be >= x_min = " + num(o.x_min) + " m");
+    return fail("x_max = " + format_number(o.x_max) + " m: must be >= x_min = " + format_number(o.x_min) + " m");
 
   const std::size_t nb = o.n_pairs;
   const double band_h = o.height / static_cast<double>(nb);
@@ -579,11 +577,11 @@ PairSelection select_pairs(const std::vector<double>& x, const std::vector<doubl
     }
     if (!found)
       return fail("band " + std::to_string(k) + " (y in [" +
-                  num(o.y_min + static_cast<double>(k) * band_h) + ", " +
-                  num(o.y_min + static_cast<double>(k + 1) * band_h) + "] m, " +
+                  format_number(o.y_min + static_cast<double>(k) * band_h) + ", " +
+                  format_number(o.y_min + static_cast<double>(k + 1) * band_h) + "] m, " +
                   std::to_string(bands[k].size()) +
                   " candidates): no two receivers with x separation in [" +
-                  num(o.min_separation) + ", " + num(o.max_separation) + "] m");
+                  format_number(o.min_separation) + ", " + format_number(o.max_separation) + "] m");
   }
   r.valid = true;
   return r;

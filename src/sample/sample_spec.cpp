@@ -1,6 +1,5 @@
 #include "sample/sample_spec.hpp"
 
-#include <charconv>
 #include <cmath>
 #include <sstream>
 
@@ -11,21 +10,19 @@
 namespace ddem {
 namespace {
 
-std::string num(double v) { return format_number(v); }
-
 struct Canonical {
   std::ostringstream& o;
   void operator()(const GivenSample& g) const { o << "file;sha256=" << g.sha256; }
   void operator()(const HexLatticeParams& h) const {
-    o << "hex;radius=" << num(h.radius) << ";nx=" << h.nx << ";ny=" << h.ny
+    o << "hex;radius=" << format_number(h.radius) << ";nx=" << h.nx << ";ny=" << h.ny
       << ";periodic=" << hex_periodicity_name(h.periodicity);
   }
   void operator()(const RandomPackingParams& r) const {
-    o << "random;rmin=" << num(r.rmin) << ";rmax=" << num(r.rmax) << ";lx=" << num(r.lx)
-      << ";ly=" << num(r.ly) << ";porosity=" << num(r.porosity) << ";periodic_x=" << r.periodic_x
+    o << "random;rmin=" << format_number(r.rmin) << ";rmax=" << format_number(r.rmax) << ";lx=" << format_number(r.lx)
+      << ";ly=" << format_number(r.ly) << ";porosity=" << format_number(r.porosity) << ";periodic_x=" << r.periodic_x
       << ";periodic_y=" << r.periodic_y << ";seed=" << r.seed << ";n=" << r.n_particles
-      << ";fit=" << porosity_fit_name(r.fit) << ";bond_tolerance=" << num(r.bond_tolerance)
-      << ";fire_tolerance=" << num(r.fire_tolerance) << ";max_iterations=" << r.max_iterations;
+      << ";fit=" << porosity_fit_name(r.fit) << ";bond_tolerance=" << format_number(r.bond_tolerance)
+      << ";fire_tolerance=" << format_number(r.fire_tolerance) << ";max_iterations=" << r.max_iterations;
   }
 };
 

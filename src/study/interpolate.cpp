@@ -1,7 +1,6 @@
 #include "study/interpolate.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -13,8 +12,6 @@ namespace ddem {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-std::string num(double v) { return format_number(v); }
 
 int sign(double v) { return (v > 0) - (v < 0); }
 
@@ -81,10 +78,10 @@ GridInterpolator::GridInterpolator(const Table& table) : table_(table) {
     GridAxis a{name, v, axis_scale(name)};
     if (a.scale == AxisScale::log10 && v.front() <= 0)
       problems.push_back("table: axis " + name + " must be > 0 to be interpolated in log10 (it has " +
-                         num(v.front()) + ")");
+                         format_number(v.front()) + ")");
     if (a.scale == AxisScale::sqrt && v.front() < 0)
       problems.push_back("table: axis " + name + " must be >= 0 to be interpolated in sqrt (it has " +
-                         num(v.front()) + ")");
+                         format_number(v.front()) + ")");
     axes_.push_back(a);
   }
   if (!problems.empty()) throw InputError(problems);
@@ -172,8 +169,8 @@ bool GridInterpolator::inside(const std::vector<double>& x, std::string* why) co
     const auto& nodes = axes_[a].nodes;
     if (!(x[a] >= nodes.front() && x[a] <= nodes.back())) {
       if (why)
-        *why = axes_[a].name + " = " + num(x[a]) + " is outside the table, which covers [" +
-               num(nodes.front()) + ", " + num(nodes.back()) + "]; nothing is extrapolated";
+        *why = axes_[a].name + " = " + format_number(x[a]) + " is outside the table, which covers [" +
+               format_number(nodes.front()) + ", " + format_number(nodes.back()) + "]; nothing is extrapolated";
       return false;
     }
   }
@@ -247,7 +244,7 @@ Interpolated GridInterpolator::at(int column, const std::vector<double>& x) cons
       std::string at;
       for (const auto& co : row.coords)
         at += (at.empty() ? "" : ", ") + co.axis + " = " +
-              (std::holds_alternative<double>(co.value) ? num(std::get<double>(co.value))
+              (std::holds_alternative<double>(co.value) ? format_number(std::get<double>(co.value))
                                                         : std::get<std::string>(co.value));
       throw InputError("table: no value of " + table_.columns[c].name + " at the grid point (" +
                        at + ")" + (row.failures.empty() ? "" : ": " + row.failures.front()));

@@ -1,7 +1,6 @@
 #include "study/study.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <map>
 #include <cmath>
 #include <random>
@@ -25,10 +24,8 @@ constexpr std::array<std::pair<ExperimentKind, std::string_view>, 7> kKinds{{
     {ExperimentKind::step_limit, "step_limit"},
 }};
 
-std::string num(double v) { return format_number(v); }
-
 std::string show(const AxisValue& v) {
-  if (const auto* d = std::get_if<double>(&v)) return num(*d);
+  if (const auto* d = std::get_if<double>(&v)) return format_number(*d);
   return "\"" + std::get<std::string>(v) + "\"";
 }
 
@@ -49,28 +46,28 @@ struct Coords {
 };
 
 void append_micro(std::ostringstream& o, const MicroParameters& m) {
-  o << "micro:kt_over_kn=" << num(m.kt_over_kn) << ";kn_over_ep=" << num(m.kn_over_ep)
-    << ";nu_p=" << num(m.nu_p) << ";plane=" << to_string(m.plane)
+  o << "micro:kt_over_kn=" << format_number(m.kt_over_kn) << ";kn_over_ep=" << format_number(m.kn_over_ep)
+    << ";nu_p=" << format_number(m.nu_p) << ";plane=" << to_string(m.plane)
     << ";particle_area=" << to_string(m.particle_area) << "|";
 }
 
 void append_material(std::ostringstream& o, const Material& m) {
-  o << "material:model=" << to_string(m.model) << ";kn=" << num(m.kn) << ";kt=" << num(m.kt)
-    << ";rho_p=" << num(m.rho_p) << ";thickness=" << num(m.thickness)
+  o << "material:model=" << to_string(m.model) << ";kn=" << format_number(m.kn) << ";kt=" << format_number(m.kt)
+    << ";rho_p=" << format_number(m.rho_p) << ";thickness=" << format_number(m.thickness)
     << ";plane=" << to_string(m.plane) << ";kinematics=" << to_string(m.kinematics);
   if (m.model == Model::ddem)
-    o << ";ep=" << num(m.ep) << ";nu_p=" << num(m.nu_p)
+    o << ";ep=" << format_number(m.ep) << ";nu_p=" << format_number(m.nu_p)
       << ";scheme=" << to_string(m.strain_scheme) << ";area=" << to_string(m.particle_area)
-      << ";relaxation=" << (m.relaxation ? num(*m.relaxation) : std::string("default"));
+      << ";relaxation=" << (m.relaxation ? format_number(*m.relaxation) : std::string("default"));
   o << "|";
 }
 
 void append_estimator(std::ostringstream& o, const EstimatorOptions& e) {
-  o << "estimator:polarity=" << static_cast<int>(e.polarity) << ";strong=" << num(e.strong_fraction)
-    << ";lobe=" << num(e.lobe_fraction) << ";fit=" << e.fit_half_width
-    << ";threshold=" << num(e.threshold_fraction) << ";smoothing=" << e.smoothing_half_width
-    << ";max_lag=" << num(e.max_lag) << ";window=" << e.window
-    << ";window_half_width=" << num(e.window_half_width) << "|";
+  o << "estimator:polarity=" << static_cast<int>(e.polarity) << ";strong=" << format_number(e.strong_fraction)
+    << ";lobe=" << format_number(e.lobe_fraction) << ";fit=" << e.fit_half_width
+    << ";threshold=" << format_number(e.threshold_fraction) << ";smoothing=" << e.smoothing_half_width
+    << ";max_lag=" << format_number(e.max_lag) << ";window=" << e.window
+    << ";window_half_width=" << format_number(e.window_half_width) << "|";
 }
 
 }  // namespace
@@ -166,7 +163,7 @@ std::vector<Point> expand(const StudySpec& spec) {
         problems.push_back(at + ": also a grid axis; give it in one place");
       for (const double v : {r.lo, r.hi})
         if (const std::string rule = check_axis_value(r.name, v); !rule.empty() && is_axis(r.name))
-          problems.push_back(at + " = " + num(v) + ": " + rule);
+          problems.push_back(at + " = " + format_number(v) + ": " + rule);
       if (!(r.hi > r.lo)) problems.push_back(at + ": must have hi > lo");
       if (r.log && !(r.lo > 0)) problems.push_back(at + ": a log range needs lo > 0");
     }
@@ -369,10 +366,10 @@ std::string canonical(const Point& p) {
       break;
     case ExperimentKind::quasi_static: {
       const QuasiStaticOptions& q = p.quasi_static;
-      o << "qs:axis=" << q.axis << ";strain=" << num(q.strain) << ";increments=" << q.increments
-        << ";damping=" << num(q.local_damping) << ";safety=" << num(q.safety)
-        << ";ramp=" << num(q.ramp_crossings) << ";tolerance=" << num(q.tolerance)
-        << ";max_steps=" << q.max_steps << ";servo_gain=" << num(q.servo_gain)
+      o << "qs:axis=" << q.axis << ";strain=" << format_number(q.strain) << ";increments=" << q.increments
+        << ";damping=" << format_number(q.local_damping) << ";safety=" << format_number(q.safety)
+        << ";ramp=" << format_number(q.ramp_crossings) << ";tolerance=" << format_number(q.tolerance)
+        << ";max_steps=" << q.max_steps << ";servo_gain=" << format_number(q.servo_gain)
         << ";servo_every=" << q.servo_every << "|";
       break;
     }
@@ -380,28 +377,28 @@ std::string canonical(const Point& p) {
     case ExperimentKind::longitudinal_wave: {
       const Scene& s = p.wave.scene;
       const auto& pulse = std::get<CosinePulse>(s.initial_displacement.front());
-      o << "wave:amplitude=" << num(pulse.amplitude) << ";wavelength=" << num(pulse.wavelength)
-        << ";safety=" << num(s.safety) << ";edge_tolerance=" << num(s.edge_tolerance) << "|";
+      o << "wave:amplitude=" << format_number(pulse.amplitude) << ";wavelength=" << format_number(pulse.wavelength)
+        << ";safety=" << format_number(s.safety) << ";edge_tolerance=" << format_number(s.edge_tolerance) << "|";
       const WaveReceivers& r = p.wave.receivers;
       o << "receivers:pairs=" << r.n_pairs << ";seed=" << r.seed
-        << ";x_min=" << (r.x_min ? num(*r.x_min) : "default")
-        << ";x_max=" << (r.x_max ? num(*r.x_max) : "default")
-        << ";min_separation=" << (r.min_separation ? num(*r.min_separation) : "default")
-        << ";band=" << num(r.band_half_width_rmax) << "|";
+        << ";x_min=" << (r.x_min ? format_number(*r.x_min) : "default")
+        << ";x_max=" << (r.x_max ? format_number(*r.x_max) : "default")
+        << ";min_separation=" << (r.min_separation ? format_number(*r.min_separation) : "default")
+        << ";band=" << format_number(r.band_half_width_rmax) << "|";
       append_estimator(o, r.estimator);
       break;
     }
     case ExperimentKind::step_limit: {
       const StepLimitOptions st;  // its settings are the defaults
-      o << "step_limit:steps=" << st.steps << ";lo=" << num(st.lo) << ";hi=" << num(st.hi)
-        << ";rel=" << num(st.rel) << ";safety=" << num(st.default_safety) << ";seed=" << st.seed
+      o << "step_limit:steps=" << st.steps << ";lo=" << format_number(st.lo) << ";hi=" << format_number(st.hi)
+        << ";rel=" << format_number(st.rel) << ";safety=" << format_number(st.default_safety) << ";seed=" << st.seed
         << "|";
       break;
     }
     case ExperimentKind::strain_stability: {
       const StabilitySettings& st = p.stability;
-      o << "stability:steps=" << st.steps << ";dt_factor=" << num(st.dt_factor)
-        << ";lo=" << num(st.kn_over_ep_lo) << ";hi=" << num(st.kn_over_ep_hi) << "|";
+      o << "stability:steps=" << st.steps << ";dt_factor=" << format_number(st.dt_factor)
+        << ";lo=" << format_number(st.kn_over_ep_lo) << ";hi=" << format_number(st.kn_over_ep_hi) << "|";
       break;
     }
   }

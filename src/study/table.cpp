@@ -1,6 +1,5 @@
 #include "study/table.hpp"
 
-#include <charconv>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -9,8 +8,6 @@
 
 namespace ddem {
 namespace {
-
-std::string num(double v) { return format_number(v); }
 
 bool same_coords(const std::vector<Coordinate>& a, const std::vector<Coordinate>& b) {
   if (a.size() != b.size()) return false;
@@ -54,21 +51,21 @@ std::vector<std::pair<std::string, std::string>> study_family(const StudySpec& s
                                       ? "random packing, cell periodic in x and y (FIRE)"
                                       : "random packing, strip walled in x, periodic in y (FIRE)");
       f.emplace_back("radii", "uniform in [rmin, rmax]");
-      f.emplace_back("rmin", num(t.rmin));
-      f.emplace_back("rmax", num(t.rmax));
-      f.emplace_back("size_ratio", num(t.rmax / t.rmin));
-      f.emplace_back("bond_tolerance_rmin", num(t.bond_tolerance_rmin));
+      f.emplace_back("rmin", format_number(t.rmin));
+      f.emplace_back("rmax", format_number(t.rmax));
+      f.emplace_back("size_ratio", format_number(t.rmax / t.rmin));
+      f.emplace_back("bond_tolerance_rmin", format_number(t.bond_tolerance_rmin));
       f.emplace_back("n_particles", std::to_string(t.n_particles));
       if (t.kind == SampleTemplate::Kind::random_strip) {
-        f.emplace_back("length", num(t.length));
-        f.emplace_back("height", num(t.height));
+        f.emplace_back("length", format_number(t.length));
+        f.emplace_back("height", format_number(t.height));
       }
       f.emplace_back("tile", std::to_string(t.tile_x) + "x" + std::to_string(t.tile_y));
       break;
   }
-  f.emplace_back("kn", num(spec.kn));
-  f.emplace_back("rho_p", num(spec.rho_p));
-  f.emplace_back("thickness", num(spec.base.thickness));
+  f.emplace_back("kn", format_number(spec.kn));
+  f.emplace_back("rho_p", format_number(spec.rho_p));
+  f.emplace_back("thickness", format_number(spec.base.thickness));
   f.emplace_back("kinematics", std::string(to_string(spec.base.kinematics)));
   f.emplace_back("plane", std::string(to_string(spec.micro.plane)));
   f.emplace_back("particle_area", std::string(to_string(spec.micro.particle_area)));
