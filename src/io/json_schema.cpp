@@ -6,9 +6,11 @@
 #include <cstdint>
 #include <set>
 #include <stdexcept>
+#include <string_view>
 #include <tuple>
 #include <utility>
 
+#include "core/error.hpp"
 #include "io/json_file.hpp"
 
 namespace ddem {
@@ -749,6 +751,31 @@ std::string format_problem(const std::string& file, const SchemaProblem& problem
   std::string line = file + ": " + (problem.pointer.empty() ? "/" : problem.pointer);
   if (problem.value) line += " = " + *problem.value;
   return line + ": " + problem.rule;
+}
+
+std::string_view embedded_schema(std::string_view name);  // generated from schemas/
+
+json schema(const std::string& name) {
+  const std::string_view text = embedded_schema(name);
+  if (text.empty()) throw std::logic_error("no embedded schema named " + name);
+  return json::parse(text);
+}
+
+void check_schema(const json& raw, const std::string& schema_name, const std::string& file) {
+  const auto found = validate(raw, schema(schema_name));
+  if (found.empty()) return;
+  std::vector<std::string> lines;
+  for (std::size_t k = 0; k < found.size() && k < kMaxProblemLines; ++k)
+    lines.push_back(format_problem(file, found[k]));
+  if (found.size() > kMaxProblemLines)
+    lines.push_back(file + ": ... and " + std::to_string(found.size() - kMaxProblemLines) +
+                    " more problems");
+  throw InputError(lines);
+}
+
+json validated(const json& raw, const std::string& schema_name, const std::string& file) {
+  check_schema(raw, schema_name, file);
+  return with_defaults(raw, schema(schema_name));
 }
 
 }  // namespace ddem

@@ -99,4 +99,22 @@ nlohmann::json with_defaults(const nlohmann::json& instance, const nlohmann::jso
 /// pointer is written "/".
 std::string format_problem(const std::string& file, const SchemaProblem& problem);
 
+/// Most problem lines of one file that an InputError lists; the rest are counted in one last
+/// line "FILE: ... and N more problems" (a sample of 10^6 bad discs gives 101 lines, not 10^6).
+constexpr std::size_t kMaxProblemLines = 100;
+
+/// The embedded schema schemas/NAME.schema.json ("scene", "sample", "study", "target"); throws
+/// std::logic_error when there is none.
+nlohmann::json schema(const std::string& name);
+
+/// The one validation path of every input file: `raw` checked against the embedded schema
+/// `schema_name`; InputError with one "FILE: /pointer = value: rule" line per problem (at most
+/// kMaxProblemLines). C++ then adds only the semantic checks a schema cannot state.
+void check_schema(const nlohmann::json& raw, const std::string& schema_name,
+                  const std::string& file);
+
+/// check_schema, then `raw` returned with every default filled in (with_defaults).
+nlohmann::json validated(const nlohmann::json& raw, const std::string& schema_name,
+                         const std::string& file);
+
 }  // namespace ddem

@@ -21,6 +21,8 @@
 #include "core/error.hpp"
 #include "core/format.hpp"
 #include "io/json_file.hpp"
+#include "io/json_schema.hpp"
+#include "io/output_dir.hpp"
 #include "io/provenance.hpp"
 #include "sample/hex_lattice.hpp"
 #include "sample/random_packing.hpp"
@@ -30,28 +32,15 @@ namespace {
 
 using nlohmann::json;
 
-// Key tables: the one place that says what a sample file may contain.
+// Keys of a sample file that carry the sample itself; every other key of schemas/sample.schema.json
+// is extra information (sample_json_extra_keys), and "stats" is written by ddem and ignored.
 constexpr const char* kStructuralKeys[] = {"box",         "particles",   "bonds", "bond_r0",
                                            "bond_yimage", "bond_ximage", "fixed", "origin"};
-constexpr const char* kExtraKeys[] = {"description", "units",      "rho_particle",
-                                      "rmin",        "rmax",       "bond_tolerance_gap_m",
-                                      "bond_rule",   "fixed_rule", "provenance"};
-constexpr const char* kReadOnlyIgnoredKeys[] = {"stats"};  // written by us, ignored on reading
-constexpr const char* kBoxKeys[] = {"xlo", "xhi", "ylo", "yhi", "periodic_x", "periodic_y"};
-
-constexpr std::size_t kMaxProblems = 100;
-constexpr std::size_t kMaxValueChars = 60;
+constexpr const char* kIgnoredKey = "stats";
 
 template <std::size_t N>
 bool in(const char* const (&keys)[N], const std::string& k) {
   return std::any_of(std::begin(keys), std::end(keys), [&](const char* s) { return k == s; });
-}
-
-std::vector<std::string> top_level_keys() {
-  std::vector<std::string> out(std::begin(kStructuralKeys), std::end(kStructuralKeys));
-  out.insert(out.end(), std::begin(kExtraKeys), std::end(kExtraKeys));
-  out.insert(out.end(), std::begin(kReadOnlyIgnoredKeys), std::end(kReadOnlyIgnoredKeys));
-  return out;
 }
 
 std::string join(const std::vector<std::string>& v) {
@@ -60,23 +49,18 @@ std::string join(const std::vector<std::string>& v) {
   return out;
 }
 
-std::string show(const json& v) {
-  std::string s = v.dump(-1, ' ', false, json::error_handler_t::replace);
-  if (s.size() > kMaxValueChars) s = s.substr(0, kMaxValueChars - 3) + "...";
-  return s;
-}
-
-/// Collects "FILE: /pointer = value: rule" lines, at most kMaxProblems of them.
+/// Collects the semantic problems the schema cannot state, as "FILE: /pointer = value: rule"
+/// lines, at most kMaxProblemLines of them (io/scene_json.hpp).
 class Problems {
  public:
   explicit Problems(std::string file) : file_(std::move(file)) {}
   void add(const std::string& pointer, const json* value, const std::string& rule) {
-    if (lines_.size() >= kMaxProblems) {
+    if (lines_.size() >= kMaxProblemLines) {
       ++dropped_;
       return;
     }
     std::string line = file_ + ": " + (pointer.empty() ? "/" : pointer);
-    if (value) line += " = " + show(*value);
+    if (value) line += " = " + display_value(*value);
     lines_.push_back(line + ": " + rule);
   }
   void add(const std::string& pointer, const json& value, const std::string& rule) {
@@ -99,140 +83,27 @@ std::string idx(const std::string& base, std::size_t k) {
   return base + "/" + std::to_string(k);
 }
 
-bool get_number(const json& v, const std::string& ptr, Problems& pr, double& out) {
-  if (!v.is_number()) {
-    pr.add(ptr, v, "must be a number");
-    return false;
-  }
-  out = v.get<double>();
-  if (!std::isfinite(out)) {
-    pr.add(ptr, v, "must be finite");
-    return false;
-  }
-  return true;
-}
+/// An integer the schema has bounded (it may be written 2.0), as an int64.
+std::int64_t integer(const json& v) { return static_cast<std::int64_t>(v.get<double>()); }
 
-/// An integer in [lo, hi) (hi exclusive), with `what` naming the range in the message.
-bool get_index(const json& v, const std::string& ptr, Problems& pr, std::int64_t lo,
-               std::int64_t hi, const std::string& what, std::int64_t& out) {
-  if (!v.is_number_integer()) {
-    pr.add(ptr, v, "must be an integer");
-    return false;
-  }
-  if (v.is_number_unsigned() &&
-      v.get<std::uint64_t>() >
-          static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) {
-    pr.add(ptr, v, what);
-    return false;
-  }
-  out = v.get<std::int64_t>();
-  if (out < lo || out >= hi) {
-    pr.add(ptr, v, what);
-    return false;
-  }
-  return true;
-}
-
-const json* require_array(const json& doc, const char* key, Problems& pr, bool required = true) {
-  const auto it = doc.find(key);
-  if (it == doc.end()) {
-    if (required) pr.add(std::string("/") + key, nullptr, "required key is missing");
-    return nullptr;
-  }
-  if (!it->is_array()) {
-    pr.add(std::string("/") + key, *it, "must be an array");
-    return nullptr;
-  }
-  return &*it;
-}
-
-struct BoxRead {
-  Box box;
-  bool ok = false;
-};
-
-BoxRead read_box(const json& doc, Problems& pr) {
-  BoxRead out;
-  const auto it = doc.find("box");
-  if (it == doc.end()) {
-    pr.add("/box", nullptr, "required key is missing");
-    return out;
-  }
-  if (!it->is_object()) {
-    pr.add("/box", *it,
-           "must be an object with " + join({std::begin(kBoxKeys), std::end(kBoxKeys)}));
-    return out;
-  }
-  const json& b = *it;
-  bool ok = true;
-  for (const auto& [k, v] : b.items())
-    if (!in(kBoxKeys, k)) {
-      pr.add("/box/" + escape_token(k), v,
-             "unknown key; expected one of: " + join({std::begin(kBoxKeys), std::end(kBoxKeys)}));
-      ok = false;
-    }
-  double* coords[] = {&out.box.xlo, &out.box.xhi, &out.box.ylo, &out.box.yhi};
-  for (int c = 0; c < 4; ++c) {
-    const char* k = kBoxKeys[c];
-    const auto f = b.find(k);
-    if (f == b.end()) {
-      pr.add(std::string("/box/") + k, nullptr, "required key is missing");
-      ok = false;
-    } else if (!get_number(*f, std::string("/box/") + k, pr, *coords[c])) {
-      ok = false;
-    }
-  }
-  bool* flags[] = {&out.box.periodic_x, &out.box.periodic_y};
-  for (int c = 0; c < 2; ++c) {
-    const char* k = kBoxKeys[4 + c];
-    const auto f = b.find(k);
-    if (f == b.end()) {
-      pr.add(std::string("/box/") + k, nullptr, "required key is missing");
-      ok = false;
-    } else if (!f->is_boolean()) {
-      pr.add(std::string("/box/") + k, *f, "must be true or false");
-      ok = false;
-    } else {
-      *flags[c] = f->get<bool>();
-    }
-  }
-  if (ok && !(out.box.xhi > out.box.xlo)) {
-    pr.add("/box/xhi", b["xhi"], "must be > /box/xlo = " + format_number(out.box.xlo));
-    ok = false;
-  }
-  if (ok && !(out.box.yhi > out.box.ylo)) {
-    pr.add("/box/yhi", b["yhi"], "must be > /box/ylo = " + format_number(out.box.ylo));
-    ok = false;
-  }
-  out.ok = ok;
-  return out;
-}
-
-/// Reads an image array (bond_ximage / bond_yimage); missing and optional means all 0.
+/// Reads an image array (bond_ximage / bond_yimage: -1, 0 or 1 by the schema); absent means all 0.
 std::vector<std::int8_t> read_images(const json& doc, const char* key, const char* axis,
-                                     bool required, bool periodic, bool box_ok, std::size_t n_bonds,
-                                     Problems& pr, std::vector<char>& bond_ok) {
+                                     bool periodic, std::size_t n_bonds, Problems& pr,
+                                     std::vector<char>& bond_ok) {
   std::vector<std::int8_t> img(n_bonds, 0);
-  const json* a = require_array(doc, key, pr, required);
+  const auto it = doc.find(key);
+  if (it == doc.end()) return img;
   const std::string base = std::string("/") + key;
-  if (!a) {
-    if (doc.contains(key) || required) std::fill(bond_ok.begin(), bond_ok.end(), 0);
-    return img;
-  }
-  if (a->size() != n_bonds) {
+  if (it->size() != n_bonds) {
     pr.add(base, nullptr,
-           "has " + std::to_string(a->size()) + " entries, /bonds has " + std::to_string(n_bonds));
+           "has " + std::to_string(it->size()) + " entries, /bonds has " + std::to_string(n_bonds));
     std::fill(bond_ok.begin(), bond_ok.end(), 0);
     return img;
   }
   for (std::size_t k = 0; k < n_bonds; ++k) {
-    const json& v = (*a)[k];
-    std::int64_t m;
-    if (!get_index(v, idx(base, k), pr, -1, 2, "must be -1, 0 or 1", m)) {
-      bond_ok[k] = 0;
-      continue;
-    }
-    if (m != 0 && box_ok && !periodic) {
+    const json& v = (*it)[k];
+    const auto m = integer(v);
+    if (m != 0 && !periodic) {
       pr.add(idx(base, k), v, std::string("must be 0: the box is not periodic in ") + axis);
       bond_ok[k] = 0;
       continue;
@@ -240,44 +111,6 @@ std::vector<std::int8_t> read_images(const json& doc, const char* key, const cha
     img[k] = static_cast<std::int8_t>(m);
   }
   return img;
-}
-
-/// Writes `text` to `path` atomically (temporary file in the same folder + rename).
-void write_atomically(const std::string& path, const std::string& text) {
-  std::string tmpl = path + ".tmp-XXXXXX";
-  std::vector<char> name(tmpl.begin(), tmpl.end());
-  name.push_back('\0');
-  const int fd = ::mkstemp(name.data());
-  if (fd < 0) throw InputError(path + ": cannot write: " + std::strerror(errno));
-  const std::string tmp(name.data());
-  auto fail = [&](int err) {
-    ::close(fd);
-    ::unlink(tmp.c_str());
-    throw InputError(path + ": cannot write: " + std::strerror(err));
-  };
-  const char* p = text.data();
-  std::size_t left = text.size();
-  while (left > 0) {
-    const ssize_t w = ::write(fd, p, left);
-    if (w < 0) {
-      if (errno == EINTR) continue;
-      fail(errno);
-    }
-    p += w;
-    left -= static_cast<std::size_t>(w);
-  }
-  // mkstemp creates 0600; a sample is an ordinary data file.
-  if (::fchmod(fd, 0644) != 0 || ::fsync(fd) != 0) fail(errno);
-  if (::close(fd) != 0) {
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    throw InputError(path + ": cannot write: " + std::strerror(err));
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    throw InputError(path + ": cannot write: " + std::strerror(err));
-  }
 }
 
 /// Appends a shortest round-trip decimal of v (valid JSON; -0 kept as -0.0).
@@ -308,126 +141,95 @@ void put_scalar_array(std::string& out, const char* key, const std::vector<T>& v
 }  // namespace
 
 std::vector<std::string> sample_json_extra_keys() {
-  return {std::begin(kExtraKeys), std::end(kExtraKeys)};
+  std::vector<std::string> out;
+  const json sch = schema("sample");
+  for (const auto& [k, v] : sch["properties"].items())
+    if (!in(kStructuralKeys, k) && k != kIgnoredKey) out.push_back(k);
+  return out;
 }
 
 Sample sample_from_json(const json& doc, const std::string& file) {
+  // Structure, types and per-value limits: the schema (one validation path for every file).
+  check_schema(doc, "sample", file);
+
+  // What the schema cannot state.
   Problems pr(file);
-  if (!doc.is_object()) {
-    pr.add("", doc, "a sample file must be a JSON object");
-    pr.raise();
-  }
-  for (const auto& [k, v] : doc.items())
-    if (!in(kStructuralKeys, k) && !in(kExtraKeys, k) && !in(kReadOnlyIgnoredKeys, k))
-      pr.add("/" + escape_token(k), v, "unknown key; expected one of: " + join(top_level_keys()));
-
-  const BoxRead br = read_box(doc, pr);
-  const Box& box = br.box;
   Sample s;
-  s.box = box;
-
-  // Particles.
-  const json* parts = require_array(doc, "particles", pr);
-  const std::size_t n = parts ? parts->size() : 0;
-  std::vector<char> part_ok(n, 1);
-  s.x.assign(n, 0.0);
-  s.y.assign(n, 0.0);
-  s.r.assign(n, 0.0);
-  for (std::size_t i = 0; i < n; ++i) {
-    const json& e = (*parts)[i];
-    const std::string ptr = idx("/particles", i);
-    if (!e.is_array() || e.size() != 3) {
-      pr.add(ptr, e, "must be [x, y, r]");
-      part_ok[i] = 0;
-      continue;
-    }
-    double v[3];
-    bool ok = true;
-    for (int c = 0; c < 3; ++c) ok = get_number(e[c], idx(ptr, c), pr, v[c]) && ok;
-    if (!ok) {
-      part_ok[i] = 0;
-      continue;
-    }
-    if (!(v[2] > 0)) {
-      pr.add(idx(ptr, 2), e[2], "radius must be > 0");
-      ok = false;
-    }
-    if (br.ok) {
-      auto check = [&](int c, double lo, double hi, bool periodic, const char* axis) {
-        const bool inside = v[c] >= lo && (periodic ? v[c] < hi : v[c] <= hi);
-        if (!inside) {
-          pr.add(idx(ptr, c), e[c],
-                 std::string("centre must lie in the box ") + axis + " range [" + format_number(lo) + ", " +
-                     format_number(hi) + (periodic ? ") (periodic: wrapped)" : "]"));
-          ok = false;
-        }
-      };
-      check(0, box.xlo, box.xhi, box.periodic_x, "x");
-      check(1, box.ylo, box.yhi, box.periodic_y, "y");
-    }
-    s.x[i] = v[0];
-    s.y[i] = v[1];
-    s.r[i] = v[2];
-    part_ok[i] = ok;
+  const json& b = doc["box"];
+  s.box = Box{b["xlo"].get<double>(),     b["xhi"].get<double>(),     b["ylo"].get<double>(),
+              b["yhi"].get<double>(),     b["periodic_x"].get<bool>(), b["periodic_y"].get<bool>()};
+  const Box& box = s.box;
+  bool box_ok = true;
+  if (!(box.xhi > box.xlo)) {
+    pr.add("/box/xhi", b["xhi"], "must be > /box/xlo = " + format_number(box.xlo));
+    box_ok = false;
+  }
+  if (!(box.yhi > box.ylo)) {
+    pr.add("/box/yhi", b["yhi"], "must be > /box/ylo = " + format_number(box.ylo));
+    box_ok = false;
   }
 
-  // Bonds.
-  const json* bonds = require_array(doc, "bonds", pr);
-  const std::size_t nb = bonds ? bonds->size() : 0;
+  // Particles: centres inside the box.
+  const json& parts = doc["particles"];
+  const std::size_t n = parts.size();
+  std::vector<char> part_ok(n, 1);
+  s.x.resize(n);
+  s.y.resize(n);
+  s.r.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const json& e = parts[i];
+    s.x[i] = e[0];
+    s.y[i] = e[1];
+    s.r[i] = e[2];
+    if (!box_ok) continue;
+    const std::string ptr = idx("/particles", i);
+    auto check = [&](int c, double v, double lo, double hi, bool periodic, const char* axis) {
+      if (v >= lo && (periodic ? v < hi : v <= hi)) return;
+      pr.add(idx(ptr, static_cast<std::size_t>(c)), e[static_cast<std::size_t>(c)],
+             std::string("centre must lie in the box ") + axis + " range [" + format_number(lo) +
+                 ", " + format_number(hi) + (periodic ? ") (periodic: wrapped)" : "]"));
+      part_ok[i] = 0;
+    };
+    check(0, s.x[i], box.xlo, box.xhi, box.periodic_x, "x");
+    check(1, s.y[i], box.ylo, box.yhi, box.periodic_y, "y");
+  }
+
+  // Bonds: ends among the particles and distinct; one rest length and image per bond.
+  const json& bonds = doc["bonds"];
+  const std::size_t nb = bonds.size();
   std::vector<char> bond_ok(nb, 1);
   s.bonds.assign(nb, Bond{});
-  const std::int64_t index_hi =
-      parts ? static_cast<std::int64_t>(n) : std::numeric_limits<std::int32_t>::max();
-  const std::string range = "particle index out of range [0, " + std::to_string(index_hi) + ")";
+  const auto index_hi = static_cast<std::int64_t>(n);
+  const std::string range = "particle index out of range [0, " + std::to_string(n) + ")";
   for (std::size_t k = 0; k < nb; ++k) {
-    const json& e = (*bonds)[k];
+    const json& e = bonds[k];
     const std::string ptr = idx("/bonds", k);
-    if (!e.is_array() || e.size() != 2) {
-      pr.add(ptr, e, "must be [i, j]");
-      bond_ok[k] = 0;
-      continue;
+    const std::int64_t ij[2] = {integer(e[0]), integer(e[1])};
+    for (std::size_t c = 0; c < 2; ++c) {
+      if (ij[c] >= index_hi) {
+        pr.add(idx(ptr, c), e[c], range);
+        bond_ok[k] = 0;
+      }
     }
-    std::int64_t ij[2];
-    bool ok = true;
-    for (int c = 0; c < 2; ++c)
-      ok = get_index(e[c], idx(ptr, c), pr, 0, index_hi, range, ij[c]) && ok;
-    if (ok && ij[0] == ij[1]) {
+    if (bond_ok[k] && ij[0] == ij[1]) {
       pr.add(ptr, e, "a bond must join two different particles");
-      ok = false;
+      bond_ok[k] = 0;
     }
-    if (ok) {
+    if (bond_ok[k]) {
       s.bonds[k].i = static_cast<std::int32_t>(ij[0]);
       s.bonds[k].j = static_cast<std::int32_t>(ij[1]);
     }
-    bond_ok[k] = ok;
   }
-  // Without a particle list no bond can be checked against its particles (already reported).
-  if (!parts) std::fill(bond_ok.begin(), bond_ok.end(), 0);
-  if (const json* r0 = require_array(doc, "bond_r0", pr)) {
-    if (r0->size() != nb) {
-      pr.add("/bond_r0", nullptr,
-             "has " + std::to_string(r0->size()) + " entries, /bonds has " + std::to_string(nb));
-      std::fill(bond_ok.begin(), bond_ok.end(), 0);
-    } else {
-      for (std::size_t k = 0; k < nb; ++k) {
-        double v;
-        if (!get_number((*r0)[k], idx("/bond_r0", k), pr, v)) {
-          bond_ok[k] = 0;
-        } else if (!(v > 0)) {
-          pr.add(idx("/bond_r0", k), (*r0)[k], "must be > 0");
-          bond_ok[k] = 0;
-        } else {
-          s.bonds[k].r0 = v;
-        }
-      }
-    }
-  } else {
+  const json& r0 = doc["bond_r0"];
+  if (r0.size() != nb) {
+    pr.add("/bond_r0", nullptr,
+           "has " + std::to_string(r0.size()) + " entries, /bonds has " + std::to_string(nb));
     std::fill(bond_ok.begin(), bond_ok.end(), 0);
+  } else {
+    for (std::size_t k = 0; k < nb; ++k) s.bonds[k].r0 = r0[k];
   }
-  const auto imx =
-      read_images(doc, "bond_ximage", "x", false, box.periodic_x, br.ok, nb, pr, bond_ok);
-  const auto imy =
-      read_images(doc, "bond_yimage", "y", true, box.periodic_y, br.ok, nb, pr, bond_ok);
+  const auto imx = read_images(doc, "bond_ximage", "x", box.periodic_x, nb, pr, bond_ok);
+  const auto imy = read_images(doc, "bond_yimage", "y", box.periodic_y, nb, pr, bond_ok);
   for (std::size_t k = 0; k < nb; ++k) {
     s.bonds[k].img_x = imx[k];
     s.bonds[k].img_y = imy[k];
@@ -438,16 +240,16 @@ Sample sample_from_json(const json& doc, const std::string& file) {
   pairs.reserve(nb);
   for (std::size_t k = 0; k < nb; ++k) {
     if (!bond_ok[k]) continue;
-    const Bond& b = s.bonds[k];
-    pairs.emplace_back(std::min(b.i, b.j), std::max(b.i, b.j), k);
-    if (!br.ok || !part_ok[static_cast<std::size_t>(b.i)] ||
-        !part_ok[static_cast<std::size_t>(b.j)])
+    const Bond& bd = s.bonds[k];
+    pairs.emplace_back(std::min(bd.i, bd.j), std::max(bd.i, bd.j), k);
+    if (!box_ok || !part_ok[static_cast<std::size_t>(bd.i)] ||
+        !part_ok[static_cast<std::size_t>(bd.j)])
       continue;
     double dx, dy;
-    reference_branch(s, b, dx, dy);
+    reference_branch(s, bd, dx, dy);
     const double d = std::sqrt(dx * dx + dy * dy);
-    if (!(std::abs(d - b.r0) <= kStressFreeRel * b.r0))
-      pr.add(idx("/bond_r0", k), (*doc.find("bond_r0"))[k],
+    if (!(std::abs(d - bd.r0) <= kStressFreeRel * bd.r0))
+      pr.add(idx("/bond_r0", k), r0[k],
              "must equal the reference centre distance " + format_number(d) +
                  " of bond [i, j] with its images (stress free, to 1e-9 relative)");
   }
@@ -456,35 +258,30 @@ Sample sample_from_json(const json& doc, const std::string& file) {
     const auto& [i0, j0, k0] = pairs[a - 1];
     const auto& [i1, j1, k1] = pairs[a];
     if (i0 == i1 && j0 == j1)
-      pr.add(idx("/bonds", k1), (*bonds)[k1], "same pair as /bonds/" + std::to_string(k0));
+      pr.add(idx("/bonds", k1), bonds[k1], "same pair as /bonds/" + std::to_string(k0));
   }
 
-  // Fixed particles.
-  if (const json* fx = require_array(doc, "fixed", pr)) {
-    std::vector<std::pair<std::int64_t, std::size_t>> seen;
-    for (std::size_t k = 0; k < fx->size(); ++k) {
-      std::int64_t v;
-      if (get_index((*fx)[k], idx("/fixed", k), pr, 0, index_hi, range, v)) seen.emplace_back(v, k);
-    }
-    std::sort(seen.begin(), seen.end());
-    for (std::size_t a = 0; a < seen.size(); ++a) {
-      if (a > 0 && seen[a].first == seen[a - 1].first) {
-        pr.add(idx("/fixed", seen[a].second), (*fx)[seen[a].second],
-               "duplicate of /fixed/" + std::to_string(seen[a - 1].second));
-        continue;
-      }
-      s.fixed.push_back(static_cast<std::int32_t>(seen[a].first));
-    }
-  }
-
-  if (const auto it = doc.find("origin"); it != doc.end()) {
-    if (it->is_string())
-      s.origin = it->get<std::string>();
+  // Fixed particles: among the particles, each once.
+  const json& fx = doc["fixed"];
+  std::vector<std::pair<std::int64_t, std::size_t>> seen;
+  for (std::size_t k = 0; k < fx.size(); ++k) {
+    const auto v = integer(fx[k]);
+    if (v >= index_hi)
+      pr.add(idx("/fixed", k), fx[k], range);
     else
-      pr.add("/origin", *it, "must be a string");
-  } else {
-    s.origin = "file " + file;
+      seen.emplace_back(v, k);
   }
+  std::sort(seen.begin(), seen.end());
+  for (std::size_t a = 0; a < seen.size(); ++a) {
+    if (a > 0 && seen[a].first == seen[a - 1].first) {
+      pr.add(idx("/fixed", seen[a].second), fx[seen[a].second],
+             "duplicate of /fixed/" + std::to_string(seen[a - 1].second));
+      continue;
+    }
+    s.fixed.push_back(static_cast<std::int32_t>(seen[a].first));
+  }
+
+  s.origin = doc.contains("origin") ? doc["origin"].get<std::string>() : "file " + file;
 
   if (!pr.empty()) pr.raise();
   normalise_bonds(s);
@@ -507,13 +304,13 @@ void write_sample_json(const Sample& s, const std::string& path, const json& ext
     for (const auto& l : check_sample(s))
       problems.push_back(path + ": cannot write an invalid sample: " + l);
     if (!extra.is_null() && !extra.is_object()) {
-      problems.push_back(path + ": extra = " + show(extra) + ": must be a JSON object");
+      problems.push_back(path + ": extra = " + display_value(extra) + ": must be a JSON object");
     } else if (extra.is_object()) {
+      const auto keys = sample_json_extra_keys();
       for (const auto& [k, v] : extra.items())
-        if (!in(kExtraKeys, k))
-          problems.push_back(
-              path + ": extra /" + escape_token(k) + " = " + show(v) +
-              ": not a sample file key; expected one of: " + join(sample_json_extra_keys()));
+        if (std::find(keys.begin(), keys.end(), k) == keys.end())
+          problems.push_back(path + ": extra /" + escape_token(k) + " = " + display_value(v) +
+                             ": not a sample file key; expected one of: " + join(keys));
     }
     if (!problems.empty()) throw InputError(problems);
   }
@@ -588,7 +385,7 @@ void write_sample_json(const Sample& s, const std::string& path, const json& ext
   put_scalar_array(
       out, "fixed", s.fixed, [](std::string& o, std::int32_t v) { o += std::to_string(v); }, 16);
   out += "  \"stats\": " + stats.dump() + "\n}\n";
-  write_atomically(path, out);
+  write_text_file(path, out);
 }
 
 }  // namespace ddem

@@ -12,7 +12,6 @@
 
 namespace ddem {
 
-std::string_view embedded_schema(std::string_view name);  // generated from schemas/
 
 namespace {
 
@@ -42,20 +41,6 @@ Field field_of(const json& f, const Sample& sample) {
 }
 
 }  // namespace
-
-json schema(const std::string& name) {
-  const std::string_view text = embedded_schema(name);
-  if (text.empty()) throw std::logic_error("no embedded schema named " + name);
-  return json::parse(text);
-}
-
-json validated(const json& raw, const std::string& schema_name, const std::string& file) {
-  const json sch = schema(schema_name);
-  std::vector<std::string> problems;
-  for (const auto& p : validate(raw, sch)) problems.push_back(format_problem(file, p));
-  if (!problems.empty()) throw InputError(problems);
-  return with_defaults(raw, sch);
-}
 
 SceneInput read_scene(const std::string& path) {
   const json raw = read_json_file(path);

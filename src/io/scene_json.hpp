@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "experiment/scene.hpp"
+#include "io/json_schema.hpp"
 #include "experiment/wave.hpp"
 #include "sample/sample_spec.hpp"
 
@@ -24,15 +25,6 @@ struct SceneInput {
   SampleSpec sample_spec;  ///< what scene.sample was built from
   std::vector<std::string> input_files;  ///< files read: the scene, then its sample file if any
 };
-
-/// The embedded schema by name ("scene"); throws std::logic_error when it does not exist.
-nlohmann::json schema(const std::string& name);
-
-/// The one validation path of every input file: `raw` checked against the embedded schema
-/// `schema_name` (InputError with one "FILE: /pointer = value: rule" line per problem), then
-/// returned with every default filled in.
-nlohmann::json validated(const nlohmann::json& raw, const std::string& schema_name,
-                         const std::string& file);
 
 SceneInput read_scene(const std::string& path);
 

@@ -204,18 +204,20 @@ TEST_CASE("bad sample files give one line per problem", "[sample_json]") {
   REQUIRE(problems_of(small_doc(), dir).empty());
 
   using Lines = std::vector<std::string>;
-  SECTION("index out of range, negative radius, unknown key: all reported together") {
+  // Two stages, as for every input file: the schema (schemas/sample.schema.json: structure,
+  // types, per-value limits), then the rules it cannot state; each stage reports all its problems.
+  SECTION("schema stage: negative radius, unknown key, reported together") {
     json d = small_doc();
-    d["bonds"][1][1] = 990;
+    d["bonds"][1][1] = 990;  // a semantic problem: not reported while the schema stage fails
     d["particles"][2][2] = -1e-4;
     d["bnds"] = json::array();
     const Lines lines = problems_of(d, dir);
-    REQUIRE(lines.size() == 3);
-    CHECK_THAT(
-        lines[0],
-        Catch::StartsWith(f + ": /bnds = []: unknown key; expected one of: box, particles, bonds"));
-    CHECK(lines[1] == f + ": /particles/2/2 = -0.0001: radius must be > 0");
-    CHECK(lines[2] == f + ": /bonds/1/1 = 990: particle index out of range [0, 3)");
+    REQUIRE(lines.size() == 2);
+    CHECK_THAT(lines[0], Catch::StartsWith(f + ": /bnds = []: unknown key; expected one of: "));
+    CHECK(lines[1] == f + ": /particles/2/2 = -0.0001: must be > 0");
+    d.erase("bnds");
+    d["particles"][2][2] = 1e-4;
+    CHECK(problems_of(d, dir) == Lines{f + ": /bonds/1/1 = 990: particle index out of range [0, 3)"});
   }
   SECTION("box: missing key, wrong type, empty range, unknown key") {
     json d = small_doc();
@@ -225,10 +227,10 @@ TEST_CASE("bad sample files give one line per problem", "[sample_json]") {
     d["box"]["zhi"] = 1;
     const Lines lines = problems_of(d, dir);
     REQUIRE(lines.size() == 3);
-    CHECK_THAT(lines[0],
-               Catch::StartsWith(f + ": /box/zhi = 1: unknown key; expected one of: xlo, xhi"));
-    CHECK(lines[1] == f + ": /box/yhi: required key is missing");
-    CHECK(lines[2] == f + ": /box/periodic_x = \"no\": must be true or false");
+    CHECK(lines[0] == f + ": /box/periodic_x = \"no\": must be a boolean");
+    CHECK(lines[1] == f + ": /box/yhi: missing required key");
+    CHECK(lines[2] == f + ": /box/zhi = 1: unknown key; expected one of: periodic_x, periodic_y, "
+                          "xhi, xlo, yhi, ylo");
   }
   SECTION("empty x range") {
     json d = small_doc();
@@ -240,11 +242,13 @@ TEST_CASE("bad sample files give one line per problem", "[sample_json]") {
     d["bond_r0"] = {0.25};
     d["particles"][0] = {0.25, 0.5};
     d["bonds"][0] = {0, 0};
+    CHECK(problems_of(d, dir) ==
+          Lines{f + ": /particles/0 = [0.25,0.5]: must have at least 3 items"});
+    d["particles"][0] = {0.25, 0.5, 0.125};
     const Lines lines = problems_of(d, dir);
-    REQUIRE(lines.size() == 3);
-    CHECK(lines[0] == f + ": /particles/0 = [0.25,0.5]: must be [x, y, r]");
-    CHECK(lines[1] == f + ": /bonds/0 = [0,0]: a bond must join two different particles");
-    CHECK(lines[2] == f + ": /bond_r0: has 1 entries, /bonds has 2");
+    REQUIRE(lines.size() == 2);
+    CHECK(lines[0] == f + ": /bonds/0 = [0,0]: a bond must join two different particles");
+    CHECK(lines[1] == f + ": /bond_r0: has 1 entries, /bonds has 2");
   }
   SECTION("images, walls, stress free, duplicates") {
     json d = small_doc();
@@ -254,12 +258,13 @@ TEST_CASE("bad sample files give one line per problem", "[sample_json]") {
     d["bond_ximage"] = {0, 1, 0};  // x is walled
     d["bond_yimage"][1] = 2;       // not an image
     d["particles"][0][0] = 1.5;    // outside [0, 1]
+    CHECK(problems_of(d, dir) == Lines{f + ": /bond_yimage/1 = 2: must be <= 1"});
+    d["bond_yimage"][1] = 0;
     const Lines lines = problems_of(d, dir);
-    REQUIRE(lines.size() == 4);
+    REQUIRE(lines.size() == 3);
     CHECK(lines[0] == f + ": /particles/0/0 = 1.5: centre must lie in the box x range [0, 1]");
     CHECK(lines[1] == f + ": /bond_ximage/1 = 1: must be 0: the box is not periodic in x");
-    CHECK(lines[2] == f + ": /bond_yimage/1 = 2: must be -1, 0 or 1");
-    CHECK(lines[3] == f + ": /bonds/2 = [1,0]: same pair as /bonds/0");
+    CHECK(lines[2] == f + ": /bonds/2 = [1,0]: same pair as /bonds/0");
   }
   SECTION("not stress free") {
     json d = small_doc();
@@ -275,28 +280,27 @@ TEST_CASE("bad sample files give one line per problem", "[sample_json]") {
     d["particles"][2][1] = 1.0;  // y = yhi on a periodic axis
     const Lines lines = problems_of(d, dir);
     REQUIRE(lines.size() == 1);
-    CHECK(lines[0] == f + ": /particles/2/1 = 1.0: centre must lie in the box y range [0, 1) "
+    CHECK(lines[0] == f + ": /particles/2/1 = 1: centre must lie in the box y range [0, 1) "
                           "(periodic: wrapped)");
   }
   SECTION("fixed and origin") {
     json d = small_doc();
     d["fixed"] = {2, 7, 2, 1.5};
     d["origin"] = 3;
-    const Lines lines = problems_of(d, dir);
-    REQUIRE(lines.size() == 4);
-    CHECK(lines[0] == f + ": /fixed/1 = 7: particle index out of range [0, 3)");
-    CHECK(lines[1] == f + ": /fixed/3 = 1.5: must be an integer");
-    CHECK(lines[2] == f + ": /fixed/2 = 2: duplicate of /fixed/0");
-    CHECK(lines[3] == f + ": /origin = 3: must be a string");
+    CHECK(problems_of(d, dir) == Lines{f + ": /fixed/3 = 1.5: must be an integer",
+                                       f + ": /origin = 3: must be a string"});
+    d["fixed"] = {2, 7, 2};
+    d["origin"] = "test";
+    CHECK(problems_of(d, dir) == Lines{f + ": /fixed/1 = 7: particle index out of range [0, 3)",
+                                       f + ": /fixed/2 = 2: duplicate of /fixed/0"});
   }
   SECTION("missing required arrays; not an object") {
     json d = small_doc();
     d.erase("bond_yimage");
     d.erase("fixed");
-    CHECK(problems_of(d, dir) == Lines{f + ": /bond_yimage: required key is missing",
-                                       f + ": /fixed: required key is missing"});
-    CHECK(problems_of(json::array(), dir) ==
-          Lines{f + ": / = []: a sample file must be a JSON object"});
+    CHECK(problems_of(d, dir) == Lines{f + ": /bond_yimage: missing required key",
+                                       f + ": /fixed: missing required key"});
+    CHECK(problems_of(json::array(), dir) == Lines{f + ": / = []: must be an object"});
   }
   SECTION("JSON syntax error: one line with line and column") {
     std::ofstream(f) << "{\n  \"box\": {\"xlo\": 0,,\n}\n";
