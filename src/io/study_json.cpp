@@ -14,6 +14,7 @@
 
 #include "core/error.hpp"
 #include "core/format.hpp"
+#include "experiment/initial_fields.hpp"
 #include "io/json_file.hpp"
 #include "io/json_schema.hpp"
 #include "io/sample_json.hpp"
@@ -172,7 +173,7 @@ StudyInput study_from_json(const json& raw, const std::string& file, const std::
   s.wave.receivers.seed = w["seed"];
   s.wave.receivers.band_half_width_rmax = w["band_half_width_rmax"];
   const json& q = j["quasi_static"];
-  s.quasi_static.axis = q["axis"] == "x" ? 0 : 1;
+  s.quasi_static.axis = *parse_axis(q["axis"].get<std::string>()) == Axis::x ? 0 : 1;
   s.quasi_static.strain = q["strain"];
   s.quasi_static.increments = q["increments"];
   s.quasi_static.local_damping = q["local_damping"];
