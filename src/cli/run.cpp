@@ -70,6 +70,7 @@ int run(const RunArgs& args) {
       throw InputError(lines);
     }
   }();
+  for (const auto& w : prepared.warnings) std::cerr << args.scene << ": warning: " << w << "\n";
   if (args.check) {
     std::cout << args.scene << ": valid; " << prepared.system->n_particles() << " particles, "
               << prepared.system->n_bonds() << " bonds, dt " << prepared.dt << " s (dt_cr "

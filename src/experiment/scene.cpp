@@ -55,10 +55,48 @@ void require_stable_step(const CriticalStep& critical, const Material& material)
                    " is above the scheme's limit); use equilibrated, block_jacobi or relaxed");
 }
 
+void check_initial_strain(const System& s, const Material& material,
+                          std::vector<std::string>& warnings) {
+  if (material.kinematics != Kinematics::finite) return;  // small strain: linear at any amplitude
+  double worst = 0;
+  std::size_t worst_b = 0;
+  for (std::size_t b = 0; b < s.bi.size(); ++b) {
+    double dx, dy;
+    s.branch(b, dx, dy);
+    const double e = std::abs(std::hypot(dx, dy) / s.r0[b] - 1);
+    if (!(e <= worst)) {
+      worst = e;
+      worst_b = b;
+    }
+  }
+  if (worst <= kInitialStrainWarning) return;
+  const std::string what = "/initial: the initial fields strain bond " + std::to_string(worst_b) +
+                           " (particles " + std::to_string(s.bi[worst_b]) + " and " +
+                           std::to_string(s.bj[worst_b]) + ") by " + format_number(worst);
+  if (!(worst <= kInitialStrainLimit))
+    throw InputError(what + ": more than " + format_number(kInitialStrainLimit) +
+                     ", beyond any elastic regime of a bonded contact (discs pass through each "
+                     "other or tear apart); reduce the amplitude");
+  warnings.push_back(what + ", more than " + format_number(kInitialStrainWarning) +
+                     ": with finite kinematics the response is geometrically nonlinear, not the "
+                     "linear elasticity that the tables and wave predictions assume");
+}
+
 PreparedScene prepare_scene(Scene scene) {
   std::vector<std::string> problems;
   Sample& sample = scene.sample;
   std::vector<std::int32_t> driven;
+  // An edge along a periodic axis does not exist: fixing or driving "the left edge" of a sample
+  // periodic in x would pick an arbitrary band of discs inside the material.
+  auto no_edge = [&](Edge e, const std::string& where) {
+    const bool along_x = e == Edge::left || e == Edge::right;
+    if (along_x ? sample.box.periodic_x : sample.box.periodic_y)
+      problems.push_back(where + " = \"" + std::string(edge_name(e)) + "\": the sample is periodic in " +
+                         (along_x ? "x" : "y") + ", so it has no " + std::string(edge_name(e)) + " edge");
+  };
+  for (std::size_t k = 0; k < scene.fixed_edges.size(); ++k)
+    no_edge(scene.fixed_edges[k], "/boundary/fixed_edges/" + std::to_string(k));
+  if (scene.velocity_pulse) no_edge(scene.velocity_pulse->edge, "/boundary/velocity_pulse/edge");
   if (scene.velocity_pulse) {
     // Driven particles are held like fixed ones (inv_mass = 0) and moved by the stepper's drive.
     driven = particles_at_edge(sample, scene.velocity_pulse->edge, scene.edge_tolerance);
@@ -136,6 +174,7 @@ PreparedScene prepare_scene(Scene scene) {
 
   if (!scene.cell_motion.empty()) s.set_cell(scene.cell_motion.at(0.0));
   apply_initial_fields(s, scene.initial_displacement, scene.initial_velocity);
+  check_initial_strain(s, scene.material, p.warnings);
   p.scene = std::move(scene);
   return p;
 }

@@ -118,7 +118,20 @@ struct PreparedScene {
   std::vector<std::int64_t> snapshot_steps;
   std::vector<std::int32_t> probe_particles;
   std::vector<std::int32_t> driven;  ///< particles moved by the velocity pulse
+  /// Physics that is valid input but probably not what the user meant, one line each
+  /// ("/json/pointer: ...", no file prefix): the CLI prints them as warnings.
+  std::vector<std::string> warnings;
 };
+
+/// Largest bond strain |L / r0 - 1| the initial fields may impose under finite kinematics
+/// without a warning (1 %: the linear regime the tables and wave predictions assume), and at all
+/// (50 %: beyond any elastic regime of a bonded contact, an input error).
+constexpr double kInitialStrainWarning = 0.01;
+constexpr double kInitialStrainLimit = 0.5;
+
+/// Applies the rule above to the current configuration of `s` (after the initial fields).
+void check_initial_strain(const System& s, const Material& material,
+                          std::vector<std::string>& warnings);
 
 /// Throws InputError when no time step runs the system stably (CriticalStep::stable_step_exists),
 /// naming the strain scheme: such a scene is refused, not run into a blow-up.

@@ -6,8 +6,10 @@ For every case: run ddem with its arguments in a fresh scratch folder and requir
   * a line of stderr matching the case's pattern ({case}, {dir}, {out} substituted);
   * no "internal error", no signal, nothing on stderr longer than one line per problem's worth
     (at most 50 lines);
-  * nothing left behind: the output path as it was before (absent, or the same file/folder
-    content) and no partial folders beside it.
+  * for a refusal (exit 2 input, 3 numerical failure) nothing left behind: the output path as it
+    was before (absent, or the same file/folder content) and no partial folders beside it. An
+    answer of another kind (0; 4, the calibration's report of an infeasible target) writes its
+    output and is not checked for that.
 Usage: check_bad_inputs.py DDEM_BINARY SOURCE_DIR.  Exit 0 all pass, 1 otherwise.
 """
 import json
@@ -77,7 +79,7 @@ def main():
                 problems.append("reports an internal error")
             if len(lines) > 50:
                 problems.append(f"{len(lines)} stderr lines")
-            if case["exit"] != 0:
+            if case["exit"] in (2, 3):
                 for t in targets:
                     if snapshot(t) != before[t]:
                         problems.append(f"{t} changed")

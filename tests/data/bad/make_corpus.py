@@ -164,6 +164,16 @@ add("scene", "random-too-many.json", patch(patch(WAVE, "sample/random/lx", 100.0
 add("scene", "random-seed-negative.json", patch(WAVE, "sample/random/seed", -1), RUN, 2, r"{case}: /sample/random/seed = -1")
 add("scene", "pulse-component-z.json", patch(GOOD, "initial/displacement/0/pulse/component", "z"), RUN, 2, r"{case}: /initial/displacement/0/pulse/component")
 add("scene", "fixed-edge-misspelt.json", patch(GOOD, "boundary", {"fixed_edges": ["middle"]}), RUN, 2, r"{case}: /boundary/fixed_edges/0")
+# Parseable but meaningless physics: an edge along a periodic axis; bonds torn by the initial field
+# (an error), or strained beyond the linear regime (a warning, the run goes on).
+add("scene", "fixed-edge-on-periodic.json", patch(GOOD, "boundary", {"fixed_edges": ["left"]}), RUN, 2,
+    r"{case}: /boundary/fixed_edges/0 = \"left\": the sample is periodic in x, so it has no left edge")
+add("scene", "fixed-edge-bottom-on-strip.json", patch(WAVE, "boundary/fixed_edges", ["right", "bottom"]), RUN, 2,
+    r"{case}: /boundary/fixed_edges/1 = \"bottom\": the sample is periodic in y")
+add("scene", "amplitude-tears-bonds.json", patch(GOOD, "initial/displacement/0/pulse/amplitude", 1e-4), RUN, 2,
+    r"{case}: /initial: the initial fields strain bond \d+ .* by 0\.9\d*: more than 0\.5")
+add("scene", "amplitude-nonlinear-warning.json", patch(GOOD, "initial/displacement/0/pulse/amplitude", 1e-5), RUN, 0,
+    r"{case}: warning: /initial: the initial fields strain bond \d+ .* more than 0\.01: with finite kinematics")
 add("scene", "sample-file-missing.json", patch(GOOD, "sample", {"file": "no-such-sample.json"}), RUN, 2, r"no-such-sample.json: cannot open")
 add("scene", "sample-file-folder.json", patch(GOOD, "sample", {"file": "."}), RUN, 2, r"not a regular file")
 add("scene", "sample-file-dev-zero.json", patch(GOOD, "sample", {"file": "/dev/zero"}), RUN, 2, r"/dev/zero: not a regular file")
@@ -255,6 +265,27 @@ add("study", "nu-above-half.json", patch(patch(STUDY, "axes/kn_over_ep", [1]), "
 add("study", "syntax.json", '{"experiment": ', STUDY_RUN, 2, r"{case}:\d+:\d+: syntax error", raw=True)
 add("study", "top-array.json", [STUDY], STUDY_RUN, 2, r"{case}: .*object")
 add("study", "onto-foreign-folder.json", STUDY, STUDY_RUN, 2, r"{out}: exists and is not a study folder", setup="out-is-foreign-folder")
+
+# --- calibration targets (ddem calibrate = ddem-calibrate) --------------------------------------
+TARGET = {"model": "auto", "plane": "plane_strain", "E": 20e9, "nu": 0.2, "density": {"bulk": 2300},
+          "porosity": 0.1013}
+TARGET_RUN = ["calibrate", "-q", "{case}", "-o", "{out}", "--no-verify"]
+add("target", "ok.json", TARGET, TARGET_RUN, 0, r"")
+add("target", "empty-object.json", {}, TARGET_RUN, 2, r"{case}: /(density|porosity): missing required key")
+add("target", "syntax.json", '{"E": 2e10,', TARGET_RUN, 2, r"{case}:\d+:\d+: syntax error", raw=True)
+add("target", "unknown-key.json", patch(TARGET, "Young", 2e10), TARGET_RUN, 2, r"{case}: /Young = 2e10: unknown key")
+add("target", "negative-E.json", patch(TARGET, "E", -2e10), TARGET_RUN, 2, r"{case}: /E = -2e10: must be > 0")
+add("target", "string-E.json", patch(TARGET, "E", "20 GPa"), TARGET_RUN, 2, r"{case}: /E = \"20 GPa\": must be a number")
+add("target", "nu-one.json", patch(TARGET, "nu", 1), TARGET_RUN, 2, r"{case}: /nu = 1: must be < 1")
+add("target", "zero-tolerance.json", patch(TARGET, "nu_tolerance", 0), TARGET_RUN, 2, r"{case}: /nu_tolerance = 0")
+add("target", "two-densities.json", patch(TARGET, "density/particle", 2500), TARGET_RUN, 2, r"{case}: /density")
+add("target", "porosity-one.json", patch(TARGET, "porosity", 1), TARGET_RUN, 2, r"{case}: /porosity = 1")
+add("target", "model-misspelt.json", patch(TARGET, "model", "dme"), TARGET_RUN, 2, r"{case}: /model")
+add("target", "nothing-sets-kn.json", patch(TARGET, "E", DELETE), TARGET_RUN, 2, r"{case}: .*(E|c_l|c_s)")
+add("target", "sample-file-missing.json", patch(TARGET, "sample", {"file": "no-such-sample.json"}), TARGET_RUN, 2,
+    r"no-such-sample.json: cannot open")
+add("target", "infeasible.json", patch(patch(TARGET, "model", "dem"), "nu", 0.45), TARGET_RUN, 4, r"")
+add("target", "onto-itself.json", TARGET, ["calibrate", "-q", "{case}", "-o", "{case}", "--no-verify"], 2, r"{case}")
 
 (HERE / "cases.json").write_text(json.dumps({"cases": cases}, indent=1) + "\n")
 print(f"{len(cases)} cases written to {HERE / 'cases.json'}")
