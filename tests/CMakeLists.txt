@@ -7,7 +7,9 @@ target_link_libraries(ddem_test_main PUBLIC Catch2::Catch2)
 ddem_settings(ddem_test_main)
 # Catch2's own std::regex use trips GCC 12's -Wmaybe-uninitialized inside libstdc++ headers when
 # built with sanitizers (a known false positive); it is not our code.
-target_compile_options(ddem_test_main PRIVATE -Wno-maybe-uninitialized)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(ddem_test_main PRIVATE -Wno-maybe-uninitialized)
+endif()
 
 set(DDEM_TEST_DATA_DIR ${PROJECT_SOURCE_DIR}/tests/data)
 
@@ -56,4 +58,12 @@ if(DDEM_WITH_MPI)
   add_test(NAME "cli: mpirun -np 2 ddem study gives the local table"
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_mpi.sh $<TARGET_FILE:ddem> ${DDEM_MPIRUN})
   set_tests_properties("cli: mpirun -np 2 ddem study gives the local table" PROPERTIES TIMEOUT 600)
+endif()
+
+# The libFuzzer harness over every reader (scripts/fuzz.sh SECONDS builds and runs it).
+if(DDEM_FUZZ)
+  add_executable(fuzz_readers fuzz/fuzz_readers.cpp)
+  target_link_libraries(fuzz_readers PRIVATE ddem_io)
+  ddem_settings(fuzz_readers)
+  target_link_options(fuzz_readers PRIVATE -fsanitize=fuzzer)
 endif()

@@ -426,7 +426,7 @@ SampleSpec read_sample_spec(const json& js, const std::string& base_dir,
     rp.seed = r["seed"].get<std::uint64_t>();
     rp.n_particles = r["n_particles"].get<std::size_t>();
     rp.fit = *parse_porosity_fit(r["fit"].get<std::string>());
-    rp.bond_tolerance = r["bond_tolerance_rmin"].get<double>() * rp.rmin;
+    rp.bond_tolerance_rmin = r["bond_tolerance_rmin"];
     spec.source = rp;
   }
   if (js.contains("tile")) {

@@ -19,7 +19,6 @@ namespace ddem {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kDefaultBondGapRel = 0.05;  ///< default bond gap / rmin (the seed's)
 /// Verlet skin / rmin: on 2e4 discs, 0.3 / 1 / 2 rmin took 5.2 / 2.4 / 6.1 s (single runs: list
 /// builds versus longer pair lists).
 constexpr double kSkinRel = 1.0;
@@ -289,8 +288,9 @@ Sample make_random_packing(const RandomPackingParams& p, RandomPackingReport* re
     problems.push_back(at + "n_particles = " + std::to_string(p.n_particles) +
                        ": more than the " + std::to_string(kMaxParticles) +
                        " particles a sample may have");
-  if (!std::isfinite(p.bond_tolerance))
-    problems.push_back(at + "bond_tolerance = " + fmt(p.bond_tolerance) + ": must be finite");
+  if (!(p.bond_tolerance_rmin >= 0 && std::isfinite(p.bond_tolerance_rmin)))
+    problems.push_back(at + "bond_tolerance_rmin = " + fmt(p.bond_tolerance_rmin) +
+                       ": must be finite and >= 0");
   if (!(p.fire_tolerance > 0))
     problems.push_back(at + "fire_tolerance = " + fmt(p.fire_tolerance) + ": must be > 0");
   if (!problems.empty()) throw InputError(problems);
@@ -347,7 +347,7 @@ Sample make_random_packing(const RandomPackingParams& p, RandomPackingReport* re
   }
   const double rmin = *std::min_element(r.begin(), r.end());
   const double rmax = *std::max_element(r.begin(), r.end());
-  const double gap = p.bond_tolerance > 0 ? p.bond_tolerance : kDefaultBondGapRel * p.rmin;
+  const double gap = p.bond_gap();
   {
     const double reach = 2 * rmax + std::max(gap, kSkinRel * rmin);
     auto check_len = [&](bool periodic, double len, const char* axis) {

@@ -28,7 +28,7 @@
 //     about 2 rmax across the longer box side, bands in order along it, alternate bands
 //     traversed in opposite directions (snake order), so bonded discs are at most a few bands
 //     (~ 2 (L_short / r) particles) apart in index.
-//  7. make_bonds(gap tolerance = bond_tolerance, default 0.05 rmin): overlaps of a few % of r
+//  7. make_bonds(gap tolerance = bond_tolerance_rmin rmin, default 0.05 rmin): overlaps of a few % of r
 //     are expected at the seed's solid fraction (0.8987, denser than random jamming, ~0.84)
 //     and are stored in r0, so the sample is stress free. fixed is left empty (the experiment
 //     picks its edges, see edges.hpp).
@@ -86,7 +86,9 @@ struct RandomPackingParams {
   std::uint64_t seed = 1;
   std::size_t n_particles = 0;  ///< 0: from the nominal box (step 2); else exactly this many
   PorosityFit fit = PorosityFit::adjust_ly;
-  double bond_tolerance = 0;             ///< bonding gap (m); <= 0 means 0.05 rmin
+  double bond_tolerance_rmin = 0.05;     ///< bonding gap / rmin, >= 0 (0: touching or overlapping only)
+  /// The bonding gap (m) of step 7.
+  double bond_gap() const { return bond_tolerance_rmin * rmin; }
   double fire_tolerance = 1e-9;          ///< max |F_i| / (k rmin) at convergence, > 0
   std::size_t max_iterations = 1000000;  ///< FIRE iteration cap
 };

@@ -21,7 +21,7 @@ struct Canonical {
     o << "random;rmin=" << format_number(r.rmin) << ";rmax=" << format_number(r.rmax) << ";lx=" << format_number(r.lx)
       << ";ly=" << format_number(r.ly) << ";porosity=" << format_number(r.porosity) << ";periodic_x=" << r.periodic_x
       << ";periodic_y=" << r.periodic_y << ";seed=" << r.seed << ";n=" << r.n_particles
-      << ";fit=" << porosity_fit_name(r.fit) << ";bond_tolerance=" << format_number(r.bond_tolerance)
+      << ";fit=" << porosity_fit_name(r.fit) << ";bond_tolerance=" << format_number(r.bond_gap())
       << ";fire_tolerance=" << format_number(r.fire_tolerance) << ";max_iterations=" << r.max_iterations;
   }
 };
@@ -93,7 +93,7 @@ RandomPackingParams periodic_cell(double rmin, double rmax, double porosity, std
   p.n_particles = n;
   p.seed = seed;
   p.fit = PorosityFit::scale_radii;
-  p.bond_tolerance = bond_tolerance_rmin * rmin;
+  p.bond_tolerance_rmin = bond_tolerance_rmin;
   return p;
 }
 

@@ -302,7 +302,7 @@ std::vector<Point> expand(const StudySpec& spec) {
           rp.seed = seed;
           rp.n_particles = t.n_particles > 0 ? n : 0;
           rp.fit = PorosityFit::adjust_ly;
-          rp.bond_tolerance = t.bond_tolerance_rmin * rmin;
+          rp.bond_tolerance_rmin = t.bond_tolerance_rmin;
           p.sample.source = rp;
           break;
         }

@@ -177,6 +177,23 @@ TEST_CASE("random packing: scale_radii keeps the box and scales the radii", "[ra
   REQUIRE(check_sample(s).empty());
 }
 
+TEST_CASE("random packing: the bond tolerance is taken as given, 0 included", "[random_packing]") {
+  // A tolerance of 0 bonds only the pairs that touch or overlap after the relaxation; it used to
+  // be read as "use the default 0.05 rmin". More tolerance can only add bonds on the same packing.
+  RandomPackingParams p = seed_like(7);
+  p.bond_tolerance_rmin = 0;
+  const Sample tight = make_random_packing(p);
+  p.bond_tolerance_rmin = 0.05;
+  const Sample usual = make_random_packing(p);
+  p.bond_tolerance_rmin = 0.2;
+  const Sample loose = make_random_packing(p);
+  CHECK(tight.x == usual.x);  // the packing itself does not depend on the tolerance
+  CHECK(tight.bonds.size() < usual.bonds.size());
+  CHECK(usual.bonds.size() < loose.bonds.size());
+  p.bond_tolerance_rmin = -0.01;
+  CHECK_THROWS_AS(make_random_packing(p), InputError);
+}
+
 TEST_CASE("random packing rejects invalid parameters, one line each", "[random_packing]") {
   RandomPackingParams p = seed_like(1);
   p.rmin = -1;
