@@ -1,0 +1,113 @@
+// libFuzzer harness over every reader of a user's file (issue: reliability, fuzzing): scene,
+// sample, study, calibration target, table and study journal. Each input is written to a file
+// and handed to all six readers, as a user would hand it to ddem.
+//
+// A finding is anything but the documented outcomes: a crash or sanitizer report (the build uses
+// AddressSanitizer and UBSan), an exception other than InputError / NumericalError, or an
+// InputError whose problem lines are not "one clear line per problem": empty, spanning several
+// lines, or not naming a file first ("FILE: ...").
+//
+// Built with -DDDEM_FUZZ=ON and clang (scripts/fuzz.sh). Scenes whose sample would be large are
+// skipped by the cheap filter below: the fuzzer explores the readers and their checks, not the
+// running time of a random packing of 10^7 discs (which is bounded by the schema's maximums and
+// kMaxParticles, and would only be reported as a timeout).
+#include <unistd.h>
+
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "core/error.hpp"
+#include "io/sample_json.hpp"
+#include "io/scene_json.hpp"
+#include "io/study_json.hpp"
+#include "io/target_json.hpp"
+
+namespace {
+
+/// Largest number allowed anywhere under a scene's or study's sample (a count, a tile factor) for
+/// the input to be read as a scene; larger ones are still read by the other readers.
+constexpr double kMaxSampleNumber = 4000;
+
+/// A private folder for the input file, made once per process.
+const std::string& work_dir() {
+  static const std::string dir = [] {
+    char tmpl[] = "/tmp/ddem-fuzz-XXXXXX";
+    if (!mkdtemp(tmpl)) std::abort();
+    return std::string(tmpl);
+  }();
+  return dir;
+}
+
+bool sample_is_small(const nlohmann::json& v) {
+  if (v.is_number()) return v.get<double>() <= kMaxSampleNumber;
+  if (v.is_object() || v.is_array()) {
+    for (const auto& item : v) {
+      if (!sample_is_small(item)) return false;
+    }
+  }
+  return true;
+}
+
+/// Whether building this document's sample is cheap (or it has none, or it is not JSON).
+bool cheap_sample(const std::string& text) {
+  const auto doc = nlohmann::json::parse(text, nullptr, false);
+  if (doc.is_discarded() || !doc.is_object()) return true;
+  const auto it = doc.find("sample");
+  return it == doc.end() || sample_is_small(*it);
+}
+
+[[noreturn]] void finding(const std::string& reader, const std::string& what) {
+  std::fprintf(stderr, "FUZZ FINDING (%s): %s\n", reader.c_str(), what.c_str());
+  std::abort();
+}
+
+/// Every problem line must be one non-empty line that starts with a file name and ": ".
+void check_lines(const std::string& reader, const ddem::InputError& e) {
+  if (e.problems().empty()) finding(reader, "InputError without a problem line");
+  for (const auto& line : e.problems()) {
+    if (line.empty()) finding(reader, "empty problem line");
+    if (line.find('\n') != std::string::npos) finding(reader, "problem spans lines: " + line);
+    const auto colon = line.find(": ");
+    if (colon == std::string::npos || colon == 0)
+      finding(reader, "problem line does not start with 'FILE: ': " + line);
+  }
+}
+
+template <class Read>
+void read_with(const std::string& reader, Read&& read) {
+  try {
+    read();
+  } catch (const ddem::InputError& e) {
+    check_lines(reader, e);
+  } catch (const ddem::NumericalError&) {
+    // a documented outcome (exit 3), e.g. a generated packing that cannot be made
+  } catch (const std::exception& e) {
+    finding(reader, std::string("unexpected exception: ") + e.what());
+  }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  const std::string path = work_dir() + "/input.json";
+  {
+    std::ofstream f(path, std::ios::binary | std::ios::trunc);
+    f.write(text.data(), static_cast<std::streamsize>(text.size()));
+    if (!f) std::abort();
+  }
+  if (cheap_sample(text)) {
+    read_with("scene", [&] { ddem::read_scene(path); });
+    read_with("study", [&] { ddem::read_study(path); });
+  }
+  read_with("sample", [&] { ddem::read_sample_json(path); });
+  read_with("target", [&] { ddem::read_target(path); });
+  read_with("table", [&] { ddem::read_table(path); });
+  read_with("journal", [&] { ddem::read_journal(path); });
+  return 0;
+}
