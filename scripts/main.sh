@@ -5,5 +5,5 @@
 # included; output in calibrate-sandstone/ (calibrated.json, scene.json ready for ddem run).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/setup.sh build
+bash scripts/setup.sh build -DDDEM_BUILD_TESTS=OFF  # the test suite is scripts/test.sh's
 ./build/src/ddem-calibrate studies/targets/sandstone.json -o calibrate-sandstone

@@ -5,5 +5,6 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
-bash scripts/setup.sh "$@"
+shift || true
+bash scripts/setup.sh "$build" -DDDEM_BUILD_TESTS=ON "$@"
 ctest --test-dir "$build" --output-on-failure -j"$(nproc)"
