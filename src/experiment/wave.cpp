@@ -40,6 +40,12 @@ double slab_density(const Sample& sample, double rho_p, double x_a, double x_b) 
   return rho_p * area / ((x_b - x_a) * sample.box.ly());
 }
 
+double max_radius(const Sample& sample) {
+  double rmax = 0;
+  for (const double r : sample.r) rmax = std::max(rmax, r);
+  return rmax;
+}
+
 double mean_x(const Sample& sample, const std::vector<std::int32_t>& ids) {
   double x = 0;
   for (const auto i : ids) x += sample.x[static_cast<std::size_t>(i)];
@@ -97,7 +103,7 @@ WavePrediction predict_wave(const Sample& sample, const Material& material, Axis
   return p;
 }
 
-WaveResult run_wave(const WaveTest& test, SceneObserver* observer) {
+WavePlan plan_wave(const WaveTest& test) {
   const Scene& base = test.scene;
   std::size_t pulse_index = 0;
   const CosinePulse* pulse = find_pulse(base, &pulse_index);
@@ -115,7 +121,8 @@ WaveResult run_wave(const WaveTest& test, SceneObserver* observer) {
   if (box.periodic_x || !box.periodic_y)
     throw InputError("/sample: a wave test needs a strip walled in x and periodic in y");
 
-  WaveResult out;
+  WavePlan plan;
+  WaveResult& out = plan.result;
   const Axis component = pulse ? pulse->component : base.velocity_pulse->component;
   out.prediction = predict_wave(base.sample, base.material, component);
   const double c = out.prediction.c;
@@ -164,8 +171,8 @@ WaveResult run_wave(const WaveTest& test, SceneObserver* observer) {
     return probes.size() - 1;
   };
   const double half = test.receivers.band_half_width_rmax * rmax;
-  std::vector<std::size_t> pair_probe;                 // [2k], [2k+1]: a, b of pair k
-  std::vector<std::vector<std::size_t>> band_probes;  // same layout
+  std::vector<std::size_t>& pair_probe = plan.pair_probe;                 // [2k], [2k+1]: a, b of pair k
+  std::vector<std::vector<std::size_t>>& band_probes = plan.band_probes;  // same layout
   for (const ReceiverPair& rp : out.pairs.pairs)
     for (const std::size_t cand : {rp.a, rp.b}) {
       pair_probe.push_back(probe_index(cid[cand]));
@@ -186,7 +193,7 @@ WaveResult run_wave(const WaveTest& test, SceneObserver* observer) {
                        rp.x_b, half));
   out.prediction.interior_density = slab_density(base.sample, base.material.rho_p, x_lo, x_hi);
   // Strip-fit bands at regular x over the receivers' range.
-  std::vector<std::vector<std::size_t>> fit_probes;
+  std::vector<std::vector<std::size_t>>& fit_probes = plan.fit_probes;
   const std::size_t n_fit = test.receivers.strip_fit_bands;
   for (std::size_t k = 0; k < n_fit && n_fit >= 2; ++k) {
     const double xk = x_lo + (x_hi - x_lo) * static_cast<double>(k) / static_cast<double>(n_fit - 1);
@@ -224,13 +231,29 @@ WaveResult run_wave(const WaveTest& test, SceneObserver* observer) {
                      " s, too short for the receivers: the pulse's peak reaches the farthest one after " +
                      format_number(needed) + " s at the predicted speed " + format_number(c) +
                      " m/s");
-  out.run = run_scene(prepared, observer);
+  // The signal that carries the bump: the displacement for a displacement pulse, the velocity
+  // for a velocity pulse (whose displacement is a step).
+  plan.quantity = (component == Axis::y ? 1 : 0) + (pulse ? 0 : 2);  // uy/ux or vy/vx
+  plan.prepared = std::move(prepared);
+  return plan;
+}
+
+WaveResult measure_wave(const WaveTest& test, const WavePlan& plan, SceneResult run) {
+  const Scene& base = test.scene;
+  WaveResult out = plan.result;
+  const Axis component = out.prediction.component;
+  const double c = out.prediction.c;
+  const double half = test.receivers.band_half_width_rmax * max_radius(base.sample);
+  const auto& pair_probe = plan.pair_probe;
+  const auto& band_probes = plan.band_probes;
+  const auto& fit_probes = plan.fit_probes;
+  out.run = std::move(run);
+  if (out.run.probes.particles != plan.prepared.probe_particles)
+    throw std::logic_error("measure_wave: the history's particles are not the plan's probes");
   if (!out.duration) out.duration = static_cast<double>(out.run.steps) * out.run.dt;
 
   // Estimates.
-  // The signal that carries the bump: the displacement for a displacement pulse, the velocity
-  // for a velocity pulse (whose displacement is a step).
-  const std::size_t q = (component == Axis::y ? 1 : 0) + (pulse ? 0 : 2);  // uy/ux or vy/vx
+  const std::size_t q = plan.quantity;
   const ProbeHistory& h = out.run.probes;
   for (const bool bands : {false, true}) {
     std::vector<PairSignals> signals;
@@ -310,6 +333,12 @@ WaveResult run_wave(const WaveTest& test, SceneObserver* observer) {
                    [](const WaveStripFit& f) { return f.fit.valid; }))
     throw NumericalError("the wave test measured no speed: " + out.estimates.front().velocity.reason);
   return out;
+}
+
+WaveResult run_wave(const WaveTest& test, SceneObserver* observer) {
+  WavePlan plan = plan_wave(test);
+  SceneResult run = run_scene(plan.prepared, observer);
+  return measure_wave(test, plan, std::move(run));
 }
 
 }  // namespace ddem

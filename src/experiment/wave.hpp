@@ -124,8 +124,29 @@ RegionPrediction predict_region(const Sample& sample, const Material& material,
                                 const StripModuli& whole, Axis component, double x_a, double x_b,
                                 double band_half_width);
 
-/// Prepares (receivers, duration, probes) and runs the wave test; InputError for an unusable
-/// setup (no pulse, sample not a strip, no admissible receiver pairs).
+/// A wave test set up but not run: the prediction and receivers (result, without run,
+/// estimates and strip fits), the prepared scene whose probes (prepared.probe_particles) the
+/// measurement needs, and where each receiver's members sit among those probes.
+struct WavePlan {
+  WaveResult result;
+  PreparedScene prepared;
+  std::vector<std::size_t> pair_probe;                 ///< [2k], [2k+1]: a, b of pair k
+  std::vector<std::vector<std::size_t>> band_probes;  ///< same layout: members of the bands
+  std::vector<std::vector<std::size_t>> fit_probes;   ///< members of each strip-fit band
+  std::size_t quantity = 1;  ///< ProbeHistory quantity carrying the bump (ux, uy, vx or vy)
+};
+
+/// Prepares the wave test (receivers, duration, probes); InputError for an unusable setup (no
+/// pulse, sample not a strip, no admissible receiver pairs, a run too short).
+WavePlan plan_wave(const WaveTest& test);
+
+/// The measurements of a run of the plan: every estimator on the plan's receivers in
+/// run.probes, which must hold plan.prepared.probe_particles in that order (any sampling that
+/// make_signal accepts). Used by run_wave and for histories computed elsewhere (the LAMMPS
+/// export, io/lammps_export.hpp). NumericalError when no estimator measures a speed.
+WaveResult measure_wave(const WaveTest& test, const WavePlan& plan, SceneResult run);
+
+/// plan_wave, run_scene, measure_wave.
 WaveResult run_wave(const WaveTest& test, SceneObserver* observer = nullptr);
 
 }  // namespace ddem
