@@ -104,4 +104,21 @@ struct BenchArgs {
 CLI::App* add_bench(CLI::App& app, BenchArgs& args);  ///< ddem bench [...]
 int bench(const BenchArgs& args);
 
+struct ExportArgs {
+  std::string input;  ///< a scene, or the calibrated.json of ddem calibrate
+  std::string out;
+};
+/// ddem export lammps SCENE_OR_CALIBRATED.json -o DIR
+CLI::App* add_export(CLI::App& app, ExportArgs& args);
+int export_lammps(const ExportArgs& args);
+
+struct WaveCompareArgs {
+  std::string dir;   ///< folder of ddem export lammps, after LAMMPS ran in it
+  std::string dump;  ///< empty: DIR/probes.dump
+  std::string out;   ///< empty: write into dir
+};
+/// ddem wave-compare DIR [--dump FILE] [-o OUT]
+CLI::App* add_wave_compare(CLI::App& app, WaveCompareArgs& args);
+int wave_compare(const WaveCompareArgs& args);
+
 }  // namespace ddem::cli

@@ -27,6 +27,8 @@ int dispatch(int argc, char** argv) {
   ddem::cli::StudyArgs study_args;
   ddem::cli::TableArgs table_args;
   ddem::cli::CalibrateArgs calibrate_args;
+  ddem::cli::ExportArgs export_args;
+  ddem::cli::WaveCompareArgs wave_compare_args;
   CLI::App* run = ddem::cli::add_run(app, run_args);
   CLI::App* sample = ddem::cli::add_sample(app, sample_args);
   CLI::App* elastic = ddem::cli::add_elastic(app, elastic_args);
@@ -35,6 +37,8 @@ int dispatch(int argc, char** argv) {
   CLI::App* study = ddem::cli::add_study(app, study_args);
   CLI::App* table = ddem::cli::add_table(app, table_args);
   CLI::App* calibrate = ddem::cli::add_calibrate(app, calibrate_args);
+  CLI::App* export_ = ddem::cli::add_export(app, export_args);
+  CLI::App* wave_compare = ddem::cli::add_wave_compare(app, wave_compare_args);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -55,6 +59,8 @@ int dispatch(int argc, char** argv) {
     }
     if (table->parsed()) return ddem::cli::table_query(table_args);
     if (calibrate->parsed()) return ddem::cli::calibrate(calibrate_args, "ddem calibrate");
+    if (export_->parsed()) return ddem::cli::export_lammps(export_args);
+    if (wave_compare->parsed()) return ddem::cli::wave_compare(wave_compare_args);
     return ddem::cli::kExitInternal;
   });
 }
