@@ -5,7 +5,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 packages=(g++ cmake make git libeigen3-dev libnlopt-cxx-dev nlohmann-json3-dev libcli11-dev catch2 libssl-dev
           libopenmpi-dev openmpi-bin
-          gnuplot-nox python3 python3-jsonschema)
+          gnuplot-nox python3 python3-jsonschema
+          lammps)  # the LAMMPS export test (ddem export lammps)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -57,3 +57,13 @@ if(DDEM_WITH_MPI)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_mpi.sh $<TARGET_FILE:ddem> ${DDEM_MPIRUN})
   set_tests_properties("cli: mpirun -np 2 ddem study gives the local table" PROPERTIES TIMEOUT 600)
 endif()
+
+# ddem export lammps, run by LAMMPS (Debian package lammps), measured by ddem wave-compare:
+# speeds within 0.5 % and histories to round-off of ddem's own run (skipped without lmp).
+if(Python3_Interpreter_FOUND)
+  add_test(NAME "cli: lammps export: LAMMPS reproduces ddem's wave test"
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_lammps_export.py
+                   $<TARGET_FILE:ddem> ${PROJECT_SOURCE_DIR})
+  set_tests_properties("cli: lammps export: LAMMPS reproduces ddem's wave test" PROPERTIES
+                       SKIP_RETURN_CODE 77 TIMEOUT 120)
+endif()
