@@ -107,6 +107,7 @@ int bench(const BenchArgs& args);
 struct ExportArgs {
   std::string input;  ///< a scene, or the calibrated.json of ddem calibrate
   std::string out;
+  std::string tangential = "refuse";  ///< kt > 0: "refuse" or "granular" (io/lammps_export.hpp)
 };
 /// ddem export lammps SCENE_OR_CALIBRATED.json -o DIR
 CLI::App* add_export(CLI::App& app, ExportArgs& args);

@@ -93,7 +93,10 @@ int export_lammps(const ExportArgs& args) {
   const std::string scene = scene_of(args.input);
   Planned p = plan(scene);
   std::vector<std::string> problems;
-  for (const auto& line : lammps_export_problems(p.prepared())) problems.push_back(scene + ": " + line);
+  const LammpsTangential tangential =
+      args.tangential == "granular" ? LammpsTangential::granular : LammpsTangential::refuse;
+  for (const auto& line : lammps_export_problems(p.prepared(), tangential))
+    problems.push_back(scene + ": " + line);
   if (!problems.empty()) throw InputError(problems);
   std::vector<std::string> inputs = p.in.input_files;
   if (scene != args.input) inputs.push_back(args.input);
@@ -102,10 +105,20 @@ int export_lammps(const ExportArgs& args) {
                                          {{"files", file_fingerprints(inputs)}});
   const LammpsFiles files = lammps_files(
       p.prepared(), "# ddem export lammps " + args.input + " (ddem git " +
-                        prov.value("git_revision", std::string("unknown")) + ")");
+                        prov.value("git_revision", std::string("unknown")) + ")",
+      tangential);
+  const bool approximate = files.inflation > 0;
   write_text_file(out.file(kLammpsData), files.data);
   write_text_file(out.file(kLammpsInput), files.input);
-  write_text_file(out.file("README.md"), readme(scene, files, p.prepared(), p.wave.has_value()));
+  std::string text = readme(scene, files, p.prepared(), p.wave.has_value());
+  if (approximate)
+    text += "\n**Approximate:** the tangential springs (kt > 0) are granular contacts "
+            "(pair_style granular, linear_history; radii inflated by " + format_number(files.inflation) +
+            " m, smallest bonded overlap " + format_number(files.min_overlap) + " m, " +
+            std::to_string(files.bonds_opened) +
+            " bonds opened by the initial field). docs/lammps.md states the differences and the "
+            "measured agreement.\n";
+  write_text_file(out.file("README.md"), text);
   const PreparedScene& pr = p.prepared();
   nlohmann::json manifest = {
       {"ddem_lammps_export", 1},
@@ -117,6 +130,10 @@ int export_lammps(const ExportArgs& args) {
       {"n_particles", pr.system->n_particles()},
       {"n_bonds", pr.system->n_bonds()},
       {"bond_types", files.bond_types},
+      {"tangential", approximate ? "granular (approximate)" : "none (kt = 0, exact)"},
+      {"radius_inflation", files.inflation},
+      {"min_bonded_overlap", files.min_overlap},
+      {"bonds_opened_by_initial_field", files.bonds_opened},
       {"dt", pr.dt},
       {"steps", pr.steps},
       {"probe_every", std::max<std::int64_t>(1, pr.scene.probe_every)},
@@ -129,7 +146,12 @@ int export_lammps(const ExportArgs& args) {
   std::cout << "ddem export lammps " << args.input << " -> " << out.final_path() << "\n"
             << "  " << pr.system->n_particles() << " discs, " << pr.system->n_bonds() << " bonds ("
             << files.bond_types << " bond types), " << pr.probe_particles.size() << " receivers, dt "
-            << pr.dt << " s, " << pr.steps << " steps; " << seconds << " s\n"
+            << pr.dt << " s, " << pr.steps << " steps; " << seconds << " s\n";
+  if (approximate)
+    std::cout << "  APPROXIMATE tangential springs (granular contacts): radii inflated by "
+              << files.inflation << " m, smallest bonded overlap " << files.min_overlap << " m, "
+              << files.bonds_opened << " bonds opened by the initial field (docs/lammps.md)\n";
+  std::cout
             << "  run: cd " << out.final_path() << " && lmp -in " << kLammpsInput
             << "   (or mpirun -np N lmp -in " << kLammpsInput << ")\n";
   return kExitOk;
@@ -253,7 +275,8 @@ int wave_compare(const WaveCompareArgs& args) {
   write_text_file(target(json_name), result.dump(2) + "\n");
   write_text_file(target(csv_name), csv.str());
   if (out) out->commit();
-  std::cout << "  wrote " << target(json_name) << ", " << target(csv_name) << "\n";
+  const fs::path where = out ? fs::path(out->final_path()) : dir;
+  std::cout << "  wrote " << (where / json_name).string() << ", " << (where / csv_name).string() << "\n";
   return kExitOk;
 }
 
@@ -264,6 +287,10 @@ CLI::App* add_export(CLI::App& app, ExportArgs& args) {
       "lammps", "A scene (or calibrated.json) as a LAMMPS data file, input script and README");
   lammps->add_option("input", args.input, "Scene file, or the calibrated.json of ddem calibrate")->required();
   lammps->add_option("-o,--out", args.out, "Output folder")->required();
+  lammps->add_option("--tangential", args.tangential,
+                     "kt > 0: refuse (default; the export is then exact) or granular (an "
+                     "approximation by granular contacts, docs/lammps.md)")
+      ->check(CLI::IsMember({"refuse", "granular"}));
   return sub;
 }
 

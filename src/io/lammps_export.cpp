@@ -9,6 +9,7 @@
 
 #include "core/error.hpp"
 #include "core/format.hpp"
+#include "sample/gaps.hpp"
 
 namespace ddem {
 namespace {
@@ -22,14 +23,23 @@ std::string g17(double v) {
 
 }  // namespace
 
-std::vector<std::string> lammps_export_problems(const PreparedScene& prepared) {
+std::vector<std::string> lammps_export_problems(const PreparedScene& prepared,
+                                                LammpsTangential tangential) {
   const Scene& s = prepared.scene;
   const Material& m = s.material;
   std::vector<std::string> out;
-  if (m.kt > 0)
+  if (m.kt > 0 && tangential == LammpsTangential::refuse)
     out.push_back("/material/kt_over_kn = " + format_number(m.kt / m.kn) +
-                  ": the LAMMPS export carries normal springs only (kt = 0); the packaged LAMMPS "
-                  "has no bond with a tangential spring (docs/lammps.md)");
+                  ": the exact LAMMPS export carries normal springs only (kt = 0): the packaged "
+                  "LAMMPS has no bond with a tangential spring; --tangential granular exports an "
+                  "approximation (docs/lammps.md)");
+  if (m.kt > 0 && tangential == LammpsTangential::granular) {
+    const BondGaps g = bond_gaps(s.sample);
+    if (!(g.min_unbonded > g.max_bonded))
+      out.push_back("/sample: --tangential granular needs every bonded pair closer than every "
+                    "unbonded one (largest bonded gap " + format_number(g.max_bonded) +
+                    " m, smallest unbonded gap " + format_number(g.min_unbonded) + " m)");
+  }
   if (m.model == Model::ddem)
     out.push_back("/material/model = \"ddem\": DDEM particle strains (kn/Ep > 0) have no LAMMPS "
                   "counterpart; export a DEM scene (docs/lammps.md)");
@@ -46,11 +56,28 @@ std::vector<std::string> lammps_export_problems(const PreparedScene& prepared) {
   return out;
 }
 
-LammpsFiles lammps_files(const PreparedScene& prepared, const std::string& header) {
+LammpsFiles lammps_files(const PreparedScene& prepared, const std::string& header,
+                         LammpsTangential tangential) {
   const System& sys = *prepared.system;
   const std::size_t n = sys.n_particles();
   LammpsFiles files;
-
+  const bool granular = tangential == LammpsTangential::granular && sys.kt > 0;
+  if (granular) {
+    const BondGaps g = bond_gaps(prepared.scene.sample);
+    files.inflation = 0.25 * (g.max_bonded + g.min_unbonded);
+    files.min_overlap = 2 * files.inflation - g.max_bonded;
+    for (std::size_t b = 0; b < sys.n_bonds(); ++b) {
+      double dx = 0, dy = 0, rx = 0, ry = 0;
+      sys.branch(b, dx, dy);
+      const Bond bond{sys.bi[b], sys.bj[b], sys.img_x[b], sys.img_y[b], sys.r0[b]};
+      reference_branch(prepared.scene.sample, bond, rx, ry);
+      const double overlap = sys.r[static_cast<std::size_t>(sys.bi[b])] +
+                             sys.r[static_cast<std::size_t>(sys.bj[b])] + 2 * files.inflation -
+                             std::hypot(rx, ry);
+      if (std::hypot(dx, dy) - std::hypot(rx, ry) >= overlap) ++files.bonds_opened;
+    }
+  }
+  const double inflate = files.inflation;
   // Bond types: one per distinct rest length, in order of first appearance.
   std::map<double, std::size_t> type_of;
   std::vector<double> type_r0;
@@ -67,7 +94,7 @@ LammpsFiles lammps_files(const PreparedScene& prepared, const std::string& heade
   for (const auto p : prepared.probe_particles) probe[static_cast<std::size_t>(p)] = 1;
   double rmax = 0, total_mass = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    rmax = std::max(rmax, sys.r[i]);
+    rmax = std::max(rmax, sys.r[i] + inflate);
     total_mass += sys.mass[i];
   }
   const Box& box = sys.box;
@@ -98,7 +125,7 @@ LammpsFiles lammps_files(const PreparedScene& prepared, const std::string& heade
   d << "\nAtoms # hybrid\n\n";
   for (std::size_t i = 0; i < n; ++i) {
     const int type = sys.fixed[i] ? 2 : probe[i] ? 3 : 1;
-    const double r = sys.r[i];
+    const double r = sys.r[i] + inflate;
     const double density = sys.mass[i] / (4.0 / 3.0 * M_PI * r * r * r);
     d << i + 1 << " " << type << " " << g17(sys.x[i]) << " " << g17(sys.y[i]) << " 0 "
       << g17(2 * r) << " " << g17(density) << " 0\n";
@@ -131,15 +158,25 @@ LammpsFiles lammps_files(const PreparedScene& prepared, const std::string& heade
      << "atom_modify map array\n"
      << "bond_style harmonic\n"
      << "read_data " << kLammpsData << "\n"
-     << "# Bonds only: no pair forces; ghost atoms out to twice the longest rest length so every\n"
-     << "# bond's partner is known on every MPI rank. A periodic bonded network cannot have\n"
+     << "# Ghost atoms out to twice the longest rest length so every bond's partner is known on\n"
+     << "# every MPI rank. A periodic bonded network cannot have\n"
      << "# consistent image flags (LAMMPS warns \"Inconsistent image flags\"): harmless, bonds\n"
      << "# use the minimum image.\n"
-     << "pair_style none\n"
+     << (granular ? "" : "pair_style none\n")
      << "neighbor " << g17(0.1 * r0_max) << " bin\n"
-     << "comm_modify cutoff " << g17(2 * r0_max) << "\n"
-     << "special_bonds lj 0 1 1\n"
-     << "group mobile type 1 3\n"
+     << "comm_modify cutoff " << g17(2 * r0_max) << (granular ? " vel yes" : "") << "\n";
+  if (granular)
+    in << "# APPROXIMATE tangential springs (ddem export --tangential granular; docs/lammps.md):\n"
+       << "# granular contacts of the bonded pairs (radii inflated by " << g17(inflate)
+       << " m so that exactly they overlap), hooke normal of negligible stiffness,\n"
+       << "# linear_history tangential kt t, friction without limit, no damping.\n"
+       << "pair_style granular\n"
+       << "pair_coeff * * hooke " << g17(1e-9 * sys.kn) << " 0 tangential linear_history "
+       << g17(sys.kt) << " 0 1e20 damping velocity\n"
+       << "special_bonds lj 1 1 1\n";
+  else
+    in << "special_bonds lj 0 1 1  # bonds only: no pair forces\n";
+  in << "group mobile type 1 3\n"
      << "group fixed type 2\n"
      << "group probes type 3\n"
      << "# ddem's masses m = rho_p pi r^2 t are in the density column (LAMMPS: 4/3 pi r^3 rho).\n"
@@ -149,7 +186,7 @@ LammpsFiles lammps_files(const PreparedScene& prepared, const std::string& heade
      << "  \"print 'ddem export: LAMMPS read the masses differently (relative error "
         "${mass_error}); see docs/lammps.md'\" \"quit 1\"\n"
      << "velocity fixed set 0 0 0\n"
-     << "fix integrate mobile nve\n"
+     << (granular ? "fix integrate mobile nve/sphere disc\n" : "fix integrate mobile nve\n")
      << "fix plane all enforce2d\n"
      << "timestep " << g17(prepared.dt) << "\n"
      << "dump probes probes custom " << every << " ${dump} id xu yu vx vy\n"

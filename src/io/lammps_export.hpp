@@ -39,18 +39,39 @@ inline constexpr const char* kLammpsInput = "in.lammps";
 inline constexpr const char* kLammpsDump = "probes.dump";
 inline constexpr const char* kLammpsManifest = "export.json";
 
-/// One line per reason the scene cannot be exported exactly ("/material/kt_over_kn = 0.5: ...").
-std::vector<std::string> lammps_export_problems(const PreparedScene& prepared);
+/// How tangential springs are exported.
+enum class LammpsTangential {
+  refuse,    ///< kt > 0 is an input error (the default: the export is then exact)
+  /// An approximation (docs/lammps.md, measured there): pair_style granular, hooke normal with a
+  /// negligible stiffness (1e-9 kn t, it only keeps the Coulomb limit open) and linear_history
+  /// tangential springs kt t with mu = 1e20, no damping; every radius inflated by
+  /// (max bonded gap + min unbonded gap) / 4 so that exactly the bonded pairs overlap; the mass
+  /// kept (density adjusted), fix nve/sphere disc (I = m r'^2 / 2 of the inflated radius).
+  /// Differences: inertia, arms (LAMMPS's kinematics use the radii, its torques the
+  /// contact point), incremental history that starts unstressed (ddem's total u_t carries the
+  /// initial field), a contact opened by a stretch larger than its overlap loses its spring.
+  granular,
+};
+
+/// One line per reason the scene cannot be exported ("/material/kt_over_kn = 0.5: ...").
+std::vector<std::string> lammps_export_problems(const PreparedScene& prepared,
+                                                LammpsTangential tangential = LammpsTangential::refuse);
 
 struct LammpsFiles {
   std::string data;    ///< the LAMMPS data file
   std::string input;   ///< the input script (reads kLammpsData, dumps kLammpsDump)
   std::size_t bond_types = 0;
+  /// granular tangential springs only: the radius inflation (m), the smallest overlap of a
+  /// bonded pair after it (m), and the bonds whose stretch in the initial field exceeds their
+  /// overlap (their contact opens at once: no tangential spring there).
+  double inflation = 0, min_overlap = 0;
+  std::size_t bonds_opened = 0;
 };
 
 /// The data file and input script of a prepared scene (call lammps_export_problems first).
 /// `header` is a comment line naming what produced them.
-LammpsFiles lammps_files(const PreparedScene& prepared, const std::string& header);
+LammpsFiles lammps_files(const PreparedScene& prepared, const std::string& header,
+                         LammpsTangential tangential = LammpsTangential::refuse);
 
 /// The receiver histories of a LAMMPS dump written by the exported script (custom dump of
 /// id xu yu vx vy, sorted by id; ids are ddem indices + 1), for `particles` in that order: ux,
