@@ -92,6 +92,8 @@ int export_lammps(const ExportArgs& args) {
   const auto start = std::chrono::steady_clock::now();
   const std::string scene = scene_of(args.input);
   Planned p = plan(scene);
+  const double prepare_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::vector<std::string> problems;
   const LammpsTangential tangential =
       args.tangential == "granular" ? LammpsTangential::granular : LammpsTangential::refuse;
@@ -138,6 +140,7 @@ int export_lammps(const ExportArgs& args) {
       {"steps", pr.steps},
       {"probe_every", std::max<std::int64_t>(1, pr.scene.probe_every)},
       {"probes", pr.probe_particles},
+      {"prepare_seconds", prepare_seconds},
       {"provenance", prov}};
   write_text_file(out.file(kLammpsManifest), manifest.dump(2) + "\n");
   out.commit();
@@ -146,7 +149,9 @@ int export_lammps(const ExportArgs& args) {
   std::cout << "ddem export lammps " << args.input << " -> " << out.final_path() << "\n"
             << "  " << pr.system->n_particles() << " discs, " << pr.system->n_bonds() << " bonds ("
             << files.bond_types << " bond types), " << pr.probe_particles.size() << " receivers, dt "
-            << pr.dt << " s, " << pr.steps << " steps; " << seconds << " s\n";
+            << pr.dt << " s, " << pr.steps << " steps; " << seconds << " s (" << prepare_seconds
+            << " s reading and preparing the scene as ddem run does, " << seconds - prepare_seconds
+            << " s writing)\n";
   if (approximate)
     std::cout << "  APPROXIMATE tangential springs (granular contacts): radii inflated by "
               << files.inflation << " m, smallest bonded overlap " << files.min_overlap << " m, "

@@ -16,7 +16,9 @@ Checks, at kt = 0 (the export carries normal springs only; docs/lammps.md):
     steps: 4 N ulp(x_max) (~3.5e-15 m here, 3.6e-10 of the pulse amplitude). The dump carries 17
     significant digits, so output adds nothing. A wrong mass, stiffness (a factor 2 in K), rest
     length, time step or start-up kick shows at the 1e-3 level and fails;
-  * kt > 0 and DDEM scenes are refused: exit 2, one line on stderr, no output folder.
+  * at kt/kn = 0.5 with --tangential granular (an approximation) the strip-fit c_s within 0.5 %;
+  * kt > 0 without that option and DDEM scenes are refused: exit 2, one line per problem on
+    stderr, no output folder.
 Skipped (exit 77) when lmp is not installed. Usage: check_lammps_export.py DDEM SOURCE_DIR
 """
 import json
@@ -61,29 +63,52 @@ def main():
                     failures.append(f"{name}: {row['estimator']} {row['receivers']}: ddem {cd}, lammps {cl}")
             if n_checked < 9:
                 failures.append(f"{name}: only {n_checked} of 9 estimates valid")
-            x_max = 0.0
+            x_max = 0.0  # largest coordinate: the box's bounds
             for line in (out / "data.lammps").read_text().splitlines():
-                if line.endswith("xlo xhi"):
-                    x_max = max(abs(float(v)) for v in line.split()[:2])
+                if line.endswith(("xlo xhi", "ylo yhi")):
+                    x_max = max([x_max] + [abs(float(v)) for v in line.split()[:2]])
             bound = 4 * manifest["steps"] * math.ulp(x_max)
             h = result["histories"]
             print(f"{name}: {n_checked} speeds agree; max |du| = {h['max_abs_difference']:.3e} m "
                   f"(bound {bound:.3e} m, max |u| {h['max_abs_displacement']:.3e} m)")
             if not h["max_abs_difference"] <= bound or h["samples"] != manifest["steps"] + 1:
                 failures.append(f"{name}: histories differ by {h['max_abs_difference']} m > {bound} m")
-        # Refused: kt > 0 and DDEM (one line, exit 2, nothing written).
-        for name in ("shear-velocity-pulse.json", "ddem-shear.json"):
+        # kt/kn = 0.5 through --tangential granular (the approximation, docs/lammps.md): the
+        # strip-fit c_s by cross-correlation and first arrival within 0.5 % of ddem's (measured:
+        # 0.08 % and 0.02 %; the waveform itself differs, so no history check).
+        scene = source / "studies" / "lammps" / "shear-seed682-kt0.5.json"
+        out = tmp / "granular"
+        subprocess.run([ddem, "export", "lammps", str(scene), "-o", str(out), "--tangential", "granular"],
+                       check=True, stdout=subprocess.DEVNULL)
+        r = subprocess.run([lmp, "-in", "in.lammps", "-log", "none"], cwd=out, capture_output=True, text=True)
+        if r.returncode != 0 or "ERROR" in r.stdout:
+            failures.append(f"granular: lmp failed ({r.returncode}): {r.stdout[-400:]}")
+        else:
+            subprocess.run([ddem, "wave-compare", str(out)], check=True, stdout=subprocess.DEVNULL)
+            result = json.loads((out / "wave-compare.json").read_text())
+            strip = {s["estimator"]: s for s in result["speeds"] if s["receivers"] == "strip_fit"}
+            for est in ("cross_correlation", "first_arrival"):
+                s = strip.get(est)
+                if not s or s["relative_difference"] is None or abs(s["relative_difference"]) > 0.005:
+                    failures.append(f"granular kt/kn = 0.5: strip fit {est}: {s}")
+                else:
+                    print(f"granular kt/kn = 0.5: strip fit {est}: ddem {s['c_ddem']:.2f}, lammps "
+                          f"{s['c_lammps']:.2f} m/s ({100 * s['relative_difference']:+.3f} %)")
+        # Refused: kt > 0 without --tangential granular, and DDEM (one line, exit 2, nothing written).
+        for name, options, expect in (
+                ("shear-velocity-pulse.json", [], "/material/kt_over_kn = 0.5"),
+                ("ddem-shear.json", ["--tangential", "granular"], '/material/model = "ddem"')):
             out = tmp / ("refused-" + name)
             r = subprocess.run([ddem, "export", "lammps", str(source / "studies" / "seed-wave" / name),
-                                "-o", str(out)], capture_output=True, text=True)
+                                "-o", str(out)] + options, capture_output=True, text=True)
             lines = r.stderr.strip().splitlines()
             if r.returncode != 2 or not lines or os.path.exists(out) or any(
                     "partial" in p.name for p in tmp.iterdir()):
                 failures.append(f"{name}: expected exit 2 and nothing written, got {r.returncode}: {r.stderr}")
-            elif not any("kt_over_kn" in l or "ddem" in l for l in lines):
-                failures.append(f"{name}: unexpected message {r.stderr}")
+            elif not any(expect in l for l in lines):
+                failures.append(f"{name}: no line with {expect!r}: {r.stderr}")
             else:
-                print(f"{name}: refused: {lines[0]}")
+                print(f"{name}: refused ({len(lines)} line(s)): " + next(l for l in lines if expect in l))
     for f in failures:
         print("FAIL:", f)
     return 1 if failures else 0
