@@ -104,7 +104,7 @@ TEST_CASE("lammps export: kt > 0 refused unless granular; DDEM refused") {
 
   Scene s;
   s.sample = test::hex_cell(4, HexPeriodicity::y_only);
-  s.material = test::ddem_material(0, 1, 0.2, Plane::plane_strain);
+  s.material = test::ddem_material(0, 1, 0.2, Plane::plane_strain, StrainScheme::block_jacobi);
   s.steps = 1;
   const auto ddem_problems = lammps_export_problems(prepare_scene(std::move(s)));
   REQUIRE(ddem_problems.size() == 1);
