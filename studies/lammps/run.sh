@@ -7,7 +7,8 @@
 #   (ddem's own estimators on LAMMPS's receiver histories) beside ddem's run of the same scene;
 #   (2) the strip tiled to 49786 discs (tile-5e4.json), run by `lmp` and by
 #   `mpirun -np 2 lmp`: the same speeds and histories; (3) the export time of a 10^6-disc tile
-#   (tile-1e6.json, export only).
+#   (tile-1e6.json, export only); (4) the calibrated sandstone of studies/targets (its
+#   calibrated.json exported with --tangential granular).
 # Run:    bash studies/lammps/run.sh     (after bash scripts/setup.sh; needs lmp, Debian's
 #         lammps package, and mpirun; about 2 minutes on 2 cores)
 # Writes: results/lammps/seed-speeds.csv (every case, estimator and receiver kind: c_ddem,
@@ -42,6 +43,10 @@ for k in 0.5 1.0; do
   run_case "shear-kt$k" "studies/lammps/shear-seed682-kt$k.json" --tangential granular
   run_case "longitudinal-kt$k" "studies/lammps/longitudinal-seed682-kt$k.json" --tangential granular
 done
+
+# A calibrated material (ddem calibrate's scene.json beside calibrated.json: kt/kn = 0.29).
+"$ddem" calibrate studies/targets/sandstone.json -o "$work/sandstone-calibration" --no-verify -q > /dev/null
+run_case sandstone-calibrated "$work/sandstone-calibration/calibrated.json" --tangential granular
 
 # 5e4 discs: serial against mpirun -np 2.
 t0=$(now); "$ddem" export lammps studies/lammps/tile-5e4.json -o "$work/tile-5e4" > "$work/tile-5e4.export.txt"; t1=$(now)
@@ -99,7 +104,7 @@ summary["timing_s"] = {"export_5e4": t[1] - t[0], "lammps_serial_5e4": t[2] - t[
 def sha(p):
     return hashlib.sha256(pathlib.Path(p).read_bytes()).hexdigest()
 inputs = ["studies/seed-wave/shear-seed682.json", "studies/seed-wave/longitudinal-seed682.json",
-          "data/seed682.json"] + sorted(str(p) for p in pathlib.Path("studies/lammps").glob("*.json"))
+          "data/seed682.json", "studies/targets/sandstone.json"] + sorted(str(p) for p in pathlib.Path("studies/lammps").glob("*.json"))
 lmp = subprocess.run(["lmp", "-h"], capture_output=True, text=True).stdout.splitlines()
 summary["provenance"] = {
     "command": "bash studies/lammps/run.sh",
