@@ -109,7 +109,8 @@ lmp = subprocess.run(["lmp", "-h"], capture_output=True, text=True).stdout.split
 summary["provenance"] = {
     "command": "bash studies/lammps/run.sh",
     "git_revision": subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True).stdout.strip(),
-    "git_dirty": bool(subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], capture_output=True, text=True).stdout.strip()),
+    # Changes to tracked files other than this script's own outputs.
+    "git_dirty": bool(subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", ".", ":!results/lammps"], capture_output=True, text=True).stdout.strip()),
     "date_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
     "host": platform.node(), "cpu": platform.processor() or platform.machine(), "cores": os.cpu_count(),
     "lammps": next((l.strip() for l in lmp if l.startswith("Large-scale")), "") or next((l.strip() for l in lmp if "LAMMPS" in l), ""),
