@@ -6,9 +6,10 @@
 #   approximation), each exported, run serially by LAMMPS and measured by ddem wave-compare
 #   (ddem's own estimators on LAMMPS's receiver histories) beside ddem's run of the same scene;
 #   (2) the strip tiled to 49786 discs (tile-5e4.json), run by `lmp` and by
-#   `mpirun -np 2 lmp`: the same speeds and histories; (3) the export time of a 10^6-disc tile
-#   (tile-1e6.json, export only); (4) the calibrated sandstone of studies/targets (its
-#   calibrated.json exported with --tangential granular).
+#   `mpirun -np 2 lmp`: the same speeds and histories; (3) the export time of 10^6 discs (a
+#   1000 x 1000 hexagonal strip written to build/lammps/tile-1e6.json, export only); (4) the
+#   calibrated sandstone of studies/targets (its calibrated.json exported with
+#   --tangential granular).
 # Run:    bash studies/lammps/run.sh     (after bash scripts/setup.sh; needs lmp, Debian's
 #         lammps package, and mpirun; about 2 minutes on 2 cores)
 # Writes: results/lammps/seed-speeds.csv (every case, estimator and receiver kind: c_ddem,
@@ -54,8 +55,22 @@ t0=$(now); "$ddem" export lammps studies/lammps/tile-5e4.json -o "$work/tile-5e4
 (cd "$work/tile-5e4" && "${mpirun[@]}" lmp -in in.lammps -log np2.log -var dump probes-np2.dump > np2.out); t3=$(now)
 "$ddem" wave-compare "$work/tile-5e4" -o "$out/tile-5e4-serial" > "$work/tile-5e4.serial.txt"
 "$ddem" wave-compare "$work/tile-5e4" --dump "$work/tile-5e4/probes-np2.dump" -o "$out/tile-5e4-np2" > "$work/tile-5e4.np2.txt"
-# 1e6 discs: export only.
-t4=$(now); "$ddem" export lammps studies/lammps/tile-1e6.json -o "$work/tile-1e6" > "$work/tile-1e6.export.txt"; t5=$(now)
+# 1e6 discs: export only. The scene is written here rather than kept under studies/: every scene
+# file there is also validated by `ddem run --check` in the test suite, which for 10^6 discs
+# spends minutes on the critical time step.
+cat > "$work/tile-1e6.json" <<'JSON'
+{
+  "description": "Export-time measurement of the LAMMPS export for 10^6 discs (studies/lammps/run.sh): a hexagonal strip of 1000 x 1000 equal discs (radius 0.12 mm, periodic in y, walls in x, right edge fixed), standard DEM at kt/kn = 0, the seed's shear pulse. A plain run (no wave block: the wave test's static prediction of a 10^6-disc strip is not part of an export).",
+  "sample": {"hex": {"nx": 1000, "ny": 1000, "radius": 1.2e-4, "periodic": "y_only"}},
+  "material": {"model": "dem", "kn": 1.0e10, "kt_over_kn": 0.0, "rho_p": 2000.0},
+  "initial": {
+    "displacement": [{"pulse": {"component": "y", "amplitude": 1.0e-5, "wavelength": 0.01}}]
+  },
+  "boundary": {"fixed_edges": ["right"]},
+  "time": {"duration": 1.0e-4, "safety": 0.8}
+}
+JSON
+t4=$(now); "$ddem" export lammps "$work/tile-1e6.json" -o "$work/tile-1e6" > "$work/tile-1e6.export.txt"; t5=$(now)
 
 python3 - "$out" "$work" "$t0" "$t1" "$t2" "$t3" "$t4" "$t5" "${cases[@]}" <<'PY'
 import csv, hashlib, json, os, pathlib, platform, subprocess, sys, datetime
@@ -104,7 +119,8 @@ summary["timing_s"] = {"export_5e4": t[1] - t[0], "lammps_serial_5e4": t[2] - t[
 def sha(p):
     return hashlib.sha256(pathlib.Path(p).read_bytes()).hexdigest()
 inputs = ["studies/seed-wave/shear-seed682.json", "studies/seed-wave/longitudinal-seed682.json",
-          "data/seed682.json", "studies/targets/sandstone.json"] + sorted(str(p) for p in pathlib.Path("studies/lammps").glob("*.json"))
+          "data/seed682.json", "studies/targets/sandstone.json", str(work / "tile-1e6.json")] + sorted(
+          str(p) for p in pathlib.Path("studies/lammps").glob("*.json"))
 lmp = subprocess.run(["lmp", "-h"], capture_output=True, text=True).stdout.splitlines()
 summary["provenance"] = {
     "command": "bash studies/lammps/run.sh",
