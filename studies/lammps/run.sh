@@ -11,7 +11,8 @@
 #   calibrated sandstone of studies/targets (its calibrated.json exported with
 #   --tangential granular).
 # Run:    bash studies/lammps/run.sh     (after bash scripts/setup.sh; needs lmp, Debian's
-#         lammps package, and mpirun; about 2 minutes on 2 cores)
+#         lammps package, and mpirun; about 4 minutes on 2 cores, 3 of them preparing the
+#         10^6-disc scene)
 # Writes: results/lammps/seed-speeds.csv (every case, estimator and receiver kind: c_ddem,
 #         c_lammps, relative difference), results/lammps/summary.json (the headline figures:
 #         strip-fit speeds per kt, history agreement, serial against mpirun, export and run
