@@ -7,7 +7,9 @@
 
 namespace ddem {
 
-/// Invalid input. Holds one line per problem: "file: /json/path = value: rule".
+/// Invalid input. Holds one line per problem: "file: /json/path = value: rule". Each problem is
+/// kept to one line whatever the input holds: control characters in it (a key or file name with
+/// a newline, say) are shown escaped, as \n, \r, \t or \u00XX.
 class InputError : public std::runtime_error {
  public:
   explicit InputError(std::vector<std::string> problems);

@@ -122,6 +122,8 @@ add("scene", "string-kn.json", patch(GOOD, "material/kn", "1e10"), RUN, 2, r"{ca
 add("scene", "bool-steps.json", patch(GOOD, "time/steps", True), RUN, 2, r"{case}: /time/steps")
 add("scene", "fractional-steps.json", patch(GOOD, "time/steps", 10.5), RUN, 2, r"{case}: /time/steps")
 add("scene", "deep-nesting.json", "[" * 100000 + "]" * 100000, RUN, 2, r"{case}", raw=True)
+add("scene", "key-with-newline.json", patch(GOOD, "material/kt_over_k\n", 0.5), RUN, 2,
+    r"{case}: /material/kt_over_k\\n = 0\.5: unknown key")  # found by the fuzzer: one line, escaped
 add("scene", "binary-junk.json", "\x00\x01\x02\xff", RUN, 2, r"{case}", raw=True)
 
 # --- scenes: ranges ---------------------------------------------------------------------------
