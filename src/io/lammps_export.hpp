@@ -20,9 +20,10 @@
 //    rest lengths are the reference ones, so the pulse starts stressed as in ddem.
 //
 // What is refused (one line each, exit 2): tangential springs (kt > 0: the packaged LAMMPS has
-// no bond that carries a shear force with contact-point arms; docs/lammps.md says why the
-// granular pair styles are no substitute), DDEM particle strains (kn/Ep > 0), small-strain
-// kinematics, damping, periodic cell motion, boundary velocity pulses.
+// no bond that carries a shear force with contact-point arms) unless the approximation
+// LammpsTangential::granular below is asked for (docs/lammps.md: its wave speeds agree to
+// 0.2 %, its waveforms do not), DDEM particle strains (kn/Ep > 0), small-strain kinematics,
+// damping, periodic cell motion, boundary velocity pulses.
 #include <cstdint>
 #include <string>
 #include <vector>
