@@ -19,6 +19,12 @@ if(DDEM_BUILD_TESTS)
   ddem_require(Catch2 catch2 2)
 endif()
 
+# OpenMP (GCC's libgomp) for the stepper's threads (solve/stepper.hpp: StepperOptions::threads).
+find_package(OpenMP QUIET COMPONENTS CXX)
+if(NOT OpenMP_CXX_FOUND)
+  message(FATAL_ERROR "ddem needs OpenMP: install it with  apt-get install libgomp1 (GCC's runtime)")
+endif()
+
 find_package(Git QUIET)
 
 if(DDEM_WITH_MPI)

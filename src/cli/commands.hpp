@@ -27,6 +27,7 @@ struct RunArgs {
   std::string out;
   bool quiet = false;
   bool check = false;  ///< validate and prepare only; write nothing
+  int threads = 0;     ///< > 0: overrides the scene's time.threads
 };
 CLI::App* add_run(CLI::App& app, RunArgs& args);  ///< ddem run SCENE.json [-o DIR]
 int run(const RunArgs& args);

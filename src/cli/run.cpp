@@ -56,6 +56,10 @@ std::string default_out(const std::string& scene) {
 
 int run(const RunArgs& args) {
   SceneInput in = read_scene(args.scene);
+  if (args.threads > 0) {
+    in.scene.threads = args.threads;
+    in.resolved["time"]["threads"] = args.threads;  // the echoed input says what ran
+  }
   // The output folder is checked (and its partial folder made) before any computation; --check
   // writes nothing.
   std::optional<OutputDir> out;
@@ -154,6 +158,10 @@ CLI::App* add_run(CLI::App& app, RunArgs& args) {
   sub->add_option("scene", args.scene, "Scene file (schemas/scene.schema.json)")->required();
   sub->add_option("-o,--out", args.out, "Output folder (default: <scene name>-out)");
   sub->add_flag("-q,--quiet", args.quiet, "No progress lines");
+  sub->add_option("--threads", args.threads,
+                  "Threads of the stepper (default: the scene's time.threads, else 1); results "
+                  "are bit-identical for any count")
+      ->check(CLI::Range(1, 256));
   sub->add_flag("--check", args.check,
                 "Only validate the scene and build its sample (exit 0 or 2); write nothing");
   return sub;

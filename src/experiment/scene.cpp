@@ -153,6 +153,7 @@ SceneResult run_scene(PreparedScene& p, SceneObserver* observer) {
   StepperOptions options;
   options.dt = p.dt;
   options.local_damping = scene.local_damping;
+  options.threads = scene.threads;
   if (!scene.cell_motion.empty()) {
     const CellMotion motion = scene.cell_motion;
     options.cell_motion = [motion](double t) { return motion.at(t); };

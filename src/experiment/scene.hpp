@@ -63,6 +63,9 @@ struct Scene {
   std::optional<std::int64_t> steps;   ///< a step count
   std::optional<double> dt;            ///< s; default safety * dt_cr
   double safety = 0.8;                 ///< dt = safety dt_cr when dt is not given
+  /// Threads of the stepper (StepperOptions::threads: bit-identical results for any count).
+  /// 1 inside studies, whose runner already runs one point per core.
+  int threads = 1;
   CriticalStepOptions critical_step;
   // Measurements (each costs only when requested)
   std::vector<Probe> probes;

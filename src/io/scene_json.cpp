@@ -143,6 +143,7 @@ SceneInput read_scene(const std::string& path) {
   if (t.contains("steps")) sc.steps = t["steps"].get<std::int64_t>();
   if (t.contains("dt")) sc.dt = t["dt"].get<double>();
   sc.safety = t["safety"];
+  sc.threads = t["threads"];
 
   const json& p = j["probes"];
   for (const auto& id : p["particles"]) sc.probes.push_back(Probe{id.get<std::int32_t>(), {}});

@@ -22,10 +22,65 @@
 //   M_i = F_t a_i c_i,   M_j = F_t a_j c_j.
 // At the rest state (c = 1, L = r0) this is the design's f_i = -F_n n + F_t t, M = F_t a.
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #include "physics/ddem.hpp"
 
 namespace ddem {
+
+/// cos and sin of a disc rotation theta (rad), for the finite law's e = R(theta) n0: the one place
+/// that computes them (stepper, static solution, initial state), so the state (theta, cos, sin)
+/// is a function of theta alone and a restarted run matches an uninterrupted one.
+/// Why not std::cos and std::sin: two library calls per particle per step were the rotation
+/// kernel's largest cost, and they do not vectorise. Here: Cody–Waite reduction by pi/2 (three
+/// parts, exact products for |theta| < 1e5) and fdlibm's minimax kernels on [-pi/4, pi/4]
+/// (error below one ulp), the quadrant applied with integer masks; branch free, so a loop over
+/// particles vectorises. Beyond |theta| = 1e5 rad (never reached by an elastic run) the library
+/// functions are used (rotation_cos_sin_any).
+inline void rotation_cos_sin(double theta, double& c, double& s) {
+  constexpr double kTwoOverPi = 6.36619772367581382433e-01;
+  constexpr double kPio2_1 = 1.57079632673412561417e+00;  // first 33 bits of pi/2
+  constexpr double kPio2_2 = 6.07710050630396597660e-11;  // next 33 bits
+  constexpr double kPio2_3 = 2.02226624871116645580e-21;  // the rest
+  constexpr double kShift = 6755399441055744.0;           // 1.5 2^52: rounds to an integer
+  const double t = theta * kTwoOverPi + kShift;
+  const double k = t - kShift;
+  std::uint64_t q;
+  std::memcpy(&q, &t, sizeof q);  // low bits: k mod 4
+  const double r = ((theta - k * kPio2_1) - k * kPio2_2) - k * kPio2_3;
+  const double z = r * r;
+  const double ps = 8.33333333332248946124e-03 +
+                    z * (-1.98412698298579493134e-04 +
+                         z * (2.75573137070700676789e-06 +
+                              z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)));
+  const double sin_r = r + z * r * (-1.66666666666666324348e-01 + z * ps);
+  const double pc =
+      z * (4.16666666666666019037e-02 +
+           z * (-1.38888888888741095749e-03 +
+                z * (2.48015872894767294178e-05 +
+                     z * (-2.75573143513906633035e-07 +
+                          z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11)))));
+  const double hz = 0.5 * z, w = 1.0 - hz;
+  const double cos_r = w + (((1.0 - w) - hz) + z * pc);
+  std::uint64_t sb, cb;
+  std::memcpy(&sb, &sin_r, sizeof sb);
+  std::memcpy(&cb, &cos_r, sizeof cb);
+  const std::uint64_t swap = 0 - (q & 1);  // odd quadrant: sin and cos exchange
+  std::uint64_t sv = (sb & ~swap) | (cb & swap), cv = (cb & ~swap) | (sb & swap);
+  sv ^= (q & 2) << 62;        // quadrants 2, 3: sin < 0
+  cv ^= ((q + 1) & 2) << 62;  // quadrants 1, 2: cos < 0
+  std::memcpy(&s, &sv, sizeof s);
+  std::memcpy(&c, &cv, sizeof c);
+}
+/// Largest |theta| rotation_cos_sin reduces exactly.
+constexpr double kRotationCosSinRange = 1e5;
+/// rotation_cos_sin for any theta (the library functions beyond kRotationCosSinRange).
+inline void rotation_cos_sin_any(double theta, double& c, double& s) {
+  if (std::abs(theta) <= kRotationCosSinRange) return rotation_cos_sin(theta, c, s);
+  c = std::cos(theta);
+  s = std::sin(theta);
+}
 
 /// Contact-point arms of a bond: a_i + a_j = r0.
 inline double contact_arm_i(double ri, double rj, double r0) { return 0.5 * (r0 + ri - rj); }

@@ -864,8 +864,7 @@ void apply_solution(const StaticSolution& solution, System& system) {
   if (system.has_rotation() && !solution.theta.empty())
     for (std::size_t p = 0; p < n; ++p) {
       system.theta[p] = solution.theta[p];
-      system.cos_theta[p] = std::cos(solution.theta[p]);
-      system.sin_theta[p] = std::sin(solution.theta[p]);
+      rotation_cos_sin_any(solution.theta[p], system.cos_theta[p], system.sin_theta[p]);
     }
   if (system.has_strain() && solution.strain.size() == system.strain.size())
     system.strain = solution.strain;

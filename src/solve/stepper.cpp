@@ -16,6 +16,8 @@ class Kernel final : public Stepper {
     if constexpr (kStrain)
       if (s_.strain_scheme == StrainScheme::equilibrated)
         condensation_ = std::make_unique<StrainCondensation>(s_);
+    // The equilibrated scheme's solve is serial: it keeps the one-thread path.
+    if (opt_.threads > 1 && !condensation_) build_gather();
   }
 
   std::string kernel() const override {
@@ -36,7 +38,7 @@ class Kernel final : public Stepper {
     if constexpr (kRotation)
       for (std::size_t i = 0; i < n; ++i) s_.torque[i] = 0.0;
     if constexpr (kStrain) std::fill(s_.tau.begin(), s_.tau.end(), 0.0);
-    bond_forces();
+    bond_loop<false>(0, s_.n_bonds());
   }
 
   void update_strains() override {
@@ -45,33 +47,17 @@ class Kernel final : public Stepper {
         condensation_->correct(s_);
         return;
       }
-      double* e = s_.strain.data();
-      double* tau = s_.tau.data();
-      const Mat3* m = s_.strain_m.data();
-      const Mat3* nn = s_.strain_n.data();
-      for (std::size_t i = 0; i < s_.n_particles(); ++i) {
-        double* ei = e + 3 * i;
-        double* ti = tau + 3 * i;
-        const Mat3& a = m[i];
-        const Mat3& b = nn[i];
-        const double e0 = a[0] * ti[0] + a[1] * ti[1] + a[2] * ti[2] + b[0] * ei[0] + b[1] * ei[1] + b[2] * ei[2];
-        const double e1 = a[3] * ti[0] + a[4] * ti[1] + a[5] * ti[2] + b[3] * ei[0] + b[4] * ei[1] + b[5] * ei[2];
-        const double e2 = a[6] * ti[0] + a[7] * ti[1] + a[8] * ti[2] + b[6] * ei[0] + b[7] * ei[1] + b[8] * ei[2];
-        ei[0] = e0;
-        ei[1] = e1;
-        ei[2] = e2;
-      }
+      update_strains(0, s_.n_particles());
     }
   }
 
   void advance(std::int64_t steps) override {
+    if (!offset_.empty()) return advance_threads(steps);
     for (std::int64_t k = 0; k < steps; ++k) {
       if (opt_.drive) opt_.drive(s_, s_.time + 0.5 * s_.dt);
-      kick_drift();
-      ++s_.step;
-      s_.time = static_cast<double>(s_.step) * s_.dt;
-      if (opt_.cell_motion) s_.set_cell(opt_.cell_motion(s_.time));
-      bond_forces();
+      kick_drift(0, s_.n_particles());
+      next_clock();
+      bond_loop<false>(0, s_.n_bonds());
       if constexpr (kStrain) {
         if (condensation_) {
           // Balance the strains at x_{n+1}, then the forces of the balanced state: the step
@@ -108,9 +94,142 @@ class Kernel final : public Stepper {
     return f - alpha * std::abs(f) * ((v > 0) - (v < 0));
   }
 
-  // v += dt f / m; x += dt v; then f = 0 ready for the bond loop (one pass over particles).
-  void kick_drift() {
-    const std::size_t n = s_.n_particles();
+  void next_clock() {
+    ++s_.step;
+    s_.time = static_cast<double>(s_.step) * s_.dt;
+    if (opt_.cell_motion) s_.set_cell(opt_.cell_motion(s_.time));
+  }
+
+  // Threads (StepperOptions::threads > 1): every bond's response goes to a per-bond buffer
+  // (bond_loop<true>, bonds split between the threads), then every particle gathers its bonds
+  // from its incidence list (particles split between the threads). The list holds a particle's
+  // bonds in ascending bond order, the order in which the one-thread loop scatters into it, and
+  // each sum starts from 0 as there: the same additions in the same order, so the result is
+  // bit-identical to one thread's for any thread count (no atomics, no reduction order).
+  void build_gather() {
+    const std::size_t n = s_.n_particles(), nb = s_.n_bonds();
+    offset_.assign(n + 1, 0);
+    for (std::size_t b = 0; b < nb; ++b) {
+      ++offset_[static_cast<std::size_t>(s_.bi[b]) + 1];
+      ++offset_[static_cast<std::size_t>(s_.bj[b]) + 1];
+    }
+    for (std::size_t i = 0; i < n; ++i) offset_[i + 1] += offset_[i];
+    incidence_.resize(2 * nb);
+    std::vector<std::int32_t> next(offset_.begin(), offset_.end() - 1);
+    for (std::size_t b = 0; b < nb; ++b) {  // ascending b: each list comes out sorted
+      const auto e = static_cast<std::int32_t>(2 * b);  // 2b: end i, 2b + 1: end j
+      incidence_[static_cast<std::size_t>(next[static_cast<std::size_t>(s_.bi[b])]++)] = e;
+      incidence_[static_cast<std::size_t>(next[static_cast<std::size_t>(s_.bj[b])]++)] = e + 1;
+    }
+    bond_f_.resize(2 * nb);
+    if constexpr (kRotation) bond_m_.resize(2 * nb);
+    if constexpr (kStrain) bond_n_.resize(2 * nb);
+  }
+
+  // [begin, end) of part t of `count` items split into `parts`.
+  static std::size_t part(std::size_t count, int t, int parts) {
+    return count * static_cast<std::size_t>(t) / static_cast<std::size_t>(parts);
+  }
+
+  // Two barriers per step: the bond pass, then the particle pass, which also does the next
+  // step's kick and drift (its particles' forces are final) unless a drive must run between.
+  // The clock moves in part 0 of a particle pass: nothing else in the pass reads it.
+  void advance_threads(std::int64_t steps) {
+    const int nt = opt_.threads;
+    const std::size_t n = s_.n_particles(), nb = s_.n_bonds();
+    const bool drive = static_cast<bool>(opt_.drive);
+#pragma omp parallel num_threads(nt)
+    for (std::int64_t k = 0; k < steps; ++k) {
+      if (drive) {
+#pragma omp single
+        opt_.drive(s_, s_.time + 0.5 * s_.dt);
+      }
+      if (k == 0 || drive) {
+#pragma omp for schedule(static)
+        for (int t = 0; t < nt; ++t) {
+          kick_drift(part(n, t, nt), part(n, t + 1, nt));
+          if (t == 0) next_clock();
+        }
+      }
+#pragma omp for schedule(static)
+      for (int t = 0; t < nt; ++t) bond_loop<true>(part(nb, t, nt), part(nb, t + 1, nt));
+      const bool fused = !drive && k + 1 < steps;
+#pragma omp for schedule(static)
+      for (int t = 0; t < nt; ++t) {
+        const std::size_t p0 = part(n, t, nt), p1 = part(n, t + 1, nt);
+        gather(p0, p1);
+        if constexpr (kStrain) update_strains(p0, p1);
+        if (fused) {
+          kick_drift(p0, p1);
+          if (t == 0) next_clock();
+        }
+      }
+    }
+  }
+
+  // Sums the buffered responses of every particle in [p0, p1) (see build_gather).
+  void gather(std::size_t p0, std::size_t p1) {
+    const std::int32_t* __restrict off = offset_.data();
+    const std::int32_t* __restrict inc = incidence_.data();
+    const double* __restrict bf = bond_f_.data();
+    double* __restrict fx = s_.fx.data();
+    double* __restrict fy = s_.fy.data();
+    [[maybe_unused]] const double* __restrict bm = bond_m_.data();
+    [[maybe_unused]] const double* __restrict bn = bond_n_.data();
+    [[maybe_unused]] double* __restrict tq = s_.torque.data();
+    [[maybe_unused]] double* __restrict tau = s_.tau.data();
+    [[maybe_unused]] const double* __restrict rad = s_.r.data();
+    for (std::size_t p = p0; p < p1; ++p) {
+      double gx = 0.0, gy = 0.0;
+      [[maybe_unused]] double m = 0.0;
+      [[maybe_unused]] double t[3] = {0.0, 0.0, 0.0};
+      for (std::int32_t k = off[p]; k < off[p + 1]; ++k) {
+        const std::int32_t e = inc[k], b2 = e & ~1;
+        if (e & 1) {  // end j: f_j = -f_i
+          gx -= bf[b2];
+          gy -= bf[b2 + 1];
+        } else {
+          gx += bf[b2];
+          gy += bf[b2 + 1];
+        }
+        if constexpr (kRotation) m += bm[e];
+        if constexpr (kStrain) add_stress(t, rad[p], bn[b2], bn[b2 + 1], bf[b2], bf[b2 + 1]);
+      }
+      fx[p] = gx;
+      fy[p] = gy;
+      if constexpr (kRotation) tq[p] = m;
+      if constexpr (kStrain) {
+        tau[3 * p] = t[0];
+        tau[3 * p + 1] = t[1];
+        tau[3 * p + 2] = t[2];
+      }
+    }
+  }
+
+  void update_strains(std::size_t p0, std::size_t p1) {
+    if constexpr (kStrain) {
+      double* e = s_.strain.data();
+      double* tau = s_.tau.data();
+      const Mat3* m = s_.strain_m.data();
+      const Mat3* nn = s_.strain_n.data();
+      for (std::size_t i = p0; i < p1; ++i) {
+        double* ei = e + 3 * i;
+        double* ti = tau + 3 * i;
+        const Mat3& a = m[i];
+        const Mat3& b = nn[i];
+        const double e0 = a[0] * ti[0] + a[1] * ti[1] + a[2] * ti[2] + b[0] * ei[0] + b[1] * ei[1] + b[2] * ei[2];
+        const double e1 = a[3] * ti[0] + a[4] * ti[1] + a[5] * ti[2] + b[3] * ei[0] + b[4] * ei[1] + b[5] * ei[2];
+        const double e2 = a[6] * ti[0] + a[7] * ti[1] + a[8] * ti[2] + b[6] * ei[0] + b[7] * ei[1] + b[8] * ei[2];
+        ei[0] = e0;
+        ei[1] = e1;
+        ei[2] = e2;
+      }
+    }
+  }
+
+  // v += dt f / m; x += dt v; then f = 0 ready for the bond loop (one pass over the particles
+  // [p0, p1)).
+  void kick_drift(std::size_t p0, std::size_t p1) {
     const double dt = s_.dt;
     double* x = s_.x.data();
     double* y = s_.y.data();
@@ -120,7 +239,7 @@ class Kernel final : public Stepper {
     double* fy = s_.fy.data();
     const double* im = s_.inv_mass.data();
     const double alpha = opt_.local_damping;
-    for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t i = p0; i < p1; ++i) {
       double gx = fx[i], gy = fy[i];
       if constexpr (kDamping) {
         gx = damped(gx, vx[i], alpha);
@@ -133,7 +252,7 @@ class Kernel final : public Stepper {
       fx[i] = 0.0;
       fy[i] = 0.0;
     }
-    if constexpr (kStrain) std::fill(s_.tau.begin(), s_.tau.end(), 0.0);
+    if constexpr (kStrain) std::fill(s_.tau.begin() + 3 * p0, s_.tau.begin() + 3 * p1, 0.0);
     if constexpr (kRotation) {
       double* th = s_.theta.data();
       double* om = s_.omega.data();
@@ -141,24 +260,29 @@ class Kernel final : public Stepper {
       double* c = s_.cos_theta.data();
       double* sn = s_.sin_theta.data();
       const double* ii = s_.inv_inertia.data();
-      for (std::size_t i = 0; i < n; ++i) {
+      int outside = 0;  // an integer OR reduction keeps the loop vectorisable
+      for (std::size_t i = p0; i < p1; ++i) {
         double g = tq[i];
         if constexpr (kDamping) g = damped(g, om[i], alpha);
         om[i] += dt * g * ii[i];
         th[i] += dt * om[i];
         if constexpr (!kSmall) {  // the finite law rotates the bond's rest direction
-          c[i] = std::cos(th[i]);
-          sn[i] = std::sin(th[i]);
+          rotation_cos_sin(th[i], c[i], sn[i]);
+          outside |= std::abs(th[i]) > kRotationCosSinRange;
         }
         tq[i] = 0.0;
       }
+      if (outside)  // never in an elastic run; kept exact all the same
+        for (std::size_t i = p0; i < p1; ++i) rotation_cos_sin_any(th[i], c[i], sn[i]);
     }
   }
 
-  // The bond loop. Every array is read through a local restrict pointer so that the compiler
-  // need not reload the System's vectors after each scattered store.
-  void bond_forces() {
-    const std::size_t nb = s_.n_bonds();
+  // The bond loop over [b0, b1). Every array is read through a local restrict pointer so that
+  // the compiler need not reload the System's vectors after each scattered store. kStore: the
+  // responses go to the per-bond buffers of the threaded path (build_gather) instead of being
+  // scattered into the particles.
+  template <bool kStore>
+  void bond_loop(std::size_t b0, std::size_t b1) {
     const std::int32_t* __restrict bi = s_.bi.data();
     const std::int32_t* __restrict bj = s_.bj.data();
     const std::int8_t* __restrict ix = s_.img_x.data();
@@ -180,9 +304,12 @@ class Kernel final : public Stepper {
     [[maybe_unused]] const double* __restrict x0 = s_.x0.data();
     [[maybe_unused]] const double* __restrict y0 = s_.y0.data();
     [[maybe_unused]] const double* __restrict th = s_.theta.data();
+    [[maybe_unused]] double* __restrict bf = bond_f_.data();
+    [[maybe_unused]] double* __restrict bm = bond_m_.data();
+    [[maybe_unused]] double* __restrict bn = bond_n_.data();
     // Image displacement of the periodic cell: (I + G) L - L.
     [[maybe_unused]] const double g1x = a1x - s_.box.lx(), g2y = a2y - s_.box.ly();
-    for (std::size_t b = 0; b < nb; ++b) {
+    for (std::size_t b = b0; b < b1; ++b) {
       const std::int32_t i = bi[b], j = bj[b];
       EndStrains st;
       if constexpr (kStrain) st = EndStrains{eps + 3 * i, eps + 3 * j, rad[i], rad[j]};
@@ -192,8 +319,6 @@ class Kernel final : public Stepper {
         const double duy = y[j] - y0[j] - y[i] + y0[i] + ix[b] * a1y + iy[b] * g2y;
         if constexpr (kRotation) {
           f = bond_small_strain<true, kStrain>(dux, duy, kn, kt, rest[b], th[i], th[j], st);
-          tq[i] += f.mi;
-          tq[j] += f.mj;
         } else {
           f = bond_small_strain<false, kStrain>(dux, duy, kn, kt, rest[b], 0.0, 0.0, st);
         }
@@ -203,20 +328,35 @@ class Kernel final : public Stepper {
         if constexpr (kRotation) {
           f = bond_tangential<kStrain>(dx, dy, r0[b], kn, kt, rest[b], ct[i], sn[i], ct[j], sn[j],
                                        st);
-          tq[i] += f.mi;
-          tq[j] += f.mj;
         } else {
           f = bond_normal<kStrain>(dx, dy, r0[b], kn, st);
         }
       }
-      fx[i] += f.fx;
-      fy[i] += f.fy;
-      fx[j] -= f.fx;
-      fy[j] -= f.fy;
-      if constexpr (kStrain) {
-        // Particle stress sums: both ends add r sym(n (x) f_i) (s_j = -r_j n, f_j = -f_i).
-        add_stress(tau + 3 * i, st.ri, f.nx, f.ny, f.fx, f.fy);
-        add_stress(tau + 3 * j, st.rj, f.nx, f.ny, f.fx, f.fy);
+      if constexpr (kStore) {
+        bf[2 * b] = f.fx;
+        bf[2 * b + 1] = f.fy;
+        if constexpr (kRotation) {
+          bm[2 * b] = f.mi;
+          bm[2 * b + 1] = f.mj;
+        }
+        if constexpr (kStrain) {
+          bn[2 * b] = f.nx;
+          bn[2 * b + 1] = f.ny;
+        }
+      } else {
+        fx[i] += f.fx;
+        fy[i] += f.fy;
+        fx[j] -= f.fx;
+        fy[j] -= f.fy;
+        if constexpr (kRotation) {
+          tq[i] += f.mi;
+          tq[j] += f.mj;
+        }
+        if constexpr (kStrain) {
+          // Particle stress sums: both ends add r sym(n (x) f_i) (s_j = -r_j n, f_j = -f_i).
+          add_stress(tau + 3 * i, st.ri, f.nx, f.ny, f.fx, f.fy);
+          add_stress(tau + 3 * j, st.rj, f.nx, f.ny, f.fx, f.fy);
+        }
       }
     }
   }
@@ -225,6 +365,12 @@ class Kernel final : public Stepper {
   StepperOptions opt_;
   Features features_;
   std::unique_ptr<StrainCondensation> condensation_;  ///< equilibrated scheme only
+  // Threaded path only (build_gather): incidence lists and per-bond buffers.
+  std::vector<std::int32_t> offset_;     ///< particle p's bond ends: incidence_[offset_[p], offset_[p + 1])
+  std::vector<std::int32_t> incidence_;  ///< 2b (end i of bond b) or 2b + 1 (end j), ascending b
+  std::vector<double> bond_f_;           ///< force on i, (fx, fy) per bond
+  std::vector<double> bond_m_;           ///< rotation: (mi, mj) per bond
+  std::vector<double> bond_n_;           ///< DDEM: current direction (nx, ny) per bond
 };
 
 // Dispatch, once per stepper: one branch per compiled axis.
@@ -253,8 +399,9 @@ void equilibrate_strains(System& s, Stepper& stepper) {
                            0.0, m[i], n[i]);
   std::swap(m, s.strain_m);
   std::swap(n, s.strain_n);
+  std::vector<double> before(s.strain.size());
   for (int sweep = 0; sweep < 10000; ++sweep) {
-    const std::vector<double> before = s.strain;
+    std::copy(s.strain.begin(), s.strain.end(), before.begin());  // no allocation per sweep
     stepper.compute_forces();
     stepper.update_strains();
     double change = 0, size = 0;
@@ -296,6 +443,7 @@ std::unique_ptr<Stepper> make_stepper(System& system, const StepperOptions& opti
   if (features.strain && !system.has_strain())
     throw std::logic_error("make_stepper: strain kernel needs a ddem system");
   if (!(options.dt > 0)) throw std::logic_error("make_stepper: dt must be > 0");
+  if (options.threads < 1) throw std::logic_error("make_stepper: threads must be >= 1");
   if (options.local_damping < 0 || options.local_damping >= 1)
     throw std::logic_error("make_stepper: local damping must be in [0, 1)");
   system.dt = options.dt;

@@ -1,6 +1,8 @@
 // The bond law (physics/bond_law.hpp): objectivity, and forces that derive from its energy.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include "approx.hpp"
 #include "fixtures.hpp"
@@ -91,4 +93,30 @@ TEST_CASE("bond forces and moments are minus the gradient of the bond energy") {
   const double tm = energy();
   set_rotation(s, i, th);
   REQUIRE_CLOSE(-(tp - tm) / (2 * et), r.mi, 1e-6);
+}
+
+TEST_CASE("rotation_cos_sin is within one ulp of the library's cos and sin") {
+  // The finite law's disc rotations (physics/bond_law.hpp). One ulp of the result below
+  // |theta| = 1e3, two up to the exact-reduction range (measured: the reduction's last bits);
+  // the library itself beyond it. Exact at 0, where a disc starts.
+  auto ulps = [](double a, double b) {
+    const double gap = std::nextafter(std::abs(b), INFINITY) - std::abs(b);
+    return std::abs(a - b) / gap;
+  };
+  double c = 0, s = 1;
+  rotation_cos_sin(0.0, c, s);
+  REQUIRE(c == 1.0);
+  REQUIRE(s == 0.0);
+  std::uint64_t state = 12345;
+  for (const double range : {1e-6, 1e-2, 1.0, 10.0, 1e3, 1e5, 1e7}) {
+    double worst = 0;
+    for (int k = 0; k < 20000; ++k) {
+      state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+      const double theta = range * (2.0 * static_cast<double>(state >> 11) * 0x1p-53 - 1.0);
+      rotation_cos_sin_any(theta, c, s);
+      worst = std::max({worst, ulps(c, std::cos(theta)), ulps(s, std::sin(theta))});
+    }
+    INFO("range " << range);
+    REQUIRE(worst <= (range <= 1e3 ? 1.0 : 2.0));
+  }
 }

@@ -1,9 +1,12 @@
 // Dispatch: what a scene needs picks one compiled kernel (design.md §7).
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <memory>
+#include <vector>
 
 #include "approx.hpp"
 #include "experiment/initial_fields.hpp"
+#include "sample/random_packing.hpp"
 #include "solve/critical_dt.hpp"
 #include "solve/stepper.hpp"
 
@@ -69,4 +72,84 @@ TEST_CASE("requested features must cover what the system needs") {
                     std::logic_error);
   REQUIRE(make_stepper(s, StepperOptions{1e-9, 0.5, {}})->kernel() ==
           "translation+rotation+local_damping");
+}
+
+TEST_CASE("two and three threads give bit-identical histories to one thread") {
+  // Every compiled kernel but the equilibrated scheme's (serial by design), on a random
+  // periodic packing with a shear and a longitudinal pulse, so that every bond is stretched,
+  // sheared and rotated; plus local damping, a moving cell and a drive on one combination.
+  RandomPackingParams rp;
+  rp.rmin = 1.003e-4;
+  rp.rmax = 1.449e-4;
+  rp.porosity = 0.1013;
+  rp.periodic_x = rp.periodic_y = true;
+  rp.seed = 7;
+  rp.n_particles = 400;
+  rp.fit = PorosityFit::adjust_ly;
+  rp.lx = 20 * 2 * 1.226e-4;
+  const Sample sample = make_random_packing(rp);
+  struct Combination {
+    Kinematics kinematics;
+    double kt_over_kn;
+    bool ddem;
+    bool damped_moving_cell;
+  };
+  std::vector<Combination> combinations;
+  for (const Kinematics kin : {Kinematics::finite, Kinematics::small_strain})
+    for (const double a : {0.0, 0.5})
+      for (const bool ddem : {false, true}) combinations.push_back({kin, a, ddem, false});
+  combinations.push_back({Kinematics::finite, 0.5, true, true});
+  for (const Combination& c : combinations) {
+    Material m;
+    m.kn = 1e10;
+    m.kt = c.kt_over_kn * m.kn;
+    m.rho_p = 2000;
+    m.kinematics = c.kinematics;
+    if (c.ddem) {
+      m.model = Model::ddem;
+      m.ep = m.kn;
+      m.nu_p = 0.3;
+    }
+    auto run = [&](int threads) {
+      auto s = std::make_unique<System>(sample, m);
+      const double lx = s->box.lx();
+      apply_initial_fields(*s,
+                           {CosinePulse{Axis::y, 1e-3 * rp.rmin, 0.6 * lx, s->box.xlo},
+                            CosinePulse{Axis::x, 5e-4 * rp.rmin, 0.4 * lx, s->box.xlo}},
+                           {});
+      StepperOptions o{0.5 * 2 / std::sqrt(omega_max_squared_bound(*s)), 0, {}};
+      if (c.damped_moving_cell) {
+        o.local_damping = 0.3;
+        o.cell_motion = [](double t) { return CellGradient{1e3 * t, 0, 0, -5e2 * t}; };
+        o.drive = [](System& sys, double t) { sys.vy[0] = 1e3 * t; };  // the drive's own path
+      }
+      o.threads = threads;
+      auto stepper = make_stepper(*s, o);
+      for (int chunk = 0; chunk < 4; ++chunk) stepper->advance(150);
+      return s;
+    };
+    const auto one = run(1);
+    INFO(to_string(c.kinematics) << " kt/kn " << c.kt_over_kn << (c.ddem ? " ddem" : " dem")
+                                 << (c.damped_moving_cell ? " damped, moving cell, drive" : ""));
+    for (const int threads : {2, 3}) {
+      const auto many = run(threads);
+      REQUIRE(many->step == one->step);
+      REQUIRE(many->x == one->x);
+      REQUIRE(many->y == one->y);
+      REQUIRE(many->vx == one->vx);
+      REQUIRE(many->vy == one->vy);
+      REQUIRE(many->fx == one->fx);
+      REQUIRE(many->fy == one->fy);
+      REQUIRE(many->theta == one->theta);
+      REQUIRE(many->omega == one->omega);
+      REQUIRE(many->torque == one->torque);
+      REQUIRE(many->cos_theta == one->cos_theta);
+      REQUIRE(many->strain == one->strain);
+      REQUIRE(many->tau == one->tau);
+    }
+    double moved = 0;
+    for (std::size_t i = 0; i < one->n_particles(); ++i)
+      moved = std::max(moved, std::abs(one->y[i] - one->y0[i]));
+    REQUIRE(moved > 1e-4 * rp.rmin);
+  }
 }
