@@ -19,11 +19,7 @@ if(DDEM_BUILD_TESTS)
   ddem_require(Catch2 catch2 2)
 endif()
 
-# OpenMP (GCC's libgomp) for the stepper's threads (solve/stepper.hpp: StepperOptions::threads).
-find_package(OpenMP QUIET COMPONENTS CXX)
-if(NOT OpenMP_CXX_FOUND)
-  message(FATAL_ERROR "ddem needs OpenMP: install it with  apt-get install libgomp1 (GCC's runtime)")
-endif()
+find_package(Threads REQUIRED)  # the stepper's threads (solve/stepper.hpp) and the study runner's
 
 find_package(Git QUIET)
 

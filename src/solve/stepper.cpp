@@ -1,13 +1,107 @@
 #include "solve/stepper.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <condition_variable>
+#include <mutex>
 #include <stdexcept>
+#include <thread>
+#include <vector>
 
 #include "solve/strain_condensation.hpp"
 
 namespace ddem {
 namespace {
+
+// The stepper's threads (StepperOptions::threads > 1). A job of `count` chunks is run by the
+// calling thread together with helpers that join whenever the system schedules them: a chunk is
+// claimed once (compare-and-swap on a ticket that also names the job), and the caller waits
+// only for chunks already claimed. On a machine shared with other work (a descheduled helper)
+// the caller carries on alone instead of waiting a whole time slice at a barrier. Which thread
+// runs a chunk never changes a result: a chunk's work is the same whoever does it. Helpers
+// spin (yielding) while advance() runs and sleep between calls.
+class Team {
+ public:
+  explicit Team(int threads) {
+    for (int t = 1; t < threads; ++t) helpers_.emplace_back([this] { helper(); });
+  }
+  ~Team() {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      quit_ = true;
+    }
+    wake_.notify_all();
+    for (auto& h : helpers_) h.join();
+  }
+  Team(const Team&) = delete;
+  Team& operator=(const Team&) = delete;
+
+  /// Helpers stay awake (spinning) between start() and stop().
+  void start() {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      awake_ = true;
+    }
+    wake_.notify_all();
+  }
+  void stop() {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    awake_ = false;
+  }
+
+  /// Runs job(c) for every chunk c in [0, count) and returns when all have finished.
+  void run(std::uint32_t count, const std::function<void(std::uint32_t)>& job) {
+    job_ = &job;
+    done_.store(0, std::memory_order_relaxed);
+    count_.store(count, std::memory_order_relaxed);
+    ++job_id_;
+    ticket_.store(static_cast<std::uint64_t>(job_id_) << 32, std::memory_order_release);
+    while (claim()) {
+    }
+    while (done_.load(std::memory_order_acquire) < count) std::this_thread::yield();
+  }
+
+ private:
+  // Claims and runs one chunk of the current job; false when none is left.
+  bool claim() {
+    std::uint64_t t = ticket_.load(std::memory_order_acquire);
+    for (;;) {
+      const auto chunk = static_cast<std::uint32_t>(t);
+      if (chunk >= count_.load(std::memory_order_acquire)) return false;
+      if (ticket_.compare_exchange_weak(t, t + 1, std::memory_order_acq_rel)) {
+        (*job_)(chunk);
+        done_.fetch_add(1, std::memory_order_release);
+        return true;
+      }
+    }
+  }
+  void helper() {
+    for (;;) {
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        wake_.wait(lock, [this] { return awake_ || quit_; });
+        if (quit_) return;
+      }
+      for (int idle = 0; idle < 1000; ++idle)  // then back to the lock, to check for sleep
+        if (claim()) idle = 0;
+        else std::this_thread::yield();
+    }
+  }
+
+  std::vector<std::thread> helpers_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  bool awake_ = false, quit_ = false;
+  // ticket_ = (job id << 32) | next chunk; a claim succeeds only on the current job's ticket.
+  // count_ and job_ are written before the ticket's release store; a claim reads job_ only
+  // after its successful exchange (acquire), when the job cannot change until it is done.
+  std::atomic<std::uint64_t> ticket_{0};
+  std::atomic<std::uint32_t> count_{0};
+  std::atomic<std::uint32_t> done_{0};
+  std::uint32_t job_id_ = 0;
+  const std::function<void(std::uint32_t)>* job_ = nullptr;
+};
 
 template <bool kSmall, bool kRotation, bool kStrain, bool kDamping>
 class Kernel final : public Stepper {
@@ -17,7 +111,10 @@ class Kernel final : public Stepper {
       if (s_.strain_scheme == StrainScheme::equilibrated)
         condensation_ = std::make_unique<StrainCondensation>(s_);
     // The equilibrated scheme's solve is serial: it keeps the one-thread path.
-    if (opt_.threads > 1 && !condensation_) build_gather();
+    if (opt_.threads > 1 && !condensation_) {
+      build_gather();
+      team_ = std::make_unique<Team>(opt_.threads);
+    }
   }
 
   std::string kernel() const override {
@@ -52,7 +149,7 @@ class Kernel final : public Stepper {
   }
 
   void advance(std::int64_t steps) override {
-    if (!offset_.empty()) return advance_threads(steps);
+    if (team_) return advance_threads(steps);
     for (std::int64_t k = 0; k < steps; ++k) {
       if (opt_.drive) opt_.drive(s_, s_.time + 0.5 * s_.dt);
       kick_drift(0, s_.n_particles());
@@ -126,45 +223,44 @@ class Kernel final : public Stepper {
     if constexpr (kStrain) bond_n_.resize(2 * nb);
   }
 
-  // [begin, end) of part t of `count` items split into `parts`.
-  static std::size_t part(std::size_t count, int t, int parts) {
-    return count * static_cast<std::size_t>(t) / static_cast<std::size_t>(parts);
+  // Start of part t of `count` items split into `parts`.
+  static std::size_t part(std::size_t count, std::uint32_t t, std::uint32_t parts) {
+    return count * t / parts;
   }
 
-  // Two barriers per step: the bond pass, then the particle pass, which also does the next
-  // step's kick and drift (its particles' forces are final) unless a drive must run between.
-  // The clock moves in part 0 of a particle pass: nothing else in the pass reads it.
+  // Per step: the bond pass, then the particle pass, which also does the next step's kick and
+  // drift (its particles' forces are final) unless a drive must run between. The clock and the
+  // drive run on the calling thread between passes.
   void advance_threads(std::int64_t steps) {
-    const int nt = opt_.threads;
     const std::size_t n = s_.n_particles(), nb = s_.n_bonds();
-    const bool drive = static_cast<bool>(opt_.drive);
-#pragma omp parallel num_threads(nt)
+    // Chunks of about 2048 items, at most 64 per pass.
+    const auto chunks = [](std::size_t items) {
+      return static_cast<std::uint32_t>(std::clamp<std::size_t>(items / 2048, 1, 64));
+    };
+    const std::uint32_t cp = chunks(n), cb = chunks(nb);
+    bool fused = false;
+    const std::function<void(std::uint32_t)> kick = [&](std::uint32_t c) {
+      kick_drift(part(n, c, cp), part(n, c + 1, cp));
+    };
+    const std::function<void(std::uint32_t)> bonds = [&](std::uint32_t c) {
+      bond_loop<true>(part(nb, c, cb), part(nb, c + 1, cb));
+    };
+    const std::function<void(std::uint32_t)> particles = [&](std::uint32_t c) {
+      const std::size_t p0 = part(n, c, cp), p1 = part(n, c + 1, cp);
+      gather(p0, p1);
+      if constexpr (kStrain) update_strains(p0, p1);
+      if (fused) kick_drift(p0, p1);
+    };
+    team_->start();
     for (std::int64_t k = 0; k < steps; ++k) {
-      if (drive) {
-#pragma omp single
-        opt_.drive(s_, s_.time + 0.5 * s_.dt);
-      }
-      if (k == 0 || drive) {
-#pragma omp for schedule(static)
-        for (int t = 0; t < nt; ++t) {
-          kick_drift(part(n, t, nt), part(n, t + 1, nt));
-          if (t == 0) next_clock();
-        }
-      }
-#pragma omp for schedule(static)
-      for (int t = 0; t < nt; ++t) bond_loop<true>(part(nb, t, nt), part(nb, t + 1, nt));
-      const bool fused = !drive && k + 1 < steps;
-#pragma omp for schedule(static)
-      for (int t = 0; t < nt; ++t) {
-        const std::size_t p0 = part(n, t, nt), p1 = part(n, t + 1, nt);
-        gather(p0, p1);
-        if constexpr (kStrain) update_strains(p0, p1);
-        if (fused) {
-          kick_drift(p0, p1);
-          if (t == 0) next_clock();
-        }
-      }
+      if (opt_.drive) opt_.drive(s_, s_.time + 0.5 * s_.dt);
+      if (k == 0 || opt_.drive) team_->run(cp, kick);
+      next_clock();
+      team_->run(cb, bonds);
+      fused = !opt_.drive && k + 1 < steps;
+      team_->run(cp, particles);
     }
+    team_->stop();
   }
 
   // Sums the buffered responses of every particle in [p0, p1) (see build_gather).
@@ -371,6 +467,7 @@ class Kernel final : public Stepper {
   std::vector<double> bond_f_;           ///< force on i, (fx, fy) per bond
   std::vector<double> bond_m_;           ///< rotation: (mi, mj) per bond
   std::vector<double> bond_n_;           ///< DDEM: current direction (nx, ny) per bond
+  std::unique_ptr<Team> team_;
 };
 
 // Dispatch, once per stepper: one branch per compiled axis.
