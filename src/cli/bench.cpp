@@ -1,19 +1,38 @@
-// ddem bench: stepping speed (particle-steps per second, one core) and memory (bytes per
-// particle) of the explicit solver, for the seed sample and for tiled random samples of about
-// 5e4 and 1e6 discs, with kt = 0 (translation kernel) and kt > 0 (rotation kernel), for DEM and
-// DDEM (kn/Ep = 1, nu_p = 0.3: the strain kernel), with finite and small-strain kinematics.
+// ddem bench: the speed figures of issue 12, each beside its target.
+//
+// Stepping speed (particle-steps per second) and memory (bytes per particle) of the explicit
+// solver, for the seed sample and for tiled random samples of about 5e4 and 1e6 discs, with
+// kt = 0 (translation kernel) and kt > 0 (rotation kernel), for DEM and DDEM (kn/Ep = 1,
+// nu_p = 0.3, the default block_jacobi scheme: the strain kernel), with finite and small-strain
+// kinematics, on one thread and on two (StepperOptions::threads); then the static path
+// (experiment/elastic_constants.hpp: assembly, factorisation and the three loads) of DEM at 1e5
+// discs and DDEM at 1e4, and the critical step (solve/critical_dt.hpp) of 1e6 discs.
 //
 // The measured loop is Stepper::advance alone (no probes, energies or snapshots); dt is 0.8 of
-// the Gershgorin bound's step so that building the 1e6 case stays cheap.
+// the Gershgorin bound's step so that building the 1e6 case stays cheap. Every figure with a
+// target carries "target" and "meets" (judged on wall-clock time, as the targets are stated); the
+// targets live in one place (the constants below). On a shared machine the wall-clock figures
+// are only as good as the load lets them be, so the load average at the start and the end goes
+// into the JSON, and every rate row also carries particle-steps per CPU second of the process
+// (on one thread: the rate the kernel reaches while it runs, nearly independent of the load; on
+// more threads it counts the time spent waiting at barriers too).
+//
+// Not measured here: a comparison with LAMMPS on the same sample. Once the LAMMPS export exists,
+// bench could write the 5e4 case with it, time `lmp -in` for the same number of steps (run as
+// an external command, outside the timed loop of ddem) and add its particle-steps/s beside
+// ddem's rows.
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 
 #include "cli/commands.hpp"
 #include "core/error.hpp"
 #include "core/format.hpp"
 #include "core/data_dir.hpp"
+#include "experiment/elastic_constants.hpp"
 #include "experiment/initial_fields.hpp"
 #include "io/output_dir.hpp"
 #include "io/provenance.hpp"
@@ -26,13 +45,51 @@
 namespace ddem::cli {
 namespace {
 
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// CPU time of the whole process (all its threads), s.
+double process_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+std::string load_average() {
+  std::ifstream in("/proc/loadavg");
+  std::string one, five, fifteen;
+  in >> one >> five >> fifteen;
+  return one + " " + five + " " + fifteen;
+}
+
 struct Case {
   std::string name;
   Sample sample;
 };
 
-nlohmann::json measure(const Case& c, double kt_over_kn, bool ddem, Kinematics kin, double seconds) {
-  using Clock = std::chrono::steady_clock;
+// The targets of issue 12 (one core unless stated). Rate targets hold for the 5e4 case on one
+// thread; the others are derived figures (below).
+struct RateTarget {
+  Kinematics kinematics;
+  bool rotation;
+  double particle_steps_per_second;
+};
+constexpr RateTarget kRateTargets[] = {{Kinematics::finite, false, 1.5e8},
+                                       {Kinematics::finite, true, 1e8},
+                                       {Kinematics::small_strain, false, 2e8},
+                                       {Kinematics::small_strain, true, 1.5e8}};
+constexpr double kLargeOverMedium = 2.0 / 3.0;  ///< 1e6 discs: >= 2/3 of the 5e4 rate, per kernel
+constexpr double kDdemOverDem = 1.6;            ///< DDEM (block_jacobi) step <= 1.6 DEM step
+constexpr double kTwoThreadSpeedup = 1.8;       ///< two threads on >= 5e4 discs
+constexpr double kStaticDemSeconds = 10;        ///< static DEM at 1e5 discs
+constexpr double kStaticDdemSeconds = 1;        ///< static DDEM at 1e4 discs
+constexpr double kCriticalStepSeconds = 3;      ///< critical step of 1e6 discs
+constexpr double kKtOverKn = 0.5;               ///< kt > 0 rows, static path and dt_cr
+
+Material bench_material(double kt_over_kn, bool ddem, Kinematics kin) {
   Material m;
   m.kn = 1e10;
   m.kt = kt_over_kn * m.kn;
@@ -43,31 +100,153 @@ nlohmann::json measure(const Case& c, double kt_over_kn, bool ddem, Kinematics k
     m.ep = m.kn;  // kn/Ep = 1
     m.nu_p = 0.3;
   }
-  System s(c.sample, m);
+  return m;
+}
+
+nlohmann::json measure(const Case& c, double kt_over_kn, bool ddem, Kinematics kin, int threads,
+                       double seconds) {
+  System s(c.sample, bench_material(kt_over_kn, ddem, kin));
   const double lx = s.box.lx();
   apply_initial_fields(s, {CosinePulse{Axis::y, 1e-5, 0.6 * lx, s.box.xlo}}, {});
   const double dt = 0.8 * 2 / std::sqrt(omega_max_squared_bound(s));
-  auto stepper = make_stepper(s, StepperOptions{dt, 0, {}});
+  StepperOptions options{dt, 0, {}};
+  options.threads = threads;
+  auto stepper = make_stepper(s, options);
   stepper->advance(5);  // warm up
   std::int64_t steps = 0, chunk = std::max<std::int64_t>(1, 2000000 / static_cast<std::int64_t>(s.n_particles()));
   const auto start = Clock::now();
+  const double cpu_start = process_cpu_seconds();
   double elapsed = 0;
   while (elapsed < seconds) {
     stepper->advance(chunk);
     steps += chunk;
-    elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+    elapsed = seconds_since(start);
   }
-  const double rate = static_cast<double>(s.n_particles()) * static_cast<double>(steps) / elapsed;
-  std::printf("%-18s %9zu %9zu %5s %6.2f %-43s %12.3e %10.1f\n", c.name.c_str(), s.n_particles(),
-              s.n_bonds(), ddem ? "ddem" : "dem", kt_over_kn, stepper->kernel().c_str(), rate,
-              s.bytes_per_particle());
+  const double cpu = process_cpu_seconds() - cpu_start;
+  const double work = static_cast<double>(s.n_particles()) * static_cast<double>(steps);
+  const double rate = work / elapsed;
+  std::printf("%-17s %8zu %8zu %5s %5.2f %-36s %2d %11.3e %11.3e %8.1f\n", c.name.c_str(),
+              s.n_particles(), s.n_bonds(), ddem ? "ddem" : "dem", kt_over_kn,
+              stepper->kernel().c_str(), threads, rate, work / cpu, s.bytes_per_particle());
   std::fflush(stdout);
   return {{"case", c.name},           {"particles", s.n_particles()},
           {"bonds", s.n_bonds()},     {"kt_over_kn", kt_over_kn},
           {"model", ddem ? "ddem" : "dem"},  {"kinematics", to_string(kin)},
-          {"kernel", stepper->kernel()}, {"steps", steps},
-          {"seconds", elapsed},       {"particle_steps_per_second", rate},
+          {"kernel", stepper->kernel()}, {"threads", threads},
+          {"steps", steps},           {"seconds", elapsed},
+          {"cpu_seconds", cpu},       {"particle_steps_per_second", rate},
+          {"particle_steps_per_cpu_second", work / cpu},
           {"bytes_per_particle", s.bytes_per_particle()}};
+}
+
+// A figure beside its target: at least (higher is better) or at most.
+nlohmann::json judged(nlohmann::json figure, const std::string& key, double target, bool at_least) {
+  const double value = figure.at(key).get<double>();
+  figure["target"] = target;
+  figure["target_is"] = at_least ? "at_least" : "at_most";
+  figure["meets"] = at_least ? value >= target : value <= target;
+  return figure;
+}
+
+const nlohmann::json* find_row(const nlohmann::json& rows, const std::string& name, bool ddem,
+                               const std::string& kin, double kt_over_kn, int threads) {
+  for (const auto& r : rows)
+    if (r["case"] == name && r["model"] == (ddem ? "ddem" : "dem") && r["kinematics"] == kin &&
+        r["kt_over_kn"].get<double>() == kt_over_kn && r["threads"].get<int>() == threads)
+      return &r;
+  return nullptr;
+}
+
+// Targets on the rate rows and the figures derived from them (ratios, speed-ups).
+nlohmann::json judge_rates(nlohmann::json& rows, const std::string& medium,
+                           const std::string& large) {
+  nlohmann::json derived = nlohmann::json::array();
+  for (auto& r : rows) {
+    if (r["threads"].get<int>() != 1) continue;
+    const bool ddem = r["model"] == "ddem";
+    const std::string kin = r["kinematics"];
+    const double a = r["kt_over_kn"].get<double>();
+    if (r["case"] == medium && !ddem)
+      for (const RateTarget& t : kRateTargets)
+        if (to_string(t.kinematics) == kin && t.rotation == (a > 0))
+          r = judged(r, "particle_steps_per_second", t.particle_steps_per_second, true);
+    if (r["case"] == large)
+      if (const auto* m = find_row(rows, medium, ddem, kin, a, 1))
+        r = judged(r, "particle_steps_per_second",
+                   kLargeOverMedium * (*m)["particle_steps_per_second"].get<double>(), true);
+  }
+  for (const auto& r : rows) {
+    const bool ddem = r["model"] == "ddem";
+    const std::string kin = r["kinematics"], name = r["case"];
+    const double a = r["kt_over_kn"].get<double>();
+    const int threads = r["threads"].get<int>();
+    const double rate = r["particle_steps_per_second"].get<double>();
+    if (ddem && threads == 1)
+      if (const auto* d = find_row(rows, name, false, kin, a, 1))
+        derived.push_back(judged({{"figure", "ddem_over_dem_step_cost"}, {"case", name},
+                                  {"kinematics", kin}, {"kt_over_kn", a},
+                                  {"value", (*d)["particle_steps_per_second"].get<double>() / rate}},
+                                 "value", kDdemOverDem, false));
+    if (threads > 1 && r["particles"].get<std::size_t>() >= 50000)
+      if (const auto* one = find_row(rows, name, ddem, kin, a, 1))
+        derived.push_back(judged({{"figure", "thread_speedup"}, {"case", name},
+                                  {"model", r["model"]}, {"kinematics", kin}, {"kt_over_kn", a},
+                                  {"threads", threads},
+                                  {"value", rate / (*one)["particle_steps_per_second"].get<double>()}},
+                                 "value", kTwoThreadSpeedup, true));
+  }
+  return derived;
+}
+
+nlohmann::json time_static(const std::string& name, const Sample& sample, bool ddem,
+                           double target) {
+  const ElasticConstants e =
+      elastic_constants(sample, bench_material(kKtOverKn, ddem, Kinematics::finite));
+  std::printf("static %-5s %-17s %8zu discs: %.2f s (assembly %.2f, factorisation %.2f, solve %.2f)\n",
+              ddem ? "ddem" : "dem", name.c_str(), e.n_particles, e.wall_seconds,
+              e.assembly_seconds, e.factorisation_seconds, e.solve_seconds);
+  std::fflush(stdout);
+  return judged({{"figure", "static_seconds"}, {"case", name}, {"model", ddem ? "ddem" : "dem"},
+                 {"kt_over_kn", kKtOverKn}, {"particles", e.n_particles}, {"dofs", e.n_dofs},
+                 {"factor_nonzeros", e.factor_nonzeros}, {"assembly_seconds", e.assembly_seconds},
+                 {"factorisation_seconds", e.factorisation_seconds},
+                 {"solve_seconds", e.solve_seconds}, {"value", e.wall_seconds}},
+                "value", target, false);
+}
+
+nlohmann::json time_critical_step(const Case& c) {
+  const System s(c.sample, bench_material(kKtOverKn, false, Kinematics::finite));
+  const auto t0 = Clock::now();
+  const CriticalStep cs = critical_time_step(s);
+  const double t = seconds_since(t0);
+  std::printf("dt_cr %-17s %8zu discs: %.2f s (%s, %d iterations, omega_max / bound %.4f)\n",
+              c.name.c_str(), s.n_particles(), t, cs.method.c_str(), cs.iterations,
+              cs.omega_max / cs.omega_bound);
+  std::fflush(stdout);
+  return judged({{"figure", "critical_step_seconds"}, {"case", c.name},
+                 {"particles", s.n_particles()}, {"kt_over_kn", kKtOverKn},
+                 {"method", cs.method}, {"iterations", cs.iterations},
+                 {"converged", cs.converged}, {"dt_cr", cs.dt_cr},
+                 {"omega_max_over_bound", cs.omega_max / cs.omega_bound}, {"value", t}},
+                "value", kCriticalStepSeconds, false);
+}
+
+void print_judged(const nlohmann::json& rows, const nlohmann::json& derived) {
+  std::printf("\n%-26s %-17s %-5s %-12s %5s %2s %11s %11s %s\n", "figure", "case", "model",
+              "kinematics", "kt/kn", "th", "value", "target", "meets");
+  auto line = [](const std::string& figure, const nlohmann::json& r, double value) {
+    std::printf("%-26s %-17s %-5s %-12s %5s %2s %11.3e %s%10.3e %s\n", figure.c_str(),
+                r.value("case", "").c_str(), r.value("model", "").c_str(),
+                r.value("kinematics", "").c_str(),
+                r.contains("kt_over_kn") ? format_number(r["kt_over_kn"].get<double>()).c_str() : "",
+                r.contains("threads") ? std::to_string(r["threads"].get<int>()).c_str() : "",
+                value, r["target_is"] == "at_least" ? ">=" : "<=", r["target"].get<double>(),
+                r["meets"].get<bool>() ? "yes" : "NO");
+  };
+  for (const auto& r : rows)
+    if (r.contains("target"))
+      line("particle_steps_per_second", r, r["particle_steps_per_second"].get<double>());
+  for (const auto& d : derived) line(d["figure"], d, d["value"].get<double>());
 }
 
 }  // namespace
@@ -76,6 +255,8 @@ int bench(const BenchArgs& a) {
   if (!(a.seconds > 0) || a.seconds > 3600)
     throw InputError("--seconds = " + format_number(a.seconds) + ": must be in (0, 3600]");
   if (!a.out.empty()) check_output_file(a.out);
+  const std::string load_start = load_average();
+  std::printf("load average at start: %s\n", load_start.c_str());
   std::vector<Case> cases;
   const std::string seed_path = a.seed_sample.empty() ? data_file("seed682.json") : a.seed_sample;
   cases.push_back({"seed682", read_sample_json(seed_path)});
@@ -90,27 +271,38 @@ int bench(const BenchArgs& a) {
   rp.n_particles = 2500;
   rp.fit = PorosityFit::adjust_ly;
   rp.lx = 50 * 2 * 1.226e-4;  // about square cell of 2500 discs
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = Clock::now();
   const Sample cell = make_random_packing(rp);
-  const double t_cell = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("random periodic cell: %zu discs in %.2f s\n", cell.size(), t_cell);
-  cases.push_back({"random-tiled-5e4", tile(cell, 20, 1)});
+  std::printf("random periodic cell: %zu discs in %.2f s\n", cell.size(), seconds_since(t0));
+  const std::string medium = "random-tiled-5e4", large = "random-tiled-1e6";
+  cases.push_back({medium, tile(cell, 20, 1)});
   if (!a.quick) {
-    const auto t1 = std::chrono::steady_clock::now();
-    cases.push_back({"random-tiled-1e6", tile(cell, 20, 20)});
-    std::printf("tiling to %zu discs: %.2f s\n", cases.back().sample.size(),
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count());
+    const auto t1 = Clock::now();
+    cases.push_back({large, tile(cell, 20, 20)});
+    std::printf("tiling to %zu discs: %.2f s\n", cases.back().sample.size(), seconds_since(t1));
   }
-  std::printf("%-18s %9s %9s %5s %6s %-43s %12s %10s\n", "case", "particles", "bonds", "model",
-              "kt/kn", "kernel", "p-steps/s", "bytes/p");
+  std::printf("%-17s %8s %8s %5s %5s %-36s %2s %11s %11s %8s\n", "case", "discs", "bonds",
+              "model", "kt/kn", "kernel", "th", "p-steps/s", "per cpu-s", "bytes/p");
   nlohmann::json rows = nlohmann::json::array();
   for (const auto& c : cases)
-    for (const Kinematics kin : {Kinematics::finite, Kinematics::small_strain})
-      for (const bool ddem : {false, true})
-        for (const double a_t : {0.0, 0.5})
-          rows.push_back(measure(c, a_t, ddem, kin, a.seconds));
+    for (const int threads : {1, 2}) {
+      if (threads > 1 && c.sample.size() < 50000) continue;
+      for (const Kinematics kin : {Kinematics::finite, Kinematics::small_strain})
+        for (const bool ddem : {false, true})
+          for (const double a_t : {0.0, kKtOverKn})
+            rows.push_back(measure(c, a_t, ddem, kin, threads, a.seconds));
+    }
+  nlohmann::json derived = judge_rates(rows, medium, large);
+  derived.push_back(time_static("random-tiled-1e5", tile(cell, 20, 2), false, kStaticDemSeconds));
+  derived.push_back(time_static("random-tiled-1e4", tile(cell, 2, 2), true, kStaticDdemSeconds));
+  derived.push_back(time_critical_step(cases.back()));
+  print_judged(rows, derived);
+  const std::string load_end = load_average();
+  std::printf("load average at end: %s\n", load_end.c_str());
   if (!a.out.empty()) {
     nlohmann::json doc = {{"benchmark", rows},
+                          {"derived", derived},
+                          {"load_average", {{"start", load_start}, {"end", load_end}}},
                           {"provenance", provenance("ddem bench", {{"seed_sample", seed_print}})}};
     write_text_file(a.out, doc.dump(2) + "\n");
   }
@@ -118,12 +310,12 @@ int bench(const BenchArgs& a) {
 }
 
 CLI::App* add_bench(CLI::App& app, BenchArgs& args) {
-  CLI::App* sub = app.add_subcommand("bench", "Measure particle-steps/s and bytes/particle");
+  CLI::App* sub = app.add_subcommand("bench", "Measure the speed figures against their targets");
   sub->add_option("--seed-sample", args.seed_sample,
                  "The seed sample file (default: seed682.json of ddem's data folder)");
   sub->add_option("--seconds", args.seconds, "Seconds per case")->capture_default_str();
   sub->add_option("-o,--out", args.out, "Also write the figures as JSON to this file");
-  sub->add_flag("--quick", args.quick, "Skip the 1e6-disc case");
+  sub->add_flag("--quick", args.quick, "Skip the 1e6-disc case (dt_cr is then timed at 5e4)");
   return sub;
 }
 
