@@ -19,6 +19,8 @@ if(DDEM_BUILD_TESTS)
   ddem_require(Catch2 catch2 2)
 endif()
 
+find_package(Threads REQUIRED)  # the stepper's threads (solve/stepper.hpp) and the study runner's
+
 find_package(Git QUIET)
 
 if(DDEM_WITH_MPI)
