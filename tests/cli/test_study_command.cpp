@@ -7,10 +7,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <random>
 #include <sstream>
 #include <string>
@@ -91,9 +93,15 @@ TEST_CASE("ddem study: killed with SIGKILL at random moments and resumed, the ta
   INFO(full.out << full.err);
   REQUIRE(full.code == 0);
 
-  // Six runs killed at random moments (whatever the machine's speed), then one left to finish.
+  // Six runs killed at random moments, then one left to finish. A moment is taken relative to the
+  // run's own progress, whatever the machine's speed: once the journal has gained a line, after a
+  // further random 0 to 40 ms (a point takes about 30 ms), so a kill lands while points remain.
   std::mt19937_64 rng(2026);
-  std::uniform_int_distribution<int> wait_ms(30, 900);
+  std::uniform_int_distribution<int> wait_ms(0, 40);
+  auto journal_lines = [&] {
+    std::ifstream in(res / "journal.jsonl");
+    return std::count(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>(), '\n');
+  };
   int kills = 0;
   for (int attempt = 0; attempt < 7; ++attempt) {
     const pid_t pid = ::fork();
@@ -108,11 +116,16 @@ TEST_CASE("ddem study: killed with SIGKILL at random moments and resumed, the ta
     }
     int status = 0;
     if (attempt < 6) {
-      const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(wait_ms(rng));
+      const auto lines_before = journal_lines();
       bool ended = false;
+      while (!ended && journal_lines() <= lines_before) {
+        ended = ::waitpid(pid, &status, WNOHANG) == pid;
+        if (!ended) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      }
+      const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(wait_ms(rng));
       while (!ended && std::chrono::steady_clock::now() < deadline) {
         ended = ::waitpid(pid, &status, WNOHANG) == pid;
-        if (!ended) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        if (!ended) std::this_thread::sleep_for(std::chrono::milliseconds(1));
       }
       if (!ended) {
         ::kill(pid, SIGKILL);
