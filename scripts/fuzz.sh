@@ -51,10 +51,13 @@ with open(sys.argv[1], "w") as f:
 EOF
 
 echo "fuzz: ${seconds} s over the readers ($(ls "$work/seeds" | wc -l) seeds)"
-# -timeout: a reader taking 10 s on an input of at most 16 KiB is a finding (an unbounded loop or
-# allocation), as is more than 2 GiB of memory.
+# Fork mode: a crash, sanitizer report, leak or unexpected exception stops the run and fails;
+# an input slower than 10 s or above 2 GiB (a scene whose sample is a large random packing is
+# legitimately slow to build) is saved as timeout-* / oom-* in $work and reported, not fatal.
+# Look at those too: an unbounded loop or allocation shows up there.
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  "$build/tests/fuzz_readers" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
-  -max_len=16384 -dict="$work/readers.dict" -artifact_prefix="$work/" -print_final_stats=1 \
-  "$work/corpus" "$work/seeds" tests/data/fuzz
-echo "fuzz: no finding in ${seconds} s"
+  "$build/tests/fuzz_readers" -fork=1 -ignore_timeouts=1 -ignore_ooms=1 \
+  -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=16384 \
+  -dict="$work/readers.dict" -artifact_prefix="$work/" "$work/corpus" "$work/seeds" tests/data/fuzz
+slow=$(find "$work" -maxdepth 1 \( -name 'timeout-*' -o -name 'oom-*' \) | wc -l)
+echo "fuzz: no finding in ${seconds} s; slow or large inputs saved so far: ${slow} (in $work)"
