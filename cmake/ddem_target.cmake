@@ -11,10 +11,6 @@ function(ddem_settings target)
                                             -fno-sanitize-recover=undefined,float-cast-overflow)
     target_link_options(${target} PUBLIC -fsanitize=address,undefined,float-cast-overflow)
   endif()
-  if(DDEM_FUZZ)
-    # Coverage instrumentation for libFuzzer in every library; the harness links the fuzzer.
-    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link)
-  endif()
 endfunction()
 
 # ddem_stage(name DEPENDS other_stages...): a static library made of src/<name>/*.cpp.

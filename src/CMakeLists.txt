@@ -40,6 +40,11 @@ endif()
 ddem_stage(calibrate DEPENDS ddem_study NLopt::nlopt)
 ddem_stage(io      DEPENDS ddem_calibrate nlohmann_json::nlohmann_json)
 target_sources(ddem_io PRIVATE ${DDEM_SCHEMA_CPP})
+# libFuzzer's coverage instrumentation (tests/fuzz, scripts/fuzz.sh) where the readers are: io/.
+# Only there: in the numerical stages it would slow the sanitizer suite built alongside ~3x.
+if(DDEM_FUZZ)
+  target_compile_options(ddem_io PRIVATE -fsanitize=fuzzer-no-link)
+endif()
 
 add_executable(ddem cli/main.cpp)
 file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)

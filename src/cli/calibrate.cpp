@@ -333,12 +333,10 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
             << fmt("%.5g", r.predicted.E_plane_stress) << " Pa, nu = " << fmt("%.4f", r.predicted.nu_plane_stress)
             << " (plane stress); c_l = " << fmt("%.5g", r.predicted.c_l) << " m/s, c_s = "
             << fmt("%.5g", r.predicted.c_s) << " m/s\n";
-  int evals = 0;
   for (const auto& s : r.stages) {
     const bool nlopt = s.algorithm.rfind("family", 0) != 0;
     std::cout << "  " << (nlopt ? "nlopt " : "") << s.algorithm << ": " << s.result << ", "
               << s.evaluations << " evaluations\n";
-    evals += s.evaluations;
   }
   std::cout << "  time: tables " << fmt("%.2f", tables_seconds) << " s, inversion "
             << fmt("%.3f", inversion_seconds) << " s";

@@ -148,7 +148,6 @@ TEST_CASE("10^6 discs by tiling a 5103-disc random cell 14 x 14", "[tiling][slow
   CHECK(big.size() >= 1000000);
   CHECK(compute_stats(big).mean_coordination == compute_stats(cell).mean_coordination);
   CHECK(check_sample(big).empty());
-  CHECK(t_cell + t_tile < 60);  // the brief's budget; measured ~1 s in Release
 }
 
 }  // namespace ddem

@@ -268,6 +268,18 @@ add("study", "syntax.json", '{"experiment": ', STUDY_RUN, 2, r"{case}:\d+:\d+: s
 add("study", "top-array.json", [STUDY], STUDY_RUN, 2, r"{case}: .*object")
 add("study", "onto-foreign-folder.json", STUDY, STUDY_RUN, 2, r"{out}: exists and is not a study folder", setup="out-is-foreign-folder")
 
+# --- LAMMPS export (ddem export lammps, ddem wave-compare) ---------------------------------------
+EXPORT_RUN = ["export", "lammps", "{case}", "-o", "{out}"]
+add("export", "ok.json", patch(WAVE, "material/kt_over_kn", 0.0), EXPORT_RUN, 0, r"")
+add("export", "tangential-refused.json", WAVE, EXPORT_RUN, 2, r"{case}: /material/kt_over_kn = 0\.5: ")
+add("export", "ddem-refused.json", patch(WAVE, "material", DDEM), EXPORT_RUN, 2, r"{case}: /material")
+add("export", "bad-scene.json", patch(WAVE, "material/kn", -1), EXPORT_RUN, 2, r"{case}: /material/kn = -1")
+add("export", "onto-itself.json", patch(WAVE, "material/kt_over_kn", 0.0), ["export", "lammps", "{case}", "-o", "{case}"], 2, r"{case}")
+add("export", "unknown-tangential.json", patch(WAVE, "material/kt_over_kn", 0.0),
+    ["export", "lammps", "{case}", "-o", "{out}", "--tangential", "bonds"], 2, r"(tangential|bonds)")
+add("export", "compare-not-an-export", None, ["wave-compare", "{dir}"], 2, r"")
+add("export", "compare-missing-folder", None, ["wave-compare", "no-such-folder"], 2, r"no-such-folder")
+
 # --- calibration targets (ddem calibrate = ddem-calibrate) --------------------------------------
 TARGET = {"model": "auto", "plane": "plane_strain", "E": 20e9, "nu": 0.2, "density": {"bulk": 2300},
           "porosity": 0.1013}
