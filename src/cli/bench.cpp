@@ -38,6 +38,7 @@
 #include "io/provenance.hpp"
 #include "io/sample_json.hpp"
 #include "sample/random_packing.hpp"
+#include "sample/sample_spec.hpp"
 #include "sample/tiling.hpp"
 #include "solve/critical_dt.hpp"
 #include "solve/stepper.hpp"
@@ -262,15 +263,7 @@ int bench(const BenchArgs& a) {
   cases.push_back({"seed682", read_sample_json(seed_path)});
   nlohmann::json seed_print = file_fingerprint(seed_path);
   if (a.seed_sample.empty()) seed_print["path"] = "seed682.json in ddem's data folder";
-  RandomPackingParams rp;
-  rp.rmin = 1.003e-4;
-  rp.rmax = 1.449e-4;
-  rp.porosity = 0.1013;
-  rp.periodic_x = rp.periodic_y = true;
-  rp.seed = 2026;
-  rp.n_particles = 2500;
-  rp.fit = PorosityFit::adjust_ly;
-  rp.lx = 50 * 2 * 1.226e-4;  // about square cell of 2500 discs
+  const RandomPackingParams rp = periodic_cell(1.003e-4, 1.449e-4, 0.1013, 2500, 2026);  // a square cell
   const auto t0 = Clock::now();
   const Sample cell = make_random_packing(rp);
   std::printf("random periodic cell: %zu discs in %.2f s\n", cell.size(), seconds_since(t0));

@@ -7,6 +7,7 @@
 #include "approx.hpp"
 #include "experiment/initial_fields.hpp"
 #include "sample/random_packing.hpp"
+#include "sample/sample_spec.hpp"
 #include "solve/critical_dt.hpp"
 #include "solve/stepper.hpp"
 
@@ -78,15 +79,7 @@ TEST_CASE("two and three threads give bit-identical histories to one thread") {
   // Every compiled kernel but the equilibrated scheme's (serial by design), on a random
   // periodic packing with a shear and a longitudinal pulse, so that every bond is stretched,
   // sheared and rotated; plus local damping, a moving cell and a drive on one combination.
-  RandomPackingParams rp;
-  rp.rmin = 1.003e-4;
-  rp.rmax = 1.449e-4;
-  rp.porosity = 0.1013;
-  rp.periodic_x = rp.periodic_y = true;
-  rp.seed = 7;
-  rp.n_particles = 400;
-  rp.fit = PorosityFit::adjust_ly;
-  rp.lx = 20 * 2 * 1.226e-4;
+  const RandomPackingParams rp = periodic_cell(1.003e-4, 1.449e-4, 0.1013, 400, 7);
   const Sample sample = make_random_packing(rp);
   struct Combination {
     Kinematics kinematics;
