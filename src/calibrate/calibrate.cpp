@@ -74,9 +74,9 @@ struct Shape {
 };
 
 // The inverse problem on one model table at the target's porosity.
-class Problem {
+class Inversion {
  public:
-  Problem(const CalibrationTarget& t, const GridInterpolator& g, Model model, std::string source)
+  Inversion(const CalibrationTarget& t, const GridInterpolator& g, Model model, std::string source)
       : t_(t), g_(g), model_(model), source_(std::move(source)) {
     const std::string plane(to_string(t.plane));
     const std::string names[4] = {"phi_E_" + plane, "phi_nu_" + plane, "c_l_over_sqrt_kn_rho",
@@ -84,12 +84,12 @@ class Problem {
     for (int c = 0; c < 4; ++c) {
       cols_[c] = g.table().column(names[c]);
       if (cols_[c] < 0)
-        throw InputError(source_ + ": not a table of elastic constants (no column " + names[c] + ")");
+        throw InputError(file_problem(source_, "not a table of elastic constants (no column " + names[c] + ")"));
     }
     strain_E_ = g.table().column("phi_E_plane_strain");
     strain_nu_ = g.table().column("phi_nu_plane_strain");
     if (strain_E_ < 0 || strain_nu_ < 0)
-      throw InputError(source_ + ": not a table of elastic constants (no plane-strain E, nu)");
+      throw InputError(file_problem(source_, "not a table of elastic constants (no plane-strain E, nu)"));
     use_[kE] = t.E.has_value();
     use_[kNu] = t.nu.has_value();
     use_[kCl] = t.c_l.has_value();
@@ -259,7 +259,7 @@ class Problem {
   static double sq(double v) { return v * v; }
 
   void setup_axes() {
-    std::vector<std::string> problems;
+    std::vector<Problem> problems;
     const auto& axes = g_.axes();
     base_.assign(axes.size(), 0);
     // Micro axes the table must vary, by model.
@@ -269,17 +269,19 @@ class Problem {
     for (std::size_t a = 0; a < axes.size(); ++a) {
       const std::string& n = axes[a].name;
       if (n != "porosity" && std::find(micro.begin(), micro.end(), n) == micro.end())
-        problems.push_back(source_ + ": axis " + n + " cannot be calibrated against (a " +
-                           std::string(to_string(model_)) + " table varies porosity and " +
-                           (model_ == Model::dem ? "kt_over_kn" : "kt_over_kn, kn_over_ep, nu_p") + ")");
+        problems.push_back(file_problem(source_, "axis " + n + " cannot be calibrated against (a " +
+                                                     std::string(to_string(model_)) + " table varies porosity and " +
+                                                     (model_ == Model::dem ? "kt_over_kn" : "kt_over_kn, kn_over_ep, nu_p") +
+                                                     ")"));
     }
     // The porosity: an axis (interpolated) or the table's single value.
     const int pa = g_.axis("porosity");
     if (pa >= 0) {
       const auto& nodes = axes[static_cast<std::size_t>(pa)].nodes;
       if (t_.porosity < nodes.front() || t_.porosity > nodes.back())
-        problems.push_back(source_ + ": /porosity = " + format_number(t_.porosity) + ": outside the table's [" +
-                           format_number(nodes.front()) + ", " + format_number(nodes.back()) + "]");
+        problems.push_back({"/porosity", format_number(t_.porosity),
+                            "outside the table's [" + format_number(nodes.front()) + ", " + format_number(nodes.back()) +
+                                "] (" + source_ + ")"});
       base_[static_cast<std::size_t>(pa)] = t_.porosity;
     } else {
       bool found = false;
@@ -287,15 +289,15 @@ class Problem {
         if (k == "porosity") {
           found = true;
           if (std::abs(v - t_.porosity) > 1e-12)
-            problems.push_back(source_ + ": /porosity = " + format_number(t_.porosity) +
-                               ": the table holds porosity " + format_number(v) + " only");
+            problems.push_back({"/porosity", format_number(t_.porosity),
+                                "the table holds porosity " + format_number(v) + " only (" + source_ + ")"});
         }
       if (!found) {
         // A table without a porosity axis: its family's single porosity.
         for (const auto& [k, v] : g_.table().family)
           if (k == "porosity" && std::abs(std::stod(v) - t_.porosity) > 1e-12)
-            problems.push_back(source_ + ": /porosity = " + format_number(t_.porosity) +
-                               ": the table holds porosity " + v + " only");
+            problems.push_back({"/porosity", format_number(t_.porosity),
+                                "the table holds porosity " + v + " only (" + source_ + ")"});
       }
     }
     // Micro axes: free (box, intersected with bounds) or fixed.
@@ -321,8 +323,8 @@ class Problem {
             if (fk == name) v = std::stod(fv);
         }
         if (k.fixed && *k.fixed != v)
-          problems.push_back(at + " = " + format_number(*k.fixed) + ": outside the table (" + source_ +
-                             " holds " + name + " = " + format_number(v) + " only)");
+          problems.push_back({at, format_number(*k.fixed),
+                              "outside the table (" + source_ + " holds " + name + " = " + format_number(v) + " only)"});
         continue;
       }
       const GridAxis& ax = axes[static_cast<std::size_t>(a)];
@@ -332,16 +334,16 @@ class Problem {
       if (name == "nu_p") nu_axis_ = a;
       if (k.fixed) {
         if (*k.fixed < lo || *k.fixed > hi)
-          problems.push_back(at + " = " + format_number(*k.fixed) + ": outside the table's [" + format_number(lo) +
-                             ", " + format_number(hi) + "] (" + source_ + ")");
+          problems.push_back({at, format_number(*k.fixed),
+                              "outside the table's [" + format_number(lo) + ", " + format_number(hi) + "] (" + source_ + ")"});
         base_[static_cast<std::size_t>(a)] = *k.fixed;
         continue;
       }
       const double blo = k.min ? std::max(lo, *k.min) : lo, bhi = k.max ? std::min(hi, *k.max) : hi;
       if (blo > bhi) {
-        problems.push_back(at + ": bounds [" + format_number(k.min ? *k.min : lo) + ", " +
-                           format_number(k.max ? *k.max : hi) + "] do not meet the table's [" + format_number(lo) +
-                           ", " + format_number(hi) + "] (" + source_ + ")");
+        problems.push_back({at, "[" + format_number(k.min ? *k.min : lo) + ", " + format_number(k.max ? *k.max : hi) + "]",
+                            "bounds do not meet the table's [" + format_number(lo) + ", " + format_number(hi) + "] (" +
+                                source_ + ")"});
         continue;
       }
       if (blo == bhi) {
@@ -354,13 +356,13 @@ class Problem {
       // The DEM table must be the rigid-particle one.
       double v = 0;
       if (g_.axis("kn_over_ep") >= 0 || (fixed_value("kn_over_ep", v) && v != 0))
-        problems.push_back(source_ + ": not a DEM table (kn_over_ep is not 0)");
+        problems.push_back(file_problem(source_, "not a DEM table (kn_over_ep is not 0)"));
     }
     if (kt_axis_ < 0 && problems.empty())
-      problems.push_back(source_ + ": the table has no kt_over_kn axis");
+      problems.push_back(file_problem(source_, "the table has no kt_over_kn axis"));
     if (model_ == Model::ddem && (kn_axis_ < 0 || nu_axis_ < 0) && problems.empty())
-      problems.push_back(source_ + ": a DDEM table needs kn_over_ep and nu_p axes");
-    if (!problems.empty()) throw InputError(problems);
+      problems.push_back(file_problem(source_, "a DDEM table needs kn_over_ep and nu_p axes"));
+    throw_if_any(problems);
   }
 
   const CalibrationTarget& t_;
@@ -382,7 +384,7 @@ class Problem {
 // ---- NLopt (C API: its return codes without exceptions) -------------------------------------
 
 struct ObjectiveData {
-  const Problem* problem;
+  const Inversion* problem;
   bool penalised;
   int evaluations = 0;
   const std::vector<double>* anchor = nullptr;  // masked polish: the full point
@@ -426,7 +428,7 @@ struct StageRun {
   NloptStage stage;
 };
 
-StageRun run_direct(const Problem& p) {
+StageRun run_direct(const Inversion& p) {
   const unsigned n = static_cast<unsigned>(p.dims());
   nlopt_opt opt = nlopt_create(NLOPT_GN_DIRECT_L, n);
   ObjectiveData d{&p, true};
@@ -444,7 +446,7 @@ StageRun run_direct(const Problem& p) {
   return {u, {"GN_DIRECT_L", nlopt_result_word(r), d.evaluations, f}};
 }
 
-StageRun run_cobyla(const Problem& p, const std::vector<double>& start,
+StageRun run_cobyla(const Inversion& p, const std::vector<double>& start,
                     const std::vector<int>* mask = nullptr) {
   std::vector<int> all;
   if (!mask) {
@@ -517,7 +519,7 @@ struct Solved {
 };
 
 // Reachable range of each shape quantity over the free box (from a scan).
-std::vector<ReachableRange> reachable(const Problem& p, const std::vector<std::vector<double>>& scan) {
+std::vector<ReachableRange> reachable(const Inversion& p, const std::vector<std::vector<double>>& scan) {
   std::vector<ReachableRange> out;
   for (std::size_t s = 0; s < p.shapes().size(); ++s) {
     ReachableRange r{p.shapes()[s].name, p.shapes()[s].target, kInf, -kInf};
@@ -531,7 +533,7 @@ std::vector<ReachableRange> reachable(const Problem& p, const std::vector<std::v
   return out;
 }
 
-Solved solve(const Problem& p) {
+Solved solve(const Inversion& p) {
   Solved s;
   s.attempt.model = p.model();
   s.attempt.table = p.source();
@@ -670,7 +672,7 @@ struct Spread {
 };
 
 template <class F>
-Spread spread(Problem& p, const Solved& s, F shift_of) {
+Spread spread(Inversion& p, const Solved& s, F shift_of) {
   const Candidate base = p.candidate(s.u);
   std::vector<int> mask;
   if (s.family) {
@@ -700,7 +702,7 @@ Spread spread(Problem& p, const Solved& s, F shift_of) {
   return out;
 }
 
-Uncertainty propagate(Problem& p, const Solved& s) {
+Uncertainty propagate(Inversion& p, const Solved& s) {
   Uncertainty out;
   if (p.dims() == 0) out.note = "no free parameter: kn from the scale targets alone";
   const Spread table = spread(p, s, [&](int c) {
@@ -739,7 +741,7 @@ std::vector<std::string> porosity_suggestions(const CalibrationTarget& t, const 
     CalibrationTarget t2 = t;
     t2.porosity = n;
     try {
-      const Problem p(t2, g, model, source);
+      const Inversion p(t2, g, model, source);
       if (p.dims() == 0) continue;
       const auto r = reachable(p, scan_points(p.dims(), scan_size(p.dims())));
       if (!r.empty() && t.nu->value >= r[0].min - t.nu->tolerance &&
@@ -785,11 +787,11 @@ Prediction predict(const GridInterpolator& g, const MicroParameters& micro, doub
     x[a] = n == "porosity" ? porosity : n == "kt_over_kn" ? micro.kt_over_kn
            : n == "kn_over_ep"                             ? micro.kn_over_ep
            : n == "nu_p"                                   ? micro.nu_p
-                                                           : throw InputError("predict: axis " + n);
+                                                           : throw std::logic_error("predict: axis " + n);
   }
   auto col = [&](const char* name) {
     const int c = g.table().column(name);
-    if (c < 0) throw InputError(std::string("table has no column ") + name);
+    if (c < 0) throw InputError(Problem{"", "", std::string("the table has no column ") + name});
     return g.value(c, x);
   };
   Prediction p;
@@ -806,11 +808,7 @@ Prediction predict(const GridInterpolator& g, const MicroParameters& micro, doub
 CalibrationResult calibrate(const CalibrationTarget& target, const CalibrationTables& tables) {
   {
     const auto problems = check_target(target);
-    if (!problems.empty()) {
-      std::vector<std::string> lines;
-      for (const auto& l : problems) lines.push_back(target.name + ": " + l);
-      throw InputError(lines);
-    }
+    if (!problems.empty()) throw InputError(problems).in_file(target.name);
   }
   // Which models to try, in order.
   const bool ddem_only = !target.ep.free() || !target.nu_p.free() ||
@@ -823,38 +821,38 @@ CalibrationResult calibrate(const CalibrationTarget& target, const CalibrationTa
     if (!ddem_only && tables.dem) models.push_back(Model::dem);
     if (tables.ddem) models.push_back(Model::ddem);
   }
-  std::vector<std::string> missing;
+  std::vector<Problem> missing;
   for (const Model m : models)
     if ((m == Model::dem && !tables.dem) || (m == Model::ddem && !tables.ddem))
-      missing.push_back(target.name + ": /model = " + std::string(to_string(m)) + ": no " +
-                        std::string(to_string(m)) + " table was given or found");
-  if (models.empty())
-    missing.push_back(target.name + ": no table for any model that could reach the target");
-  if (!missing.empty()) throw InputError(missing);
+      missing.push_back({"/model", std::string(to_string(m)),
+                         "no " + std::string(to_string(m)) + " table was given or found", target.name});
+  if (models.empty()) missing.push_back(file_problem(target.name, "no table for any model that could reach the target"));
+  throw_if_any(missing);
 
   CalibrationResult res;
   res.porosity = target.porosity;
   res.rho = target.rho();
   res.rho_p = target.rho_p();
-  // Construct every problem first, so that input problems of all tables are reported together.
-  std::vector<Problem> problems;
+  // Construct every inversion first, so that input problems of all tables are reported together.
+  std::vector<Inversion> inversions;
   {
-    std::vector<std::string> lines;
+    std::vector<Problem> found;
     for (const Model m : models) {
       const GridInterpolator& g = m == Model::dem ? *tables.dem : *tables.ddem;
       const std::string& src = m == Model::dem ? tables.dem_source : tables.ddem_source;
       try {
-        problems.emplace_back(target, g, m, src);
+        inversions.emplace_back(target, g, m, src);
       } catch (const InputError& e) {
-        for (const auto& l : e.problems()) lines.push_back(target.name + ": " + l);
+        const InputError located = e.in_file(target.name);
+        found.insert(found.end(), located.problems().begin(), located.problems().end());
       }
     }
-    if (!lines.empty()) throw InputError(lines);
+    throw_if_any(found);
   }
   std::optional<Solved> chosen;
   std::size_t chosen_k = 0;
-  for (std::size_t k = 0; k < problems.size(); ++k) {
-    Solved s = solve(problems[k]);
+  for (std::size_t k = 0; k < inversions.size(); ++k) {
+    Solved s = solve(inversions[k]);
     res.attempts.push_back(s.attempt);
     if (s.attempt.feasible) {
       chosen = std::move(s);
@@ -866,7 +864,7 @@ CalibrationResult calibrate(const CalibrationTarget& target, const CalibrationTa
       chosen_k = k;
     }
   }
-  Problem& p = problems[chosen_k];
+  Inversion& p = inversions[chosen_k];
   const Solved& s = *chosen;
   res.feasible = s.attempt.feasible;
   res.model = p.model();

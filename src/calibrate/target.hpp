@@ -14,6 +14,7 @@
 #include <string_view>
 #include <vector>
 
+#include "core/error.hpp"
 #include "physics/material.hpp"
 
 namespace ddem {
@@ -83,9 +84,9 @@ struct CalibrationTarget {
   double rho_p() const;  ///< particle density rho_p = rho / (1 - n)
 };
 
-/// The target's problems a schema cannot state (one line each, "/pointer = value: rule"):
+/// The target's problems a schema cannot state (at the target file's pointers):
 /// nu >= 0.5 (plane strain) or >= 1 (plane stress), no scale (E, c_l or c_s), no density, a
 /// known value both fixed and bounded, min > max, c_s >= c_l. Empty when valid.
-std::vector<std::string> check_target(const CalibrationTarget& t);
+std::vector<Problem> check_target(const CalibrationTarget& t);
 
 }  // namespace ddem

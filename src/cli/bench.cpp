@@ -254,7 +254,7 @@ void print_judged(const nlohmann::json& rows, const nlohmann::json& derived) {
 
 int bench(const BenchArgs& a) {
   if (!(a.seconds > 0) || a.seconds > 3600)
-    throw InputError("--seconds = " + format_number(a.seconds) + ": must be in (0, 3600]");
+    throw InputError(Problem{"--seconds", format_number(a.seconds), "must be in (0, 3600]"});
   if (!a.out.empty()) check_output_file(a.out);
   const std::string load_start = load_average();
   std::printf("load average at start: %s\n", load_start.c_str());

@@ -54,7 +54,7 @@ std::string fmt(const char* f, double v) {
 void claim_folder(const std::string& dir, bool create) {
   std::error_code ec;
   if (fs::exists(dir, ec)) {
-    if (!fs::is_directory(dir, ec)) throw InputError(dir + ": exists and is not a folder; give -o a new folder");
+    if (!fs::is_directory(dir, ec)) throw InputError(file_problem(dir, "exists and is not a folder; give -o a new folder"));
     const std::string marker = dir + "/target.json";
     bool ours = false;
     if (fs::exists(marker, ec)) {
@@ -64,15 +64,14 @@ void claim_folder(const std::string& dir, bool create) {
       }
     }
     if (!ours)
-      throw InputError(dir + ": exists and is not an output folder of ddem calibrate (no target.json of "
-                       "it); give -o a new folder (ddem never writes into a folder it did not make)");
+      throw InputError(file_problem(dir, "exists and is not an output folder of ddem calibrate (no target.json of it); give -o a new folder (ddem never writes into a folder it did not make)"));
     return;
   }
   const fs::path parent = fs::path(dir).parent_path();
   if (!parent.empty() && !fs::is_directory(parent, ec))
-    throw InputError(dir + ": its parent folder " + parent.string() + " does not exist");
+    throw InputError(file_problem(dir, std::string("its parent folder ") + parent.string() + " does not exist"));
   if (create && !fs::create_directory(dir, ec))
-    throw InputError(dir + ": cannot create the folder: " + ec.message());
+    throw InputError(file_problem(dir, std::string("cannot create the folder: ") + ec.message()));
 }
 
 // The study file text of a typed StudySpec built by missing_points_study (elastic, random cell).
@@ -130,7 +129,7 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
   const auto t_all = Clock::now();
   const TargetInput in = read_target(args.target);
   const CalibrationTarget& t = in.target;
-  if (args.out.empty()) throw InputError(program + ": give -o DIR (the output folder)");
+  if (args.out.empty()) throw InputError(file_problem(program, "give -o DIR (the output folder)"));
   claim_folder(args.out, false);  // refused early; created only when something is written
   const std::string command = program + " " + args.target + " -o " + args.out +
                               (args.tables.empty() ? "" : " --tables " + args.tables) +
@@ -160,8 +159,7 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
     std::error_code ec;
     if (!fs::exists(path, ec)) {
       if ((is_dem && t.model == ModelChoice::dem) || (!is_dem && t.model == ModelChoice::ddem))
-        throw InputError(path + ": no such table (model " + std::string(to_string(t.model)) +
-                         " needs it; give --tables DIR)");
+        throw InputError(file_problem(path, std::string("no such table (model ") + std::string(to_string(t.model)) + " needs it; give --tables DIR)"));
       notes.push_back("no " + name + ".json in " + dir + ": that model is not tried");
       return;
     }
@@ -185,8 +183,7 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
         const Sample sample = read_sample_json(t.sample_file);
         const double n = compute_stats(sample).porosity;
         if (std::abs(n - t.porosity) > 1e-3)
-          throw InputError(in.path + ": /porosity = " + format_number(t.porosity) + ": the sample file " +
-                           t.sample_file + " has porosity " + format_number(n));
+          throw InputError(Problem{"/porosity", format_number(t.porosity), "the sample file " + t.sample_file + " has porosity " + format_number(n), in.path});
         doc["sample"] = {{"file", t.sample_file}};
         doc["experiment"] = sample.box.periodic_x && sample.box.periodic_y ? "elastic" : "strip";
         doc["axes"].erase("porosity");
@@ -204,7 +201,7 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
                                 "give its table with --tables";
         if ((is_dem && t.model == ModelChoice::dem) || (!is_dem && t.model == ModelChoice::ddem) ||
             (!is_dem && !want_dem))
-          throw InputError(in.path + ": " + msg);
+          throw InputError(file_problem(in.path, msg));
         notes.push_back(name + ": " + msg + "; that model is not tried");
         return;
       }
@@ -241,8 +238,7 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
     if (dem.grid && ddem.grid) {
       const PackingFamily a = packing_family(dem.table), b = packing_family(ddem.table);
       if (a.rmin != b.rmin || a.rmax != b.rmax || a.bond_tolerance_rmin != b.bond_tolerance_rmin)
-        throw InputError(dem.source + " and " + ddem.source +
-                         ": tables of different packing families (radii or bond tolerance differ)");
+        throw InputError(file_problem(dem.source + " and " + ddem.source, "tables of different packing families (radii or bond tolerance differ)"));
     }
     CalibrationTables tabs;
     tabs.dem = dem.grid.get();

@@ -12,7 +12,7 @@ int run_command(const std::function<int()>& command) {
   try {
     return command();
   } catch (const InputError& e) {
-    for (const auto& line : e.problems()) std::cerr << line << "\n";
+    for (const auto& line : e.lines()) std::cerr << line << "\n";
     return kExitInput;
   } catch (const std::filesystem::filesystem_error& e) {
     // The environment (a path that cannot be read, created or written): input, with the OS reason.

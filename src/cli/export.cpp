@@ -23,12 +23,6 @@ namespace ddem::cli {
 namespace fs = std::filesystem;
 namespace {
 
-std::vector<std::string> prefixed(const std::string& file, const InputError& e) {
-  std::vector<std::string> lines;
-  for (const auto& p : e.problems()) lines.push_back(file + ": " + p);
-  return lines;
-}
-
 /// The scene and, for a wave test, its plan: the prepared scene whose probes are the receivers.
 struct Planned {
   SceneInput in;
@@ -46,7 +40,7 @@ Planned plan(const std::string& scene) {
     else
       p.plain.emplace(std::move(prepared));
   } catch (const InputError& e) {
-    throw InputError(prefixed(scene, e));
+    throw e.in_file(scene);
   }
   return p;
 }
@@ -57,8 +51,8 @@ std::string scene_of(const std::string& input) {
   if (!j.is_object() || !j.contains("ddem_calibration")) return input;
   const fs::path scene = fs::path(input).parent_path() / "scene.json";
   if (!fs::is_regular_file(scene))
-    throw InputError(input + ": a calibrated.json, but its scene " + scene.string() +
-                     " (written by ddem calibrate beside it) is missing");
+    throw InputError(file_problem(input, std::string("a calibrated.json, but its scene ") + scene.string() +
+                     " (written by ddem calibrate beside it) is missing"));
   return scene.string();
 }
 
@@ -94,12 +88,10 @@ int export_lammps(const ExportArgs& args) {
   Planned p = plan(scene);
   const double prepare_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::vector<std::string> problems;
   const LammpsTangential tangential =
       args.tangential == "granular" ? LammpsTangential::granular : LammpsTangential::refuse;
-  for (const auto& line : lammps_export_problems(p.prepared(), tangential))
-    problems.push_back(scene + ": " + line);
-  if (!problems.empty()) throw InputError(problems);
+  const auto problems = lammps_export_problems(p.prepared(), tangential);
+  if (!problems.empty()) throw InputError(problems).in_file(scene);
   std::vector<std::string> inputs = p.in.input_files;
   if (scene != args.input) inputs.push_back(args.input);
   OutputDir out(args.out, inputs);
@@ -167,22 +159,22 @@ int wave_compare(const WaveCompareArgs& args) {
   const std::string manifest_path = (dir / kLammpsManifest).string();
   const nlohmann::json m = read_json_file(manifest_path);
   if (!m.is_object() || !m.contains("ddem_lammps_export") || !m.contains("scene"))
-    throw InputError(manifest_path + ": not a ddem LAMMPS export (ddem export lammps writes it)");
+    throw InputError(file_problem(manifest_path, "not a ddem LAMMPS export (ddem export lammps writes it)"));
   // The scene relative to the folder, else as given to the export (a folder moved alone).
   std::string scene = (dir / m["scene"].get<std::string>()).lexically_normal().string();
   if (!fs::is_regular_file(scene) && m.contains("scene_as_given"))
     scene = m["scene_as_given"].get<std::string>();
   if (!m.value("wave", false))
-    throw InputError(scene + ": /wave: missing; wave-compare needs an exported wave scene");
+    throw InputError(Problem{"/wave", "", "missing; wave-compare needs an exported wave scene", scene});
   if (file_fingerprint(scene)["sha256"] != m["scene_sha256"])
-    throw InputError(scene + ": changed since the export (SHA-256 differs from " + manifest_path +
-                     "); export again");
+    throw InputError(file_problem(scene, std::string("changed since the export (SHA-256 differs from ") + manifest_path +
+                     "); export again"));
   Planned p = plan(scene);
   WavePlan& wp = *p.wave;
   const PreparedScene& pr = wp.prepared;
   if (m["probes"].get<std::vector<std::int32_t>>() != pr.probe_particles ||
       m["steps"].get<std::int64_t>() != pr.steps || m["dt"].get<double>() != pr.dt)
-    throw InputError(manifest_path + ": receivers, dt or steps differ from the scene's plan; export again");
+    throw InputError(file_problem(manifest_path, "receivers, dt or steps differ from the scene's plan; export again"));
   const std::string dump = args.dump.empty() ? (dir / kLammpsDump).string() : args.dump;
   std::vector<std::string> inputs = p.in.input_files;
   inputs.push_back(manifest_path);
@@ -193,7 +185,7 @@ int wave_compare(const WaveCompareArgs& args) {
     out.emplace(args.out, inputs);
   } else {
     if (!is_ddem_folder(args.dir))
-      throw InputError(args.dir + ": not a folder ddem wrote; give -o OUT");
+      throw InputError(file_problem(args.dir, "not a folder ddem wrote; give -o OUT"));
     check_output_file((dir / json_name).string(), inputs);
     check_output_file((dir / csv_name).string(), inputs);
   }
@@ -217,8 +209,8 @@ int wave_compare(const WaveCompareArgs& args) {
   const ProbeHistory& hl = lw.run.probes;
   const ProbeHistory& hd = dw.run.probes;
   if (hl.time.size() != hd.time.size())
-    throw InputError(dump + ": " + std::to_string(hl.time.size()) + " samples, ddem's run has " +
-                     std::to_string(hd.time.size()) + "; not this export's run");
+    throw InputError(file_problem(dump, std::to_string(hl.time.size()) + " samples, ddem's run has " +
+                     std::to_string(hd.time.size()) + "; not this export's run"));
   double max_diff = 0, max_u = 0;
   for (std::size_t t = 0; t < hd.time.size(); ++t)
     for (std::size_t k = 0; k < hd.particles.size(); ++k)

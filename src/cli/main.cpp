@@ -54,7 +54,7 @@ int dispatch(int argc, char** argv) {
     if (study->parsed()) {
       const bool merge = study->got_subcommand("merge");
       if (!merge && (study_args.study.empty() || study_args.out.empty()))
-        throw ddem::InputError("ddem study: give STUDY.json and -o DIR (or: ddem study merge DIR... -o DIR)");
+        throw ddem::InputError(ddem::Problem{"", "", "ddem study: give STUDY.json and -o DIR (or: ddem study merge DIR... -o DIR)"});
       return ddem::cli::study(study_args, merge);
     }
     if (table->parsed()) return ddem::cli::table_query(table_args);

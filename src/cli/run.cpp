@@ -69,12 +69,10 @@ int run(const RunArgs& args) {
     try {
       return prepare_scene(std::move(in.scene));
     } catch (const InputError& e) {
-      std::vector<std::string> lines;
-      for (const auto& p : e.problems()) lines.push_back(args.scene + ": " + p);
-      throw InputError(lines);
+      throw e.in_file(args.scene);
     }
   }();
-  for (const auto& w : prepared.warnings) std::cerr << args.scene << ": warning: " << w << "\n";
+  for (const auto& w : prepared.warnings) std::cerr << args.scene << ": warning: " << w.line() << "\n";
   if (args.check) {
     std::cout << args.scene << ": valid; " << prepared.system->n_particles() << " particles, "
               << prepared.system->n_bonds() << " bonds, dt " << prepared.dt << " s (dt_cr "
@@ -87,9 +85,7 @@ int run(const RunArgs& args) {
     try {
       wave = run_wave(WaveTest{prepared.scene, *in.wave}, &writer);
     } catch (const InputError& e) {
-      std::vector<std::string> lines;
-      for (const auto& p : e.problems()) lines.push_back(args.scene + ": " + p);
-      throw InputError(lines);
+      throw e.in_file(args.scene);
     }
   }
   const SceneResult result = wave ? wave->run : run_scene(prepared, &writer);

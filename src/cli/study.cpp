@@ -24,7 +24,7 @@ void parse_shard(const std::string& text, RunnerOptions& o) {
     o.shard = k;
     o.shards = n;
   } catch (const std::exception&) {
-    throw InputError("--shard = " + text + ": must be K/N with 0 <= K < N <= 100000");
+    throw InputError(Problem{"--shard", text, "must be K/N with 0 <= K < N <= 100000"});
   }
 }
 
@@ -62,7 +62,7 @@ int study(const StudyArgs& args, bool merge) {
   o.retry_failed = args.retry_failed;
   o.fresh = args.fresh;
   o.extend = args.extend;
-  if (o.fresh && o.extend) throw InputError("ddem study: give --fresh or --extend, not both");
+  if (o.fresh && o.extend) throw InputError(Problem{"", "", "ddem study: give --fresh or --extend, not both"});
   o.quiet = args.quiet;
   o.command = "ddem study " + args.study + " -o " + args.out +
               (args.shard.empty() ? "" : " --shard " + args.shard);

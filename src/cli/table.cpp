@@ -6,6 +6,7 @@
 
 #include "cli/commands.hpp"
 #include "core/error.hpp"
+#include "core/format.hpp"
 #include "io/study_json.hpp"
 
 namespace ddem::cli {
@@ -13,7 +14,7 @@ namespace ddem::cli {
 int table_query(const TableArgs& args) {
   const Table t = read_table(args.table);
   const GridInterpolator grid(t);
-  std::vector<std::string> problems;
+  std::vector<Problem> problems;
   std::vector<double> x(grid.axes().size(), NAN);
   for (const auto& [name, value] : args.at) {
     const int a = grid.axis(name);
@@ -26,25 +27,21 @@ int table_query(const TableArgs& args) {
       if (fname == name) {
         fixed = true;
         if (value != fvalue)
-          problems.push_back(args.table + ": " + name + " has the single value " +
-                             std::to_string(fvalue) + " in this table; asked for " +
-                             std::to_string(value));
+          problems.push_back(file_problem(args.table, name + " has the single value " + format_number(fvalue) + " in this table; asked for " + format_number(value)));
       }
-    if (!fixed) problems.push_back(args.table + ": " + name + " is not an axis of this table");
+    if (!fixed) problems.push_back(file_problem(args.table, name + " is not an axis of this table"));
   }
   for (std::size_t a = 0; a < x.size(); ++a)
     if (std::isnan(x[a]))
-      problems.push_back(args.table + ": give --" + grid.axes()[a].name + " (the table covers [" +
-                         std::to_string(grid.axes()[a].nodes.front()) + ", " +
-                         std::to_string(grid.axes()[a].nodes.back()) + "])");
-  if (!problems.empty()) throw InputError(problems);
+      problems.push_back(file_problem(args.table, std::string("give --") + grid.axes()[a].name + " (the table covers [" + format_number(grid.axes()[a].nodes.front()) + ", " + format_number(grid.axes()[a].nodes.back()) + "])"));
+  throw_if_any(problems);
   std::vector<int> columns;
   for (const auto& name : args.columns) {
     const int c = t.column(name);
-    if (c < 0) problems.push_back(args.table + ": no column " + name);
+    if (c < 0) problems.push_back(file_problem(args.table, std::string("no column ") + name));
     columns.push_back(c);
   }
-  if (!problems.empty()) throw InputError(problems);
+  throw_if_any(problems);
   if (columns.empty())
     for (std::size_t c = 0; c < t.columns.size(); ++c) columns.push_back(static_cast<int>(c));
   std::printf("%-32s %14s %12s %12s %12s\n", "column", "value", "interp_err", "sd", "se");
@@ -53,7 +50,7 @@ int table_query(const TableArgs& args) {
     try {
       v = grid.at(c, x);
     } catch (const InputError& e) {
-      throw InputError(args.table + ": " + e.problems().front());
+      throw e.in_file(args.table);
     }
     std::printf("%-32s %14.8g %12.3g %12.3g %12.3g\n", t.columns[static_cast<std::size_t>(c)].name.c_str(),
                 v.value, v.loo_error, v.sd, v.se);

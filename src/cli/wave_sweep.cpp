@@ -14,7 +14,7 @@ namespace ddem::cli {
 
 int wave_sweep(const WaveSweepArgs& args) {
   const SceneInput in = read_scene(args.scene);
-  if (!in.wave) throw InputError(args.scene + ": /wave: missing; wave-sweep needs a wave scene");
+  if (!in.wave) throw InputError(Problem{"/wave", "", "missing; wave-sweep needs a wave scene", args.scene});
   check_output_file(args.out, in.input_files);
   std::ostringstream csv;
   csv.precision(10);
@@ -30,9 +30,7 @@ int wave_sweep(const WaveSweepArgs& args) {
     try {
       w = run_wave(t);
     } catch (const InputError& e) {
-      std::vector<std::string> lines;
-      for (const auto& p : e.problems()) lines.push_back(args.scene + ": " + p);
-      throw InputError(lines);
+      throw e.in_file(args.scene);
     }
     const WavePrediction& p = w.prediction;
     for (const WaveEstimate& e : w.estimates)

@@ -31,7 +31,7 @@ std::string find_dir(const char* env_name, const char* share, const char* source
   std::vector<std::string> tried;
   if (const char* env = std::getenv(env_name); env && *env) {
     if (is_dir(env)) return env;
-    throw InputError(std::string(env_name) + " = " + env + ": not a folder");
+    throw InputError(Problem{env_name, env, "not a folder"});
   }
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
@@ -44,8 +44,7 @@ std::string find_dir(const char* env_name, const char* share, const char* source
   tried.push_back(source);
   std::string where;
   for (const auto& t : tried) where += (where.empty() ? "" : ", ") + t;
-  throw InputError(std::string("ddem's ") + share + " folder was not found (tried " + where +
-                   "); " + hint);
+  throw InputError(Problem{"", "", std::string("ddem's ") + share + " folder was not found (tried " + where + "); " + hint});
 }
 
 }  // namespace

@@ -45,13 +45,7 @@ ElasticModuli from_columns(const Stress2 col[3]) {
 // i.e. e = T E with T = -(A_tot I + S_p K_ee)^-1 S_p K_eE (S_p K_ee has eigenvalues >= 0, so the
 // matrix is invertible), and the stress dU/dE / A = (K_EE + K_Ee T) E / A.
 ElasticModuli kinematic_estimate_ddem(const Sample& sample, const Material& material) {
-  std::vector<std::string> problems;
-  if (!(material.ep > 0))
-    problems.push_back("kinematic_estimate: ddem particle modulus ep must be > 0");
-  if (!(material.nu_p >= 0 && material.nu_p <= 0.5))
-    problems.push_back("kinematic_estimate: ddem nu_p = " + format_number(material.nu_p) +
-                       ": must be in [0, 0.5]");
-  if (!problems.empty()) throw InputError(problems);
+  throw_if_any(material_problems(material, false));
   const System sys(sample, material);  // stiffnesses times thickness, S_p, particle areas
   using M3 = Eigen::Matrix3d;
   M3 kee_e = M3::Zero(), ke_big = M3::Zero(), kee = M3::Zero();
@@ -161,9 +155,7 @@ ElasticConstants elastic_constants(const Sample& sample, const Material& materia
                                    const ElasticConstantsOptions& options) {
   const auto t0 = Clock::now();
   if (!(sample.box.periodic_x && sample.box.periodic_y))
-    throw InputError(
-        "elastic_constants: the sample must be periodic in x and y (static periodic "
-        "homogenisation); for a strip use strip_moduli");
+    throw InputError(Problem{"sample", "", "must be periodic in x and y (static periodic homogenisation); for a strip use strip_moduli"});
   ElasticConstants out;
   const StaticSolver solver(sample, material, StaticBoundary{}, options.solver);
   const auto t1 = Clock::now();
@@ -199,11 +191,11 @@ ElasticConstants elastic_constants(const Sample& sample, const Material& materia
 StripModuli strip_moduli(const Sample& sample, const Material& material,
                          const StripOptions& options) {
   const auto t0 = Clock::now();
-  std::vector<std::string> problems;
-  if (sample.box.periodic_x) problems.push_back("strip_moduli: the sample must be walled in x");
-  if (!sample.box.periodic_y) problems.push_back("strip_moduli: the sample must be periodic in y");
-  if (sample.size() == 0) problems.push_back("strip_moduli: the sample has no particles");
-  if (!problems.empty()) throw InputError(problems);
+  std::vector<Problem> problems;
+  if (sample.box.periodic_x) problems.push_back({"sample", "", "must be walled in x (strip moduli)"});
+  if (!sample.box.periodic_y) problems.push_back({"sample", "", "must be periodic in y (strip moduli)"});
+  if (sample.size() == 0) problems.push_back({"sample", "", "has no particles"});
+  throw_if_any(problems);
 
   StripModuli out;
   double width = options.layer_width;
@@ -213,8 +205,7 @@ StripModuli strip_moduli(const Sample& sample, const Material& material,
   for (std::size_t p = 0; p < sample.size(); ++p) {
     const bool left = sample.x[p] < xmin + width, right = sample.x[p] > xmax - width;
     if (left && right) {
-      throw InputError("strip_moduli: layer_width = " + format_number(width) +
-                       " m: the end layers overlap (strip too short)");
+      throw InputError(Problem{"layer_width", format_number(width) + " m", "the end layers overlap (strip too short)"});
     }
     if (left) out.left.push_back(static_cast<std::int32_t>(p));
     if (right) out.right.push_back(static_cast<std::int32_t>(p));

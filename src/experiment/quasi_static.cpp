@@ -24,38 +24,23 @@ constexpr std::int64_t kCheckEvery = 20;
 // the static and quasi-static paths must agree to.
 constexpr double kLateralRel = 1e-4;
 
-void check_options(const QuasiStaticOptions& o, std::vector<std::string>& problems) {
-  auto rule = [&](bool ok, const std::string& what) {
-    if (!ok) problems.push_back("quasi_static options: " + what);
+void check_options(const QuasiStaticOptions& o, std::vector<Problem>& problems) {
+  auto rule = [&](bool ok, const char* name, const std::string& value, const char* what) {
+    if (!ok) problems.push_back({std::string("options/") + name, value, what});
   };
-  rule(o.axis == 0 || o.axis == 1, "axis = " + std::to_string(o.axis) + ": must be 0 (x) or 1 (y)");
-  rule(o.strain > 0 && o.strain < 0.1, "strain = " + format_number(o.strain) + ": must be in (0, 0.1)");
-  rule(o.increments >= 1, "increments = " + std::to_string(o.increments) + ": must be >= 1");
-  rule(o.local_damping > 0 && o.local_damping < 1,
-       "local_damping = " + format_number(o.local_damping) + ": must be in (0, 1)");
-  rule(o.safety > 0 && o.safety <= 1, "safety = " + format_number(o.safety) + ": must be in (0, 1]");
-  rule(o.ramp_crossings > 0, "ramp_crossings = " + format_number(o.ramp_crossings) + ": must be > 0");
-  rule(o.tolerance > 0 && o.tolerance < 1,
-       "tolerance = " + format_number(o.tolerance) + ": must be in (0, 1)");
-  rule(o.max_steps > 0, "max_steps must be > 0");
-  rule(o.servo_gain > 0 && o.servo_gain <= 1,
-       "servo_gain = " + format_number(o.servo_gain) + ": must be in (0, 1]");
-  rule(o.servo_every >= 1, "servo_every must be >= 1");
-  rule(o.side_fraction > 0 && o.side_fraction <= 1,
-       "side_fraction = " + format_number(o.side_fraction) + ": must be in (0, 1]");
-}
-
-void check_material(const Material& m, std::vector<std::string>& problems) {
-  if (!(m.kn > 0)) problems.push_back("material: kn must be > 0");
-  if (!(m.kt >= 0)) problems.push_back("material: kt must be >= 0");
-  if (!(m.rho_p > 0)) problems.push_back("material: rho_p must be > 0");
-  if (!(m.thickness > 0)) problems.push_back("material: thickness must be > 0");
-  if (m.model == Model::ddem) {
-    if (!(m.ep > 0)) problems.push_back("material: ddem particle modulus ep must be > 0");
-    if (!(m.nu_p >= 0 && m.nu_p <= 0.5))
-      problems.push_back("material: ddem nu_p = " + std::to_string(m.nu_p) +
-                         ": must be in [0, 0.5]");
-  }
+  rule(o.axis == 0 || o.axis == 1, "axis", std::to_string(o.axis), "must be 0 (x) or 1 (y)");
+  rule(o.strain > 0 && o.strain < 0.1, "strain", format_number(o.strain), "must be in (0, 0.1)");
+  rule(o.increments >= 1, "increments", std::to_string(o.increments), "must be >= 1");
+  rule(o.local_damping > 0 && o.local_damping < 1, "local_damping", format_number(o.local_damping),
+       "must be in (0, 1)");
+  rule(o.safety > 0 && o.safety <= 1, "safety", format_number(o.safety), "must be in (0, 1]");
+  rule(o.ramp_crossings > 0, "ramp_crossings", format_number(o.ramp_crossings), "must be > 0");
+  rule(o.tolerance > 0 && o.tolerance < 1, "tolerance", format_number(o.tolerance), "must be in (0, 1)");
+  rule(o.max_steps > 0, "max_steps", std::to_string(o.max_steps), "must be > 0");
+  rule(o.servo_gain > 0 && o.servo_gain <= 1, "servo_gain", format_number(o.servo_gain), "must be in (0, 1]");
+  rule(o.servo_every >= 1, "servo_every", std::to_string(o.servo_every), "must be >= 1");
+  rule(o.side_fraction > 0 && o.side_fraction <= 1, "side_fraction", format_number(o.side_fraction),
+       "must be in (0, 1]");
 }
 
 // Mean |unbalanced force| of the free particles (moments as forces at the rim, M / r) over the
@@ -164,12 +149,12 @@ double wave_crossing_steps(double length, const Material& m, double dt) {
 QuasiStaticResult quasi_static_periodic(const Sample& sample, const Material& material,
                                         const QuasiStaticOptions& o) {
   const auto t0 = Clock::now();
-  std::vector<std::string> problems;
+  std::vector<Problem> problems;
   check_options(o, problems);
-  check_material(material, problems);
+  for (Problem& p : material_problems(material, true)) problems.push_back(std::move(p));
   if (!(sample.box.periodic_x && sample.box.periodic_y))
-    problems.push_back("quasi_static_periodic: the sample must be periodic in x and y");
-  if (!problems.empty()) throw InputError(problems);
+    problems.push_back({"sample", "", "must be periodic in x and y (quasi-static periodic cell)"});
+  throw_if_any(problems);
 
   Sample free_sample = sample;
   free_sample.fixed.clear();  // the periodic cell has no held particles
@@ -242,14 +227,14 @@ QuasiStaticResult quasi_static_periodic(const Sample& sample, const Material& ma
 QuasiStaticResult quasi_static_platens(const Sample& sample, const Material& material,
                                        const QuasiStaticOptions& o) {
   const auto t0 = Clock::now();
-  std::vector<std::string> problems;
+  std::vector<Problem> problems;
   check_options(o, problems);
-  check_material(material, problems);
+  for (Problem& p : material_problems(material, true)) problems.push_back(std::move(p));
   if (sample.box.periodic_x || sample.box.periodic_y)
-    problems.push_back("quasi_static_platens: the sample must be walled in x and y");
-  if (o.axis != 1) problems.push_back("quasi_static_platens: the loading axis is y (axis = 1)");
-  if (sample.size() == 0) problems.push_back("quasi_static_platens: the sample has no particles");
-  if (!problems.empty()) throw InputError(problems);
+    problems.push_back({"sample", "", "must be walled in x and y (quasi-static platens)"});
+  if (o.axis != 1) problems.push_back({"axis", std::to_string(o.axis), "the loading axis of platens is y (axis = 1)"});
+  if (sample.size() == 0) problems.push_back({"sample", "", "has no particles"});
+  throw_if_any(problems);
 
   double width = o.layer_width;
   if (!(width > 0)) width = 1.5 * *std::max_element(sample.r.begin(), sample.r.end());
@@ -271,8 +256,7 @@ QuasiStaticResult quasi_static_platens(const Sample& sample, const Material& mat
     }
   }
   if (bottom.empty() || top.empty() || left.empty() || right.empty() || ymax - ymin <= 2 * width)
-    throw InputError("quasi_static_platens: layer_width = " + std::to_string(width) +
-                     " m leaves no separate platen and edge layers in this sample");
+    throw InputError(Problem{"layer_width", format_number(width) + " m", "leaves no separate platen and edge layers in this sample"});
 
   Sample held = sample;
   held.fixed = bottom;

@@ -49,14 +49,11 @@ double VelocityPulse::at(double t) const {
 
 void require_stable_step(const CriticalStep& critical, const Material& material) {
   if (critical.stable_step_exists) return;
-  throw InputError("/material/strain_scheme = \"" + std::string(to_string(material.strain_scheme)) +
-                   "\": unstable at every time step on this sample (kn/Ep = " +
-                   format_number(material.kn / material.ep) +
-                   " is above the scheme's limit); use equilibrated, block_jacobi or relaxed");
+  throw InputError(Problem{"/material/strain_scheme", std::string("\"") + std::string(to_string(material.strain_scheme)) + "\"", std::string("unstable at every time step on this sample (kn/Ep = ") + format_number(material.kn / material.ep) + " is above the scheme's limit); use equilibrated, block_jacobi or relaxed"});
 }
 
 void check_initial_strain(const System& s, const Material& material,
-                          std::vector<std::string>& warnings) {
+                          std::vector<Problem>& warnings) {
   if (material.kinematics != Kinematics::finite) return;  // small strain: linear at any amplitude
   double worst = 0;
   std::size_t worst_b = 0;
@@ -70,20 +67,22 @@ void check_initial_strain(const System& s, const Material& material,
     }
   }
   if (worst <= kInitialStrainWarning) return;
-  const std::string what = "/initial: the initial fields strain bond " + std::to_string(worst_b) +
-                           " (particles " + std::to_string(s.bi[worst_b]) + " and " +
-                           std::to_string(s.bj[worst_b]) + ") by " + format_number(worst);
+  const std::string what = "the initial fields strain bond " + std::to_string(worst_b) + " (particles " +
+                           std::to_string(s.bi[worst_b]) + " and " + std::to_string(s.bj[worst_b]) + ") by " +
+                           format_number(worst);
   if (!(worst <= kInitialStrainLimit))
-    throw InputError(what + ": more than " + format_number(kInitialStrainLimit) +
-                     ", beyond any elastic regime of a bonded contact (discs pass through each "
-                     "other or tear apart); reduce the amplitude");
-  warnings.push_back(what + ", more than " + format_number(kInitialStrainWarning) +
-                     ": with finite kinematics the response is geometrically nonlinear, not the "
-                     "linear elasticity that the tables and wave predictions assume");
+    throw InputError(Problem{"/initial", "",
+                             what + ": more than " + format_number(kInitialStrainLimit) +
+                                 ", beyond any elastic regime of a bonded contact (discs pass through each "
+                                 "other or tear apart); reduce the amplitude"});
+  warnings.push_back({"/initial", "",
+                      what + ", more than " + format_number(kInitialStrainWarning) +
+                          ": with finite kinematics the response is geometrically nonlinear, not the "
+                          "linear elasticity that the tables and wave predictions assume"});
 }
 
 PreparedScene prepare_scene(Scene scene) {
-  std::vector<std::string> problems;
+  std::vector<Problem> problems;
   Sample& sample = scene.sample;
   std::vector<std::int32_t> driven;
   // An edge along a periodic axis does not exist: fixing or driving "the left edge" of a sample
@@ -91,8 +90,7 @@ PreparedScene prepare_scene(Scene scene) {
   auto no_edge = [&](Edge e, const std::string& where) {
     const bool along_x = e == Edge::left || e == Edge::right;
     if (along_x ? sample.box.periodic_x : sample.box.periodic_y)
-      problems.push_back(where + " = \"" + std::string(edge_name(e)) + "\": the sample is periodic in " +
-                         (along_x ? "x" : "y") + ", so it has no " + std::string(edge_name(e)) + " edge");
+      problems.push_back({where, std::string("\"") + std::string(edge_name(e)) + "\"", std::string("the sample is periodic in ") + (along_x ? "x" : "y") + ", so it has no " + std::string(edge_name(e)) + " edge"});
   };
   for (std::size_t k = 0; k < scene.fixed_edges.size(); ++k)
     no_edge(scene.fixed_edges[k], "/boundary/fixed_edges/" + std::to_string(k));
@@ -110,19 +108,17 @@ PreparedScene prepare_scene(Scene scene) {
   sample.fixed.erase(std::unique(sample.fixed.begin(), sample.fixed.end()), sample.fixed.end());
 
   if (!scene.cell_motion.empty() && !(sample.box.periodic_x || sample.box.periodic_y))
-    problems.push_back("/boundary/cell_motion: needs a sample periodic in x or y");
+    problems.push_back({"/boundary/cell_motion", "", "needs a sample periodic in x or y"});
 
   PreparedScene p;
   const auto n = static_cast<std::int64_t>(sample.size());
-  if (n == 0) problems.push_back("/sample: has no particles");
+  if (n == 0) problems.push_back({"/sample", "", "has no particles"});
   // Probe k by index is /probes/particles/k of a scene file (listed before those by position).
   std::size_t by_index = 0;
   for (const Probe& probe : scene.probes) {
     if (probe.particle) {
       if (*probe.particle < 0 || *probe.particle >= n)
-        problems.push_back("/probes/particles/" + std::to_string(by_index) + " = " +
-                           std::to_string(*probe.particle) + ": no such particle; expected 0 to " +
-                           std::to_string(n - 1));
+        problems.push_back({std::string("/probes/particles/") + std::to_string(by_index), std::to_string(*probe.particle), std::string("no such particle; expected 0 to ") + std::to_string(n - 1)});
       else
         p.probe_particles.push_back(*probe.particle);
       ++by_index;
@@ -130,7 +126,7 @@ PreparedScene prepare_scene(Scene scene) {
       p.probe_particles.push_back(nearest_particle(sample, probe.near->first, probe.near->second));
     }
   }
-  if (!problems.empty()) throw InputError(problems);
+  throw_if_any(problems);
   p.driven = driven;
 
   p.system = std::make_unique<System>(sample, scene.material);
@@ -141,31 +137,23 @@ PreparedScene prepare_scene(Scene scene) {
   require_stable_step(p.critical, scene.material);
   if (scene.dt) {
     if (*scene.dt > p.critical.dt_cr)
-      throw InputError("/time/dt = " + format_number(*scene.dt) +
-                       ": above the critical time step dt_cr = " + format_number(p.critical.dt_cr) + " s (" +
-                       p.critical.method + "); use dt <= dt_cr, e.g. 0.8 dt_cr = " +
-                       format_number(0.8 * p.critical.dt_cr) + " s");
+      throw InputError(Problem{"/time/dt", format_number(*scene.dt), std::string("above the critical time step dt_cr = ") + format_number(p.critical.dt_cr) + " s (" + p.critical.method + "); use dt <= dt_cr, e.g. 0.8 dt_cr = " + format_number(0.8 * p.critical.dt_cr) + " s"});
     p.dt = *scene.dt;
   } else {
     p.dt = scene.safety * p.critical.dt_cr;
   }
   if (!std::isfinite(p.dt))
-    throw InputError("/time: the sample has no stiffness to set a time step; give time.dt");
+    throw InputError(Problem{"/time", "", "the sample has no stiffness to set a time step; give time.dt"});
   // Counts are formed in double and range-checked before any conversion to an integer.
   const double steps = scene.steps ? static_cast<double>(*scene.steps)
                                    : std::ceil(*scene.duration / p.dt - 1e-9);
   if (!(steps >= 0 && steps <= static_cast<double>(kMaxSteps)))
-    throw InputError(std::string(scene.steps ? "/time/steps" : "/time/duration") + " = " +
-                     format_number(scene.steps ? static_cast<double>(*scene.steps) : *scene.duration) +
-                     ": " + format_number(steps) + " steps of " + format_number(p.dt) + " s; at most " +
-                     format_number(static_cast<double>(kMaxSteps)) + " steps");
+    throw InputError(Problem{std::string(scene.steps ? "/time/steps" : "/time/duration"), format_number(scene.steps ? static_cast<double>(*scene.steps) : *scene.duration), format_number(steps) + " steps of " + format_number(p.dt) + " s; at most " + format_number(static_cast<double>(kMaxSteps)) + " steps"});
   p.steps = static_cast<std::int64_t>(steps);
   for (std::size_t k = 0; k < scene.snapshot_times.size(); ++k) {
     const double t = scene.snapshot_times[k];
     if (!(t >= 0 && t <= static_cast<double>(p.steps) * p.dt * (1 + 1e-12)))
-      throw InputError("/outputs/snapshots/" + std::to_string(k) + " = " + format_number(t) +
-                       ": must be within the run, [0, " + format_number(static_cast<double>(p.steps) * p.dt) +
-                       "] s");
+      throw InputError(Problem{std::string("/outputs/snapshots/") + std::to_string(k), format_number(t), std::string("must be within the run, [0, ") + format_number(static_cast<double>(p.steps) * p.dt) + "] s"});
     p.snapshot_steps.push_back(std::min(p.steps, static_cast<std::int64_t>(std::llround(t / p.dt))));
   }
   std::sort(p.snapshot_steps.begin(), p.snapshot_steps.end());

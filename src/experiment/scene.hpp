@@ -121,9 +121,9 @@ struct PreparedScene {
   std::vector<std::int64_t> snapshot_steps;
   std::vector<std::int32_t> probe_particles;
   std::vector<std::int32_t> driven;  ///< particles moved by the velocity pulse
-  /// Physics that is valid input but probably not what the user meant, one line each
-  /// ("/json/pointer: ...", no file prefix): the CLI prints them as warnings.
-  std::vector<std::string> warnings;
+  /// Physics that is valid input but probably not what the user meant, at the scene file's
+  /// pointers (no file): the CLI prints them as warnings.
+  std::vector<Problem> warnings;
 };
 
 /// Largest bond strain |L / r0 - 1| the initial fields may impose under finite kinematics
@@ -134,7 +134,7 @@ constexpr double kInitialStrainLimit = 0.5;
 
 /// Applies the rule above to the current configuration of `s` (after the initial fields).
 void check_initial_strain(const System& s, const Material& material,
-                          std::vector<std::string>& warnings);
+                          std::vector<Problem>& warnings);
 
 /// Throws InputError when no time step runs the system stably (CriticalStep::stable_step_exists),
 /// naming the strain scheme: such a scene is refused, not run into a blow-up.

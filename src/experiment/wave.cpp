@@ -108,18 +108,15 @@ WavePlan plan_wave(const WaveTest& test) {
   std::size_t pulse_index = 0;
   const CosinePulse* pulse = find_pulse(base, &pulse_index);
   if (!pulse && !base.velocity_pulse)
-    throw InputError("/initial/displacement: a wave test needs a pulse field or "
-                     "/boundary/velocity_pulse");
+    throw InputError(Problem{"/initial/displacement", "", "a wave test needs a pulse field or /boundary/velocity_pulse"});
   // No signal, no measurement: a zero pulse would give speeds read off round-off.
   if (pulse && !(pulse->amplitude != 0 && std::isfinite(pulse->amplitude)))
-    throw InputError("/initial/displacement/" + std::to_string(pulse_index) +
-                     "/pulse/amplitude = " + format_number(pulse->amplitude) +
-                     ": a wave test needs a nonzero pulse");
+    throw InputError(Problem{std::string("/initial/displacement/") + std::to_string(pulse_index) + "/pulse/amplitude", format_number(pulse->amplitude), "a wave test needs a nonzero pulse"});
   if (!pulse && !(base.velocity_pulse->amplitude != 0))
-    throw InputError("/boundary/velocity_pulse/amplitude = 0: a wave test needs a nonzero pulse");
+    throw InputError(Problem{"/boundary/velocity_pulse/amplitude", "0", "a wave test needs a nonzero pulse"});
   const Box& box = base.sample.box;
   if (box.periodic_x || !box.periodic_y)
-    throw InputError("/sample: a wave test needs a strip walled in x and periodic in y");
+    throw InputError(Problem{"/sample", "", "a wave test needs a strip walled in x and periodic in y"});
 
   WavePlan plan;
   WaveResult& out = plan.result;
@@ -135,9 +132,7 @@ WavePlan plan_wave(const WaveTest& test) {
   const double x_lo = test.receivers.x_min.value_or(x_start + 0.5 * len);
   const double x_hi = test.receivers.x_max.value_or(x_right - 0.5 * len);
   if (!(x_hi > x_lo))
-    throw InputError("/wave: no room for receivers between x = " + format_number(x_lo) +
-                     " and " + format_number(x_hi) +
-                     " m (x_min, x_max; the strip must exceed the wavelength)");
+    throw InputError(Problem{"/wave", "", std::string("no room for receivers between x = ") + format_number(x_lo) + " and " + format_number(x_hi) + " m (x_min, x_max; the strip must exceed the wavelength)"});
 
   // Receiver pairs among the free particles.
   std::vector<double> cx, cy;
@@ -158,7 +153,7 @@ WavePlan plan_wave(const WaveTest& test) {
   po.height = box.ly();
   po.seed = test.receivers.seed;
   out.pairs = select_pairs(cx, cy, po);
-  if (!out.pairs.valid) throw InputError("/wave/receivers: " + out.pairs.reason);
+  if (!out.pairs.valid) throw InputError(Problem{"/wave/receivers", "", out.pairs.reason});
 
   // Probes: the pair particles, then every band's members.
   Scene scene = base;
@@ -225,12 +220,7 @@ WavePlan plan_wave(const WaveTest& test) {
   // the predicted speed) reaches the farthest receiver, or that receiver measures no arrival.
   const double needed = (x_far - x_start) / c;
   if (given && static_cast<double>(prepared.steps) * prepared.dt < needed)
-    throw InputError(std::string(prepared.scene.duration ? "/time/duration" : "/time/steps") +
-                     ": the run lasts " +
-                     format_number(static_cast<double>(prepared.steps) * prepared.dt) +
-                     " s, too short for the receivers: the pulse's peak reaches the farthest one after " +
-                     format_number(needed) + " s at the predicted speed " + format_number(c) +
-                     " m/s");
+    throw InputError(Problem{std::string(prepared.scene.duration ? "/time/duration" : "/time/steps"), "", std::string("the run lasts ") + format_number(static_cast<double>(prepared.steps) * prepared.dt) + " s, too short for the receivers: the pulse's peak reaches the farthest one after " + format_number(needed) + " s at the predicted speed " + format_number(c) + " m/s"});
   // The signal that carries the bump: the displacement for a displacement pulse, the velocity
   // for a velocity pulse (whose displacement is a step).
   plan.quantity = (component == Axis::y ? 1 : 0) + (pulse ? 0 : 2);  // uy/ux or vy/vx

@@ -28,33 +28,34 @@ std::string read_text(const std::string& path) {
   // stat before open: opening a FIFO would block until someone writes to it.
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0)
-    throw InputError(path + ": cannot open: " + std::strerror(errno));
+    throw InputError(file_problem(path, std::string("cannot open: ") + std::strerror(errno)));
   if (!S_ISREG(st.st_mode))
-    throw InputError(path + ": not a regular file (a folder, device or pipe); give a JSON file");
+    throw InputError(file_problem(path, "not a regular file (a folder, device or pipe); give a JSON file"));
   errno = 0;
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(path.c_str(), "rb"),
                                                        &std::fclose);
-  if (!file) throw InputError(path + ": cannot open: " + std::strerror(errno));
+  if (!file) throw InputError(file_problem(path, std::string("cannot open: ") + std::strerror(errno)));
   if (::fstat(::fileno(file.get()), &st) != 0)
-    throw InputError(path + ": cannot open: " + std::strerror(errno));
+    throw InputError(file_problem(path, std::string("cannot open: ") + std::strerror(errno)));
   if (!S_ISREG(st.st_mode))
-    throw InputError(path + ": not a regular file (a folder, device or pipe); give a JSON file");
+    throw InputError(file_problem(path, "not a regular file (a folder, device or pipe); give a JSON file"));
   if (static_cast<std::uint64_t>(st.st_size) > kMaxInputBytes)
-    throw InputError(path + ": " + std::to_string(st.st_size) + " bytes: larger than the limit of " +
-                     std::to_string(kMaxInputBytes) + " bytes for an input file");
+    throw InputError(Problem{"", std::to_string(st.st_size) + " bytes",
+                             "larger than the limit of " + std::to_string(kMaxInputBytes) + " bytes for an input file",
+                             path});
   std::string text;
   char buffer[1 << 16];
   for (;;) {
     const std::size_t n = std::fread(buffer, 1, sizeof buffer, file.get());
     text.append(buffer, n);
     if (text.size() > kMaxInputBytes)
-      throw InputError(path + ": larger than the limit of " + std::to_string(kMaxInputBytes) +
-                       " bytes for an input file");
+      throw InputError(file_problem(path, "larger than the limit of " + std::to_string(kMaxInputBytes) +
+                                            " bytes for an input file"));
     if (n < sizeof buffer) break;
   }
   if (std::ferror(file.get())) {
     const int err = errno;
-    throw InputError(path + ": cannot read: " + std::strerror(err != 0 ? err : EIO));
+    throw InputError(file_problem(path, std::string("cannot read: ") + std::strerror(err != 0 ? err : EIO)));
   }
   return text;
 }
@@ -244,8 +245,8 @@ nlohmann::json read_json_file(const std::string& path) {
     const std::size_t offset = locator.failed() ? locator.offset() : 0;
     const std::string message = locator.failed() ? locator.message() : first.what();
     const auto [line, column] = line_column(text, offset);
-    throw InputError(path + ":" + std::to_string(line) + ":" + std::to_string(column) +
-                     ": syntax error: " + short_reason(message));
+    throw InputError(Problem{std::to_string(line) + ":" + std::to_string(column), "",
+                             "syntax error: " + short_reason(message), path});
   }
 }
 

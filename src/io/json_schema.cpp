@@ -278,12 +278,12 @@ std::string to_pointer(const Path& path) {
   return out;
 }
 
-struct Problem {
+struct Found {
   Path path;
   std::optional<std::string> value;
   std::string rule;
 };
-using Problems = std::vector<Problem>;
+using Problems = std::vector<Found>;
 
 // Keeps the first of equal problems (same place, value and rule), e.g. a rule stated both in a
 // $ref'd definition and next to the $ref.
@@ -721,11 +721,7 @@ class DefaultFiller {
 
 }  // namespace
 
-bool operator==(const SchemaProblem& a, const SchemaProblem& b) {
-  return a.pointer == b.pointer && a.value == b.value && a.rule == b.rule;
-}
-
-std::vector<SchemaProblem> validate(const nlohmann::json& instance, const nlohmann::json& schema) {
+std::vector<Problem> validate(const nlohmann::json& instance, const nlohmann::json& schema) {
   SchemaChecker(schema).check(schema, "");
   Validator validator(schema);
   Path path;
@@ -733,24 +729,20 @@ std::vector<SchemaProblem> validate(const nlohmann::json& instance, const nlohma
   validator.check(instance, schema, path, problems, 0);
   // Keywords are visited schema-first; users read their file top to bottom.
   std::stable_sort(problems.begin(), problems.end(),
-                   [](const Problem& a, const Problem& b) { return a.path < b.path; });
+                   [](const Found& a, const Found& b) { return a.path < b.path; });
   remove_duplicates(problems);
-  std::vector<SchemaProblem> result;
+  std::vector<Problem> result;
   result.reserve(problems.size());
-  for (auto& p : problems)
-    result.push_back({to_pointer(p.path), std::move(p.value), std::move(p.rule)});
+  for (auto& p : problems) {
+    const std::string pointer = to_pointer(p.path);
+    result.push_back({pointer.empty() ? "/" : pointer, p.value.value_or(""), std::move(p.rule), ""});
+  }
   return result;
 }
 
 nlohmann::json with_defaults(const nlohmann::json& instance, const nlohmann::json& schema) {
   SchemaChecker(schema).check(schema, "");
   return DefaultFiller(schema).fill(instance, schema, 0);
-}
-
-std::string format_problem(const std::string& file, const SchemaProblem& problem) {
-  std::string line = file + ": " + (problem.pointer.empty() ? "/" : problem.pointer);
-  if (problem.value) line += " = " + *problem.value;
-  return line + ": " + problem.rule;
 }
 
 std::string_view embedded_schema(std::string_view name);  // generated from schemas/
@@ -761,16 +753,19 @@ json schema(const std::string& name) {
   return json::parse(text);
 }
 
+InputError capped(std::vector<Problem> problems, const std::string& file) {
+  const std::size_t more = problems.size() > kMaxProblemLines ? problems.size() - kMaxProblemLines : 0;
+  if (more > 0) {
+    problems.resize(kMaxProblemLines);
+    problems.push_back({"", "", "... and " + std::to_string(more) + " more problems", ""});
+  }
+  return InputError(std::move(problems)).in_file(file);
+}
+
 void check_schema(const json& raw, const std::string& schema_name, const std::string& file) {
   const auto found = validate(raw, schema(schema_name));
   if (found.empty()) return;
-  std::vector<std::string> lines;
-  for (std::size_t k = 0; k < found.size() && k < kMaxProblemLines; ++k)
-    lines.push_back(format_problem(file, found[k]));
-  if (found.size() > kMaxProblemLines)
-    lines.push_back(file + ": ... and " + std::to_string(found.size() - kMaxProblemLines) +
-                    " more problems");
-  throw InputError(lines);
+  throw capped(found, file);
 }
 
 json validated(const json& raw, const std::string& schema_name, const std::string& file) {

@@ -20,7 +20,7 @@
 // validate and with_defaults throw std::logic_error naming it: the schema is the developers' file,
 // so that is a bug, caught by the tests that load every schema.
 //
-// Problems are worded as one line each and formatted by format_problem as
+// Problems are worded as one line each and formatted by Problem::line as
 // "scene.json: /solver/dt = -1: must be > 0". The rules (N, X are the schema's values; numbers in
 // shortest form, 1e9 not 1e+09; tests/io/test_json_schema.cpp checks every one):
 //   type          must be a number | an integer | a string | a boolean | an object | an array |
@@ -53,26 +53,14 @@
 // Note: nlohmann::json keeps object keys sorted, so "schema order" for property names and
 // "document order" for an instance's keys are alphabetical; array elements (enum values,
 // required names, list items) keep their order.
+#include "core/error.hpp"
+
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
 namespace ddem {
-
-/// One violated rule.
-struct SchemaProblem {
-  /// RFC 6901 pointer to the offending value in the instance ("" is the root, "/a/0/b" ...). For
-  /// a missing required key it points to where the key should be.
-  std::string pointer;
-  /// display_value (io/json_file.hpp) of the offending value; for an unknown key, the key's
-  /// value. Empty when there is none: a missing key, or "must have exactly one of: a, b".
-  std::optional<std::string> value;
-  /// The rule, worded for a user: "must be >= 0", "unknown; expected one of: dem, ddem", ...
-  std::string rule;
-};
-
-bool operator==(const SchemaProblem& a, const SchemaProblem& b);
 
 /// All problems of `instance` against `schema` (never stops at the first), without duplicates,
 /// in document order: parents before children, object keys in nlohmann's (sorted) order, array
@@ -83,7 +71,12 @@ bool operator==(const SchemaProblem& a, const SchemaProblem& b);
 /// otherwise, when no branch matches, the problems of the branch with the fewest problems
 /// (ties: the first); when several oneOf branches match, "matches more than one alternative".
 /// Throws std::logic_error if `schema` uses an unsupported keyword or is malformed.
-std::vector<SchemaProblem> validate(const nlohmann::json& instance, const nlohmann::json& schema);
+/// Each problem's `where` is the RFC 6901 pointer to the offending value ("/" for the root; for a
+/// missing required key, where the key should be), its `value` the display_value
+/// (io/json_file.hpp) of that value (for an unknown key, the key's value; empty for a missing key
+/// or "must have exactly one of: a, b") and its `rule` worded for a user ("must be >= 0",
+/// "unknown; expected one of: dem, ddem", ...); its file is left to the caller.
+std::vector<Problem> validate(const nlohmann::json& instance, const nlohmann::json& schema);
 
 /// Copy of `instance` in which every missing object property whose schema has a "default" (in
 /// "properties", directly or through its "$ref") is filled in, recursively: inside present and
@@ -95,13 +88,13 @@ std::vector<SchemaProblem> validate(const nlohmann::json& instance, const nlohma
 /// unspecified, but no exception is thrown for it). Throws std::logic_error as validate does.
 nlohmann::json with_defaults(const nlohmann::json& instance, const nlohmann::json& schema);
 
-/// "FILE: /pointer = value: rule", or "FILE: /pointer: rule" when there is no value; the root
-/// pointer is written "/".
-std::string format_problem(const std::string& file, const SchemaProblem& problem);
-
 /// Most problem lines of one file that an InputError lists; the rest are counted in one last
 /// line "FILE: ... and N more problems" (a sample of 10^6 bad discs gives 101 lines, not 10^6).
 constexpr std::size_t kMaxProblemLines = 100;
+
+/// InputError of `problems` in `file`, at most kMaxProblemLines of them and then the count of the
+/// rest: every reader of an input file raises its problems through this.
+InputError capped(std::vector<Problem> problems, const std::string& file);
 
 /// The embedded schema schemas/NAME.schema.json ("scene", "sample", "study", "target"); throws
 /// std::logic_error when there is none.

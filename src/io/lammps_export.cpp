@@ -23,36 +23,34 @@ std::string g17(double v) {
 
 }  // namespace
 
-std::vector<std::string> lammps_export_problems(const PreparedScene& prepared,
-                                                LammpsTangential tangential) {
+std::vector<Problem> lammps_export_problems(const PreparedScene& prepared, LammpsTangential tangential) {
   const Scene& s = prepared.scene;
   const Material& m = s.material;
-  std::vector<std::string> out;
+  std::vector<Problem> out;
   if (m.kt > 0 && tangential == LammpsTangential::refuse)
-    out.push_back("/material/kt_over_kn = " + format_number(m.kt / m.kn) +
-                  ": the exact LAMMPS export carries normal springs only (kt = 0): the packaged "
-                  "LAMMPS has no bond with a tangential spring; --tangential granular exports an "
-                  "approximation (docs/lammps.md)");
+    out.push_back({"/material/kt_over_kn", format_number(m.kt / m.kn),
+                   "the exact LAMMPS export carries normal springs only (kt = 0): the packaged "
+                   "LAMMPS has no bond with a tangential spring; --tangential granular exports an "
+                   "approximation (docs/lammps.md)"});
   if (m.kt > 0 && tangential == LammpsTangential::granular) {
     const BondGaps g = bond_gaps(s.sample);
     if (!(g.min_unbonded > g.max_bonded))
-      out.push_back("/sample: --tangential granular needs every bonded pair closer than every "
-                    "unbonded one (largest bonded gap " + format_number(g.max_bonded) +
-                    " m, smallest unbonded gap " + format_number(g.min_unbonded) + " m)");
+      out.push_back({"/sample", "",
+                     "--tangential granular needs every bonded pair closer than every unbonded one (largest bonded gap " +
+                         format_number(g.max_bonded) + " m, smallest unbonded gap " + format_number(g.min_unbonded) +
+                         " m)"});
   }
   if (m.model == Model::ddem)
-    out.push_back("/material/model = \"ddem\": DDEM particle strains (kn/Ep > 0) have no LAMMPS "
-                  "counterpart; export a DEM scene (docs/lammps.md)");
+    out.push_back({"/material/model", "\"ddem\"",
+                   "DDEM particle strains (kn/Ep > 0) have no LAMMPS counterpart; export a DEM scene (docs/lammps.md)"});
   if (m.kinematics == Kinematics::small_strain)
-    out.push_back("/material/kinematics = \"small_strain\": LAMMPS bonds are geometrically exact; "
-                  "export a scene with finite kinematics");
-  if (s.local_damping > 0)
-    out.push_back("/damping: the LAMMPS export runs undamped scenes only");
-  if (!s.cell_motion.empty())
-    out.push_back("/boundary/cell_motion: a prescribed cell motion is not exported");
+    out.push_back({"/material/kinematics", "\"small_strain\"",
+                   "LAMMPS bonds are geometrically exact; export a scene with finite kinematics"});
+  if (s.local_damping > 0) out.push_back({"/damping", "", "the LAMMPS export runs undamped scenes only"});
+  if (!s.cell_motion.empty()) out.push_back({"/boundary/cell_motion", "", "a prescribed cell motion is not exported"});
   if (s.velocity_pulse)
-    out.push_back("/boundary/velocity_pulse: a boundary velocity pulse is not exported; use an "
-                  "initial displacement pulse");
+    out.push_back({"/boundary/velocity_pulse", "",
+                   "a boundary velocity pulse is not exported; use an initial displacement pulse"});
   return out;
 }
 
@@ -200,7 +198,7 @@ LammpsFiles lammps_files(const PreparedScene& prepared, const std::string& heade
 ProbeHistory read_lammps_dump(const std::string& path, const System& reference,
                               const std::vector<std::int32_t>& particles, double dt) {
   std::ifstream f(path);
-  if (!f) throw InputError(path + ": cannot open (run LAMMPS in the export folder first)");
+  if (!f) throw InputError(file_problem(path, "cannot open (run LAMMPS in the export folder first)"));
   std::vector<std::int64_t> slot(reference.n_particles() + 1, -1);
   for (std::size_t k = 0; k < particles.size(); ++k) slot[static_cast<std::size_t>(particles[k]) + 1] = static_cast<std::int64_t>(k);
   ProbeHistory h;
@@ -210,7 +208,7 @@ ProbeHistory read_lammps_dump(const std::string& path, const System& reference,
   std::string line;
   std::size_t line_no = 0;
   auto fail = [&](const std::string& why) -> void {
-    throw InputError(path + ":" + std::to_string(line_no) + ": " + why);
+    throw InputError(Problem{std::to_string(line_no), "", why, path});
   };
   auto next = [&]() {
     if (!std::getline(f, line)) return false;
@@ -251,7 +249,7 @@ ProbeHistory read_lammps_dump(const std::string& path, const System& reference,
       fail("step " + std::to_string(step) + " holds " + std::to_string(seen) + " of the " +
            std::to_string(np) + " probes (not this export's dump?)");
   }
-  if (h.time.empty()) throw InputError(path + ": empty dump");
+  if (h.time.empty()) throw InputError(file_problem(path, "empty dump"));
   return h;
 }
 

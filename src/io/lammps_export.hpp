@@ -30,6 +30,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/error.hpp"
 #include "experiment/scene.hpp"
 
 namespace ddem {
@@ -54,9 +55,10 @@ enum class LammpsTangential {
   granular,
 };
 
-/// One line per reason the scene cannot be exported ("/material/kt_over_kn = 0.5: ...").
-std::vector<std::string> lammps_export_problems(const PreparedScene& prepared,
-                                                LammpsTangential tangential = LammpsTangential::refuse);
+/// One problem per reason the scene cannot be exported, at the scene file's pointers
+/// ("/material/kt_over_kn = 0.5: ...").
+std::vector<Problem> lammps_export_problems(const PreparedScene& prepared,
+                                            LammpsTangential tangential = LammpsTangential::refuse);
 
 struct LammpsFiles {
   std::string data;    ///< the LAMMPS data file

@@ -23,7 +23,7 @@ namespace {
 std::string os_reason(int err) { return std::strerror(err); }
 
 [[noreturn]] void fail(const std::string& path, const std::string& rule) {
-  throw InputError(path + ": " + rule);
+  throw InputError(file_problem(path, rule));
 }
 
 std::string strip_slashes(std::string p) {

@@ -52,7 +52,7 @@ nlohmann::json file_fingerprint(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
   std::ostringstream bytes;
   bytes << f.rdbuf();
-  if (!f && !f.eof()) throw InputError(path + ": cannot read it for its fingerprint");
+  if (!f && !f.eof()) throw InputError(file_problem(path, "cannot read it for its fingerprint"));
   const std::string text = bytes.str();
   return {{"path", path}, {"bytes", text.size()}, {"sha256", sha256_hex(text)}};
 }

@@ -49,33 +49,29 @@ std::string join(const std::vector<std::string>& v) {
   return out;
 }
 
-/// Collects the semantic problems the schema cannot state, as "FILE: /pointer = value: rule"
-/// lines, at most kMaxProblemLines of them (io/scene_json.hpp).
+/// Collects the semantic problems the schema cannot state; raise() reports them (capped).
 class Problems {
  public:
   explicit Problems(std::string file) : file_(std::move(file)) {}
   void add(const std::string& pointer, const json* value, const std::string& rule) {
-    if (lines_.size() >= kMaxProblemLines) {
+    if (found_.size() > kMaxProblemLines) {  // capped() counts the rest; keep none of them
       ++dropped_;
       return;
     }
-    std::string line = file_ + ": " + (pointer.empty() ? "/" : pointer);
-    if (value) line += " = " + display_value(*value);
-    lines_.push_back(line + ": " + rule);
+    found_.push_back({pointer.empty() ? "/" : pointer, value ? display_value(*value) : "", rule, ""});
   }
   void add(const std::string& pointer, const json& value, const std::string& rule) {
     add(pointer, &value, rule);
   }
-  bool empty() const { return lines_.empty(); }
+  bool empty() const { return found_.empty(); }
   [[noreturn]] void raise() {
-    if (dropped_ > 0)
-      lines_.push_back(file_ + ": ... and " + std::to_string(dropped_) + " more problems");
-    throw InputError(lines_);
+    found_.resize(found_.size() + dropped_);  // counted, not listed
+    throw capped(std::move(found_), file_);
   }
 
  private:
   std::string file_;
-  std::vector<std::string> lines_;
+  std::vector<Problem> found_;
   std::size_t dropped_ = 0;
 };
 
@@ -287,10 +283,7 @@ Sample sample_from_json(const json& doc, const std::string& file) {
   normalise_bonds(s);
   // Safety net: the checks above are meant to imply every invariant of check_sample.
   const auto left = check_sample(s);
-  if (!left.empty()) {
-    for (const auto& l : left) pr.add("", nullptr, l);
-    pr.raise();
-  }
+  if (!left.empty()) throw InputError(left).within("").in_file(file);
   return s;
 }
 
@@ -300,19 +293,21 @@ Sample read_sample_json(const std::string& path) {
 
 void write_sample_json(const Sample& s, const std::string& path, const json& extra) {
   {
-    std::vector<std::string> problems;
-    for (const auto& l : check_sample(s))
-      problems.push_back(path + ": cannot write an invalid sample: " + l);
+    std::vector<Problem> problems;
+    for (Problem p : check_sample(s)) {
+      p.rule = "cannot write an invalid sample: " + p.rule;
+      problems.push_back(std::move(p));
+    }
     if (!extra.is_null() && !extra.is_object()) {
-      problems.push_back(path + ": extra = " + display_value(extra) + ": must be a JSON object");
+      problems.push_back({"/extra", display_value(extra), "must be a JSON object"});
     } else if (extra.is_object()) {
       const auto keys = sample_json_extra_keys();
       for (const auto& [k, v] : extra.items())
         if (std::find(keys.begin(), keys.end(), k) == keys.end())
-          problems.push_back(path + ": extra /" + escape_token(k) + " = " + display_value(v) +
-                             ": not a sample file key; expected one of: " + join(keys));
+          problems.push_back({"/extra/" + escape_token(k), display_value(v),
+                              "not a sample file key; expected one of: " + join(keys)});
     }
-    if (!problems.empty()) throw InputError(problems);
+    if (!problems.empty()) throw InputError(problems).within("").in_file(path);
   }
 
   const SampleStats st = compute_stats(s);
@@ -440,11 +435,7 @@ Sample build_sample(const SampleSpec& spec, const std::string& file, const std::
   try {
     return make_sample(spec);
   } catch (const InputError& e) {
-    if (std::holds_alternative<GivenSample>(spec.source) && spec.tile_x == 1 && spec.tile_y == 1)
-      throw;
-    std::vector<std::string> lines;
-    for (const auto& p : e.problems()) lines.push_back(file + ": " + pointer + "/" + p);
-    throw InputError(lines);
+    throw e.within(pointer).in_file(file);
   }
 }
 

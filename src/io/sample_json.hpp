@@ -56,8 +56,8 @@ void write_sample_json(const Sample& s, const std::string& path,
 SampleSpec read_sample_spec(const nlohmann::json& js, const std::string& base_dir,
                             std::vector<std::string>& input_files);
 
-/// make_sample(spec) with its problem lines prefixed "FILE: POINTER/" (a file sample's own lines
-/// already name the sample file).
+/// make_sample(spec) with its problems placed under `pointer` in `file` (a file sample's own
+/// problems already name the sample file).
 Sample build_sample(const SampleSpec& spec, const std::string& file, const std::string& pointer);
 
 /// Keys `extra` may carry: description, units, rho_particle, rmin, rmax, bond_tolerance_gap_m,

@@ -50,24 +50,19 @@ SceneInput read_scene(const std::string& path) {
   const json& j = in.resolved;
 
   // Semantic rules the schema cannot state.
-  std::vector<std::string> problems;
-  if (j["sample"].contains("random")) {
-    const json& r = j["sample"]["random"];
-    if (r["rmax"].get<double>() < r["rmin"].get<double>())
-      problems.push_back(path + ": /sample/random/rmax = " + format_number(r["rmax"]) +
-                         ": must be >= rmin = " + format_number(r["rmin"]));
-  }
+  // (rmax >= rmin of a random sample is the packing's own rule: make_sample reports it.)
+  std::vector<Problem> problems;
   if (j["boundary"].contains("cell_motion")) {
     const json& cm = j["boundary"]["cell_motion"];
     if (cm["times"].size() != cm["gradients"].size())
-      problems.push_back(path + ": /boundary/cell_motion/gradients: must have one entry per time (" +
-                         std::to_string(cm["times"].size()) + ")");
+      problems.push_back({"/boundary/cell_motion/gradients", "",
+                          "must have one entry per time (" + std::to_string(cm["times"].size()) + ")"});
     for (std::size_t k = 1; k < cm["times"].size(); ++k)
       if (!(cm["times"][k].get<double>() > cm["times"][k - 1].get<double>()))
-        problems.push_back(path + ": /boundary/cell_motion/times/" + std::to_string(k) + " = " +
-                           format_number(cm["times"][k]) + ": times must increase");
+        problems.push_back({"/boundary/cell_motion/times/" + std::to_string(k), format_number(cm["times"][k]),
+                            "times must increase"});
   }
-  if (!problems.empty()) throw InputError(problems);
+  if (!problems.empty()) throw InputError(problems).in_file(path);
 
   const std::string dir = std::filesystem::path(path).parent_path().string();
   Scene& sc = in.scene;

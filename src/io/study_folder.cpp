@@ -39,25 +39,25 @@ std::string claim_folder(const StudyInput& study, const std::string& dir, const 
   std::error_code ec;
   if (fs::exists(dir, ec)) {
     if (!fs::is_directory(dir, ec))
-      throw InputError(dir + ": exists and is not a folder; give -o a new folder");
+      throw InputError(file_problem(dir, "exists and is not a folder; give -o a new folder"));
     if (!fs::exists(marker, ec))
-      throw InputError(dir + ": exists and is not a study folder of ddem (no study.json); "
-                       "give -o a new folder (ddem never writes into a folder it did not make)");
+      throw InputError(file_problem(dir, "exists and is not a study folder of ddem (no study.json); "
+                                         "give -o a new folder (ddem never writes into a folder it did not make)"));
     const json old = read_json_file(marker);
     if (!old.contains("ddem_study_folder"))
-      throw InputError(dir + ": its study.json was not written by ddem study; give -o a new folder");
+      throw InputError(file_problem(dir, "its study.json was not written by ddem study; give -o a new folder"));
     if (fresh) {
       // Start over: remove ddem's own files only; anything else in the folder stays.
       for (const char* name : {"journal.jsonl", "table.json", "table.csv", "points.csv", "study.json"}) {
         std::error_code rm;
         fs::remove(fs::path(dir) / name, rm);
-        if (rm) throw InputError(dir + "/" + name + ": cannot remove: " + rm.message());
+        if (rm) throw InputError(file_problem(dir + "/" + name, std::string("cannot remove: ") + rm.message()));
       }
     } else if (old.value("digest", "") != digest && !extend) {
-      throw InputError(dir + ": holds another study (" + old.value("study_file", "?") +
+      throw InputError(file_problem(dir, std::string("holds another study (") + old.value("study_file", "?") +
                        ", digest " + old.value("digest", "?").substr(0, 12) +
                        "); give -o a new folder to run this one, --extend to keep the results of "
-                       "the points both share, or --fresh to replace it");
+                       "the points both share, or --fresh to replace it"));
     }
     if (!fresh && old.value("digest", "") == digest) return digest;
     // --fresh, or --extend of a changed study: the folder now holds this study. With --extend the
@@ -65,9 +65,9 @@ std::string claim_folder(const StudyInput& study, const std::string& dir, const 
   }
   const fs::path parent = fs::path(dir).parent_path();
   if (!parent.empty() && !fs::is_directory(parent, ec))
-    throw InputError(dir + ": its parent folder " + parent.string() + " does not exist");
+    throw InputError(file_problem(dir, std::string("its parent folder ") + parent.string() + " does not exist"));
   if (!fs::is_directory(dir, ec) && !fs::create_directory(dir, ec))
-    throw InputError(dir + ": cannot create the folder: " + ec.message());
+    throw InputError(file_problem(dir, std::string("cannot create the folder: ") + ec.message()));
   json doc = {{"ddem_study_folder", 1},
               {"study_file", study.path},
               {"base_dir", base_dir(study.path)},
@@ -85,10 +85,10 @@ class Lock {
  public:
   explicit Lock(const std::string& path) {
     fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0) throw InputError(path + ": cannot open: " + std::strerror(errno));
+    if (fd_ < 0) throw InputError(file_problem(path, std::string("cannot open: ") + std::strerror(errno)));
     if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
       ::close(fd_);
-      throw InputError(path + ": another ddem process is running this study folder");
+      throw InputError(file_problem(path, "another ddem process is running this study folder"));
     }
   }
   ~Lock() { ::close(fd_); }
@@ -168,27 +168,27 @@ StudyRunResult run_study_folder(const StudyInput& study, const std::string& dir,
 
 StudyRunResult merge_study_folders(const std::vector<std::string>& dirs, const std::string& out,
                                    const std::string& command) {
-  if (dirs.empty()) throw InputError("ddem study merge: no study folders given");
+  if (dirs.empty()) throw InputError(Problem{"", "", "ddem study merge: no study folders given"});
   std::optional<StudyInput> study;
   std::string digest;
   std::map<std::string, PointRow> all;
   for (const auto& d : dirs) {
     const json marker = read_json_file(d + "/study.json");
     if (!marker.contains("digest") || !marker.contains("study"))
-      throw InputError(d + "/study.json: not a study folder of ddem");
+      throw InputError(file_problem(d + "/study.json", "not a study folder of ddem"));
     if (!study) {
       study = study_from_json(marker["study"], marker.value("study_file", d + "/study.json"),
                               marker.value("base_dir", "."));
       digest = study_digest(study->points);
     }
     if (marker["digest"] != digest)
-      throw InputError(d + ": holds another study than " + dirs.front() + " (digests differ)");
+      throw InputError(file_problem(d, std::string("holds another study than ") + dirs.front() + " (digests differ)"));
     for (auto& [key, row] : read_journal(d + "/journal.jsonl")) {
       const auto it = all.find(key);
       if (it == all.end()) {
         all.emplace(key, row);
       } else if (it->second.ok != row.ok || it->second.values.size() != row.values.size()) {
-        throw InputError(d + ": point " + key + " differs from its result in another folder");
+        throw InputError(file_problem(d, std::string("point ") + key + " differs from its result in another folder"));
       }
     }
   }

@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "core/error.hpp"
+#include "core/format.hpp"
 #include "io/json_file.hpp"
 #include "io/json_schema.hpp"
 #include "io/scene_json.hpp"
@@ -134,11 +135,11 @@ TargetInput target_from_json(const json& raw, const std::string& file) {
   vs.height_over_wavelength = v["height_over_wavelength"];
   vs.wave_tolerance = v["wave_tolerance"];
 
-  std::vector<std::string> problems;
-  for (const auto& p : check_target(t)) problems.push_back(file + ": " + p);
+  std::vector<Problem> problems = check_target(t);
   if (t.custom_family && t.custom_family->rmax < t.custom_family->rmin)
-    problems.push_back(file + ": /sample/random_cell/rmax: must be >= rmin");
-  if (!problems.empty()) throw InputError(problems);
+    problems.push_back({"/sample/random_cell/rmax", format_number(t.custom_family->rmax),
+                        "must be >= rmin = " + format_number(t.custom_family->rmin)});
+  if (!problems.empty()) throw InputError(problems).in_file(file);
   return in;
 }
 

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <utility>
 
+#include "core/format.hpp"
+
 namespace ddem {
 namespace {
 constexpr std::array<std::pair<Model, std::string_view>, 2> kModels{{
@@ -40,6 +42,22 @@ std::vector<std::string> names_of(const std::array<std::pair<E, std::string_view
   return out;
 }
 }  // namespace
+
+std::vector<Problem> material_problems(const Material& m, bool dynamic) {
+  std::vector<Problem> out;
+  auto rule = [&](bool ok, const char* name, double v, const char* what) {
+    if (!ok) out.push_back({std::string("material/") + name, format_number(v), what});
+  };
+  rule(m.kn > 0 && std::isfinite(m.kn), "kn", m.kn, "must be finite and > 0");
+  rule(m.kt >= 0 && std::isfinite(m.kt), "kt", m.kt, "must be finite and >= 0");
+  rule(m.thickness > 0 && std::isfinite(m.thickness), "thickness", m.thickness, "must be finite and > 0");
+  if (dynamic) rule(m.rho_p > 0 && std::isfinite(m.rho_p), "rho_p", m.rho_p, "must be finite and > 0");
+  if (m.model == Model::ddem) {
+    rule(m.ep > 0 && std::isfinite(m.ep), "ep", m.ep, "the ddem particle modulus must be finite and > 0");
+    rule(m.nu_p >= 0 && m.nu_p <= 0.5, "nu_p", m.nu_p, "must be in [0, 0.5]");
+  }
+  return out;
+}
 
 Material to_material(const MicroParameters& p, double kn, double rho_p, Material base) {
   Material& m = base;

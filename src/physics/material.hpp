@@ -10,6 +10,8 @@
 #include <string_view>
 #include <vector>
 
+#include "core/error.hpp"
+
 namespace ddem {
 
 /// Particle model. One name per model, used by the JSON keyword and the code alike.
@@ -74,6 +76,12 @@ struct MicroParameters {
 /// block_jacobi, thickness 1) unless `base` gives it: the result is `base` with the micro
 /// parameters and kn, rho_p applied.
 Material to_material(const MicroParameters& p, double kn, double rho_p, Material base = {});
+
+/// Every rule a Material breaks, at "material/NAME": kn > 0, kt >= 0, thickness > 0, and
+/// rho_p > 0 when the computation has inertia (`dynamic`); for ddem, ep > 0 and nu_p in [0, 0.5].
+/// The one place these rules are stated for callers of the library (scene files state them in
+/// their schema too).
+std::vector<Problem> material_problems(const Material& m, bool dynamic);
 
 /// The inverse: the micro parameters of a Material (kn_over_ep = 0 for dem).
 MicroParameters micro_parameters(const Material& m);

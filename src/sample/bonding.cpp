@@ -19,10 +19,10 @@ std::string fmt(double v) {
 }
 
 void check_preconditions(const Sample& s, double tol) {
-  std::vector<std::string> problems;
+  std::vector<Problem> problems;
   const Box& b = s.box;
   if (s.x.size() != s.r.size() || s.y.size() != s.r.size()) {
-    throw InputError("make_bonds: x, y, r have different lengths");
+    throw InputError(Problem{"", "", "x, y, r have different lengths"});
   }
   double rmax = 0;
   std::size_t bad_r = 0;
@@ -31,30 +31,28 @@ void check_preconditions(const Sample& s, double tol) {
     rmax = std::max(rmax, r);
   }
   if (bad_r > 0)
-    problems.push_back("make_bonds: " + std::to_string(bad_r) + " radii are not finite and > 0");
+    problems.push_back({"r", "", std::to_string(bad_r) + " radii are not finite and > 0"});
   if (!std::isfinite(tol) || (s.size() > 0 && !(2 * rmax + tol > 0)))
-    problems.push_back("make_bonds: gap_tolerance = " + fmt(tol) +
-                       ": must be finite with 2 rmax + gap_tolerance > 0");
+    problems.push_back({"gap_tolerance", fmt(tol), "must be finite with 2 rmax + gap_tolerance > 0"});
   const double need = 2 * (2 * rmax + tol);
   auto check_axis = [&](bool periodic, double lo, double hi, const std::vector<double>& c,
                         const char* axis) {
     if (!periodic) return;
     if (!(hi - lo > need))
-      problems.push_back(std::string("make_bonds: box.l") + axis + " = " + fmt(hi - lo) +
-                         ": a periodic length must exceed 2 (2 rmax + gap_tolerance) = " +
-                         fmt(need) + " so the bonding image is unique");
+      problems.push_back({std::string("box/l") + axis, fmt(hi - lo),
+                          "a periodic length must exceed 2 (2 rmax + gap_tolerance) = " + fmt(need) +
+                              " so the bonding image is unique"});
     std::size_t outside = 0, first = 0;
     for (std::size_t i = 0; i < c.size(); ++i)
       if (!(c[i] >= lo && c[i] < hi) && outside++ == 0) first = i;
     if (outside > 0)
-      problems.push_back(std::string("make_bonds: ") + std::to_string(outside) + " centres have " +
-                         axis + " outside [" + fmt(lo) + ", " + fmt(hi) +
-                         ") on a periodic axis (first: particle " + std::to_string(first) +
-                         "); wrap them first");
+      problems.push_back({axis, "", std::to_string(outside) + " centres have " + axis + " outside [" + fmt(lo) +
+                                        ", " + fmt(hi) + ") on a periodic axis (first: particle " +
+                                        std::to_string(first) + "); wrap them first"});
   };
   check_axis(b.periodic_x, b.xlo, b.xhi, s.x, "x");
   check_axis(b.periodic_y, b.ylo, b.yhi, s.y, "y");
-  if (!problems.empty()) throw InputError(problems);
+  throw_if_any(problems);
 }
 
 }  // namespace

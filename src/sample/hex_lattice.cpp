@@ -39,20 +39,17 @@ std::array<std::string_view, 2> hex_periodicity_names() {
 
 Sample make_hex_lattice(const HexLatticeParams& p) {
   const bool px = p.periodicity == HexPeriodicity::xy;
-  std::vector<std::string> problems;
+  std::vector<Problem> problems;
   if (!(p.radius > 0 && std::isfinite(p.radius)))
-    problems.push_back("hex_lattice: radius = " + format_number(p.radius) + ": must be > 0");
+    problems.push_back({"radius", format_number(p.radius), "must be > 0"});
   if (p.nx < (px ? 3 : 1))
-    problems.push_back("hex_lattice: nx = " + std::to_string(p.nx) +
-                       ": must be >= " + (px ? "3 when periodic in x" : "1"));
+    problems.push_back({"nx", std::to_string(p.nx), std::string("must be >= ") + (px ? "3 when periodic in x" : "1")});
   if (p.ny < 4 || p.ny % 2 != 0)
-    problems.push_back("hex_lattice: ny = " + std::to_string(p.ny) +
-                       ": must be even and >= 4 (periodic in y)");
+    problems.push_back({"ny", std::to_string(p.ny), "must be even and >= 4 (periodic in y)"});
   if (problems.empty() && static_cast<double>(p.nx) * p.ny > static_cast<double>(kMaxParticles))
-    problems.push_back("hex_lattice: nx x ny = " + std::to_string(p.nx) + " x " +
-                       std::to_string(p.ny) + ": more than the " +
-                       std::to_string(kMaxParticles) + " particles a sample may have");
-  if (!problems.empty()) throw InputError(problems);
+    problems.push_back({"nx x ny", std::to_string(p.nx) + " x " + std::to_string(p.ny),
+                        "more than the " + std::to_string(kMaxParticles) + " particles a sample may have"});
+  throw_if_any(problems);
 
   const double R = p.radius;
   const double dy = std::sqrt(3.0) * R;

@@ -269,31 +269,28 @@ std::array<std::string_view, 3> porosity_fit_names() {
 }
 
 Sample make_random_packing(const RandomPackingParams& p, RandomPackingReport* report) {
-  const std::string at = "random_packing: ";
-  std::vector<std::string> problems;
+  std::vector<Problem> problems;
   if (!(p.rmin > 0 && std::isfinite(p.rmin)))
-    problems.push_back(at + "rmin = " + fmt(p.rmin) + ": must be > 0");
+    problems.push_back({"rmin", fmt(p.rmin), "must be > 0"});
   if (!(p.rmax >= p.rmin && std::isfinite(p.rmax)))
-    problems.push_back(at + "rmax = " + fmt(p.rmax) + ": must be >= rmin");
+    problems.push_back({"rmax", fmt(p.rmax), "must be >= rmin"});
   if (!(p.porosity > 0 && p.porosity < 1))
-    problems.push_back(at + "porosity = " + fmt(p.porosity) + ": must be in (0, 1)");
+    problems.push_back({"porosity", fmt(p.porosity), "must be in (0, 1)"});
   const bool given_n = p.n_particles > 0;
   const bool lx_free = given_n && p.fit == PorosityFit::adjust_lx;
   const bool ly_free = given_n && p.fit == PorosityFit::adjust_ly;
   if (!lx_free && !(p.lx > 0 && std::isfinite(p.lx)))
-    problems.push_back(at + "lx = " + fmt(p.lx) + ": must be > 0");
+    problems.push_back({"lx", fmt(p.lx), "must be > 0"});
   if (!ly_free && !(p.ly > 0 && std::isfinite(p.ly)))
-    problems.push_back(at + "ly = " + fmt(p.ly) + ": must be > 0");
+    problems.push_back({"ly", fmt(p.ly), "must be > 0"});
   if (p.n_particles > kMaxParticles)
-    problems.push_back(at + "n_particles = " + std::to_string(p.n_particles) +
-                       ": more than the " + std::to_string(kMaxParticles) +
-                       " particles a sample may have");
+    problems.push_back({"n_particles", std::to_string(p.n_particles),
+                        "more than the " + std::to_string(kMaxParticles) + " particles a sample may have"});
   if (!(p.bond_tolerance_rmin >= 0 && std::isfinite(p.bond_tolerance_rmin)))
-    problems.push_back(at + "bond_tolerance_rmin = " + fmt(p.bond_tolerance_rmin) +
-                       ": must be finite and >= 0");
+    problems.push_back({"bond_tolerance_rmin", fmt(p.bond_tolerance_rmin), "must be finite and >= 0"});
   if (!(p.fire_tolerance > 0))
-    problems.push_back(at + "fire_tolerance = " + fmt(p.fire_tolerance) + ": must be > 0");
-  if (!problems.empty()) throw InputError(problems);
+    problems.push_back({"fire_tolerance", fmt(p.fire_tolerance), "must be > 0"});
+  throw_if_any(problems);
 
   const double solid = 1 - p.porosity;
   std::mt19937_64 gen(p.seed);
@@ -307,8 +304,8 @@ Sample make_random_packing(const RandomPackingParams& p, RandomPackingReport* re
   } else {
     const double target = solid * p.lx * p.ly;
     if (target / (kPi * p.rmin * p.rmin) > static_cast<double>(kMaxParticles))
-      throw InputError(at + "box: " + fmt(p.lx) + " x " + fmt(p.ly) + " m: needs more than the " +
-                       std::to_string(kMaxParticles) + " particles a sample may have");
+      throw InputError(Problem{"box", fmt(p.lx) + " x " + fmt(p.ly) + " m", "needs more than the " +
+                       std::to_string(kMaxParticles) + " particles a sample may have"});
     while (true) {
       const double v = p.rmin + (p.rmax - p.rmin) * uniform01(gen);
       const double a = kPi * v * v;
@@ -352,16 +349,14 @@ Sample make_random_packing(const RandomPackingParams& p, RandomPackingReport* re
     const double reach = 2 * rmax + std::max(gap, kSkinRel * rmin);
     auto check_len = [&](bool periodic, double len, const char* axis) {
       if (periodic && !(len > 2 * reach))
-        problems.push_back(
-            at + "box l" + axis + " = " + fmt(len) +
-            ": a periodic length must exceed 2 (2 rmax + max(bond gap, skin)) = " + fmt(2 * reach));
+        problems.push_back({std::string("box/l") + axis, fmt(len),
+                            "a periodic length must exceed 2 (2 rmax + max(bond gap, skin)) = " + fmt(2 * reach)});
       if (!periodic && !(len > 2 * rmax))
-        problems.push_back(at + "box l" + axis + " = " + fmt(len) +
-                           ": a walled length must exceed 2 rmax = " + fmt(2 * rmax));
+        problems.push_back({std::string("box/l") + axis, fmt(len), "a walled length must exceed 2 rmax = " + fmt(2 * rmax)});
     };
     check_len(box.periodic_x, box.lx(), "x");
     check_len(box.periodic_y, box.ly(), "y");
-    if (!problems.empty()) throw InputError(problems);
+    throw_if_any(problems);
   }
 
   // Step 4: initial centres.

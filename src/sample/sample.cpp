@@ -1,5 +1,7 @@
 #include "sample/sample.hpp"
 
+#include "core/error.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -65,90 +67,89 @@ SampleStats compute_stats(const Sample& s) {
   return st;
 }
 
-std::vector<std::string> check_sample(const Sample& s) {
-  std::vector<std::string> out;
+std::vector<Problem> check_sample(const Sample& s) {
+  std::vector<Problem> out;
   const Box& b = s.box;
   if (!(std::isfinite(b.xlo) && std::isfinite(b.xhi) && b.xhi > b.xlo))
-    out.push_back("box: x range [" + fmt(b.xlo) + ", " + fmt(b.xhi) +
-                  "] must be finite with xhi > xlo");
+    out.push_back({"box", "x in [" + fmt(b.xlo) + ", " + fmt(b.xhi) + "]", "must be finite with xhi > xlo"});
   if (!(std::isfinite(b.ylo) && std::isfinite(b.yhi) && b.yhi > b.ylo))
-    out.push_back("box: y range [" + fmt(b.ylo) + ", " + fmt(b.yhi) +
-                  "] must be finite with yhi > ylo");
+    out.push_back({"box", "y in [" + fmt(b.ylo) + ", " + fmt(b.yhi) + "]", "must be finite with yhi > ylo"});
   if (s.x.size() != s.r.size() || s.y.size() != s.r.size()) {
-    out.push_back("particles: x, y, r have different lengths (" + std::to_string(s.x.size()) +
-                  ", " + std::to_string(s.y.size()) + ", " + std::to_string(s.r.size()) + ")");
+    out.push_back({"particles", "",
+                   "x, y, r have different lengths (" + std::to_string(s.x.size()) + ", " +
+                       std::to_string(s.y.size()) + ", " + std::to_string(s.r.size()) + ")"});
     return out;  // nothing below can be indexed safely
   }
   const std::size_t n = s.size();
   const std::string range = "[0, " + std::to_string(n) + ")";
+  auto at = [](const char* list, std::size_t k) { return std::string(list) + "/" + std::to_string(k); };
 
   // Centres: in [lo, hi) on a periodic axis (wrapped), in [lo, hi] on a walled one.
   auto check_coord = [&](std::size_t i, const char* name, double v, double lo, double hi,
                          bool periodic) {
     const bool ok = std::isfinite(v) && v >= lo && (periodic ? v < hi : v <= hi);
     if (!ok)
-      out.push_back("particle " + std::to_string(i) + ": " + name + " = " + fmt(v) +
-                    " must lie in [" + fmt(lo) + ", " + fmt(hi) + (periodic ? ")" : "]") +
-                    (periodic ? " (periodic axis, wrapped)" : ""));
+      out.push_back({at("particles", i), std::string(name) + " = " + fmt(v),
+                     "must lie in [" + fmt(lo) + ", " + fmt(hi) + (periodic ? ")" : "]") +
+                         (periodic ? " (periodic axis, wrapped)" : "")});
   };
   for (std::size_t i = 0; i < n; ++i) {
     if (!(std::isfinite(s.r[i]) && s.r[i] > 0))
-      out.push_back("particle " + std::to_string(i) + ": radius " + fmt(s.r[i]) + " must be > 0");
+      out.push_back({at("particles", i), "r = " + fmt(s.r[i]), "must be > 0"});
     check_coord(i, "x", s.x[i], b.xlo, b.xhi, b.periodic_x);
     check_coord(i, "y", s.y[i], b.ylo, b.yhi, b.periodic_y);
   }
 
   for (std::size_t k = 0; k < s.bonds.size(); ++k) {
     const Bond& bd = s.bonds[k];
-    const std::string tag = "bond " + std::to_string(k) + " (" + std::to_string(bd.i) + ", " +
-                            std::to_string(bd.j) + "): ";
+    const std::string where = at("bonds", k);
+    const std::string pair = "(" + std::to_string(bd.i) + ", " + std::to_string(bd.j) + ")";
     const bool i_ok = bd.i >= 0 && static_cast<std::size_t>(bd.i) < n;
     const bool j_ok = bd.j >= 0 && static_cast<std::size_t>(bd.j) < n;
-    if (!i_ok) out.push_back(tag + "i out of range " + range);
-    if (!j_ok) out.push_back(tag + "j out of range " + range);
-    if (bd.i >= bd.j) out.push_back(tag + "must have i < j");
+    if (!i_ok) out.push_back({where, pair, "i out of range " + range});
+    if (!j_ok) out.push_back({where, pair, "j out of range " + range});
+    if (bd.i >= bd.j) out.push_back({where, pair, "must have i < j"});
     bool img_ok = true;
+    const std::string images = "images (" + std::to_string(bd.img_x) + ", " + std::to_string(bd.img_y) + ")";
     if (bd.img_x < -1 || bd.img_x > 1 || bd.img_y < -1 || bd.img_y > 1) {
-      out.push_back(tag + "images (" + std::to_string(bd.img_x) + ", " + std::to_string(bd.img_y) +
-                    ") must be in {-1, 0, 1}");
+      out.push_back({where, images, "must be in {-1, 0, 1}"});
       img_ok = false;
     }
     if (bd.img_x != 0 && !b.periodic_x) {
-      out.push_back(tag + "img_x = " + std::to_string(bd.img_x) +
-                    " but the box is not periodic in x");
+      out.push_back({where, images, "img_x must be 0: the box is not periodic in x"});
       img_ok = false;
     }
     if (bd.img_y != 0 && !b.periodic_y) {
-      out.push_back(tag + "img_y = " + std::to_string(bd.img_y) +
-                    " but the box is not periodic in y");
+      out.push_back({where, images, "img_y must be 0: the box is not periodic in y"});
       img_ok = false;
     }
     if (!(std::isfinite(bd.r0) && bd.r0 > 0)) {
-      out.push_back(tag + "r0 = " + fmt(bd.r0) + " must be > 0");
+      out.push_back({where, "r0 = " + fmt(bd.r0), "must be > 0"});
     } else if (i_ok && j_ok && img_ok && bd.i != bd.j) {
       double dx, dy;
       reference_branch(s, bd, dx, dy);
       const double d = std::sqrt(dx * dx + dy * dy);
       if (!(std::abs(d - bd.r0) <= kStressFreeRel * bd.r0))
-        out.push_back(tag + "r0 = " + fmt(bd.r0) + " differs from the reference centre distance " +
-                      fmt(d) + " (must be stress free to 1e-9 relative)");
+        out.push_back({where, "r0 = " + fmt(bd.r0),
+                       "differs from the reference centre distance " + fmt(d) +
+                           " (must be stress free to 1e-9 relative)"});
     }
     if (k > 0) {
       const Bond& p = s.bonds[k - 1];
       if (std::tie(p.i, p.j) >= std::tie(bd.i, bd.j))
-        out.push_back(tag + "bonds must be sorted by (i, j) with each pair once; previous is (" +
-                      std::to_string(p.i) + ", " + std::to_string(p.j) + ")");
+        out.push_back({where, pair,
+                       "bonds must be sorted by (i, j) with each pair once; previous is (" +
+                           std::to_string(p.i) + ", " + std::to_string(p.j) + ")"});
     }
   }
 
   for (std::size_t k = 0; k < s.fixed.size(); ++k) {
     const std::int32_t f = s.fixed[k];
     if (f < 0 || static_cast<std::size_t>(f) >= n)
-      out.push_back("fixed " + std::to_string(k) + ": particle " + std::to_string(f) +
-                    " out of range " + range);
+      out.push_back({at("fixed", k), std::to_string(f), "particle out of range " + range});
     if (k > 0 && s.fixed[k - 1] >= f)
-      out.push_back("fixed " + std::to_string(k) + ": list must be sorted and unique (" +
-                    std::to_string(s.fixed[k - 1]) + " before " + std::to_string(f) + ")");
+      out.push_back({at("fixed", k), std::to_string(f),
+                     "list must be sorted and unique (" + std::to_string(s.fixed[k - 1]) + " before)"});
   }
   return out;
 }

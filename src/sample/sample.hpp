@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "core/error.hpp"
+
 namespace ddem {
 
 /// Axis-aligned rectangular box of the reference (undeformed) sample.
@@ -77,12 +79,13 @@ double total_disc_area(const std::vector<double>& r);
 /// a sample file therefore needs at least ~10 significant digits.
 constexpr double kStressFreeRel = 1e-9;
 
-/// Checks the invariants above; returns one line per violation (empty when valid):
+/// Checks the invariants above; returns one problem per violation (empty when valid), at
+/// "box", "particles/I", "bonds/K" or "fixed/K" (the sample file's pointers, without the "/"):
 /// box finite with hi > lo; x, y, r of equal length; radii > 0; centres in [lo, hi) on a periodic
 /// axis and in [lo, hi] on a walled one; bonds with indices in range, i < j, sorted by (i, j),
 /// each pair once, images in {-1, 0, 1} and 0 on walled axes, r0 > 0 and stress free
 /// (kStressFreeRel); fixed in range, sorted, unique.
-std::vector<std::string> check_sample(const Sample& s);
+std::vector<Problem> check_sample(const Sample& s);
 
 /// Sorts bonds by (i, j) with i < j, flipping the image sign where a bond is reversed.
 void normalise_bonds(Sample& s);

@@ -26,13 +26,6 @@ struct Canonical {
   }
 };
 
-// Prefixes every line of a lower stage's InputError with the part of the spec it concerns.
-[[noreturn]] void rethrow_prefixed(const InputError& e, const std::string& prefix) {
-  std::vector<std::string> lines;
-  for (const auto& p : e.problems()) lines.push_back(prefix + p);
-  throw InputError(lines);
-}
-
 }  // namespace
 
 Sample make_sample(const SampleSpec& spec) {
@@ -44,34 +37,17 @@ Sample make_sample(const SampleSpec& spec) {
     try {
       s = make_hex_lattice(*h);
     } catch (const InputError& e) {
-      rethrow_prefixed(e, "hex: ");
+      throw e.within("hex");
     }
   } else {
     try {
       s = make_random_packing(std::get<RandomPackingParams>(spec.source));
     } catch (const InputError& e) {
-      rethrow_prefixed(e, "random: ");
+      throw e.within("random");
     }
   }
   if (spec.tile_x == 1 && spec.tile_y == 1) return s;
-  std::vector<std::string> problems;
-  if (spec.tile_x > 1 && !s.box.periodic_x)
-    problems.push_back("tile/0 = " + std::to_string(spec.tile_x) +
-                       ": the sample is not periodic in x; only 1 is allowed");
-  if (spec.tile_y > 1 && !s.box.periodic_y)
-    problems.push_back("tile/1 = " + std::to_string(spec.tile_y) +
-                       ": the sample is not periodic in y; only 1 is allowed");
-  if (static_cast<double>(s.size()) * spec.tile_x * spec.tile_y > static_cast<double>(kMaxParticles))
-    problems.push_back("tile = [" + std::to_string(spec.tile_x) + ", " +
-                       std::to_string(spec.tile_y) + "]: " + std::to_string(s.size()) +
-                       " particles tiled are more than the " + std::to_string(kMaxParticles) +
-                       " a sample may have");
-  if (!problems.empty()) throw InputError(problems);
-  try {
-    return tile(s, spec.tile_x, spec.tile_y);
-  } catch (const InputError& e) {
-    rethrow_prefixed(e, "");
-  }
+  return tile(s, spec.tile_x, spec.tile_y);
 }
 
 std::string canonical(const SampleSpec& spec) {

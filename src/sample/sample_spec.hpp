@@ -34,9 +34,9 @@ struct SampleSpec {
   int tile_x = 1, tile_y = 1;  ///< copies along x and y (>= 1; > 1 only on a periodic axis)
 };
 
-/// Builds the sample. Throws InputError, one line per problem, each starting with the part of
-/// the spec it concerns ("hex: ...", "random: ...", "tile/0 = 3: ..."), so a reader can prefix
-/// the file and the JSON pointer of the spec.
+/// Builds the sample. Throws InputError whose problems sit at the part of the spec they concern
+/// ("hex/nx", "random/rmin", "tile/0"), so a reader places them under the spec's JSON pointer
+/// (InputError::within) and names its file.
 Sample make_sample(const SampleSpec& spec);
 
 /// The canonical text of the spec (see the header).

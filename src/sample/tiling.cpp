@@ -6,6 +6,7 @@
 #include <string>
 
 #include "core/error.hpp"
+#include "core/format.hpp"
 
 namespace ddem {
 namespace {
@@ -37,20 +38,19 @@ double shifted(double x, double shift, double hi, bool periodic) {
 }  // namespace
 
 Sample tile(const Sample& cell, int nx, int ny) {
-  std::vector<std::string> problems;
-  if (nx < 1) problems.push_back("tile: nx = " + std::to_string(nx) + ": must be >= 1");
-  if (ny < 1) problems.push_back("tile: ny = " + std::to_string(ny) + ": must be >= 1");
+  std::vector<Problem> problems;
+  if (nx < 1) problems.push_back({"tile/0", std::to_string(nx), "must be >= 1"});
+  if (ny < 1) problems.push_back({"tile/1", std::to_string(ny), "must be >= 1"});
   if (nx > 1 && !cell.box.periodic_x)
-    problems.push_back("tile: nx = " + std::to_string(nx) +
-                       ": the cell is not periodic in x, so nx must be 1");
+    problems.push_back({"tile/0", std::to_string(nx), "the sample is not periodic in x; only 1 is allowed"});
   if (ny > 1 && !cell.box.periodic_y)
-    problems.push_back("tile: ny = " + std::to_string(ny) +
-                       ": the cell is not periodic in y, so ny must be 1");
+    problems.push_back({"tile/1", std::to_string(ny), "the sample is not periodic in y; only 1 is allowed"});
   const double total = static_cast<double>(cell.size()) * std::max(nx, 1) * std::max(ny, 1);
-  if (total > static_cast<double>(std::numeric_limits<std::int32_t>::max()))
-    problems.push_back("tile: " + std::to_string(total) +
-                       " particles exceed the int32 index range");
-  if (!problems.empty()) throw InputError(problems);
+  if (total > static_cast<double>(kMaxParticles))
+    problems.push_back({"tile", "[" + std::to_string(nx) + ", " + std::to_string(ny) + "]",
+                        format_number(total) + " particles tiled are more than the " +
+                            std::to_string(kMaxParticles) + " a sample may have"});
+  throw_if_any(problems);
 
   const std::size_t n = cell.size();
   const std::size_t ntile = static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny);

@@ -17,8 +17,8 @@ namespace ddem {
 /// (|r0 - |d|| ~ 1e-16 * nx Lx). fixed is replicated in every tile. Result normalised
 /// (normalise_bonds) and valid for check_sample whenever the cell is.
 ///
-/// Preconditions (InputError, one line each): nx, ny >= 1; an axis that is not periodic may only
-/// have n = 1; the total count fits in int32.
+/// Preconditions (InputError, one Problem each, at "tile/0", "tile/1" or "tile"): nx, ny >= 1; an
+/// axis that is not periodic may only have n = 1; at most kMaxParticles in all.
 Sample tile(const Sample& cell, int nx, int ny);
 
 }  // namespace ddem

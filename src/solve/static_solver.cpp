@@ -216,7 +216,7 @@ void StaticSolver::Impl::build(const Sample& sample, const Material& material,
   y0 = sample.y;
 
   // Validate the boundary: one line per problem.
-  std::vector<std::string> problems;
+  std::vector<Problem> problems;
   prescribed = boundary.prescribed;
   prescribe_rotation = boundary.prescribe_rotation;
   periodic = prescribed.empty();
@@ -224,36 +224,20 @@ void StaticSolver::Impl::build(const Sample& sample, const Material& material,
   for (std::size_t k = 0; k < prescribed.size(); ++k) {
     const std::int32_t p = prescribed[k];
     if (p < 0 || static_cast<std::size_t>(p) >= n) {
-      problems.push_back("static boundary: prescribed particle " + std::to_string(p) +
-                         ": no such particle; expected 0 to " + std::to_string(n - 1));
+      problems.push_back({"boundary/prescribed", std::to_string(p), "no such particle; expected 0 to " + std::to_string(n - 1)});
       continue;
     }
     if (prescribed_index[static_cast<std::size_t>(p)] >= 0)
-      problems.push_back("static boundary: prescribed particle " + std::to_string(p) +
-                         ": listed twice");
+      problems.push_back({"boundary/prescribed", std::to_string(p), "listed twice"});
     prescribed_index[static_cast<std::size_t>(p)] = static_cast<std::int32_t>(k);
   }
   if (periodic && !(sample.box.periodic_x && sample.box.periodic_y))
-    problems.push_back(
-        "static boundary: no prescribed particles: periodic homogenisation needs a sample periodic "
-        "in x and y");
-  if (n == 0) problems.push_back("static solver: the sample has no particles");
-  if (!(material.kn > 0)) problems.push_back("static solver: material kn must be > 0");
-  if (!(material.kt >= 0)) problems.push_back("static solver: material kt must be >= 0");
-  if (!(material.thickness > 0))
-    problems.push_back("static solver: material thickness must be > 0");
-  if (material.model == Model::ddem) {
-    if (!(material.ep > 0))
-      problems.push_back("static solver: ddem particle modulus ep = " +
-                         format_number(material.ep) + ": must be > 0");
-    if (!(material.nu_p >= 0 && material.nu_p <= 0.5))
-      problems.push_back("static solver: ddem particle Poisson's ratio nu_p = " +
-                         format_number(material.nu_p) + ": must be in [0, 0.5]");
-  }
+    problems.push_back({"boundary/prescribed", "", "none: periodic homogenisation needs a sample periodic in x and y"});
+  if (n == 0) problems.push_back({"sample", "", "has no particles"});
+  for (Problem& p : material_problems(material, false)) problems.push_back(std::move(p));
   if (!(options.near_zero_pivot > 0 && options.near_zero_pivot < 1))
-    problems.push_back("static options: near_zero_pivot = " +
-                       format_number(options.near_zero_pivot) + ": must be in (0, 1)");
-  if (!problems.empty()) throw InputError(problems);
+    problems.push_back({"options/near_zero_pivot", format_number(options.near_zero_pivot), "must be in (0, 1)"});
+  throw_if_any(problems);
 
   // The System is the one place that turns (sample, material) into bond constants: its rest
   // directions and arms (kt > 0) and its stiffnesses times thickness.
@@ -633,7 +617,7 @@ std::vector<StaticSolution> StaticSolver::Impl::solve(const std::vector<StaticLo
   const std::size_t np = prescribed.size();
   // Prescribed values per load (affine when not given).
   std::vector<std::vector<double>> pux(m), puy(m), pth(m);
-  std::vector<std::string> problems;
+  std::vector<Problem> problems;
   for (std::size_t l = 0; l < m; ++l) {
     const StaticLoad& load = loads[l];
     const CellGradient& g = load.gradient;
@@ -649,15 +633,13 @@ std::vector<StaticSolution> StaticSolver::Impl::solve(const std::vector<StaticLo
     } else {
       const bool need_theta = per == 3 && prescribe_rotation;
       if (load.ux.size() != np || load.uy.size() != np || (need_theta && load.theta.size() != np))
-        problems.push_back("static load " + std::to_string(l) + ": expected " +
-                           std::to_string(np) + " prescribed values of ux, uy" +
-                           (need_theta ? ", theta" : "") + " (one per prescribed particle)");
+        problems.push_back({"loads/" + std::to_string(l), "", "expected " + std::to_string(np) + " prescribed values of ux, uy" + (need_theta ? ", theta" : "") + " (one per prescribed particle)"});
       pux[l] = load.ux;
       puy[l] = load.uy;
       pth[l] = need_theta ? load.theta : std::vector<double>(np, 0.0);
     }
   }
-  if (!problems.empty()) throw InputError(problems);
+  throw_if_any(problems);
 
   // Right-hand sides: f = -sum_b P_b^T K_b c_b.
   Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(n_dofs),

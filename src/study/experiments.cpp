@@ -278,9 +278,7 @@ PointOutcome run_point(const Point& p, const Sample& sample) {
     }
     out.ok = true;
   } catch (const InputError& e) {
-    out.reason = "rejected input: ";
-    for (std::size_t k = 0; k < e.problems().size(); ++k)
-      out.reason += (k ? "; " : "") + e.problems()[k];
+    out.reason = "rejected input: " + joined_lines(e);
   } catch (const NumericalError& e) {
     out.reason = std::string("numerical failure: ") + e.what();
   }

@@ -55,14 +55,13 @@ double pchip(const std::vector<double>& x, const std::vector<double>& y, double 
 }
 
 GridInterpolator::GridInterpolator(const Table& table) : table_(table) {
-  std::vector<std::string> problems;
+  std::vector<Problem> problems;
   // Distinct values of every varied axis.
   std::map<std::string, std::vector<double>> values;
   for (const auto& row : table.rows)
     for (const auto& c : row.coords) {
       if (!std::holds_alternative<double>(c.value)) {
-        problems.push_back("table: axis " + c.axis + " has string values; interpolate a table "
-                           "with one value of it");
+        problems.push_back({"axes/" + c.axis, "", "has string values; interpolate a table with one value of it"});
         continue;
       }
       values[c.axis].push_back(std::get<double>(c.value));
@@ -77,14 +76,12 @@ GridInterpolator::GridInterpolator(const Table& table) : table_(table) {
     }
     GridAxis a{name, v, axis_scale(name)};
     if (a.scale == AxisScale::log10 && v.front() <= 0)
-      problems.push_back("table: axis " + name + " must be > 0 to be interpolated in log10 (it has " +
-                         format_number(v.front()) + ")");
+      problems.push_back({"axes/" + name, format_number(v.front()), "must be > 0 to be interpolated in log10"});
     if (a.scale == AxisScale::sqrt && v.front() < 0)
-      problems.push_back("table: axis " + name + " must be >= 0 to be interpolated in sqrt (it has " +
-                         format_number(v.front()) + ")");
+      problems.push_back({"axes/" + name, format_number(v.front()), "must be >= 0 to be interpolated in sqrt"});
     axes_.push_back(a);
   }
-  if (!problems.empty()) throw InputError(problems);
+  throw_if_any(problems);
   std::size_t total = 1;
   stride_.assign(axes_.size(), 0);
   for (std::size_t a = axes_.size(); a-- > 0;) {
@@ -103,15 +100,14 @@ GridInterpolator::GridInterpolator(const Table& table) : table_(table) {
       flat += k * stride_[static_cast<std::size_t>(a)];
     }
     if (row_of_[flat] != table.rows.size())
-      throw InputError("table: rows " + std::to_string(row_of_[flat]) + " and " +
-                       std::to_string(r) + " sit at the same grid point: not a grid table");
+      throw InputError(Problem{"rows/" + std::to_string(r), "", "sits at the grid point of row " + std::to_string(row_of_[flat]) + ": not a grid table"});
     row_of_[flat] = r;
   }
   const auto missing = std::count(row_of_.begin(), row_of_.end(), table.rows.size());
   if (missing > 0)
-    throw InputError("table: " + std::to_string(missing) + " of the " + std::to_string(total) +
-                     " grid points have no row (a Latin-hypercube or partial table cannot be "
-                     "interpolated on a grid)");
+    throw InputError(Problem{"rows", "", std::to_string(missing) + " of the " + std::to_string(total) +
+                                   " grid points have no row (a Latin-hypercube or partial table cannot be "
+                                   "interpolated on a grid)"});
 
   // Leave-one-out along every axis with >= 3 nodes, at nodes interior to it.
   const std::size_t nc = table.columns.size();
@@ -163,14 +159,15 @@ double GridInterpolator::coordinate(std::size_t a, double x) const {
   return x;
 }
 
-bool GridInterpolator::inside(const std::vector<double>& x, std::string* why) const {
+bool GridInterpolator::inside(const std::vector<double>& x, Problem* why) const {
   if (x.size() != axes_.size()) throw std::logic_error("GridInterpolator: one value per axis");
   for (std::size_t a = 0; a < axes_.size(); ++a) {
     const auto& nodes = axes_[a].nodes;
     if (!(x[a] >= nodes.front() && x[a] <= nodes.back())) {
       if (why)
-        *why = axes_[a].name + " = " + format_number(x[a]) + " is outside the table, which covers [" +
-               format_number(nodes.front()) + ", " + format_number(nodes.back()) + "]; nothing is extrapolated";
+        *why = {axes_[a].name, format_number(x[a]),
+                "outside the table, which covers [" + format_number(nodes.front()) + ", " +
+                    format_number(nodes.back()) + "]; nothing is extrapolated"};
       return false;
     }
   }
@@ -217,7 +214,7 @@ double GridInterpolator::value(int column, const std::vector<double>& x) const {
 Interpolated GridInterpolator::at(int column, const std::vector<double>& x) const {
   if (column < 0 || static_cast<std::size_t>(column) >= table_.columns.size())
     throw std::logic_error("GridInterpolator: no such column");
-  std::string why;
+  Problem why;
   if (!inside(x, &why)) throw InputError(why);
   std::vector<double> t;
   std::vector<std::size_t> cell;
@@ -246,8 +243,8 @@ Interpolated GridInterpolator::at(int column, const std::vector<double>& x) cons
         at += (at.empty() ? "" : ", ") + co.axis + " = " +
               (std::holds_alternative<double>(co.value) ? format_number(std::get<double>(co.value))
                                                         : std::get<std::string>(co.value));
-      throw InputError("table: no value of " + table_.columns[c].name + " at the grid point (" +
-                       at + ")" + (row.failures.empty() ? "" : ": " + row.failures.front()));
+      throw InputError(Problem{"", "", "no value of " + table_.columns[c].name + " at the grid point (" + at + ")" +
+                                   (row.failures.empty() ? "" : ": " + row.failures.front())});
     }
     if (!std::isnan(loo_[c][flat])) out.loo_error = std::max(out.loo_error, loo_[c][flat]);
     if (w > 0) {

@@ -29,6 +29,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/error.hpp"
 #include "study/table.hpp"
 
 namespace ddem {
@@ -77,7 +78,7 @@ class GridInterpolator {
   int axis(const std::string& name) const;
   /// Whether x (one value per grid axis, in axes() order) is inside the grid; if not, `why`
   /// says which axis and its range.
-  bool inside(const std::vector<double>& x, std::string* why = nullptr) const;
+  bool inside(const std::vector<double>& x, Problem* why = nullptr) const;
 
   /// Column `column` at x. Throws InputError outside the grid (the axis, its value and range)
   /// or where a node it needs failed (the point and its reason).

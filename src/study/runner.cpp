@@ -14,12 +14,6 @@
 namespace ddem {
 namespace {
 
-std::string join(const std::vector<std::string>& lines) {
-  std::string out;
-  for (const auto& l : lines) out += (out.empty() ? "" : "; ") + l;
-  return out;
-}
-
 // A built sample, or why it could not be built.
 struct Built {
   Sample sample;
@@ -49,7 +43,7 @@ class SampleCache {
       try {
         b->sample = make_sample(spec);
       } catch (const InputError& e) {
-        b->problem = "rejected input: sample: " + join(e.problems());
+        b->problem = "rejected input: " + joined_lines(e.within("sample"));
       } catch (const NumericalError& e) {
         b->problem = std::string("numerical failure: sample: ") + e.what();
       }

@@ -135,7 +135,7 @@ std::string check_axis_value(std::string_view name, const AxisValue& v) {
 }
 
 std::vector<Point> expand(const StudySpec& spec) {
-  std::vector<std::string> problems;
+  std::vector<Problem> problems;
   // Axes in canonical order.
   std::vector<const StudyAxis*> axes;
   for (const auto& name : axis_names())
@@ -143,33 +143,32 @@ std::vector<Point> expand(const StudySpec& spec) {
       if (a.name == name) axes.push_back(&a);
   for (const auto& a : spec.axes) {
     if (!is_axis(a.name) || a.name == "realisation") {
-      problems.push_back("/axes/" + a.name + ": unknown axis");
+      problems.push_back({"/axes/" + a.name, "", "unknown axis"});
       continue;
     }
-    if (a.values.empty()) problems.push_back("/axes/" + a.name + ": must have at least 1 value");
+    if (a.values.empty()) problems.push_back({"/axes/" + a.name, "", "must have at least 1 value"});
     for (std::size_t k = 0; k < a.values.size(); ++k)
       if (const std::string rule = check_axis_value(a.name, a.values[k]); !rule.empty())
-        problems.push_back("/axes/" + a.name + "/" + std::to_string(k) + " = " +
-                           show(a.values[k]) + ": " + rule);
+        problems.push_back({"/axes/" + a.name + "/" + std::to_string(k), show(a.values[k]), rule});
   }
   if (spec.design) {
     for (std::size_t k = 0; k < spec.design->ranges.size(); ++k) {
       const auto& r = spec.design->ranges[k];
       const std::string at = "/design/latin_hypercube/ranges/" + r.name;
       if (!is_axis(r.name) || is_string_axis(r.name) || r.name == "realisation")
-        problems.push_back(at + ": not a numeric axis");
+        problems.push_back({at, "", "not a numeric axis"});
       else if (std::any_of(spec.axes.begin(), spec.axes.end(),
                            [&](const StudyAxis& a) { return a.name == r.name; }))
-        problems.push_back(at + ": also a grid axis; give it in one place");
+        problems.push_back({at, "", "also a grid axis; give it in one place"});
       for (const double v : {r.lo, r.hi})
         if (const std::string rule = check_axis_value(r.name, v); !rule.empty() && is_axis(r.name))
-          problems.push_back(at + " = " + format_number(v) + ": " + rule);
-      if (!(r.hi > r.lo)) problems.push_back(at + ": must have hi > lo");
-      if (r.log && !(r.lo > 0)) problems.push_back(at + ": a log range needs lo > 0");
+          problems.push_back({at, format_number(v), rule});
+      if (!(r.hi > r.lo)) problems.push_back({at, "", "must have hi > lo"});
+      if (r.log && !(r.lo > 0)) problems.push_back({at, "", "a log range needs lo > 0"});
     }
-    if (spec.design->samples < 1) problems.push_back("/design/latin_hypercube/samples: must be >= 1");
+    if (spec.design->samples < 1) problems.push_back({"/design/latin_hypercube/samples", "", "must be >= 1"});
   }
-  if (spec.realisations < 1) problems.push_back("/realisations: must be >= 1");
+  if (spec.realisations < 1) problems.push_back({"/realisations", "", "must be >= 1"});
 
   // What the experiment and the sample template allow.
   auto varied = [&](std::string_view name) {
@@ -182,22 +181,21 @@ std::vector<Point> expand(const StudySpec& spec) {
                      spec.experiment == ExperimentKind::strain_stability;
   for (const char* name : {"porosity", "n_particles", "refinement"})
     if (fixed && varied(name))
-      problems.push_back(std::string("/axes/") + name + ": needs a generated (random) sample");
+      problems.push_back({std::string("/axes/") + name, "", "needs a generated (random) sample"});
   if (fixed && spec.realisations > 1)
-    problems.push_back("/realisations = " + std::to_string(spec.realisations) +
-                       ": a fixed sample has one realisation");
+    problems.push_back({"/realisations", std::to_string(spec.realisations), "a fixed sample has one realisation"});
   if (!is_wave(spec.experiment))
     for (const char* name : {"safety", "wavelength_over_diameter"})
-      if (varied(name)) problems.push_back(std::string("/axes/") + name + ": wave experiments only");
+      if (varied(name)) problems.push_back({std::string("/axes/") + name, "", "wave experiments only"});
   if (spec.sample.kind == SampleTemplate::Kind::random_strip &&
       (spec.experiment == ExperimentKind::elastic || spec.experiment == ExperimentKind::quasi_static))
-    problems.push_back("/sample: the " + std::string(to_string(spec.experiment)) +
-                       " experiment needs a cell periodic in x and y (random_cell)");
+    problems.push_back({"/sample", "", "the " + std::string(to_string(spec.experiment)) +
+                                           " experiment needs a cell periodic in x and y (random_cell)"});
   if (spec.sample.kind == SampleTemplate::Kind::random_cell &&
       (is_wave(spec.experiment) || spec.experiment == ExperimentKind::strip))
-    problems.push_back("/sample: the " + std::string(to_string(spec.experiment)) +
-                       " experiment needs a strip walled in x (random_strip, a file or hex y_only)");
-  if (!problems.empty()) throw InputError(problems);
+    problems.push_back({"/sample", "", "the " + std::string(to_string(spec.experiment)) +
+                                           " experiment needs a strip walled in x (random_strip, a file or hex y_only)"});
+  throw_if_any(problems);
 
   // Grid combinations (first axis slowest), then design points, then realisations.
   std::vector<std::vector<Coordinate>> combos{{}};
@@ -343,13 +341,13 @@ std::vector<Point> expand(const StudySpec& spec) {
     if (!fresh) {
       std::string where;
       for (const auto& c : p.coords) where += (where.empty() ? "" : ", ") + c.axis + " = " + show(c.value);
-      problems.push_back("/axes: points " + std::to_string(it->second) + " and " +
-                         std::to_string(p.index) + " are the same point (" + where +
-                         "): a value repeats, or an axis does not change this experiment");
+      problems.push_back({"/axes", "", "points " + std::to_string(it->second) + " and " + std::to_string(p.index) +
+                                           " are the same point (" + where +
+                                           "): a value repeats, or an axis does not change this experiment"});
       if (problems.size() >= 10) break;
     }
   }
-  if (!problems.empty()) throw InputError(problems);
+  throw_if_any(problems);
   return points;
 }
 

@@ -185,7 +185,7 @@ TEST_CASE("ddem study: killed with SIGKILL at random moments and resumed, the ta
   CHECK_THAT(q.out, Catch::Contains("phi_E_plane_strain"));
   const Outcome out_of = run_ddem("table query " + (ref / "table.json").string() + " --kt-over-kn 1.5 --porosity 0.1");
   CHECK(out_of.code == 2);
-  CHECK_THAT(out_of.err, Catch::Contains("kt_over_kn = 1.5 is outside the table, which covers [0, 1]"));
+  CHECK_THAT(out_of.err, Catch::Contains("kt_over_kn = 1.5: outside the table, which covers [0, 1]"));
 }
 
 TEST_CASE("ddem study: failed points are recorded, the others complete, exit code 5") {
@@ -201,7 +201,7 @@ TEST_CASE("ddem study: failed points are recorded, the others complete, exit cod
   const json t = json::parse(read(out / "table.json"));
   REQUIRE(t["points"].size() == 2);
   CHECK_FALSE(t["points"][0]["ok"].get<bool>());
-  CHECK_THAT(t["points"][0]["reason"].get<std::string>(), Catch::StartsWith("rejected input: sample: "));
+  CHECK_THAT(t["points"][0]["reason"].get<std::string>(), Catch::StartsWith("rejected input: sample/"));
   CHECK(t["points"][1]["ok"].get<bool>());
 }
 

@@ -173,7 +173,7 @@ TEST_CASE("quasi-static: input errors") {
     quasi_static_periodic(s, material(0.5), o);
     FAIL("accepted bad options");
   } catch (const InputError& e) {
-    CHECK(e.problems().size() == 2);
+    CHECK(e.lines().size() == 2);
   }
   CHECK_THROWS_AS(quasi_static_platens(s, material(0.5)), InputError);  // periodic sample
 }

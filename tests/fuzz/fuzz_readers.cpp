@@ -68,8 +68,8 @@ bool cheap_sample(const std::string& text) {
 
 /// Every problem line must be one non-empty line that starts with a file name and ": ".
 void check_lines(const std::string& reader, const ddem::InputError& e) {
-  if (e.problems().empty()) finding(reader, "InputError without a problem line");
-  for (const auto& line : e.problems()) {
+  if (e.lines().empty()) finding(reader, "InputError without a problem line");
+  for (const auto& line : e.lines()) {
     if (line.empty()) finding(reader, "empty problem line");
     if (line.find('\n') != std::string::npos) finding(reader, "problem spans lines: " + line);
     const auto colon = line.find(": ");

@@ -46,7 +46,7 @@ std::vector<std::string> read_problems(const std::string& path) {
   try {
     ddem::read_json_file(path);
   } catch (const ddem::InputError& e) {
-    return e.problems();
+    return e.lines();
   }
   FAIL("read_json_file(\"" << path << "\") did not throw");
   return {};

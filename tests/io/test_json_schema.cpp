@@ -27,8 +27,10 @@ using Lines = std::vector<std::string>;
 // The problems of `instance` as the user sees them, for file "f.json".
 Lines lines(const json& instance, const json& schema) {
   Lines out;
-  for (const auto& p : ddem::validate(instance, schema))
-    out.push_back(ddem::format_problem("f.json", p));
+  for (auto p : ddem::validate(instance, schema)) {
+    p.file = "f.json";
+    out.push_back(p.line());
+  }
   return out;
 }
 
@@ -430,23 +432,26 @@ TEST_CASE("all problems of a document, once each, in document order", "[io][json
             "f.json: /stepz = 100: unknown key; expected one of: material, "
             "model, name, probes",
         });
-  // The structured form: pointer, value and rule separately; root pointer is "".
+  // The structured form: pointer, value and rule separately; the root pointer is written "/".
   const auto problems = ddem::validate(json::parse(instance), json::parse(schema));
-  CHECK(problems.front() == ddem::SchemaProblem{"/material/E", "-3e9", "must be > 0"});
-  CHECK(problems[5] == ddem::SchemaProblem{"/probes/1/x", std::nullopt, "missing required key"});
-  CHECK(ddem::validate(json(1), json::parse(schema)).front().pointer.empty());
+  auto same = [](const ddem::Problem& p, const char* where, const char* value, const char* rule) {
+    return p.where == where && p.value == value && p.rule == rule && p.file.empty();
+  };
+  CHECK(same(problems.front(), "/material/E", "-3e9", "must be > 0"));
+  CHECK(same(problems[5], "/probes/1/x", "", "missing required key"));
+  CHECK(ddem::validate(json(1), json::parse(schema)).front().where == "/");
 }
 
-TEST_CASE("format_problem", "[io][json_schema]") {
-  CHECK(ddem::format_problem("target.json", {"/E", "-3e9", "must be > 0"}) ==
-        "target.json: /E = -3e9: must be > 0");
-  CHECK(
-      ddem::format_problem("scene.json", {"/sample/file", std::nullopt, "missing required key"}) ==
-      "scene.json: /sample/file: missing required key");
-  CHECK(ddem::format_problem("scene.json", {"", "3", "must be an object"}) ==
-        "scene.json: / = 3: must be an object");
-  CHECK(ddem::format_problem("scene.json", {"", std::nullopt, "must have exactly one of: a, b"}) ==
-        "scene.json: /: must have exactly one of: a, b");
+TEST_CASE("capped: at most kMaxProblemLines problems of a file, then their count", "[io][json_schema]") {
+  std::vector<ddem::Problem> many;
+  for (std::size_t k = 0; k < ddem::kMaxProblemLines + 7; ++k)
+    many.push_back({"/bonds/" + std::to_string(k), "0", "must be > 0"});
+  const auto lines = ddem::capped(many, "s.json").lines();
+  REQUIRE(lines.size() == ddem::kMaxProblemLines + 1);
+  CHECK(lines.front() == "s.json: /bonds/0 = 0: must be > 0");
+  CHECK(lines.back() == "s.json: ... and 7 more problems");
+  CHECK(ddem::capped({{"/", "3", "must be an object"}}, "s.json").lines() ==
+        Lines{"s.json: / = 3: must be an object"});
 }
 
 // --- the schema itself ---------------------------------------------------------------------

@@ -93,7 +93,7 @@ TEST_CASE("lammps export: kt > 0 refused unless granular; DDEM refused") {
   const PreparedScene p = hex_scene(0.5, 1);
   const auto problems = lammps_export_problems(p);
   REQUIRE(problems.size() == 1);
-  CHECK(problems[0].find("/material/kt_over_kn = 0.5") == 0);
+  CHECK(problems[0].line().find("/material/kt_over_kn = 0.5") == 0);
   CHECK(lammps_export_problems(p, LammpsTangential::granular).empty());
   const LammpsFiles f = lammps_files(p, "# test", LammpsTangential::granular);
   // Equal touching discs: bonded gap 0; the nearest unbonded ones (second neighbours of the
@@ -108,7 +108,7 @@ TEST_CASE("lammps export: kt > 0 refused unless granular; DDEM refused") {
   s.steps = 1;
   const auto ddem_problems = lammps_export_problems(prepare_scene(std::move(s)));
   REQUIRE(ddem_problems.size() == 1);
-  CHECK(ddem_problems[0].find("/material/model = \"ddem\"") == 0);
+  CHECK(ddem_problems[0].line().find("/material/model = \"ddem\"") == 0);
 }
 
 TEST_CASE("lammps export: a dump read back as displacements of the probes; bad dumps refused") {

@@ -86,7 +86,7 @@ std::vector<std::string> problems_of(const json& doc, const TempDir& dir) {
   try {
     read_sample_json(path);
   } catch (const InputError& e) {
-    return e.problems();
+    return e.lines();
   }
   return {};
 }
@@ -308,8 +308,8 @@ TEST_CASE("bad sample files give one line per problem", "[sample_json]") {
       read_sample_json(f);
       FAIL("no exception");
     } catch (const InputError& e) {
-      REQUIRE(e.problems().size() == 1);
-      CHECK_THAT(e.problems()[0], Catch::StartsWith(f + ":2:20: syntax error:"));
+      REQUIRE(e.lines().size() == 1);
+      CHECK_THAT(e.lines()[0], Catch::StartsWith(f + ":2:20: syntax error:"));
     }
   }
   SECTION("a missing file") {
@@ -317,8 +317,8 @@ TEST_CASE("bad sample files give one line per problem", "[sample_json]") {
       read_sample_json(dir.file("absent.json"));
       FAIL("no exception");
     } catch (const InputError& e) {
-      REQUIRE(e.problems().size() == 1);
-      CHECK_THAT(e.problems()[0], Catch::StartsWith(dir.file("absent.json") + ": cannot open"));
+      REQUIRE(e.lines().size() == 1);
+      CHECK_THAT(e.lines()[0], Catch::StartsWith(dir.file("absent.json") + ": cannot open"));
     }
   }
   SECTION("a bond written [j, i] is accepted and normalised") {

@@ -81,8 +81,8 @@ TEST_CASE("make_bonds rejects boxes where the bonding image is not unique", "[bo
   try {
     make_bonds(s, 0.0);
   } catch (const InputError& e) {
-    REQUIRE(e.problems().size() == 1);
-    CHECK_THAT(e.problems()[0], Catch::Contains("box.lx") && Catch::Contains("must exceed"));
+    REQUIRE(e.lines().size() == 1);
+    CHECK_THAT(e.lines()[0], Catch::StartsWith("box/lx = ") && Catch::Contains("must exceed"));
   }
   Sample unwrapped = two_discs(0.5, 5, 10.5, 5, 1.0, 10, true, false);  // x = 10.5 not in [0, 10)
   CHECK_THROWS_AS(make_bonds(unwrapped, 0.0), InputError);

@@ -64,10 +64,10 @@ TEST_CASE("hexagonal lattice rejects invalid parameters, one line each", "[hex]"
     make_hex_lattice({-1.0, 2, 5, HexPeriodicity::xy});
     FAIL("no exception");
   } catch (const InputError& e) {
-    REQUIRE(e.problems().size() == 3);
-    CHECK_THAT(e.problems()[0], Catch::Contains("radius"));
-    CHECK_THAT(e.problems()[1], Catch::Contains("nx = 2"));
-    CHECK_THAT(e.problems()[2], Catch::Contains("ny = 5"));
+    REQUIRE(e.lines().size() == 3);
+    CHECK_THAT(e.lines()[0], Catch::Contains("radius"));
+    CHECK_THAT(e.lines()[1], Catch::Contains("nx = 2"));
+    CHECK_THAT(e.lines()[2], Catch::Contains("ny = 5"));
   }
 }
 

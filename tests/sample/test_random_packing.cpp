@@ -203,10 +203,10 @@ TEST_CASE("random packing rejects invalid parameters, one line each", "[random_p
     make_random_packing(p);
     FAIL("no exception");
   } catch (const InputError& e) {
-    REQUIRE(e.problems().size() == 3);
-    CHECK_THAT(e.problems()[0], Catch::StartsWith("random_packing: rmin = -1"));
-    CHECK_THAT(e.problems()[1], Catch::StartsWith("random_packing: porosity = 1.5"));
-    CHECK_THAT(e.problems()[2], Catch::StartsWith("random_packing: fire_tolerance = 0"));
+    REQUIRE(e.lines().size() == 3);
+    CHECK_THAT(e.lines()[0], Catch::StartsWith("rmin = -1: must be > 0"));
+    CHECK_THAT(e.lines()[1], Catch::StartsWith("porosity = 1.5: must be in (0, 1)"));
+    CHECK_THAT(e.lines()[2], Catch::StartsWith("fire_tolerance = 0: must be > 0"));
   }
   RandomPackingParams tiny = seed_like(1);
   tiny.n_particles = 4;  // Ly ~ 0.02 mm: shorter than 2 (2 rmax + skin)

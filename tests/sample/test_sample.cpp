@@ -33,7 +33,7 @@ TEST_CASE("normalise_bonds orders (i, j) and flips reversed images", "[sample]")
   CHECK(check_sample(s).empty());
 }
 
-TEST_CASE("check_sample reports one line per violation", "[sample]") {
+TEST_CASE("check_sample reports one problem per violation, at the sample file's pointers", "[sample]") {
   REQUIRE(check_sample(three()).empty());
   Sample s = three();
   s.r[1] = -1;       // 1: radius (the distances do not involve it)
@@ -46,17 +46,17 @@ TEST_CASE("check_sample reports one line per violation", "[sample]") {
   const auto lines = check_sample(s);
   INFO([&] {
     std::string t;
-    for (const auto& l : lines) t += l + "\n";
+    for (const auto& l : lines) t += l.line() + "\n";
     return t;
   }());
   REQUIRE(lines.size() == 7);
-  CHECK_THAT(lines[0], Catch::StartsWith("particle 1: radius -1"));
-  CHECK_THAT(lines[1], Catch::StartsWith("particle 3: y = 2.5 must lie in [0, 2]"));
-  CHECK_THAT(lines[2], Catch::StartsWith("bond 1 (0, 2): r0 = 1.5 differs"));
-  CHECK_THAT(lines[3], Catch::StartsWith("bond 3 (1, 0): must have i < j"));
-  CHECK_THAT(lines[4], Catch::Contains("not periodic in y"));
-  CHECK_THAT(lines[5], Catch::Contains("sorted"));
-  CHECK_THAT(lines[6], Catch::StartsWith("fixed 1:"));
+  CHECK_THAT(lines[0].line(), Catch::StartsWith("particles/1 = r = -1: must be > 0"));
+  CHECK_THAT(lines[1].line(), Catch::StartsWith("particles/3 = y = 2.5: must lie in [0, 2]"));
+  CHECK_THAT(lines[2].line(), Catch::StartsWith("bonds/1 = r0 = 1.5: differs"));
+  CHECK_THAT(lines[3].line(), Catch::StartsWith("bonds/3 = (1, 0): must have i < j"));
+  CHECK_THAT(lines[4].line(), Catch::Contains("not periodic in y"));
+  CHECK_THAT(lines[5].line(), Catch::Contains("sorted"));
+  CHECK_THAT(lines[6].line(), Catch::StartsWith("fixed/1 = 2: list must be sorted"));
 }
 
 TEST_CASE("compute_stats: porosity, Z, overlaps, under-bonded discs", "[sample]") {

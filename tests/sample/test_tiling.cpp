@@ -128,9 +128,9 @@ TEST_CASE("tiling 1x1 is the identity and walled axes refuse copies", "[tiling]"
     tile(cell, 2, 0);
     FAIL("no exception");
   } catch (const InputError& e) {
-    REQUIRE(e.problems().size() == 2);
-    CHECK_THAT(e.problems()[0], Catch::Contains("ny = 0"));
-    CHECK_THAT(e.problems()[1], Catch::Contains("not periodic in x"));
+    REQUIRE(e.lines().size() == 2);
+    CHECK_THAT(e.lines()[0], Catch::Contains("tile/1 = 0"));
+    CHECK_THAT(e.lines()[1], Catch::Contains("not periodic in x"));
   }
 }
 

@@ -289,6 +289,6 @@ TEST_CASE("static ddem: invalid particle parameters are input errors") {
     StaticSolver(hex(), m);
     FAIL("accepted ep = 0, nu_p = 0.6");
   } catch (const InputError& e) {
-    CHECK(e.problems().size() == 2);
+    CHECK(e.lines().size() == 2);
   }
 }

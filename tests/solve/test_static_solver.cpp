@@ -286,7 +286,7 @@ TEST_CASE("static solver: invalid boundaries are input errors") {
     StaticSolver(strip, material(0.5), bad);
     FAIL("accepted a bad boundary");
   } catch (const InputError& e) {
-    CHECK(e.problems().size() == 2);  // repeated 0, out-of-range 1000
+    CHECK(e.lines().size() == 2);  // repeated 0, out-of-range 1000
   }
   StaticBoundary ok;
   ok.prescribed = {0, 1};

@@ -106,8 +106,8 @@ TEST_CASE("interpolation: outside the table is an error naming the axis and its 
     g.at(0, {0.15, 1.2, 0.1});
     FAIL("no error");
   } catch (const InputError& e) {
-    CHECK(e.problems().front() ==
-          "kt_over_kn = 1.2 is outside the table, which covers [0, 1]; nothing is extrapolated");
+    CHECK(e.lines().front() ==
+          "kt_over_kn = 1.2: outside the table, which covers [0, 1]; nothing is extrapolated");
   }
   CHECK_THROWS_WITH(g.at(0, {0.25, 0.5, 0.1}), Catch::Contains("porosity = 0.25"));
 }

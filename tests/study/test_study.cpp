@@ -91,10 +91,10 @@ TEST_CASE("study: invalid axes and combinations are one line each") {
     expand(s);
     FAIL("no error");
   } catch (const InputError& e) {
-    REQUIRE(e.problems().size() == 3);
-    CHECK(e.problems()[0] == "/axes/nu_p/0 = 0.7: must be in [0, 0.5]");
-    CHECK(e.problems()[1] == "/axes/bogus: unknown axis");
-    CHECK(e.problems()[2] == "/axes/kn_over_ep/0 = -1: must be >= 0");
+    REQUIRE(e.lines().size() == 3);
+    CHECK(e.lines()[0] == "/axes/nu_p/0 = 0.7: must be in [0, 0.5]");
+    CHECK(e.lines()[1] == "/axes/bogus: unknown axis");
+    CHECK(e.lines()[2] == "/axes/kn_over_ep/0 = -1: must be >= 0");
   }
   StudySpec h = hex_study();
   h.axes.push_back({"porosity", {0.1}});
@@ -120,7 +120,7 @@ TEST_CASE("study: a failing point is recorded with its reason, the others comple
   const auto rows = run_all(pts, 2);
   REQUIRE(rows.size() == 2);
   CHECK_FALSE(rows[0].ok);
-  CHECK_THAT(rows[0].reason, Catch::StartsWith("rejected input: sample: random: "));
+  CHECK_THAT(rows[0].reason, Catch::StartsWith("rejected input: sample/random/"));
   CHECK(rows[1].ok);
   const Table t = make_table(s, pts, rows);
   CHECK(t.failed_points() == 1);
