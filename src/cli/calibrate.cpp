@@ -3,14 +3,15 @@
 // porosity outside them needs, calibrates (calibrate/calibrate.hpp), verifies by direct
 // simulation (calibrate/verify.hpp) and writes the output folder:
 //
-//   DIR/target.json      the resolved target (every default filled in); marks DIR as ddem's
+//   DIR/.ddem-output     marks DIR as ddem's (kind: calibration; io/output_dir.hpp)
+//   DIR/target.json      the resolved target (every default filled in)
 //   DIR/calibrated.json  the answer (io/target_json.hpp); only when the target is reached
 //   DIR/scene.json       a scene for `ddem run` with the calibrated material
 //   DIR/infeasible.json  instead of the two above when no model reaches the target (exit 4)
 //   DIR/tables/...       study folders of computed table points (a cache: a rerun reuses them)
 //
-// DIR is created if needed; an existing DIR is written to only if ddem calibrate made it (its
-// target.json says so), and only ddem's own files in it are replaced.
+// DIR is created if needed; an existing DIR is written to only if ddem calibrate made it
+// (claim_folder), and only ddem's own files in it are replaced.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -48,30 +49,6 @@ std::string fmt(const char* f, double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, f, v);
   return buf;
-}
-
-// Checks that DIR is new or made by ddem calibrate; with `create`, creates a new one.
-void claim_folder(const std::string& dir, bool create) {
-  std::error_code ec;
-  if (fs::exists(dir, ec)) {
-    if (!fs::is_directory(dir, ec)) throw InputError(file_problem(dir, "exists and is not a folder; give -o a new folder"));
-    const std::string marker = dir + "/target.json";
-    bool ours = false;
-    if (fs::exists(marker, ec)) {
-      try {
-        ours = read_json_file(marker).contains("ddem_calibration_folder");
-      } catch (const InputError&) {
-      }
-    }
-    if (!ours)
-      throw InputError(file_problem(dir, "exists and is not an output folder of ddem calibrate (no target.json of it); give -o a new folder (ddem never writes into a folder it did not make)"));
-    return;
-  }
-  const fs::path parent = fs::path(dir).parent_path();
-  if (!parent.empty() && !fs::is_directory(parent, ec))
-    throw InputError(file_problem(dir, std::string("its parent folder ") + parent.string() + " does not exist"));
-  if (create && !fs::create_directory(dir, ec))
-    throw InputError(file_problem(dir, std::string("cannot create the folder: ") + ec.message()));
 }
 
 // The study file text of a typed StudySpec built by missing_points_study (elastic, random cell).
@@ -130,16 +107,16 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
   const TargetInput in = read_target(args.target);
   const CalibrationTarget& t = in.target;
   if (args.out.empty()) throw InputError(file_problem(program, "give -o DIR (the output folder)"));
-  claim_folder(args.out, false);  // refused early; created only when something is written
+  claim_folder(args.out, "calibration", false);  // refused early; created only when something is written
   const std::string command = program + " " + args.target + " -o " + args.out +
                               (args.tables.empty() ? "" : " --tables " + args.tables) +
                               (args.no_verify ? " --no-verify" : "");
 
-  // The folder is created, and marked as ddem's (target.json), before the first file in it.
+  // The folder is created, and marked as ddem's, before the first file in it.
   bool claimed = false;
   auto ensure_folder = [&]() {
     if (claimed) return;
-    claim_folder(args.out, true);
+    claim_folder(args.out, "calibration", true);
     const json marker = {{"ddem_calibration_folder", 1}, {"target_file", args.target}, {"target", in.resolved}};
     write_text_file(args.out + "/target.json", marker.dump(2) + "\n");
     claimed = true;

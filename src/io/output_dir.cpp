@@ -14,6 +14,7 @@
 #include <system_error>
 
 #include "core/error.hpp"
+#include "io/json_file.hpp"
 
 namespace fs = std::filesystem;
 
@@ -92,11 +93,41 @@ std::string unique_suffix() {
   return std::to_string(::getpid()) + "." + std::to_string(counter++);
 }
 
-void write_marker(const std::string& dir) {
+void write_marker(const std::string& dir, const std::string& kind) {
   const std::string m = dir + "/" + kOutputMarker;
   std::ofstream f(m, std::ios::binary);
-  f << "This folder was written by ddem; ddem may replace it.\n";
+  f << (kind == "output" ? "This folder was written by ddem; ddem may replace it.\n"
+                         : "This folder is written by ddem, run after run; ddem keeps it.\n")
+    << "kind: " << kind << "\n";
+  f.close();
   if (!f) fail(m, "cannot write: " + os_reason(errno));
+}
+
+// The kind its marker names ("output" for markers written before kinds existed); "" without one.
+std::string folder_kind(const std::string& dir) {
+  std::error_code ec;
+  const fs::path m = fs::path(dir) / kOutputMarker;
+  if (!fs::is_directory(dir, ec) || !fs::is_regular_file(m, ec)) return "";
+  std::ifstream f(m, std::ios::binary);
+  std::string line;
+  while (std::getline(f, line))
+    if (line.rfind("kind: ", 0) == 0) return line.substr(6);
+  return "output";
+}
+
+// A study or calibration folder made before markers existed: its study.json or target.json
+// carries the key that ddem wrote there.
+bool legacy_folder_of(const std::string& dir, const std::string& kind) {
+  const char* file = kind == "study" ? "study.json" : kind == "calibration" ? "target.json" : nullptr;
+  if (!file) return false;
+  const std::string path = dir + "/" + file;
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) return false;
+  try {
+    return read_json_file(path).contains("ddem_" + kind + "_folder");
+  } catch (const InputError&) {
+    return false;
+  }
 }
 
 /// Whether the text of an existing file carries ddem's provenance (JSON, or a CSV whose first
@@ -122,9 +153,29 @@ bool written_by_ddem(const std::string& path) {
 
 }  // namespace
 
-bool is_ddem_folder(const std::string& dir) {
+bool is_ddem_folder(const std::string& dir) { return !folder_kind(dir).empty(); }
+
+void claim_folder(const std::string& dir, const std::string& kind, bool create) {
   std::error_code ec;
-  return fs::is_directory(dir, ec) && fs::is_regular_file(fs::path(dir) / kOutputMarker, ec);
+  const fs::file_status st = fs::symlink_status(dir, ec);
+  if (fs::exists(st)) {
+    if (!fs::is_directory(st)) fail(dir, "exists and is not a folder; give -o a new folder");
+    const std::string found = folder_kind(dir);
+    if (found.empty() && legacy_folder_of(dir, kind)) {
+      write_marker(dir, kind);
+      return;
+    }
+    if (found.empty())
+      fail(dir, std::string("exists and was not written by ddem (no ") + kOutputMarker +
+                    " inside); give -o a new folder (ddem never writes into a folder it did not make)");
+    if (found != kind)
+      fail(dir, "is a ddem " + found + " folder, not a " + kind + " folder; give -o a new folder");
+    return;
+  }
+  require_folder(parent_of(fs::path(dir)), dir);
+  if (!create) return;
+  if (!fs::create_directory(dir, ec)) fail(dir, "cannot create the folder: " + ec.message());
+  write_marker(dir, kind);
 }
 
 OutputDir::OutputDir(std::string dir, const std::vector<std::string>& inputs)
@@ -140,9 +191,12 @@ OutputDir::OutputDir(std::string dir, const std::vector<std::string>& inputs)
   if (fs::exists(st)) {
     if (!fs::is_directory(st))
       fail(dir_, "exists and is not a folder; ddem replaces only folders it wrote");
-    if (!is_ddem_folder(dir_))
+    const std::string kind = folder_kind(dir_);
+    if (kind.empty())
       fail(dir_, std::string("exists and was not written by ddem (no ") + kOutputMarker +
                      " inside); choose another output folder");
+    if (kind != "output")
+      fail(dir_, "is a ddem " + kind + " folder, which ddem keeps; choose another output folder");
   }
   if (holds_input(path, inputs))
     fail(dir_, "holds an input of this command; choose another output folder");
@@ -150,7 +204,7 @@ OutputDir::OutputDir(std::string dir, const std::vector<std::string>& inputs)
   partial_ = dir_ + ".partial." + unique_suffix();
   if (::mkdir(partial_.c_str(), 0777) != 0)
     fail(partial_, "cannot create the output folder: " + os_reason(errno));
-  write_marker(partial_);
+  write_marker(partial_, "output");
 }
 
 OutputDir::~OutputDir() {
@@ -171,8 +225,8 @@ void OutputDir::commit() {
     fail(dir_, "cannot move the finished output into place: " + os_reason(errno));
   // An older output exists: replace it only if it is still ddem's (it may have changed since the
   // check), by exchanging the two folders; the old one, now at the partial path, is removed.
-  if (!is_ddem_folder(dir_))
-    fail(dir_, std::string("appeared during the run and was not written by ddem (no ") +
+  if (folder_kind(dir_) != "output")
+    fail(dir_, std::string("appeared during the run and is not a ddem output folder (no ") +
                    kOutputMarker + " inside); the output is left in " + partial_);
   if (::renameat2(AT_FDCWD, partial_.c_str(), AT_FDCWD, dir_.c_str(), RENAME_EXCHANGE) != 0)
     fail(dir_, "cannot replace the older output: " + os_reason(errno));

@@ -15,6 +15,10 @@
 //    by the next run into the same path. Nothing but ddem's own marked folders is ever deleted.
 //  * A single output file (`-o FILE`) may replace an existing file only if ddem wrote it (its
 //    text carries ddem's provenance, see io/provenance.hpp) and it is none of the inputs.
+//  * Folders that ddem keeps writing into across runs (a study's journal, a calibration's cached
+//    tables) are claimed with claim_folder: created with the marker, or reused only if their
+//    marker names the same kind. OutputDir never replaces them (their marker's kind is not
+//    "output"), so a typo in -o cannot delete a study's journal.
 //  * Failures of the environment (missing or unwritable folder, disk full, a name too long) are
 //    input errors carrying the path and the operating system's reason (exit 2).
 #include <string>
@@ -22,7 +26,8 @@
 
 namespace ddem {
 
-/// The marker file in every folder ddem creates.
+/// The marker file in every folder ddem creates. Its second line names the folder's kind:
+/// "kind: output" (OutputDir), "kind: study", "kind: calibration".
 inline constexpr const char* kOutputMarker = ".ddem-output";
 
 class OutputDir {
@@ -45,8 +50,14 @@ class OutputDir {
   bool committed_ = false;
 };
 
-/// Whether `dir` is a folder ddem created (it holds the marker).
+/// Whether `dir` is a folder ddem created (it holds the marker), of any kind.
 bool is_ddem_folder(const std::string& dir);
+
+/// Claims `dir` as a folder of `kind` that ddem writes into in place: an existing folder must
+/// hold the marker of that kind (folders made before markers existed are recognised by their
+/// study.json or target.json and get the marker); a new one is created, with the marker, when
+/// `create` (otherwise only its parent is checked: a check before computing). Throws InputError.
+void claim_folder(const std::string& dir, const std::string& kind, bool create);
 
 /// Checks that `path` may be written as a single output file: its folder exists, and if the
 /// file exists it is a regular file that ddem wrote and none of `inputs`. Throws InputError.

@@ -31,21 +31,16 @@ std::string base_dir(const std::string& file) {
   return fs::absolute(p).lexically_normal().string();
 }
 
-// Creates `dir` for `study`, or checks that it already holds this study; returns the digest.
-std::string claim_folder(const StudyInput& study, const std::string& dir, const json& prov,
-                         const std::string& shard, bool fresh = false, bool extend = false) {
+// Claims `dir` for `study` (io/output_dir.hpp's rule, kind "study"), or checks that it already
+// holds this study; returns the digest.
+std::string claim_study(const StudyInput& study, const std::string& dir, const json& prov,
+                        const std::string& shard, bool fresh = false, bool extend = false) {
   const std::string digest = study_digest(study.points);
   const std::string marker = dir + "/study.json";
+  claim_folder(dir, "study", true);
   std::error_code ec;
-  if (fs::exists(dir, ec)) {
-    if (!fs::is_directory(dir, ec))
-      throw InputError(file_problem(dir, "exists and is not a folder; give -o a new folder"));
-    if (!fs::exists(marker, ec))
-      throw InputError(file_problem(dir, "exists and is not a study folder of ddem (no study.json); "
-                                         "give -o a new folder (ddem never writes into a folder it did not make)"));
+  if (fs::exists(marker, ec)) {
     const json old = read_json_file(marker);
-    if (!old.contains("ddem_study_folder"))
-      throw InputError(file_problem(dir, "its study.json was not written by ddem study; give -o a new folder"));
     if (fresh) {
       // Start over: remove ddem's own files only; anything else in the folder stays.
       for (const char* name : {"journal.jsonl", "table.json", "table.csv", "points.csv", "study.json"}) {
@@ -63,11 +58,6 @@ std::string claim_folder(const StudyInput& study, const std::string& dir, const 
     // --fresh, or --extend of a changed study: the folder now holds this study. With --extend the
     // journal stays: a line is a point's result by its key, whatever study listed it.
   }
-  const fs::path parent = fs::path(dir).parent_path();
-  if (!parent.empty() && !fs::is_directory(parent, ec))
-    throw InputError(file_problem(dir, std::string("its parent folder ") + parent.string() + " does not exist"));
-  if (!fs::is_directory(dir, ec) && !fs::create_directory(dir, ec))
-    throw InputError(file_problem(dir, std::string("cannot create the folder: ") + ec.message()));
   json doc = {{"ddem_study_folder", 1},
               {"study_file", study.path},
               {"base_dir", base_dir(study.path)},
@@ -138,7 +128,7 @@ StudyRunResult run_study_folder(const StudyInput& study, const std::string& dir,
   std::unique_ptr<Lock> lock;
   std::unique_ptr<Journal> journal;
   try {
-    claim_folder(study, dir, prov, shard, o.fresh, o.extend);
+    claim_study(study, dir, prov, shard, o.fresh, o.extend);
     lock = std::make_unique<Lock>(dir + "/.lock");
     journal = std::make_unique<Journal>(dir + "/journal.jsonl");
   } catch (...) {
@@ -193,7 +183,7 @@ StudyRunResult merge_study_folders(const std::vector<std::string>& dirs, const s
     }
   }
   const json prov = study_provenance(*study, command);
-  claim_folder(*study, out, prov, "merged");
+  claim_study(*study, out, prov, "merged");
   const Lock lock(out + "/.lock");
   {
     Journal journal(out + "/journal.jsonl");

@@ -1,6 +1,7 @@
 #pragma once
 // A study's output folder: what `ddem study` and `ddem study merge` write and resume.
 //
+//   DIR/.ddem-output   marks DIR as ddem's (kind: study; io/output_dir.hpp's claim_folder)
 //   DIR/study.json     the resolved study, its digest (the keys of all its points), the shard,
 //                      provenance: it makes DIR a study folder of this study (and no other)
 //   DIR/journal.jsonl  one line per finished point (io/study_json.hpp), fsync'ed
@@ -8,8 +9,8 @@
 //   DIR/table.csv      the same for people and spreadsheets (one row per grid point)
 //   DIR/points.csv     one row per point (every realisation), for plots of the scatter
 //
-// Rules: DIR is created if it does not exist (its parent must); an existing DIR is resumed only
-// if its study.json holds the same study (same digest), otherwise it is an input error naming it
+// Rules: DIR is claimed by claim_folder (created with its marker, or an existing study folder of
+// ddem); an existing DIR is resumed only if its study.json holds the same study (same digest), otherwise it is an input error naming it
 // (a folder ddem did not make for this study is never written to) unless --extend (keep the
 // results of the points the two studies share) or --fresh (start over) is given. One process at a time: the
 // journal is locked (flock) for the run. Tables are written to a temporary file and renamed, so

@@ -249,7 +249,7 @@ TEST_CASE("ddem study: never writes into a folder it did not make for this study
   std::ofstream(other / "thesis.tex") << "precious";
   const Outcome o = run_ddem("study -q " + study.string() + " -o " + other.string());
   CHECK(o.code == 2);
-  CHECK_THAT(o.err, Catch::Contains("is not a study folder of ddem"));
+  CHECK_THAT(o.err, Catch::Contains("exists and was not written by ddem (no .ddem-output inside)"));
   CHECK(read(other / "thesis.tex") == "precious");
   CHECK(std::distance(fs::directory_iterator(other), fs::directory_iterator()) == 1);
 
@@ -263,6 +263,25 @@ TEST_CASE("ddem study: never writes into a folder it did not make for this study
   const Outcome b = run_ddem("study -q " + study.string() + " -o " + a.string());
   CHECK(b.code == 2);
   CHECK_THAT(b.err, Catch::Contains("holds another study"));
+
+  // Folders carry their kind: `ddem run -o` replaces only its own outputs, never a study folder,
+  // and a study never writes into a run's output folder.
+  const std::string scene = std::string(DDEM_SOURCE_DIR) + "/tests/data/scenes/good.json";
+  const Outcome r = run_ddem("run -q " + scene + " -o " + a.string());
+  CHECK(r.code == 2);
+  CHECK_THAT(r.err, Catch::Contains(a.string() + ": is a ddem study folder, which ddem keeps"));
+  CHECK(fs::exists(a / "journal.jsonl"));
+  const fs::path run_out = scratch() / "run-out";
+  fs::remove_all(run_out);
+  REQUIRE(run_ddem("run -q " + scene + " -o " + run_out.string()).code == 0);
+  const Outcome into_run = run_ddem("study -q " + small.string() + " -o " + run_out.string());
+  CHECK(into_run.code == 2);
+  CHECK_THAT(into_run.err, Catch::Contains("is a ddem output folder, not a study folder"));
+  // A study folder from before the markers (study.json only) is recognised and gets its marker.
+  fs::remove(a / ".ddem-output");
+  const Outcome legacy = run_ddem("study -q " + small.string() + " -o " + a.string());
+  CHECK(legacy.code == 0);
+  CHECK_THAT(read(a / ".ddem-output"), Catch::Contains("kind: study"));
 
   // --extend: a grown study keeps the results of the points both versions have.
   const fs::path grown = write_study("grown.json", R"({

@@ -266,7 +266,7 @@ add("study", "porosity-one.json", patch(STUDY, "axes/porosity", [1.0]), STUDY_RU
 add("study", "nu-above-half.json", patch(patch(STUDY, "axes/kn_over_ep", [1]), "axes/nu_p", [0.7]), STUDY_RUN, 2, r"{case}: /axes/nu_p")
 add("study", "syntax.json", '{"experiment": ', STUDY_RUN, 2, r"{case}:\d+:\d+: syntax error", raw=True)
 add("study", "top-array.json", [STUDY], STUDY_RUN, 2, r"{case}: .*object")
-add("study", "onto-foreign-folder.json", STUDY, STUDY_RUN, 2, r"{out}: exists and is not a study folder", setup="out-is-foreign-folder")
+add("study", "onto-foreign-folder.json", STUDY, STUDY_RUN, 2, r"{out}: exists and was not written by ddem", setup="out-is-foreign-folder")
 
 # --- LAMMPS export (ddem export lammps, ddem wave-compare) ---------------------------------------
 EXPORT_RUN = ["export", "lammps", "{case}", "-o", "{out}"]
