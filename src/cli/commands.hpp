@@ -46,15 +46,6 @@ struct ElasticArgs {
 CLI::App* add_elastic(CLI::App& app, ElasticArgs& args);  ///< ddem elastic SCENE.json [-o FILE]
 int elastic(const ElasticArgs& args);
 
-struct WaveSweepArgs {
-  std::string scene;
-  std::vector<double> kt_over_kn;
-  std::string out;
-};
-/// ddem wave-sweep SCENE.json --kt-over-kn 0,0.1,... -o FILE.csv
-CLI::App* add_wave_sweep(CLI::App& app, WaveSweepArgs& args);
-int wave_sweep(const WaveSweepArgs& args);
-
 struct StudyArgs {
   std::string study;
   std::string out;

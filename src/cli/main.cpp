@@ -22,7 +22,6 @@ int dispatch(int argc, char** argv) {
   ddem::cli::RunArgs run_args;
   ddem::cli::SampleArgs sample_args;
   ddem::cli::ElasticArgs elastic_args;
-  ddem::cli::WaveSweepArgs wave_sweep_args;
   ddem::cli::BenchArgs bench_args;
   ddem::cli::StudyArgs study_args;
   ddem::cli::TableArgs table_args;
@@ -32,7 +31,6 @@ int dispatch(int argc, char** argv) {
   CLI::App* run = ddem::cli::add_run(app, run_args);
   CLI::App* sample = ddem::cli::add_sample(app, sample_args);
   CLI::App* elastic = ddem::cli::add_elastic(app, elastic_args);
-  CLI::App* wave_sweep = ddem::cli::add_wave_sweep(app, wave_sweep_args);
   CLI::App* bench = ddem::cli::add_bench(app, bench_args);
   CLI::App* study = ddem::cli::add_study(app, study_args);
   CLI::App* table = ddem::cli::add_table(app, table_args);
@@ -49,7 +47,6 @@ int dispatch(int argc, char** argv) {
     if (run->parsed()) return ddem::cli::run(run_args);
     if (sample->parsed()) return ddem::cli::sample(sample_args);
     if (elastic->parsed()) return ddem::cli::elastic(elastic_args);
-    if (wave_sweep->parsed()) return ddem::cli::wave_sweep(wave_sweep_args);
     if (bench->parsed()) return ddem::cli::bench(bench_args);
     if (study->parsed()) {
       const bool merge = study->got_subcommand("merge");

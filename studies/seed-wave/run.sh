@@ -19,10 +19,15 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 out=results/seed-wave
-mkdir -p "$out"
+mkdir -p "$out" build/studies
 ./build/src/ddem run -q studies/seed-wave/shear-seed682.json -o "$out/fig1-run"
-./build/src/ddem wave-sweep studies/seed-wave/shear-seed682.json \
-  --kt-over-kn 0,0.1,0.2,0.3,0.4,0.5,0.6,0.7,0.8,0.9,1.0 -o "$out/fig2.csv"
+# Fig. 2 and its longitudinal counterpart: the studies fig2-{shear,longitudinal}.json over kt/kn
+# (study folders in build/studies/; their table.csv is shipped).
+for w in shear longitudinal; do
+  ./build/src/ddem study -q --fresh "studies/seed-wave/fig2-$w.json" -o "build/studies/seed-fig2-$w"
+done
+cp build/studies/seed-fig2-shear/table.csv "$out/fig2.csv"
+cp build/studies/seed-fig2-longitudinal/table.csv "$out/longitudinal.csv"
 gnuplot -e "dir='$out/fig1-run'; png='$out/fig1.png'" studies/seed-wave/fig1.gp
 # The paper's analytical curve: Eq. 1 (plane-strain reading) with Phi_E, Phi_nu of the shipped
 # DEM table at the seed's porosity, i.e. the table's continuum speeds, times sqrt(kn / rho) of the
@@ -39,8 +44,6 @@ table_curve() {  # column -> CSV kt_over_kn,c
 table_curve c_s_over_sqrt_kn_rho > "$out/fig2-table.csv"
 table_curve c_l_over_sqrt_kn_rho > "$out/longitudinal-table.csv"
 gnuplot -e "csv='$out/fig2.csv'; png='$out/fig2.png'; table='$out/fig2-table.csv'" studies/seed-wave/fig2.gp
-./build/src/ddem wave-sweep studies/seed-wave/longitudinal-seed682.json \
-  --kt-over-kn 0,0.1,0.2,0.3,0.4,0.5,0.6,0.7,0.8,0.9,1.0 -o "$out/longitudinal.csv"
 gnuplot -e "csv='$out/longitudinal.csv'; png='$out/longitudinal.png'; wave='longitudinal'; table='$out/longitudinal-table.csv'" \
   studies/seed-wave/fig2.gp
 # DDEM beyond the DEM Poisson limit: the sample's elastic constants (DEM at kt/kn = 0 for the
