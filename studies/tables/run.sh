@@ -10,7 +10,8 @@
 # Writes: results/tables/phi-dem.{json,csv}, phi-ddem.{json,csv} (tables with provenance and
 #         leave-one-out statistics), results/tables/{phi-dem,phi-ddem}-interpolation-check.csv
 #         (held-out points between the nodes against the interpolated tables),
-#         results/tables/waves-{shear,longitudinal}.{json,csv} (measured wave speeds), results/tables/phi-dem.png, phi-ddem.png (by the .gp files
+#         results/tables/waves-{shear,longitudinal}.{json,csv} and waves-ddem-{shear,longitudinal}.{json,csv}
+#         (measured wave speeds, DEM and DDEM), results/tables/phi-dem.png, phi-ddem.png (by the .gp files
 #         beside this script).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -23,8 +24,9 @@ for t in phi-dem phi-ddem; do
   cp "build/studies/$t/table.json" "results/tables/$t.json"
   cp "build/studies/$t/table.csv" "results/tables/$t.csv"
 done
-# The waves tables: measured speeds at 20, 40, 80 diameters per wavelength.
-for t in waves-shear waves-longitudinal; do
+# The waves tables: measured speeds at 20, 40, 80 diameters per wavelength (DEM, and DDEM at the
+# seed porosity).
+for t in waves-shear waves-longitudinal waves-ddem-shear waves-ddem-longitudinal; do
   ./build/src/ddem study $fresh -q "studies/tables/$t.json" -o "build/studies/$t" || [ $? -eq 5 ]
   cp "build/studies/$t/table.json" "results/tables/$t.json"
   cp "build/studies/$t/table.csv" "results/tables/$t.csv"
