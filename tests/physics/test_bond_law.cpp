@@ -120,3 +120,32 @@ TEST_CASE("rotation_cos_sin is within one ulp of the library's cos and sin") {
     REQUIRE(worst <= (range <= 1e3 ? 1.0 : 2.0));
   }
 }
+
+TEST_CASE("DDEM with finite kinematics: bond forces are minus the gradient of the bond energy with the "
+          "particle strains held") {
+  // The strain terms of h_eff and ut_eff depend on the current bond direction; their share of the
+  // force is tangential and of relative size r eps / L: with strains of 1e-2 a force without it
+  // is off by ~1e-2, far outside the 1e-6 of the finite differences (see the DEM case above).
+  for (const double kt_over_kn : {0.0, 0.7}) {
+    INFO("kt/kn = " << kt_over_kn);
+    System s(test::cut_free(test::hex_cell(6, HexPeriodicity::y_only)),
+             test::ddem_material(kt_over_kn, 2, 0.3, Plane::plane_strain, StrainScheme::block_jacobi));
+    apply_initial_fields(s, {RandomField{2e-3 * s.r[0], 5}}, {});
+    REQUIRE(s.has_strain());
+    for (std::size_t k = 0; k < s.strain.size(); ++k) s.strain[k] = 1e-2 * std::sin(1.0 + 0.7 * static_cast<double>(k));
+    const std::size_t b = s.n_bonds() / 2;
+    const auto i = static_cast<std::size_t>(s.bi[b]);
+    const BondResponse r = s.evaluate_bond(b);
+    auto energy = [&]() { return bond_energy(s.evaluate_bond(b), s.kn, s.kt); };
+    const double e = 1e-7 * s.r[0];
+    for (double* coord : {&s.x[i], &s.y[i]}) {
+      const double c = *coord;
+      *coord = c + e;
+      const double up = energy();
+      *coord = c - e;
+      const double um = energy();
+      *coord = c;
+      REQUIRE_CLOSE(-(up - um) / (2 * e), coord == &s.x[i] ? r.fx : r.fy, 1e-6);
+    }
+  }
+}
