@@ -200,15 +200,17 @@ nlohmann::json judge_rates(nlohmann::json& rows, const std::string& medium,
 }
 
 nlohmann::json time_static(const std::string& name, const Sample& sample, bool ddem,
-                           double target) {
+                           double kt_over_kn, double target) {
   const ElasticConstants e =
-      elastic_constants(sample, bench_material(kKtOverKn, ddem, Kinematics::finite));
-  std::printf("static %-5s %-17s %8zu discs: %.2f s (assembly %.2f, factorisation %.2f, solve %.2f)\n",
-              ddem ? "ddem" : "dem", name.c_str(), e.n_particles, e.wall_seconds,
-              e.assembly_seconds, e.factorisation_seconds, e.solve_seconds);
+      elastic_constants(sample, bench_material(kt_over_kn, ddem, Kinematics::finite));
+  std::printf("static %-5s %-17s kt/kn %-3s %8zu discs %8zu dofs: %.2f s (assembly %.2f, "
+              "factorisation %.2f, solve %.2f; nnz(L) %.3g)\n",
+              ddem ? "ddem" : "dem", name.c_str(), format_number(kt_over_kn).c_str(),
+              e.n_particles, e.n_dofs, e.wall_seconds, e.assembly_seconds,
+              e.factorisation_seconds, e.solve_seconds, static_cast<double>(e.factor_nonzeros));
   std::fflush(stdout);
   return judged({{"figure", "static_seconds"}, {"case", name}, {"model", ddem ? "ddem" : "dem"},
-                 {"kt_over_kn", kKtOverKn}, {"particles", e.n_particles}, {"dofs", e.n_dofs},
+                 {"kt_over_kn", kt_over_kn}, {"particles", e.n_particles}, {"dofs", e.n_dofs},
                  {"factor_nonzeros", e.factor_nonzeros}, {"assembly_seconds", e.assembly_seconds},
                  {"factorisation_seconds", e.factorisation_seconds},
                  {"solve_seconds", e.solve_seconds}, {"value", e.wall_seconds}},
@@ -267,6 +269,29 @@ int bench(const BenchArgs& a) {
   const auto t0 = Clock::now();
   const Sample cell = make_random_packing(rp);
   std::printf("random periodic cell: %zu discs in %.2f s\n", cell.size(), seconds_since(t0));
+  // The static path: DEM at 1e5 discs, DDEM at 1e4, kt > 0 and kt = 0.
+  auto static_rows = [&cell] {
+    nlohmann::json rows = nlohmann::json::array();
+    const Sample dem = tile(cell, 20, 2), ddem = tile(cell, 2, 2);
+    for (const double a_t : {kKtOverKn, 0.0}) {
+      rows.push_back(time_static("random-tiled-1e5", dem, false, a_t, kStaticDemSeconds));
+      rows.push_back(time_static("random-tiled-1e4", ddem, true, a_t, kStaticDdemSeconds));
+    }
+    return rows;
+  };
+  if (a.static_only) {
+    const nlohmann::json derived = static_rows();
+    print_judged(nlohmann::json::array(), derived);
+    const std::string load_end = load_average();
+    std::printf("load average at end: %s\n", load_end.c_str());
+    if (!a.out.empty()) {
+      nlohmann::json doc = {{"derived", derived},
+                            {"load_average", {{"start", load_start}, {"end", load_end}}},
+                            {"provenance", provenance("ddem bench --static-only", {})}};
+      write_text_file(a.out, doc.dump(2) + "\n");
+    }
+    return kExitOk;
+  }
   const std::string medium = "random-tiled-5e4", large = "random-tiled-1e6";
   cases.push_back({medium, tile(cell, 20, 1)});
   if (!a.quick) {
@@ -286,8 +311,7 @@ int bench(const BenchArgs& a) {
             rows.push_back(measure(c, a_t, ddem, kin, threads, a.seconds));
     }
   nlohmann::json derived = judge_rates(rows, medium, large);
-  derived.push_back(time_static("random-tiled-1e5", tile(cell, 20, 2), false, kStaticDemSeconds));
-  derived.push_back(time_static("random-tiled-1e4", tile(cell, 2, 2), true, kStaticDdemSeconds));
+  for (auto& r : static_rows()) derived.push_back(std::move(r));
   derived.push_back(time_critical_step(cases.back()));
   print_judged(rows, derived);
   const std::string load_end = load_average();
@@ -309,6 +333,8 @@ CLI::App* add_bench(CLI::App& app, BenchArgs& args) {
   sub->add_option("--seconds", args.seconds, "Seconds per case")->capture_default_str();
   sub->add_option("-o,--out", args.out, "Also write the figures as JSON to this file");
   sub->add_flag("--quick", args.quick, "Skip the 1e6-disc case (dt_cr is then timed at 5e4)");
+  sub->add_flag("--static-only", args.static_only,
+                "Only the static path rows (DEM 1e5 and DDEM 1e4 discs, kt > 0 and kt = 0)");
   return sub;
 }
 

@@ -101,6 +101,7 @@ struct BenchArgs {
   std::string out;
   double seconds = 2.0;
   bool quick = false;
+  bool static_only = false;  ///< only the static path rows
 };
 CLI::App* add_bench(CLI::App& app, BenchArgs& args);  ///< ddem bench [...]
 int bench(const BenchArgs& args);
