@@ -28,7 +28,7 @@ target_compile_definitions(ddem_core PRIVATE DDEM_SOURCE_DATA_DIR="${PROJECT_SOU
                                              DDEM_SOURCE_TABLES_DIR="${PROJECT_SOURCE_DIR}/results/tables")
 ddem_stage(sample  DEPENDS ddem_core)
 ddem_stage(physics DEPENDS ddem_sample Eigen3::Eigen)
-ddem_stage(solve   DEPENDS ddem_physics Eigen3::Eigen Threads::Threads)
+ddem_stage(solve   DEPENDS ddem_physics Eigen3::Eigen Threads::Threads ddem::cholmod ddem::metis)
 ddem_stage(measure DEPENDS ddem_solve)
 ddem_stage(experiment DEPENDS ddem_measure)
 ddem_stage(study   DEPENDS ddem_experiment)

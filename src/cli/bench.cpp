@@ -201,19 +201,24 @@ nlohmann::json judge_rates(nlohmann::json& rows, const std::string& medium,
 
 nlohmann::json time_static(const std::string& name, const Sample& sample, bool ddem,
                            double kt_over_kn, double target) {
+  const double cpu0 = process_cpu_seconds();
   const ElasticConstants e =
       elastic_constants(sample, bench_material(kt_over_kn, ddem, Kinematics::finite));
-  std::printf("static %-5s %-17s kt/kn %-3s %8zu discs %8zu dofs: %.2f s (assembly %.2f, "
-              "factorisation %.2f, solve %.2f; nnz(L) %.3g)\n",
+  const double cpu = process_cpu_seconds() - cpu0;
+  std::printf("static %-5s %-17s kt/kn %-3s %8zu discs %8zu dofs: %.2f s, %.2f cpu-s (assembly "
+              "%.2f, factorisation %.2f of which ordering %.2f, solve %.2f; nnz(L) %.3g)\n",
               ddem ? "ddem" : "dem", name.c_str(), format_number(kt_over_kn).c_str(),
-              e.n_particles, e.n_dofs, e.wall_seconds, e.assembly_seconds,
-              e.factorisation_seconds, e.solve_seconds, static_cast<double>(e.factor_nonzeros));
+              e.n_particles, e.n_dofs, e.wall_seconds, cpu, e.assembly_seconds,
+              e.factorisation_seconds, e.ordering_seconds, e.solve_seconds,
+              static_cast<double>(e.factor_nonzeros));
   std::fflush(stdout);
   return judged({{"figure", "static_seconds"}, {"case", name}, {"model", ddem ? "ddem" : "dem"},
                  {"kt_over_kn", kt_over_kn}, {"particles", e.n_particles}, {"dofs", e.n_dofs},
                  {"factor_nonzeros", e.factor_nonzeros}, {"assembly_seconds", e.assembly_seconds},
                  {"factorisation_seconds", e.factorisation_seconds},
-                 {"solve_seconds", e.solve_seconds}, {"value", e.wall_seconds}},
+                 {"ordering_seconds", e.ordering_seconds},
+                 {"solve_seconds", e.solve_seconds}, {"cpu_seconds", cpu},
+                 {"value", e.wall_seconds}},
                 "value", target, false);
 }
 

@@ -192,6 +192,7 @@ ElasticConstants elastic_constants(const Sample& sample, const Material& materia
   out.factor_nonzeros = solver.n_nonzeros_factor();
   out.assembly_seconds = solver.assembly_seconds();
   out.factorisation_seconds = solver.factorisation_seconds();
+  out.ordering_seconds = solver.ordering_seconds();
   out.wall_seconds = seconds_since(t0);
   return out;
 }

@@ -105,6 +105,7 @@ struct ElasticConstants {
   int strain_rank = 0;  ///< DDEM strain unknowns per particle (solve/static_solver.hpp); 0: dem
   // Wall times (s)
   double assembly_seconds = 0, factorisation_seconds = 0, solve_seconds = 0, wall_seconds = 0;
+  double ordering_seconds = 0;  ///< part of factorisation_seconds: ordering and symbolic analysis
   /// E, nu of the homogenised isotropic projection in a chosen reading.
   const YoungPoisson& reading(Plane p) const { return homogenised.isotropic.reading(p); }
 };

@@ -7,6 +7,7 @@
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <chrono>
+#include <mutex>
 #include <cmath>
 #include <numeric>
 #include <sstream>
@@ -16,6 +17,9 @@
 #include "core/format.hpp"
 #include "core/random.hpp"
 
+#include <cholmod.h>
+#include <metis.h>
+
 namespace ddem {
 namespace {
 
@@ -24,14 +28,127 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// Why LDL^T (SimplicialLDLT) with AMD: once the zero-energy modes are removed K is symmetric
-// positive definite, so a symmetric factorisation without pivoting is stable and needs half the
-// storage and work of LU; LDL^T avoids square roots and exposes every pivot d_k, which is how a
-// floppy cluster left in the network is detected (LLT only fails on a non-positive pivot, and
-// SimplicialLDLT itself only on an exactly zero one). AMD keeps the fill of these 2D
-// neighbour graphs near N log N. (Supernodal CHOLMOD is not among the project's dependencies.)
+// Why a symmetric factorisation: once the zero-energy modes are removed K is symmetric positive
+// definite, so Cholesky without pivoting is stable and needs half the storage and work of LU.
+// The fast path (Supernodal below, CHOLMOD) is L L^T, whose pivots d_k = L_kk^2 are read off
+// the supernodes' diagonals and put to the same near-zero test as LDL^T's; L L^T stops at the
+// first non-positive pivot, so it cannot count the mechanisms. When it stops or shows a
+// near-zero pivot the LDL^T path (SimplicialLDLT with AMD) takes over: it exposes every pivot
+// d_k, which is how the floppy clusters left in the network are counted (SimplicialLDLT itself
+// only fails on an exactly zero one), and find_null_space deflates them.
 using SpMat = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
 using Factor = Eigen::SimplicialLDLT<SpMat, Eigen::Lower, Eigen::AMDOrdering<int>>;
+
+// Supernodal Cholesky K = L L^T (CHOLMOD) in a fill-reducing order given by the caller: the
+// fast path for a positive definite K (see StaticSolver::Impl::assemble_and_factorise).
+class Supernodal {
+ public:
+  Supernodal() {
+    cholmod_start(&common_);
+    common_.print = 0;  // no messages on stdout: a failure is reported by status
+  }
+  ~Supernodal() {
+    if (factor_ != nullptr) cholmod_free_factor(&factor_, &common_);
+    cholmod_finish(&common_);
+  }
+  Supernodal(const Supernodal&) = delete;
+  Supernodal& operator=(const Supernodal&) = delete;
+
+  bool empty() const { return factor_ == nullptr; }
+
+  /// Factorises the lower triangle `lower` in the order `perm` (perm[k]: the unknown
+  /// eliminated k-th). Returns false, keeping no factor, when K is not positive definite or a
+  /// pivot d_k = L_kk^2 is <= rel * diag[perm[k]] (the test SimplicialLDLT's pivots get);
+  /// throws NumericalError when CHOLMOD fails otherwise (memory, size).
+  bool factorise(SpMat& lower, std::vector<int>& perm, const std::vector<double>& diag,
+                 double rel, double& ordering_s) {
+    const auto t0 = Clock::now();
+    lower.makeCompressed();
+    cholmod_sparse a{};
+    a.nrow = a.ncol = static_cast<std::size_t>(lower.rows());
+    a.nzmax = static_cast<std::size_t>(lower.nonZeros());
+    a.p = lower.outerIndexPtr();
+    a.i = lower.innerIndexPtr();
+    a.x = lower.valuePtr();
+    a.stype = -1;  // lower triangle stored
+    a.itype = CHOLMOD_INT;
+    a.xtype = CHOLMOD_REAL;
+    a.dtype = CHOLMOD_DOUBLE;
+    a.sorted = 1;
+    a.packed = 1;
+    common_.nmethods = 1;
+    common_.method[0].ordering = CHOLMOD_GIVEN;
+    common_.postorder = 1;
+    common_.supernodal = CHOLMOD_SUPERNODAL;
+    factor_ = cholmod_analyze_p(&a, perm.data(), nullptr, 0, &common_);
+    check("analysis");
+    ordering_s += seconds_since(t0);
+    cholmod_factorize(&a, factor_, &common_);
+    if (common_.status == CHOLMOD_NOT_POSDEF) {
+      cholmod_free_factor(&factor_, &common_);
+      return false;
+    }
+    check("factorisation");
+    // Pivots: the diagonal of each supernode's dense block (column-major, nsrow rows).
+    const auto* super = static_cast<const int*>(factor_->super);
+    const auto* pi = static_cast<const int*>(factor_->pi);
+    const auto* px = static_cast<const int*>(factor_->px);
+    const auto* lx = static_cast<const double*>(factor_->x);
+    const auto* fperm = static_cast<const int*>(factor_->Perm);
+    for (std::size_t sn = 0; sn < factor_->nsuper; ++sn) {
+      const int k1 = super[sn], k2 = super[sn + 1], nsrow = pi[sn + 1] - pi[sn];
+      for (int c = 0; c < k2 - k1; ++c) {
+        const double l = lx[px[sn] + static_cast<std::ptrdiff_t>(c) * (nsrow + 1)];
+        if (!(l * l > rel * diag[static_cast<std::size_t>(fperm[k1 + c])])) {
+          cholmod_free_factor(&factor_, &common_);
+          return false;
+        }
+      }
+    }
+    return true;
+  }
+
+  /// Solves K X = B. Thread-safe: its own cholmod_common (workspace) per call.
+  Eigen::MatrixXd solve(const Eigen::MatrixXd& rhs) const {
+    cholmod_common c;
+    cholmod_start(&c);
+    c.print = 0;
+    cholmod_dense b{};
+    b.nrow = static_cast<std::size_t>(rhs.rows());
+    b.ncol = static_cast<std::size_t>(rhs.cols());
+    b.nzmax = b.nrow * b.ncol;
+    b.d = b.nrow;
+    b.x = const_cast<double*>(rhs.data());  // read only
+    b.xtype = CHOLMOD_REAL;
+    b.dtype = CHOLMOD_DOUBLE;
+    cholmod_dense* x = cholmod_solve(CHOLMOD_A, factor_, &b, &c);
+    if (x == nullptr) {
+      cholmod_finish(&c);
+      throw NumericalError("static solver: the supernodal solve failed (CHOLMOD status " +
+                           std::to_string(c.status) + ")");
+    }
+    Eigen::MatrixXd out = Eigen::Map<const Eigen::MatrixXd>(static_cast<const double*>(x->x),
+                                                            rhs.rows(), rhs.cols());
+    cholmod_free_dense(&x, &c);
+    cholmod_finish(&c);
+    return out;
+  }
+
+  std::size_t nonzeros() const { return static_cast<std::size_t>(common_.lnz); }
+
+ private:
+  void check(const char* what) {
+    if (common_.status >= CHOLMOD_OK && factor_ != nullptr) return;
+    const int status = common_.status;
+    if (factor_ != nullptr) cholmod_free_factor(&factor_, &common_);
+    throw NumericalError(std::string("static solver: the supernodal ") + what +
+                         " failed (CHOLMOD status " + std::to_string(status) +
+                         (status == CHOLMOD_OUT_OF_MEMORY ? ": out of memory" : "") +
+                         (status == CHOLMOD_TOO_LARGE ? ": the factor is too large" : "") + ")");
+  }
+  cholmod_common common_;
+  cholmod_factor* factor_ = nullptr;
+};
 
 // Disjoint sets for the connected components of the active network.
 struct DisjointSets {
@@ -121,13 +238,16 @@ struct StaticSolver::Impl {
   std::vector<std::int64_t> dof;  // n * per
   std::size_t n_dofs = 0;
   Factor factor;
+  /// The fast path: supernodal L L^T of K when it is positive definite with no near-zero pivot
+  /// (then `factor` is unused); else empty, and `factor` holds the LDL^T path.
+  Supernodal supernodal;
   /// Load-free mechanisms (see the header): an orthonormal basis of the null space of K
   /// (n_dofs x k), empty when K is regular; then `factor` holds K + eps D and `kmat` K itself,
   /// for the projected iterative refinement in solve().
   Eigen::MatrixXd null_basis;
   SpMat kmat;  // lower triangle of K; only kept when null_basis is not empty
   std::size_t factor_nnz = 0;
-  double assembly_s = 0, factor_s = 0;
+  double assembly_s = 0, factor_s = 0, ordering_s = 0;
 
   void build(const Sample& sample, const Material& material, const StaticBoundary& boundary,
              const StaticOptions& options);
@@ -135,6 +255,7 @@ struct StaticSolver::Impl {
   void remove_isolated();
   void number_dofs();
   void assemble_and_factorise(const StaticOptions& options);
+  std::vector<int> nested_dissection() const;
   struct Pivots {
     std::size_t n_bad = 0;
     bool stopped = false;               // an exactly zero pivot stopped the factorisation
@@ -460,12 +581,83 @@ void StaticSolver::Impl::assemble_and_factorise(const StaticOptions& options) {
   if (n_dofs > 0) {
     // Factorise; a near-zero pivot is a zero-energy mode the topological rules could not see:
     // a mechanism (header, item 5), handled in find_null_space.
+    // Fast path: supernodal L L^T in nested-dissection order, taken when every pivot passes the
+    // near-zero test. Else (a mechanism, or a pivot too small to tell) the LDL^T path below,
+    // which counts the near-zero pivots and deflates the mechanisms.
+    const auto t2 = Clock::now();
+    std::vector<int> perm = nested_dissection();
+    ordering_s = seconds_since(t2);
+    if (supernodal.factorise(k, perm, diag, options.near_zero_pivot, ordering_s)) {
+      factor_nnz = supernodal.nonzeros();
+      factor_s = seconds_since(t1);
+      return;
+    }
     factor.compute(k);
     const Pivots pv = check_pivots(options, diag);
     if (pv.n_bad > 0 || pv.stopped) find_null_space(k, diag, pv.n_bad + (pv.stopped ? 1 : 0), options);
     factor_nnz = static_cast<std::size_t>(factor.matrixL().nestedExpression().nonZeros());
   }
   factor_s = seconds_since(t1);
+}
+
+std::vector<int> StaticSolver::Impl::nested_dissection() const {
+  // METIS nested dissection of the particle graph (one vertex per particle with unknowns, one
+  // edge per bonded pair), each particle's unknowns kept together: the graph is 1 / (unknowns
+  // per particle) the size of K's, and its separators are whole particles.
+  std::vector<int> vertex(n, -1), owner_of;
+  for (std::size_t p = 0; p < n; ++p) {
+    bool any = false;
+    for (int c = 0; c < per; ++c) any = any || dof[p * per + static_cast<std::size_t>(c)] >= 0;
+    for (int c = 0; c < ns; ++c) any = any || strain_dof(p, c) >= 0;
+    if (!any) continue;
+    vertex[p] = static_cast<int>(owner_of.size());
+    owner_of.push_back(static_cast<int>(p));
+  }
+  const std::size_t nv = owner_of.size();
+  std::vector<std::vector<idx_t>> adj(nv);
+  for (const LinBond& b : bonds) {
+    if (!b.active) continue;
+    const int vi = vertex[static_cast<std::size_t>(b.i)], vj = vertex[static_cast<std::size_t>(b.j)];
+    if (vi < 0 || vj < 0 || vi == vj) continue;
+    adj[static_cast<std::size_t>(vi)].push_back(vj);
+    adj[static_cast<std::size_t>(vj)].push_back(vi);
+  }
+  std::vector<idx_t> xadj(nv + 1, 0), adjncy;
+  for (std::size_t v = 0; v < nv; ++v) {
+    auto& a = adj[v];
+    std::sort(a.begin(), a.end());
+    a.erase(std::unique(a.begin(), a.end()), a.end());
+    adjncy.insert(adjncy.end(), a.begin(), a.end());
+    xadj[v + 1] = static_cast<idx_t>(adjncy.size());
+  }
+  std::vector<idx_t> order(nv), inverse(nv);
+  std::iota(order.begin(), order.end(), idx_t{0});
+  if (nv > 2 && !adjncy.empty()) {
+    idx_t options[METIS_NOPTIONS];
+    METIS_SetDefaultOptions(options);
+    options[METIS_OPTION_NUMBERING] = 0;
+    idx_t nvtx = static_cast<idx_t>(nv);
+    // METIS keeps its random generator in global state: concurrent calls (a study's threads)
+    // would race on it and the order, hence the round-off, would depend on the timing.
+    static std::mutex metis_mutex;
+    const std::lock_guard<std::mutex> lock(metis_mutex);
+    // METIS_NodeND(perm, iperm): perm[k] is the vertex eliminated k-th. Deterministic (METIS's
+    // default seed). On failure: the natural order (correct, only slower).
+    if (METIS_NodeND(&nvtx, xadj.data(), adjncy.data(), nullptr, options, order.data(),
+                     inverse.data()) != METIS_OK)
+      std::iota(order.begin(), order.end(), idx_t{0});
+  }
+  std::vector<int> perm;
+  perm.reserve(n_dofs);
+  for (const idx_t v : order) {
+    const auto p = static_cast<std::size_t>(owner_of[static_cast<std::size_t>(v)]);
+    for (int c = 0; c < per; ++c)
+      if (dof[p * per + static_cast<std::size_t>(c)] >= 0)
+        perm.push_back(static_cast<int>(dof[p * per + static_cast<std::size_t>(c)]));
+    for (int c = 0; c < ns; ++c)
+      if (strain_dof(p, c) >= 0) perm.push_back(static_cast<int>(strain_dof(p, c)));
+  }
+  return perm;
 }
 
 StaticSolver::Impl::Pivots StaticSolver::Impl::check_pivots(const StaticOptions& options,
@@ -575,6 +767,7 @@ void StaticSolver::Impl::find_null_space(const SpMat& k, const std::vector<doubl
 }
 
 Eigen::MatrixXd StaticSolver::Impl::solve_dofs(const Eigen::MatrixXd& rhs) const {
+  if (!supernodal.empty()) return supernodal.solve(rhs);
   if (null_basis.cols() == 0) return factor.solve(rhs);
   // Mechanisms: a load that works on one has no equilibrium. By the header's argument none does,
   // up to round-off; 1e-8 |f| is far above that and far below a real load.
@@ -853,6 +1046,7 @@ int StaticSolver::strain_rank() const { return impl_->ns; }
 std::size_t StaticSolver::n_nonzeros_factor() const { return impl_->factor_nnz; }
 double StaticSolver::assembly_seconds() const { return impl_->assembly_s; }
 double StaticSolver::factorisation_seconds() const { return impl_->factor_s; }
+double StaticSolver::ordering_seconds() const { return impl_->ordering_s; }
 bool StaticSolver::periodic_mode() const { return impl_->periodic; }
 
 void apply_solution(const StaticSolution& solution, System& system) {

@@ -84,9 +84,31 @@
 // measure/stress.hpp's rule (box area; periodic axes and walled axes alike at G = 0). It equals
 // average_stress() of the displaced System to first order in the load.
 //
+// Factorisation (what was chosen and why, measured with `ddem bench --static-only`, one core, on
+// a shared machine at load average ~2-3; before -> after):
+//  * Fast path: CHOLMOD's supernodal L L^T (dense BLAS kernels on supernodes, SuiteSparse) in a
+//    METIS nested-dissection order of the particle graph, each particle's unknowns kept together
+//    (the graph is 3-6 times smaller than K's, and its separators are whole particles). Taken
+//    when K is positive definite and every pivot d_k = L_kk^2 passes the near-zero test below.
+//    Nested dissection gives ~20% less fill than AMD on these networks but half the
+//    flops (DEM kt > 0 at 1e5 discs: nnz(L) 2.7e7 -> 2.4e7, 1.3e10 -> 6.5e9 flops); with Debian's
+//    reference BLAS the supernodal kernels do them up to 1.5x faster than SimplicialLDLT's
+//    column-by-column updates (DDEM 1e4, same order: 1.8 s -> 1.2 s). Static DEM at 1e5 discs (bench's random-tiled-1e5): kt > 0 6.5 s -> 4.9 s
+//    (factorisation 5.5 -> 3.4 s plus 0.6 s ordering), kt = 0 2.1 s -> 2.3 s (noise: the flops
+//    halve, 3.6e9 -> 2.0e9); DDEM at 1e4 discs: kt > 0 3.35 s -> 1.5 s, kt = 0 1.8 s -> 0.9-1.1 s.
+//  * Else (a mechanism: L L^T meets a non-positive or near-zero pivot) the LDL^T path:
+//    Eigen's SimplicialLDLT with AMD, which exposes every pivot, counts the near-zero ones and
+//    deflates the mechanisms as item 5 above says, or refuses a floppy network (NumericalError).
+//    So a network with mechanisms costs one failed L L^T more than before, a rigid one is fast.
+//  * Not taken: Eigen's SimplicialLDLT with METIS ordering (DDEM 1e4: 1.8 s factorisation
+//    against 2.9 s with AMD, still 1.5x CHOLMOD's); CHOLMOD's own METIS / NESDIS ordering of the
+//    dof graph (same fill as the particle graph's, 5-10x the ordering time); larger supernode
+//    relaxation (no gain beyond the noise).
+//
 // Ownership: the solver copies what it needs from the Sample and Material; it holds its
 // factorisation, so solve() may be called many times, also concurrently (it is const and keeps no
-// mutable state). Cost: O(N) assembly, AMD-ordered sparse LDL^T (about N log N fill in 2D).
+// mutable state: each supernodal solve has its own CHOLMOD workspace). Cost: O(N) assembly,
+// nested-dissection ordered supernodal Cholesky (about N log N fill and N^1.5 flops in 2D).
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -181,6 +203,9 @@ class StaticSolver {
   std::size_t n_nonzeros_factor() const; ///< nonzeros of L (fill), for cost reports
   double assembly_seconds() const;       ///< wall time of the constructor's assembly
   double factorisation_seconds() const;  ///< wall time of the constructor's factorisation
+  /// The part of factorisation_seconds() spent on the fill-reducing ordering and the symbolic
+  /// analysis.
+  double ordering_seconds() const;
   bool periodic_mode() const;
 
  private:

@@ -240,6 +240,32 @@ TEST_CASE("static solver: extended mechanisms (square lattice, kt = 0) are defla
     }
 }
 
+TEST_CASE("static solver: a floppy network (too many mechanisms) is a NumericalError") {
+  // The square lattice of the test above at n = 100: 2 (n - 1) = 198 mechanisms, more than the
+  // 64 + 10^4 / 100 = 164 that are deflated. The supernodal L L^T fails or shows near-zero
+  // pivots, and the LDL^T path counts them and refuses the network rather than solve it.
+  Sample s;
+  const int n = 100;
+  const double r = 1e-4;
+  s.box = Box{0, 2 * r * n, 0, 2 * r * n, true, true};
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      s.x.push_back(r + 2 * r * i);
+      s.y.push_back(r + 2 * r * j);
+      s.r.push_back(r);
+    }
+  make_bonds(s, 1e-6 * r);
+  try {
+    const StaticSolver solver(s, material(0.0));
+    FAIL("a floppy network was solved");
+  } catch (const NumericalError& e) {
+    CHECK(std::string(e.what()).find("floppy") != std::string::npos);
+  }
+  // With kt > 0 the lattice is rigid but for one mechanism: the discs counter-rotating like
+  // meshed gears (theta = +/- theta0 in a checkerboard, no slip at any contact).
+  CHECK(StaticSolver(s, material(0.5)).modes().mechanisms == 1);
+}
+
 TEST_CASE("static solver: prescribed affine end layers of a hexagonal strip give the affine field") {
   // Walled in x, periodic in y; the two end zigzag columns prescribed u = G X (rotation: spin).
   // The lattice is centro-symmetric, so the affine field is the exact equilibrium everywhere.
