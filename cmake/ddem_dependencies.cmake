@@ -51,3 +51,11 @@ endif()
 add_library(ddem::metis INTERFACE IMPORTED)
 target_include_directories(ddem::metis SYSTEM INTERFACE ${METIS_INCLUDE_DIR})
 target_link_libraries(ddem::metis INTERFACE ${METIS_LIBRARY})
+# OpenBLAS (threaded build, run on one thread by the static solver) as the system BLAS that
+# CHOLMOD calls: 2-3x faster supernodal factorisations than the reference BLAS. Only a speed
+# matter, so a build without it goes on with a warning.
+find_library(OPENBLAS_LIBRARY NAMES libopenblas.so.0 openblas PATH_SUFFIXES openblas-pthread)
+if(NOT OPENBLAS_LIBRARY)
+  message(WARNING "OpenBLAS not found: the static solver factorises 2-3x slower with the "
+                  "reference BLAS (apt-get install libopenblas0-pthread)")
+endif()

@@ -4,7 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 packages=(g++ cmake make git libeigen3-dev libnlopt-cxx-dev nlohmann-json3-dev libcli11-dev catch2 libssl-dev
-          libsuitesparse-dev libmetis-dev  # the static solver: CHOLMOD, METIS
+          libsuitesparse-dev libmetis-dev libopenblas0-pthread  # the static solver: CHOLMOD, METIS, its BLAS
           libopenmpi-dev openmpi-bin
           gnuplot-nox python3 python3-jsonschema
           lammps)  # the LAMMPS export test (ddem export lammps)

@@ -24,6 +24,7 @@
 #include <chrono>
 #include <cstdio>
 #include <ctime>
+#include <dlfcn.h>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -64,6 +65,15 @@ std::string load_average() {
   std::string one, five, fifteen;
   in >> one >> five >> fifteen;
   return one + " " + five + " " + fifteen;
+}
+
+// The BLAS under CHOLMOD (the static rows depend on it): OpenBLAS names its build, another
+// BLAS is reported as such.
+std::string blas_name() {
+  using GetConfig = char* (*)();
+  if (void* f = dlsym(RTLD_DEFAULT, "openblas_get_config"))
+    return reinterpret_cast<GetConfig>(f)();
+  return "not OpenBLAS (the system's libblas.so.3)";
 }
 
 struct Case {
@@ -284,6 +294,8 @@ int bench(const BenchArgs& a) {
     }
     return rows;
   };
+  const std::string blas = blas_name();
+  std::printf("BLAS: %s\n", blas.c_str());
   if (a.static_only) {
     const nlohmann::json derived = static_rows();
     print_judged(nlohmann::json::array(), derived);
@@ -291,6 +303,7 @@ int bench(const BenchArgs& a) {
     std::printf("load average at end: %s\n", load_end.c_str());
     if (!a.out.empty()) {
       nlohmann::json doc = {{"derived", derived},
+                            {"blas", blas},
                             {"load_average", {{"start", load_start}, {"end", load_end}}},
                             {"provenance", provenance("ddem bench --static-only", {})}};
       write_text_file(a.out, doc.dump(2) + "\n");
@@ -324,6 +337,7 @@ int bench(const BenchArgs& a) {
   if (!a.out.empty()) {
     nlohmann::json doc = {{"benchmark", rows},
                           {"derived", derived},
+                          {"blas", blas},
                           {"load_average", {{"start", load_start}, {"end", load_end}}},
                           {"provenance", provenance("ddem bench", {{"seed_sample", seed_print}})}};
     write_text_file(a.out, doc.dump(2) + "\n");

@@ -7,6 +7,7 @@
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <chrono>
+#include <dlfcn.h>
 #include <mutex>
 #include <cmath>
 #include <numeric>
@@ -41,9 +42,24 @@ using Factor = Eigen::SimplicialLDLT<SpMat, Eigen::Lower, Eigen::AMDOrdering<int
 
 // Supernodal Cholesky K = L L^T (CHOLMOD) in a fill-reducing order given by the caller: the
 // fast path for a positive definite K (see StaticSolver::Impl::assemble_and_factorise).
+// CHOLMOD's dense kernels are the system BLAS (libblas.so.3): with scripts/setup.sh OpenBLAS,
+// whose threaded build would otherwise start as many threads as cores in every call, on top of
+// a study's own threads. One BLAS thread: the static solver runs on the caller's core, and
+// OpenBLAS's threaded build is safe to call from several threads at once. Looked up at run time
+// (no link dependency): with another BLAS there is nothing to set.
+void single_threaded_blas() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    using SetThreads = void (*)(int);
+    if (void* f = dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))
+      reinterpret_cast<SetThreads>(f)(1);
+  });
+}
+
 class Supernodal {
  public:
   Supernodal() {
+    single_threaded_blas();
     cholmod_start(&common_);
     common_.print = 0;  // no messages on stdout: a failure is reported by status
   }
