@@ -26,7 +26,7 @@
 // c_ik the law reads A_i c_ik / lambda_k + dU_bonds/dc_ik = 0: the stationarity of
 //   U_bonds(u, eps(c)) + sum_i sum_k A_i c_ik^2 / (2 lambda_k),
 // a symmetric positive definite problem (after the zero-energy modes) solved by the same
-// LDL^T as DEM. It is the strain-energy form A_i eps.C_p.eps / 2 written without inverting S_p:
+// factorisation as DEM (below). It is the strain-energy form A_i eps.C_p.eps / 2 written without inverting S_p:
 // for plane-strain nu_p = 0.5 S_p has the volumetric null vector (1, 1, 0) (incompressible
 // particles), that direction gets no unknown (eps_i stays isochoric) and nothing is singular.
 // strain_rank() unknowns per particle: 3, or 2 in that case (an eigenvalue <= 1e-12 of the
@@ -84,26 +84,37 @@
 // measure/stress.hpp's rule (box area; periodic axes and walled axes alike at G = 0). It equals
 // average_stress() of the displaced System to first order in the load.
 //
-// Factorisation (what was chosen and why, measured with `ddem bench --static-only`, one core, on
-// a shared machine at load average ~2-3; before -> after):
-//  * Fast path: CHOLMOD's supernodal L L^T (dense BLAS kernels on supernodes, SuiteSparse) in a
+// Factorisation (what was chosen and why; `ddem bench --static-only`, bench's random-tiled
+// samples, one core of a 2-core machine shared with other jobs, so every figure carries the load
+// average; "before" is Eigen's SimplicialLDLT with AMD on the whole K):
+//  * Fast path: CHOLMOD's supernodal L L^T (SuiteSparse; dense BLAS kernels on supernodes) in a
 //    METIS nested-dissection order of the particle graph, each particle's unknowns kept together
-//    (the graph is 3-6 times smaller than K's, and its separators are whole particles). Taken
-//    when K is positive definite and every pivot d_k = L_kk^2 passes the near-zero test below.
-//    Nested dissection gives ~20% less fill than AMD on these networks but half the
-//    flops (DEM kt > 0 at 1e5 discs: nnz(L) 2.7e7 -> 2.4e7, 1.3e10 -> 6.5e9 flops); with Debian's
-//    reference BLAS the supernodal kernels do them up to 1.5x faster than SimplicialLDLT's
-//    column-by-column updates (DDEM 1e4, same order: 1.8 s -> 1.2 s). Static DEM at 1e5 discs (bench's random-tiled-1e5): kt > 0 6.5 s -> 4.9 s
-//    (factorisation 5.5 -> 3.4 s plus 0.6 s ordering), kt = 0 2.1 s -> 2.3 s (noise: the flops
-//    halve, 3.6e9 -> 2.0e9); DDEM at 1e4 discs: kt > 0 3.35 s -> 1.5 s, kt = 0 1.8 s -> 0.9-1.1 s.
-//  * Else (a mechanism: L L^T meets a non-positive or near-zero pivot) the LDL^T path:
-//    Eigen's SimplicialLDLT with AMD, which exposes every pivot, counts the near-zero ones and
-//    deflates the mechanisms as item 5 above says, or refuses a floppy network (NumericalError).
-//    So a network with mechanisms costs one failed L L^T more than before, a rigid one is fast.
-//  * Not taken: Eigen's SimplicialLDLT with METIS ordering (DDEM 1e4: 1.8 s factorisation
-//    against 2.9 s with AMD, still 1.5x CHOLMOD's); CHOLMOD's own METIS / NESDIS ordering of the
-//    dof graph (same fill as the particle graph's, 5-10x the ordering time); larger supernode
-//    relaxation (no gain beyond the noise).
+//    (a graph 2-6 times smaller than K's, whose separators are whole particles). Taken when K is
+//    positive definite and every pivot d_k = L_kk^2 passes the near-zero test above, the test
+//    the LDL^T pivots get (in the same order they are the same numbers).
+//    Where the time went before (load 1.9): DEM 1e5 discs kt > 0 6.5 s = assembly 0.8 +
+//    factorisation 5.5 + solve 0.2; DDEM 1e4 kt > 0 3.35 s = 0.1 + 3.15 + 0.06: the
+//    factorisation. Nested dissection halves its flops against AMD (DEM kt > 0 1e5: nnz(L)
+//    2.7e7 -> 2.4e7, 1.3e10 -> 6.5e9 flops; DDEM kt > 0 1e4: 9.9e6 -> 8.8e6, 6.4e9 -> 4.1e9);
+//    supernodal kernels on Debian's reference BLAS do them ~1.5x faster than SimplicialLDLT
+//    (DDEM 1e4, same order: 1.8 s -> 1.2 s), on OpenBLAS (one thread) another 2-3x (1.2 ->
+//    0.55-0.6 s). After (load ~3): DEM 1e5 kt > 0 3.2 s (assembly 0.7, ordering 0.67 of which
+//    METIS 0.47, numeric factorisation 1.76, solve 0.1), kt = 0 1.8 s (before 2.1); DDEM 1e4 kt > 0 0.76 s
+//    (0.09, 0.05, 0.58, 0.03), kt = 0 0.51 s (before 1.84). Same load for both (6, both
+//    binaries back to back): DEM 1e5 9.2 -> 6.0 s (kt > 0), 3.4 -> 3.3 s (kt = 0); DDEM 1e4
+//    3.7 -> 2.0 s (kt > 0, 1.2 cpu-s), 2.9 -> 1.4 s (kt = 0, 0.9 cpu-s).
+//  * Else (a mechanism: L L^T meets a non-positive or near-zero pivot) the LDL^T path,
+//    unchanged: SimplicialLDLT with AMD exposes every pivot, counts the near-zero ones and
+//    deflates the mechanisms as item 5 says, or refuses a floppy network (NumericalError). A
+//    network with mechanisms costs one failed L L^T more than before.
+//  * Tried, not kept: Eigen's SimplicialLDLT with METIS ordering (DDEM 1e4: 1.8 s against
+//    2.9 s with AMD, 1.5x the supernodal time); CHOLMOD's own METIS / NESDIS ordering of the dof
+//    graph (the same fill as the particle graph's order, 5-10x the ordering time); larger
+//    supernode relaxation (no gain beyond the noise); the LDL^T path in nested-dissection order
+//    with the supernodal factor of K + eps D for the deflation (no clear gain on 8000-disc
+//    cells with mechanisms, and results of a near-floppy kt = 0 cell moved by 3e-9 relative,
+//    within its conditioning but not worth it). Not tried: PCG on the strains preconditioned by
+//    the DEM factor (the direct solve already meets the 1 s target and stays exact).
 //
 // Ownership: the solver copies what it needs from the Sample and Material; it holds its
 // factorisation, so solve() may be called many times, also concurrently (it is const and keeps no
