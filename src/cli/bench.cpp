@@ -5,8 +5,9 @@
 // kt = 0 (translation kernel) and kt > 0 (rotation kernel), for DEM and DDEM (kn/Ep = 1,
 // nu_p = 0.3, the default block_jacobi scheme: the strain kernel), with finite and small-strain
 // kinematics, on one thread and on two (StepperOptions::threads); then the static path
-// (experiment/elastic_constants.hpp: assembly, factorisation and the three loads) of DEM at 1e5
-// discs and DDEM at 1e4, and the critical step (solve/critical_dt.hpp) of 1e6 discs.
+// (experiment/elastic_constants.hpp: assembly, ordering, factorisation and the three loads, wall
+// and CPU seconds) of DEM at 1e5 discs and DDEM at 1e4, kt > 0 and kt = 0 (--static-only: these
+// rows alone), and the critical step (solve/critical_dt.hpp) of 1e6 discs.
 //
 // The measured loop is Stepper::advance alone (no probes, energies or snapshots); dt is 0.8 of
 // the Gershgorin bound's step so that building the 1e6 case stays cheap. Every figure with a

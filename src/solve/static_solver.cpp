@@ -600,13 +600,15 @@ void StaticSolver::Impl::assemble_and_factorise(const StaticOptions& options) {
     // Fast path: supernodal L L^T in nested-dissection order, taken when every pivot passes the
     // near-zero test. Else (a mechanism, or a pivot too small to tell) the LDL^T path below,
     // which counts the near-zero pivots and deflates the mechanisms.
-    const auto t2 = Clock::now();
-    std::vector<int> perm = nested_dissection();
-    ordering_s = seconds_since(t2);
-    if (supernodal.factorise(k, perm, diag, options.near_zero_pivot, ordering_s)) {
-      factor_nnz = supernodal.nonzeros();
-      factor_s = seconds_since(t1);
-      return;
+    if (options.supernodal) {
+      const auto t2 = Clock::now();
+      std::vector<int> perm = nested_dissection();
+      ordering_s = seconds_since(t2);
+      if (supernodal.factorise(k, perm, diag, options.near_zero_pivot, ordering_s)) {
+        factor_nnz = supernodal.nonzeros();
+        factor_s = seconds_since(t1);
+        return;
+      }
     }
     factor.compute(k);
     const Pivots pv = check_pivots(options, diag);

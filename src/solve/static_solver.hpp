@@ -106,7 +106,8 @@
 //  * Else (a mechanism: L L^T meets a non-positive or near-zero pivot) the LDL^T path,
 //    unchanged: SimplicialLDLT with AMD exposes every pivot, counts the near-zero ones and
 //    deflates the mechanisms as item 5 says, or refuses a floppy network (NumericalError). A
-//    network with mechanisms costs one failed L L^T more than before.
+//    network with mechanisms costs one failed L L^T more than before. StaticOptions::supernodal
+//    = false takes this path for every network (tests compare the two paths to round-off).
 //  * Tried, not kept: Eigen's SimplicialLDLT with METIS ordering (DDEM 1e4: 1.8 s against
 //    2.9 s with AMD, 1.5x the supernodal time); CHOLMOD's own METIS / NESDIS ordering of the dof
 //    graph (the same fill as the particle graph's order, 5-10x the ordering time); larger
@@ -148,6 +149,9 @@ struct StaticOptions {
   /// pivots are ~1 / log(N) (2D) times the smallest stiffness ratio (kt/kn for rotations),
   /// far above the default.
   double near_zero_pivot = 1e-10;
+  /// The fast path (supernodal L L^T, header): false takes the LDL^T path for every network
+  /// (for tests that compare the two, and as a fallback).
+  bool supernodal = true;
 };
 
 /// What was removed from the linear system, and why (see the header comment).

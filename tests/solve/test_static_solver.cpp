@@ -240,6 +240,46 @@ TEST_CASE("static solver: extended mechanisms (square lattice, kt = 0) are defla
     }
 }
 
+TEST_CASE("static solver: the supernodal L L^T and the LDL^T path give the same solution") {
+  // Random periodic packings, DEM and DDEM, kt = 0 and kt > 0: the fast path (nested
+  // dissection, CHOLMOD) against SimplicialLDLT with AMD, the path it replaced for rigid
+  // networks, to round-off.
+  for (const std::uint64_t seed : {3u, 11u}) {
+    const Sample s = small_random(seed, 400);
+    for (const bool ddem : {false, true})
+      for (const double a : {0.0, 0.5}) {
+        Material m = material(a);
+        if (ddem) {
+          m.model = Model::ddem;
+          m.ep = m.kn;
+          m.nu_p = 0.3;
+        }
+        StaticOptions ldlt;
+        ldlt.supernodal = false;
+        const StaticSolver fast(s, m), reference(s, m, StaticBoundary{}, ldlt);
+        INFO("seed " << seed << (ddem ? " ddem" : " dem") << " kt/kn " << a);
+        REQUIRE(fast.modes().mechanisms == reference.modes().mechanisms);
+        const std::vector<StaticLoad> loads{StaticLoad{strain(0), {}, {}, {}},
+                                            StaticLoad{strain(1), {}, {}, {}},
+                                            StaticLoad{strain(2), {}, {}, {}}};
+        const auto x = fast.solve(loads), y = reference.solve(loads);
+        for (std::size_t l = 0; l < loads.size(); ++l) {
+          const double scale = std::abs(y[l].stress.xx) + std::abs(y[l].stress.yy) +
+                               std::abs(y[l].stress.xy);
+          CHECK(std::abs(x[l].stress.xx - y[l].stress.xx) <= 1e-12 * scale);
+          CHECK(std::abs(x[l].stress.yy - y[l].stress.yy) <= 1e-12 * scale);
+          CHECK(std::abs(x[l].stress.xy - y[l].stress.xy) <= 1e-12 * scale);
+          double du = 0, u = 0;
+          for (std::size_t p = 0; p < s.size(); ++p) {
+            du = std::max(du, std::hypot(x[l].ux[p] - y[l].ux[p], x[l].uy[p] - y[l].uy[p]));
+            u = std::max(u, std::hypot(y[l].ux[p], y[l].uy[p]));
+          }
+          CHECK(du <= 1e-10 * u);
+        }
+      }
+  }
+}
+
 TEST_CASE("static solver: a floppy network (too many mechanisms) is a NumericalError") {
   // The square lattice of the test above at n = 100: 2 (n - 1) = 198 mechanisms, more than the
   // 64 + 10^4 / 100 = 164 that are deflated. The supernodal L L^T fails or shows near-zero
