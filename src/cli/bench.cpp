@@ -5,8 +5,9 @@
 // kt = 0 (translation kernel) and kt > 0 (rotation kernel), for DEM and DDEM (kn/Ep = 1,
 // nu_p = 0.3, the default block_jacobi scheme: the strain kernel), with finite and small-strain
 // kinematics, on one thread and on two (StepperOptions::threads); then the static path
-// (experiment/elastic_constants.hpp: assembly, factorisation and the three loads) of DEM at 1e5
-// discs and DDEM at 1e4, and the critical step (solve/critical_dt.hpp) of 1e6 discs.
+// (experiment/elastic_constants.hpp: assembly, ordering, factorisation and the three loads, wall
+// and CPU seconds) of DEM at 1e5 discs and DDEM at 1e4, kt > 0 and kt = 0 (--static-only: these
+// rows alone), and the critical step (solve/critical_dt.hpp) of 1e6 discs.
 //
 // The measured loop is Stepper::advance alone (no probes, energies or snapshots); dt is 0.8 of
 // the Gershgorin bound's step so that building the 1e6 case stays cheap. Every figure with a
@@ -24,6 +25,7 @@
 #include <chrono>
 #include <cstdio>
 #include <ctime>
+#include <dlfcn.h>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -64,6 +66,15 @@ std::string load_average() {
   std::string one, five, fifteen;
   in >> one >> five >> fifteen;
   return one + " " + five + " " + fifteen;
+}
+
+// The BLAS under CHOLMOD (the static rows depend on it): OpenBLAS names its build, another
+// BLAS is reported as such.
+std::string blas_name() {
+  using GetConfig = char* (*)();
+  if (void* f = dlsym(RTLD_DEFAULT, "openblas_get_config"))
+    return reinterpret_cast<GetConfig>(f)();
+  return "not OpenBLAS (the system's libblas.so.3)";
 }
 
 struct Case {
@@ -200,18 +211,25 @@ nlohmann::json judge_rates(nlohmann::json& rows, const std::string& medium,
 }
 
 nlohmann::json time_static(const std::string& name, const Sample& sample, bool ddem,
-                           double target) {
+                           double kt_over_kn, double target) {
+  const double cpu0 = process_cpu_seconds();
   const ElasticConstants e =
-      elastic_constants(sample, bench_material(kKtOverKn, ddem, Kinematics::finite));
-  std::printf("static %-5s %-17s %8zu discs: %.2f s (assembly %.2f, factorisation %.2f, solve %.2f)\n",
-              ddem ? "ddem" : "dem", name.c_str(), e.n_particles, e.wall_seconds,
-              e.assembly_seconds, e.factorisation_seconds, e.solve_seconds);
+      elastic_constants(sample, bench_material(kt_over_kn, ddem, Kinematics::finite));
+  const double cpu = process_cpu_seconds() - cpu0;
+  std::printf("static %-5s %-17s kt/kn %-3s %8zu discs %8zu dofs: %.2f s, %.2f cpu-s (assembly "
+              "%.2f, factorisation %.2f of which ordering %.2f, solve %.2f; nnz(L) %.3g)\n",
+              ddem ? "ddem" : "dem", name.c_str(), format_number(kt_over_kn).c_str(),
+              e.n_particles, e.n_dofs, e.wall_seconds, cpu, e.assembly_seconds,
+              e.factorisation_seconds, e.ordering_seconds, e.solve_seconds,
+              static_cast<double>(e.factor_nonzeros));
   std::fflush(stdout);
   return judged({{"figure", "static_seconds"}, {"case", name}, {"model", ddem ? "ddem" : "dem"},
-                 {"kt_over_kn", kKtOverKn}, {"particles", e.n_particles}, {"dofs", e.n_dofs},
+                 {"kt_over_kn", kt_over_kn}, {"particles", e.n_particles}, {"dofs", e.n_dofs},
                  {"factor_nonzeros", e.factor_nonzeros}, {"assembly_seconds", e.assembly_seconds},
                  {"factorisation_seconds", e.factorisation_seconds},
-                 {"solve_seconds", e.solve_seconds}, {"value", e.wall_seconds}},
+                 {"ordering_seconds", e.ordering_seconds},
+                 {"solve_seconds", e.solve_seconds}, {"cpu_seconds", cpu},
+                 {"value", e.wall_seconds}},
                 "value", target, false);
 }
 
@@ -267,6 +285,32 @@ int bench(const BenchArgs& a) {
   const auto t0 = Clock::now();
   const Sample cell = make_random_packing(rp);
   std::printf("random periodic cell: %zu discs in %.2f s\n", cell.size(), seconds_since(t0));
+  // The static path: DEM at 1e5 discs, DDEM at 1e4, kt > 0 and kt = 0.
+  auto static_rows = [&cell] {
+    nlohmann::json rows = nlohmann::json::array();
+    const Sample dem = tile(cell, 20, 2), ddem = tile(cell, 2, 2);
+    for (const double a_t : {kKtOverKn, 0.0}) {
+      rows.push_back(time_static("random-tiled-1e5", dem, false, a_t, kStaticDemSeconds));
+      rows.push_back(time_static("random-tiled-1e4", ddem, true, a_t, kStaticDdemSeconds));
+    }
+    return rows;
+  };
+  const std::string blas = blas_name();
+  std::printf("BLAS: %s\n", blas.c_str());
+  if (a.static_only) {
+    const nlohmann::json derived = static_rows();
+    print_judged(nlohmann::json::array(), derived);
+    const std::string load_end = load_average();
+    std::printf("load average at end: %s\n", load_end.c_str());
+    if (!a.out.empty()) {
+      nlohmann::json doc = {{"derived", derived},
+                            {"blas", blas},
+                            {"load_average", {{"start", load_start}, {"end", load_end}}},
+                            {"provenance", provenance("ddem bench --static-only", {})}};
+      write_text_file(a.out, doc.dump(2) + "\n");
+    }
+    return kExitOk;
+  }
   const std::string medium = "random-tiled-5e4", large = "random-tiled-1e6";
   cases.push_back({medium, tile(cell, 20, 1)});
   if (!a.quick) {
@@ -286,8 +330,7 @@ int bench(const BenchArgs& a) {
             rows.push_back(measure(c, a_t, ddem, kin, threads, a.seconds));
     }
   nlohmann::json derived = judge_rates(rows, medium, large);
-  derived.push_back(time_static("random-tiled-1e5", tile(cell, 20, 2), false, kStaticDemSeconds));
-  derived.push_back(time_static("random-tiled-1e4", tile(cell, 2, 2), true, kStaticDdemSeconds));
+  for (auto& r : static_rows()) derived.push_back(std::move(r));
   derived.push_back(time_critical_step(cases.back()));
   print_judged(rows, derived);
   const std::string load_end = load_average();
@@ -295,6 +338,7 @@ int bench(const BenchArgs& a) {
   if (!a.out.empty()) {
     nlohmann::json doc = {{"benchmark", rows},
                           {"derived", derived},
+                          {"blas", blas},
                           {"load_average", {{"start", load_start}, {"end", load_end}}},
                           {"provenance", provenance("ddem bench", {{"seed_sample", seed_print}})}};
     write_text_file(a.out, doc.dump(2) + "\n");
@@ -309,6 +353,8 @@ CLI::App* add_bench(CLI::App& app, BenchArgs& args) {
   sub->add_option("--seconds", args.seconds, "Seconds per case")->capture_default_str();
   sub->add_option("-o,--out", args.out, "Also write the figures as JSON to this file");
   sub->add_flag("--quick", args.quick, "Skip the 1e6-disc case (dt_cr is then timed at 5e4)");
+  sub->add_flag("--static-only", args.static_only,
+                "Only the static path rows (DEM 1e5 and DDEM 1e4 discs, kt > 0 and kt = 0)");
   return sub;
 }
 

@@ -240,6 +240,72 @@ TEST_CASE("static solver: extended mechanisms (square lattice, kt = 0) are defla
     }
 }
 
+TEST_CASE("static solver: the supernodal L L^T and the LDL^T path give the same solution") {
+  // Random periodic packings, DEM and DDEM, kt = 0 and kt > 0: the fast path (nested
+  // dissection, CHOLMOD) against SimplicialLDLT with AMD, the path it replaced for rigid
+  // networks, to round-off.
+  for (const std::uint64_t seed : {3u, 11u}) {
+    const Sample s = small_random(seed, 400);
+    for (const bool ddem : {false, true})
+      for (const double a : {0.0, 0.5}) {
+        Material m = material(a);
+        if (ddem) {
+          m.model = Model::ddem;
+          m.ep = m.kn;
+          m.nu_p = 0.3;
+        }
+        StaticOptions ldlt;
+        ldlt.supernodal = false;
+        const StaticSolver fast(s, m), reference(s, m, StaticBoundary{}, ldlt);
+        INFO("seed " << seed << (ddem ? " ddem" : " dem") << " kt/kn " << a);
+        REQUIRE(fast.modes().mechanisms == reference.modes().mechanisms);
+        const std::vector<StaticLoad> loads{StaticLoad{strain(0), {}, {}, {}},
+                                            StaticLoad{strain(1), {}, {}, {}},
+                                            StaticLoad{strain(2), {}, {}, {}}};
+        const auto x = fast.solve(loads), y = reference.solve(loads);
+        for (std::size_t l = 0; l < loads.size(); ++l) {
+          const double scale = std::abs(y[l].stress.xx) + std::abs(y[l].stress.yy) +
+                               std::abs(y[l].stress.xy);
+          CHECK(std::abs(x[l].stress.xx - y[l].stress.xx) <= 1e-12 * scale);
+          CHECK(std::abs(x[l].stress.yy - y[l].stress.yy) <= 1e-12 * scale);
+          CHECK(std::abs(x[l].stress.xy - y[l].stress.xy) <= 1e-12 * scale);
+          double du = 0, u = 0;
+          for (std::size_t p = 0; p < s.size(); ++p) {
+            du = std::max(du, std::hypot(x[l].ux[p] - y[l].ux[p], x[l].uy[p] - y[l].uy[p]));
+            u = std::max(u, std::hypot(y[l].ux[p], y[l].uy[p]));
+          }
+          CHECK(du <= 1e-10 * u);
+        }
+      }
+  }
+}
+
+TEST_CASE("static solver: a floppy network (too many mechanisms) is a NumericalError") {
+  // The square lattice of the test above at n = 100: 2 (n - 1) = 198 mechanisms, more than the
+  // 64 + 10^4 / 100 = 164 that are deflated. The supernodal L L^T fails or shows near-zero
+  // pivots, and the LDL^T path counts them and refuses the network rather than solve it.
+  Sample s;
+  const int n = 100;
+  const double r = 1e-4;
+  s.box = Box{0, 2 * r * n, 0, 2 * r * n, true, true};
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      s.x.push_back(r + 2 * r * i);
+      s.y.push_back(r + 2 * r * j);
+      s.r.push_back(r);
+    }
+  make_bonds(s, 1e-6 * r);
+  try {
+    const StaticSolver solver(s, material(0.0));
+    FAIL("a floppy network was solved");
+  } catch (const NumericalError& e) {
+    CHECK(std::string(e.what()).find("floppy") != std::string::npos);
+  }
+  // With kt > 0 the lattice is rigid but for one mechanism: the discs counter-rotating like
+  // meshed gears (theta = +/- theta0 in a checkerboard, no slip at any contact).
+  CHECK(StaticSolver(s, material(0.5)).modes().mechanisms == 1);
+}
+
 TEST_CASE("static solver: prescribed affine end layers of a hexagonal strip give the affine field") {
   // Walled in x, periodic in y; the two end zigzag columns prescribed u = G X (rotation: spin).
   // The lattice is centro-symmetric, so the affine field is the exact equilibrium everywhere.
