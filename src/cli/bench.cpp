@@ -94,13 +94,15 @@ constexpr RateTarget kRateTargets[] = {{Kinematics::finite, false, 1.5e8},
                                        {Kinematics::small_strain, true, 1.5e8}};
 constexpr double kLargeOverMedium = 2.0 / 3.0;  ///< 1e6 discs: >= 2/3 of the 5e4 rate, per kernel
 constexpr double kDdemOverDem = 1.6;            ///< DDEM (block_jacobi) step <= 1.6 DEM step
+constexpr double kEquilibratedOverBlockJacobi = 2;  ///< issue 11: equilibrated the default if <= 2x
 constexpr double kTwoThreadSpeedup = 1.8;       ///< two threads on >= 5e4 discs
 constexpr double kStaticDemSeconds = 10;        ///< static DEM at 1e5 discs
 constexpr double kStaticDdemSeconds = 1;        ///< static DDEM at 1e4 discs
 constexpr double kCriticalStepSeconds = 3;      ///< critical step of 1e6 discs
 constexpr double kKtOverKn = 0.5;               ///< kt > 0 rows, static path and dt_cr
 
-Material bench_material(double kt_over_kn, bool ddem, Kinematics kin) {
+Material bench_material(double kt_over_kn, bool ddem, Kinematics kin,
+                        StrainScheme scheme = StrainScheme::block_jacobi) {
   Material m;
   m.kn = 1e10;
   m.kt = kt_over_kn * m.kn;
@@ -110,13 +112,14 @@ Material bench_material(double kt_over_kn, bool ddem, Kinematics kin) {
     m.model = Model::ddem;
     m.ep = m.kn;  // kn/Ep = 1
     m.nu_p = 0.3;
+    m.strain_scheme = scheme;
   }
   return m;
 }
 
 nlohmann::json measure(const Case& c, double kt_over_kn, bool ddem, Kinematics kin, int threads,
-                       double seconds) {
-  System s(c.sample, bench_material(kt_over_kn, ddem, kin));
+                       double seconds, StrainScheme scheme = StrainScheme::block_jacobi) {
+  System s(c.sample, bench_material(kt_over_kn, ddem, kin, scheme));
   const double lx = s.box.lx();
   apply_initial_fields(s, {CosinePulse{Axis::y, 1e-5, 0.6 * lx, s.box.xlo}}, {});
   const double dt = 0.8 * 2 / std::sqrt(omega_max_squared_bound(s));
@@ -136,11 +139,13 @@ nlohmann::json measure(const Case& c, double kt_over_kn, bool ddem, Kinematics k
   const double cpu = process_cpu_seconds() - cpu_start;
   const double work = static_cast<double>(s.n_particles()) * static_cast<double>(steps);
   const double rate = work / elapsed;
-  std::printf("%-17s %8zu %8zu %5s %5.2f %-36s %2d %11.3e %11.3e %8.1f\n", c.name.c_str(),
+  const std::string scheme_name = ddem ? std::string(to_string(scheme)) : "";
+  std::printf("%-17s %8zu %8zu %5s %5.2f %-36s %2d %11.3e %11.3e %8.1f %s\n", c.name.c_str(),
               s.n_particles(), s.n_bonds(), ddem ? "ddem" : "dem", kt_over_kn,
-              stepper->kernel().c_str(), threads, rate, work / cpu, s.bytes_per_particle());
+              stepper->kernel().c_str(), threads, rate, work / cpu, s.bytes_per_particle(),
+              scheme_name.c_str());
   std::fflush(stdout);
-  return {{"case", c.name},           {"particles", s.n_particles()},
+  nlohmann::json row = {{"case", c.name},           {"particles", s.n_particles()},
           {"bonds", s.n_bonds()},     {"kt_over_kn", kt_over_kn},
           {"model", ddem ? "ddem" : "dem"},  {"kinematics", to_string(kin)},
           {"kernel", stepper->kernel()}, {"threads", threads},
@@ -148,6 +153,8 @@ nlohmann::json measure(const Case& c, double kt_over_kn, bool ddem, Kinematics k
           {"cpu_seconds", cpu},       {"particle_steps_per_second", rate},
           {"particle_steps_per_cpu_second", work / cpu},
           {"bytes_per_particle", s.bytes_per_particle()}};
+  if (ddem) row["strain_scheme"] = scheme_name;
+  return row;
 }
 
 // A figure beside its target: at least (higher is better) or at most.
@@ -311,14 +318,61 @@ int bench(const BenchArgs& a) {
     return kExitOk;
   }
   const std::string medium = "random-tiled-5e4", large = "random-tiled-1e6";
+  if (a.strain_schemes) {
+    // The DDEM step cost by strain scheme: DEM, DDEM block_jacobi and DDEM equilibrated
+    // measured back to back (same load) on the 5e4 case, one thread, for each kinematics and
+    // kt; the ratios against issue 11's 2x (equilibrated over block_jacobi) and issue 12's 1.6x.
+    const Case c{medium, tile(cell, 20, 1)};
+    std::printf("%-17s %8s %8s %5s %5s %-36s %2s %11s %11s %8s %s\n", "case", "discs", "bonds",
+                "model", "kt/kn", "kernel", "th", "p-steps/s", "per cpu-s", "bytes/p", "scheme");
+    nlohmann::json rows = nlohmann::json::array(), derived = nlohmann::json::array();
+    for (const Kinematics kin : {Kinematics::finite, Kinematics::small_strain})
+      for (const double a_t : {0.0, kKtOverKn}) {
+        const nlohmann::json dem = measure(c, a_t, false, kin, 1, a.seconds);
+        const nlohmann::json bj =
+            measure(c, a_t, true, kin, 1, a.seconds, StrainScheme::block_jacobi);
+        const nlohmann::json eq =
+            measure(c, a_t, true, kin, 1, a.seconds, StrainScheme::equilibrated);
+        const auto rate = [](const nlohmann::json& r) {
+          return r["particle_steps_per_second"].get<double>();
+        };
+        const nlohmann::json where = {{"case", c.name}, {"kinematics", to_string(kin)},
+                                      {"kt_over_kn", a_t}};
+        auto figure = [&where](const std::string& name, const std::string& model, double value) {
+          nlohmann::json f = where;
+          f["figure"] = name;
+          f["model"] = model;
+          f["value"] = value;
+          return f;
+        };
+        derived.push_back(judged(figure("equilibrated_over_block_jacobi", "ddem", rate(bj) / rate(eq)),
+                                 "value", kEquilibratedOverBlockJacobi, false));
+        derived.push_back(judged(figure("ddem_over_dem:block_jacobi", "ddem", rate(dem) / rate(bj)),
+                                 "value", kDdemOverDem, false));
+        derived.push_back(judged(figure("ddem_over_dem:equilibrated", "ddem", rate(dem) / rate(eq)),
+                                 "value", kDdemOverDem, false));
+        for (const auto* r : {&dem, &bj, &eq}) rows.push_back(*r);
+      }
+    print_judged(nlohmann::json::array(), derived);
+    const std::string load_end = load_average();
+    std::printf("load average at end: %s\n", load_end.c_str());
+    if (!a.out.empty()) {
+      nlohmann::json doc = {{"benchmark", rows},
+                            {"derived", derived},
+                            {"load_average", {{"start", load_start}, {"end", load_end}}},
+                            {"provenance", provenance("ddem bench --strain-schemes", {})}};
+      write_text_file(a.out, doc.dump(2) + "\n");
+    }
+    return kExitOk;
+  }
   cases.push_back({medium, tile(cell, 20, 1)});
   if (!a.quick) {
     const auto t1 = Clock::now();
     cases.push_back({large, tile(cell, 20, 20)});
     std::printf("tiling to %zu discs: %.2f s\n", cases.back().sample.size(), seconds_since(t1));
   }
-  std::printf("%-17s %8s %8s %5s %5s %-36s %2s %11s %11s %8s\n", "case", "discs", "bonds",
-              "model", "kt/kn", "kernel", "th", "p-steps/s", "per cpu-s", "bytes/p");
+  std::printf("%-17s %8s %8s %5s %5s %-36s %2s %11s %11s %8s %s\n", "case", "discs", "bonds",
+              "model", "kt/kn", "kernel", "th", "p-steps/s", "per cpu-s", "bytes/p", "scheme");
   nlohmann::json rows = nlohmann::json::array();
   for (const auto& c : cases)
     for (const int threads : {1, 2}) {
@@ -352,6 +406,9 @@ CLI::App* add_bench(CLI::App& app, BenchArgs& args) {
   sub->add_option("--seconds", args.seconds, "Seconds per case")->capture_default_str();
   sub->add_option("-o,--out", args.out, "Also write the figures as JSON to this file");
   sub->add_flag("--quick", args.quick, "Skip the 1e6-disc case (dt_cr is then timed at 5e4)");
+  sub->add_flag("--strain-schemes", args.strain_schemes,
+                "Only the DDEM step cost by strain scheme (5e4 discs: DEM, block_jacobi, "
+                "equilibrated back to back)");
   sub->add_flag("--static-only", args.static_only,
                 "Only the static path rows (DEM 1e5 and DDEM 1e4 discs, kt > 0 and kt = 0)");
   return sub;

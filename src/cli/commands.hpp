@@ -102,6 +102,7 @@ struct BenchArgs {
   double seconds = 2.0;
   bool quick = false;
   bool static_only = false;  ///< only the static path rows
+  bool strain_schemes = false;  ///< only the DDEM step cost by strain scheme (5e4 discs)
 };
 CLI::App* add_bench(CLI::App& app, BenchArgs& args);  ///< ddem bench [...]
 int bench(const BenchArgs& args);
