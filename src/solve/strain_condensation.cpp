@@ -1,12 +1,19 @@
 #include "solve/strain_condensation.hpp"
 
+#include <metis.h>
+
 #include <Eigen/Dense>
+#include <Eigen/SparseCholesky>
+#include <algorithm>
 #include <cmath>
+#include <mutex>
+#include <numeric>
 #include <stdexcept>
 
 namespace ddem {
 namespace {
 using M3 = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
+using SpMat = Eigen::SparseMatrix<double>;
 Mat3 from_eigen(const M3& m) {
   Mat3 out;
   Eigen::Map<M3>(out.data()) = m;
@@ -16,6 +23,89 @@ inline void mul(const Mat3& a, const double* x, double* y) {
   y[0] = a[0] * x[0] + a[1] * x[1] + a[2] * x[2];
   y[1] = a[3] * x[0] + a[4] * x[1] + a[5] * x[2];
   y[2] = a[6] * x[0] + a[7] * x[1] + a[8] * x[2];
+}
+
+// The particle graph (one edge per bonded pair) in CSR form, without self-loops.
+struct Graph {
+  std::vector<idx_t> xadj, adjncy;
+};
+Graph particle_graph(const System& s) {
+  const std::size_t n = s.n_particles();
+  std::vector<std::vector<idx_t>> adj(n);
+  for (std::size_t b = 0; b < s.n_bonds(); ++b) {
+    const auto i = static_cast<std::size_t>(s.bi[b]), j = static_cast<std::size_t>(s.bj[b]);
+    if (i == j) continue;  // a bond to its own periodic image couples nothing new
+    adj[i].push_back(static_cast<idx_t>(j));
+    adj[j].push_back(static_cast<idx_t>(i));
+  }
+  Graph g;
+  g.xadj.assign(n + 1, 0);
+  for (std::size_t v = 0; v < n; ++v) {
+    auto& a = adj[v];
+    std::sort(a.begin(), a.end());
+    a.erase(std::unique(a.begin(), a.end()), a.end());
+    g.adjncy.insert(g.adjncy.end(), a.begin(), a.end());
+    g.xadj[v + 1] = static_cast<idx_t>(g.adjncy.size());
+  }
+  return g;
+}
+
+// METIS nested dissection of the particle graph: order[k] is the particle eliminated k-th.
+// The natural order where METIS has nothing to do or fails (correct, only slower).
+std::vector<idx_t> nested_dissection(Graph g) {
+  const std::size_t n = g.xadj.size() - 1;
+  std::vector<idx_t> order(n), inverse(n);
+  std::iota(order.begin(), order.end(), idx_t{0});
+  if (n > 2 && !g.adjncy.empty()) {
+    idx_t options[METIS_NOPTIONS];
+    METIS_SetDefaultOptions(options);
+    options[METIS_OPTION_NUMBERING] = 0;
+    idx_t nv = static_cast<idx_t>(n);
+    // METIS keeps its random generator in global state: concurrent calls (a study's threads)
+    // would race on it and the order, hence the round-off, would depend on the timing.
+    static std::mutex metis_mutex;
+    const std::lock_guard<std::mutex> lock(metis_mutex);
+    if (METIS_NodeND(&nv, g.xadj.data(), g.adjncy.data(), nullptr, options, order.data(),
+                     inverse.data()) != METIS_OK)
+      std::iota(order.begin(), order.end(), idx_t{0});
+  }
+  return order;
+}
+
+// The particle graph as a symmetric pattern matrix (unit diagonal), rows and columns in
+// elimination order when `order` is given.
+SpMat pattern(const Graph& g, const std::vector<idx_t>* order) {
+  const std::size_t n = g.xadj.size() - 1;
+  std::vector<idx_t> slot(n);
+  for (std::size_t k = 0; k < n; ++k) slot[order ? static_cast<std::size_t>((*order)[k]) : k] = static_cast<idx_t>(k);
+  std::vector<Eigen::Triplet<double>> t;
+  t.reserve(n + g.adjncy.size());
+  for (std::size_t v = 0; v < n; ++v) {
+    t.emplace_back(slot[v], slot[v], 1.0);
+    for (idx_t k = g.xadj[v]; k < g.xadj[v + 1]; ++k)
+      t.emplace_back(slot[v], slot[static_cast<std::size_t>(g.adjncy[static_cast<std::size_t>(k)])], 1.0);
+  }
+  SpMat p(static_cast<int>(n), static_cast<int>(n));
+  p.setFromTriplets(t.begin(), t.end());
+  return p;
+}
+
+// Blocks of the Cholesky factor of the particle graph in the given order (symbolic only).
+long factor_blocks(const Graph& g, const std::vector<idx_t>& order) {
+  Eigen::SimplicialLLT<SpMat, Eigen::Lower, Eigen::NaturalOrdering<int>> symbolic;
+  symbolic.analyzePattern(pattern(g, &order));
+  return static_cast<long>(symbolic.matrixL().nestedExpression().nonZeros());
+}
+
+// The fill-reducing order of the particle graph: METIS nested dissection or AMD, whichever
+// leaves fewer blocks in the factor (nested dissection on large 2D networks, AMD on small ones).
+std::vector<idx_t> particle_order(const System& s) {
+  const Graph g = particle_graph(s);
+  std::vector<idx_t> nd = nested_dissection(g);
+  Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> p;
+  Eigen::AMDOrdering<int>()(pattern(g, nullptr), p);  // p.indices()[k]: eliminated k-th
+  std::vector<idx_t> amd(p.indices().data(), p.indices().data() + p.indices().size());
+  return factor_blocks(g, amd) < factor_blocks(g, nd) ? amd : nd;
 }
 }  // namespace
 
@@ -68,7 +158,11 @@ StrainCondensation::StrainCondensation(const System& s) {
     root_[i] = from_eigen(root / std::sqrt(a));
     pinv_root_[i] = from_eigen(pinv * std::sqrt(a));
   }
-  // K = I + R H R with R = blockdiag(D_i^{1/2}).
+  // Elimination order: particle order[k] takes block slot k.
+  const std::vector<idx_t> order = particle_order(s);
+  slot_.assign(n, 0);
+  for (std::size_t k = 0; k < n; ++k) slot_[static_cast<std::size_t>(order[k])] = static_cast<std::int32_t>(k);
+  // K = I + R H R with R = blockdiag(D_i^{1/2}), assembled in the permuted order (lower part).
   const int dim = static_cast<int>(3 * n);
   std::vector<Eigen::Triplet<double>> rt;
   rt.reserve(9 * n);
@@ -78,41 +172,133 @@ StrainCondensation::StrainCondensation(const System& s) {
         rt.emplace_back(static_cast<int>(3 * i) + u, static_cast<int>(3 * i) + w, root_[i][3 * u + w]);
   SpMat r(dim, dim);
   r.setFromTriplets(rt.begin(), rt.end());
-  SpMat id(dim, dim);
-  id.setIdentity();
-  const SpMat k = SpMat(r * strain_hessian(s) * r) + id;
-  factor_.compute(k);
-  if (factor_.info() != Eigen::Success)
+  const SpMat rhr = r * strain_hessian(s) * r;
+  std::vector<Eigen::Triplet<double>> lower;
+  lower.reserve(static_cast<std::size_t>(rhr.nonZeros()) / 2 + 3 * n);
+  const auto at = [this](int k) { return 3 * slot_[static_cast<std::size_t>(k / 3)] + k % 3; };
+  for (int c = 0; c < dim; ++c) {
+    lower.emplace_back(at(c), at(c), 1.0);
+    for (SpMat::InnerIterator it(rhr, c); it; ++it) {
+      const int a = at(static_cast<int>(it.row())), b = at(c);
+      if (a >= b) lower.emplace_back(a, b, it.value());
+    }
+  }
+  SpMat k(dim, dim);
+  k.setFromTriplets(lower.begin(), lower.end());
+  Eigen::SimplicialLLT<SpMat, Eigen::Lower, Eigen::NaturalOrdering<int>> factor(k);
+  if (factor.info() != Eigen::Success)
     throw std::runtime_error("StrainCondensation: Cholesky factorisation failed");
-  z_ = Eigen::VectorXd::Zero(dim);
-  r_ = Eigen::VectorXd::Zero(dim);
-  dz_ = Eigen::VectorXd::Zero(dim);
+  // L (scalar, by column) into 3x3 blocks by block column. The symbolic factor of a matrix of
+  // dense 3x3 blocks is itself block-structured; entries the scalar pattern lacks stay zero.
+  const SpMat& l = factor.matrixL().nestedExpression();
+  factor_nonzeros_ = static_cast<long>(l.nonZeros());
+  diag_.assign(6 * n, 0.0);
+  col_.assign(n + 1, 0);
+  row_.clear();
+  off_.clear();
+  std::vector<std::int64_t> where(n, -1);  // block row -> its block in the current column
+  for (std::size_t bc = 0; bc < n; ++bc) {
+    const std::int64_t first = static_cast<std::int64_t>(row_.size());
+    for (int u = 0; u < 3; ++u) {
+      const int c = static_cast<int>(3 * bc) + u;
+      for (SpMat::InnerIterator it(l, c); it; ++it) {
+        const auto rr = static_cast<std::size_t>(it.row());
+        const std::size_t br = rr / 3;
+        const int v = static_cast<int>(rr % 3);
+        if (br == bc) {
+          if (v < u) continue;  // structurally zero (upper part of the diagonal block)
+          // row v, column u of the lower triangle: index v (v + 1) / 2 + u
+          diag_[6 * bc + static_cast<std::size_t>(v * (v + 1) / 2 + u)] = it.value();
+          continue;
+        }
+        if (where[br] < first) {
+          where[br] = static_cast<std::int64_t>(row_.size());
+          row_.push_back(static_cast<std::int32_t>(br));
+          off_.resize(off_.size() + 9, 0.0);
+        }
+        off_[static_cast<std::size_t>(9 * where[br] + 3 * v + u)] = it.value();
+      }
+    }
+    col_[bc + 1] = static_cast<std::int64_t>(row_.size());
+  }
+  z_.assign(3 * n, 0.0);
+  w_.assign(3 * n, 0.0);
   load(s);
 }
 
+void StrainCondensation::solve_in_place(double* w) const {
+  const std::size_t n = n_particles();
+  const double* d = diag_.data();
+  const double* blk = off_.data();
+  const std::int32_t* row = row_.data();
+  const std::int64_t* col = col_.data();
+  // Forward: L y = w, column-oriented (each solved block updates the blocks below it).
+  for (std::size_t j = 0; j < n; ++j) {
+    double* wj = w + 3 * j;
+    const double* dj = d + 6 * j;
+    const double y0 = wj[0] / dj[0];
+    const double y1 = (wj[1] - dj[1] * y0) / dj[2];
+    const double y2 = (wj[2] - dj[3] * y0 - dj[4] * y1) / dj[5];
+    wj[0] = y0;
+    wj[1] = y1;
+    wj[2] = y2;
+    for (std::int64_t k = col[j]; k < col[j + 1]; ++k) {
+      const double* b = blk + 9 * k;
+      double* wi = w + 3 * static_cast<std::size_t>(row[k]);
+      wi[0] -= b[0] * y0 + b[1] * y1 + b[2] * y2;
+      wi[1] -= b[3] * y0 + b[4] * y1 + b[5] * y2;
+      wi[2] -= b[6] * y0 + b[7] * y1 + b[8] * y2;
+    }
+  }
+  // Backward: L^T x = y, row-oriented over the same columns (gathers of solved blocks).
+  for (std::size_t j = n; j-- > 0;) {
+    double* wj = w + 3 * j;
+    double t0 = wj[0], t1 = wj[1], t2 = wj[2];
+    for (std::int64_t k = col[j]; k < col[j + 1]; ++k) {
+      const double* b = blk + 9 * k;
+      const double* xi = w + 3 * static_cast<std::size_t>(row[k]);
+      t0 -= b[0] * xi[0] + b[3] * xi[1] + b[6] * xi[2];
+      t1 -= b[1] * xi[0] + b[4] * xi[1] + b[7] * xi[2];
+      t2 -= b[2] * xi[0] + b[5] * xi[1] + b[8] * xi[2];
+    }
+    const double* dj = d + 6 * j;
+    const double x2 = t2 / dj[5];
+    const double x1 = (t1 - dj[4] * x2) / dj[2];
+    const double x0 = (t0 - dj[1] * x1 - dj[3] * x2) / dj[0];
+    wj[0] = x0;
+    wj[1] = x1;
+    wj[2] = x2;
+  }
+}
+
 void StrainCondensation::load(const System& s) {
-  for (std::size_t i = 0; i < n_particles(); ++i) mul(pinv_root_[i], &s.strain[3 * i], &z_[static_cast<long>(3 * i)]);
+  for (std::size_t i = 0; i < n_particles(); ++i)
+    mul(pinv_root_[i], &s.strain[3 * i], &z_[3 * static_cast<std::size_t>(slot_[i])]);
 }
 
 double StrainCondensation::correct(System& s) {
   const std::size_t n = n_particles();
   // z from the current strains each time (9 flops per particle): robust to strains changed
-  // outside the stepper, e.g. a perturbation.
-  load(s);
+  // outside the stepper, e.g. a perturbation. w = D^{1/2} tau - z, then w <- K^{-1} w.
+  double* w = w_.data();
+  double* z = z_.data();
   for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t q = 3 * static_cast<std::size_t>(slot_[i]);
+    mul(pinv_root_[i], &s.strain[3 * i], z + q);
     double d[3];
     mul(root_[i], &s.tau[3 * i], d);
-    for (int k = 0; k < 3; ++k) r_[static_cast<long>(3 * i) + k] = d[k] - z_[static_cast<long>(3 * i) + k];
+    for (int k = 0; k < 3; ++k) w[q + static_cast<std::size_t>(k)] = d[k] - z[q + static_cast<std::size_t>(k)];
   }
-  dz_ = factor_.solve(r_);
-  z_ += dz_;
+  solve_in_place(w);
   double change = 0;
   for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t q = 3 * static_cast<std::size_t>(slot_[i]);
+    for (int k = 0; k < 3; ++k) z[q + static_cast<std::size_t>(k)] += w[q + static_cast<std::size_t>(k)];
     double e[3];
-    mul(root_[i], &z_[static_cast<long>(3 * i)], e);
+    mul(root_[i], z + q, e);
     for (int k = 0; k < 3; ++k) {
-      change = std::max(change, std::abs(e[k] - s.strain[3 * i + k]));
-      s.strain[3 * i + k] = e[k];
+      change = std::max(change, std::abs(e[k] - s.strain[3 * i + static_cast<std::size_t>(k)]));
+      s.strain[3 * i + static_cast<std::size_t>(k)] = e[k];
     }
   }
   return change;
@@ -125,7 +311,7 @@ double StrainCondensation::residual(const System& s) {
     double d[3];
     mul(root_[i], &s.tau[3 * i], d);
     for (int k = 0; k < 3; ++k) {
-      const double z = z_[static_cast<long>(3 * i) + k];
+      const double z = z_[3 * static_cast<std::size_t>(slot_[i]) + static_cast<std::size_t>(k)];
       worst = std::max(worst, std::abs(d[k] - z));
       size = std::max(size, std::abs(z));
     }
@@ -136,15 +322,15 @@ double StrainCondensation::residual(const System& s) {
 void StrainCondensation::balanced_strains(const std::vector<double>& tau0,
                                           std::vector<double>& eps) const {
   const std::size_t n = n_particles();
-  Eigen::VectorXd b(static_cast<long>(3 * n));
-  for (std::size_t i = 0; i < n; ++i) mul(root_[i], &tau0[3 * i], &b[static_cast<long>(3 * i)]);
-  const Eigen::VectorXd z = factor_.solve(b);
+  std::vector<double> b(3 * n);
+  for (std::size_t i = 0; i < n; ++i)
+    mul(root_[i], &tau0[3 * i], &b[3 * static_cast<std::size_t>(slot_[i])]);
+  solve_in_place(b.data());
   eps.resize(3 * n);
-  for (std::size_t i = 0; i < n; ++i) mul(root_[i], &z[static_cast<long>(3 * i)], &eps[3 * i]);
+  for (std::size_t i = 0; i < n; ++i)
+    mul(root_[i], &b[3 * static_cast<std::size_t>(slot_[i])], &eps[3 * i]);
 }
 
-long StrainCondensation::factor_nonzeros() const {
-  return static_cast<long>(factor_.matrixL().nestedExpression().nonZeros());
-}
+long StrainCondensation::factor_nonzeros() const { return factor_nonzeros_; }
 
 }  // namespace ddem

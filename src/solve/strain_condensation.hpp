@@ -11,7 +11,12 @@
 // stays regular at nu_p = 0.5 (S_p singular in plane strain): with eps = D^{1/2} z the system
 // is symmetric positive definite,
 //   K z = D^{1/2} tau0,   K = I + D^{1/2} H D^{1/2}   (eigenvalues >= 1),
-// factorised once (sparse Cholesky, AMD ordering). The stepper keeps z and, from the stress
+// factorised once: sparse Cholesky K = P^T L L^T P in a METIS nested-dissection order of the
+// particle graph (each particle's 3 unknowns kept together; on 2D networks fewer non-zeros than
+// AMD's scalar order), then L stored as dense 3x3 blocks by block column (one row index per 9
+// values, the diagonal blocks apart) for the two triangular sweeps of every step, which run on
+// 3-vectors in the permuted order (the permutation folded into the gathers of D^{1/2} tau and z).
+// The stepper keeps z and, from the stress
 // sums tau(x, eps_old) of its bond loop, corrects it as a defect correction:
 //   z <- z + K^{-1} (D^{1/2} tau(x, eps_old) - z),   eps = D^{1/2} z.
 // For small-strain kinematics tau is affine in (x, eps) with exactly this H, so one correction
@@ -26,8 +31,8 @@
 // a conservative system, integrated by the leapfrog, which conserves its discrete invariant.
 // W* <= U_bonds(x, 0) as quadratic forms, so the condensed stiffness is below DEM's and DEM's
 // critical step is safe for it (solve/critical_dt.hpp).
-#include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
+#include <cstdint>
 #include <vector>
 
 #include "solve/system.hpp"
@@ -60,11 +65,20 @@ class StrainCondensation {
 
  private:
   void load(const System& s);
-  using SpMat = Eigen::SparseMatrix<double>;
-  std::vector<Mat3> root_;  ///< D_i^{1/2}
-  std::vector<Mat3> pinv_root_;  ///< pseudo-inverse of D_i^{1/2}
-  Eigen::SimplicialLLT<SpMat, Eigen::Lower, Eigen::AMDOrdering<int>> factor_;
-  Eigen::VectorXd z_, r_, dz_;
+  // L y = w then L^T x = y, in place on w (permuted order, 3 per particle).
+  void solve_in_place(double* w) const;
+  std::vector<Mat3> root_;       ///< D_i^{1/2}, particle order
+  std::vector<Mat3> pinv_root_;  ///< pseudo-inverse of D_i^{1/2}, particle order
+  std::vector<std::int32_t> slot_;  ///< particle i's block in elimination order
+  // L in 3x3 blocks: block column J's diagonal block (lower triangle: l00 l10 l11 l20 l21 l22)
+  // in diag_[6J..], its off-diagonal blocks k in [col_[J], col_[J + 1]) at block rows row_[k]
+  // (> J), row-major in off_[9k..].
+  std::vector<double> diag_;
+  std::vector<std::int64_t> col_;
+  std::vector<std::int32_t> row_;
+  std::vector<double> off_;
+  long factor_nonzeros_ = 0;
+  std::vector<double> z_, w_;  ///< permuted order
 };
 
 /// Hessian of the bond energy in the particle strains, H (3n x 3n), at the rest geometry.
