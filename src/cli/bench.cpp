@@ -17,6 +17,11 @@
 // (on one thread: the rate the kernel reaches while it runs, nearly independent of the load; on
 // more threads it counts the time spent waiting at barriers too).
 //
+// `--strain-schemes` measures only the DDEM step cost by strain scheme: DEM, DDEM block_jacobi
+// and DDEM equilibrated back to back (the same load) on the seed sample and the 5e4 case, with
+// equilibrated over block_jacobi judged against issue 11's 2x (the condition for equilibrated
+// to become the default scheme).
+//
 // Not measured here: a comparison with LAMMPS on the same sample. Once the LAMMPS export exists,
 // bench could write the 5e4 case with it, time `lmp -in` for the same number of steps (run as
 // an external command, outside the timed loop of ddem) and add its particle-steps/s beside
@@ -320,39 +325,41 @@ int bench(const BenchArgs& a) {
   const std::string medium = "random-tiled-5e4", large = "random-tiled-1e6";
   if (a.strain_schemes) {
     // The DDEM step cost by strain scheme: DEM, DDEM block_jacobi and DDEM equilibrated
-    // measured back to back (same load) on the 5e4 case, one thread, for each kinematics and
-    // kt; the ratios against issue 11's 2x (equilibrated over block_jacobi) and issue 12's 1.6x.
-    const Case c{medium, tile(cell, 20, 1)};
+    // measured back to back (same load) on the seed sample and the 5e4 case, one thread, for
+    // each kinematics and kt; the ratios against issue 11's 2x (equilibrated over block_jacobi;
+    // the 5e4 rows decide whether equilibrated can be the default) and issue 12's 1.6x.
+    cases.push_back({medium, tile(cell, 20, 1)});
     std::printf("%-17s %8s %8s %5s %5s %-36s %2s %11s %11s %8s %s\n", "case", "discs", "bonds",
                 "model", "kt/kn", "kernel", "th", "p-steps/s", "per cpu-s", "bytes/p", "scheme");
     nlohmann::json rows = nlohmann::json::array(), derived = nlohmann::json::array();
-    for (const Kinematics kin : {Kinematics::finite, Kinematics::small_strain})
-      for (const double a_t : {0.0, kKtOverKn}) {
-        const nlohmann::json dem = measure(c, a_t, false, kin, 1, a.seconds);
-        const nlohmann::json bj =
-            measure(c, a_t, true, kin, 1, a.seconds, StrainScheme::block_jacobi);
-        const nlohmann::json eq =
-            measure(c, a_t, true, kin, 1, a.seconds, StrainScheme::equilibrated);
-        const auto rate = [](const nlohmann::json& r) {
-          return r["particle_steps_per_second"].get<double>();
-        };
-        const nlohmann::json where = {{"case", c.name}, {"kinematics", to_string(kin)},
-                                      {"kt_over_kn", a_t}};
-        auto figure = [&where](const std::string& name, const std::string& model, double value) {
-          nlohmann::json f = where;
-          f["figure"] = name;
-          f["model"] = model;
-          f["value"] = value;
-          return f;
-        };
-        derived.push_back(judged(figure("equilibrated_over_block_jacobi", "ddem", rate(bj) / rate(eq)),
-                                 "value", kEquilibratedOverBlockJacobi, false));
-        derived.push_back(judged(figure("ddem_over_dem:block_jacobi", "ddem", rate(dem) / rate(bj)),
-                                 "value", kDdemOverDem, false));
-        derived.push_back(judged(figure("ddem_over_dem:equilibrated", "ddem", rate(dem) / rate(eq)),
-                                 "value", kDdemOverDem, false));
-        for (const auto* r : {&dem, &bj, &eq}) rows.push_back(*r);
-      }
+    for (const Case& c : cases)
+      for (const Kinematics kin : {Kinematics::finite, Kinematics::small_strain})
+        for (const double a_t : {0.0, kKtOverKn}) {
+          const nlohmann::json dem = measure(c, a_t, false, kin, 1, a.seconds);
+          const nlohmann::json bj =
+              measure(c, a_t, true, kin, 1, a.seconds, StrainScheme::block_jacobi);
+          const nlohmann::json eq =
+              measure(c, a_t, true, kin, 1, a.seconds, StrainScheme::equilibrated);
+          const auto rate = [](const nlohmann::json& r) {
+            return r["particle_steps_per_second"].get<double>();
+          };
+          const nlohmann::json where = {{"case", c.name}, {"kinematics", to_string(kin)},
+                                        {"kt_over_kn", a_t}};
+          auto figure = [&where](const std::string& name, const std::string& model, double value) {
+            nlohmann::json f = where;
+            f["figure"] = name;
+            f["model"] = model;
+            f["value"] = value;
+            return f;
+          };
+          derived.push_back(judged(figure("equilibrated_over_block_jacobi", "ddem", rate(bj) / rate(eq)),
+                                   "value", kEquilibratedOverBlockJacobi, false));
+          derived.push_back(judged(figure("ddem_over_dem:block_jacobi", "ddem", rate(dem) / rate(bj)),
+                                   "value", kDdemOverDem, false));
+          derived.push_back(judged(figure("ddem_over_dem:equilibrated", "ddem", rate(dem) / rate(eq)),
+                                   "value", kDdemOverDem, false));
+          for (const auto* r : {&dem, &bj, &eq}) rows.push_back(*r);
+        }
     print_judged(nlohmann::json::array(), derived);
     const std::string load_end = load_average();
     std::printf("load average at end: %s\n", load_end.c_str());

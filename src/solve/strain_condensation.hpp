@@ -11,11 +11,15 @@
 // stays regular at nu_p = 0.5 (S_p singular in plane strain): with eps = D^{1/2} z the system
 // is symmetric positive definite,
 //   K z = D^{1/2} tau0,   K = I + D^{1/2} H D^{1/2}   (eigenvalues >= 1),
-// factorised once: sparse Cholesky K = P^T L L^T P in a METIS nested-dissection order of the
-// particle graph (each particle's 3 unknowns kept together; on 2D networks fewer non-zeros than
-// AMD's scalar order), then L stored as dense 3x3 blocks by block column (one row index per 9
-// values, the diagonal blocks apart) for the two triangular sweeps of every step, which run on
-// 3-vectors in the permuted order (the permutation folded into the gathers of D^{1/2} tau and z).
+// factorised once: sparse Cholesky K = P^T L L^T P in an order of the particle graph (each
+// particle's 3 unknowns kept together), METIS nested dissection or AMD, whichever leaves fewer
+// factor blocks (5e4-disc tiled cell: nested dissection, 9.76M scalar non-zeros against 11.26M
+// for AMD's scalar order; seed sample: AMD, 51k). L is then kept as dense 3x3 blocks by block
+// column (one row index per 9 values, the diagonal blocks apart) for the two triangular sweeps
+// of every step, which run on 3-vectors in the permuted order (the permutation folded into the
+// gathers of D^{1/2} tau and z). The sweeps read L twice per step and are bound by memory
+// bandwidth: measured at 5e4 discs 24-26 ms per solve against 30-35 ms for CHOLMOD's
+// (supernodal or simplicial, METIS order) and 42 ms for the former scalar Eigen solve (AMD).
 // The stepper keeps z and, from the stress
 // sums tau(x, eps_old) of its bond loop, corrects it as a defect correction:
 //   z <- z + K^{-1} (D^{1/2} tau(x, eps_old) - z),   eps = D^{1/2} z.
