@@ -85,7 +85,9 @@ TEST_CASE("equilibrated DDEM conserves the leapfrog invariant over 1e5 steps, bl
           "dissipates") {
   // Linear regime (small-strain kinematics): the condensed system is linear and the leapfrog
   // conserves its invariant exactly; what is left is round-off of the solve and the bond loop
-  // (measured 3e-11 to 2.3e-10 over 1e5 steps). Bound 1e-6 (the issue's, as for DEM).
+  // (measured 8e-11 to 8.7e-10 over 1e5 steps with the blocked solve, whose residual is 2e-15 to
+  // 4e-15 like a sparse LU's; 3e-11 to 2.3e-10 with the former scalar one: a round-off random
+  // walk either way). Bound 1e-6 (the issue's, as for DEM).
   for (const double a : {0.0, 0.5})
     for (const double nu : {0.45, 0.5}) {
       System s(test::hex_cell(6), ddem_small(a, 5.0, nu, StrainScheme::equilibrated));
