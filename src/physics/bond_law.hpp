@@ -124,6 +124,15 @@ inline BondResponse bond_normal(double dx, double dy, double r0, double kn,
   const double fn = kn * b.h;
   b.fx = -fn * nx;
   b.fy = -fn * ny;
+  if constexpr (kStrain) {
+    // h_eff depends on the bond's direction through n.eps.n (d/dtheta = 2 t.eps.n): the force
+    // that is the gradient of kn h_eff^2 / 2 has a tangential part. Without it the DDEM force
+    // is not conservative (a circulatory term of relative size r eps / L), and a kt = 0 network
+    // of soft particles flutters: its energy grows at any time step.
+    const double ftt = 2 * fn * (st.ri * strain_tn(nx, ny, st.ei) + st.rj * strain_tn(nx, ny, st.ej)) * inv_len;
+    b.fx -= ftt * ny;  // t = (-ny, nx)
+    b.fy += ftt * nx;
+  }
   return b;
 }
 
@@ -153,7 +162,18 @@ inline BondResponse bond_tangential(double dx, double dy, double r0, double kn, 
   const double fn = kn * b.h;
   const double ft = kt * b.ut;
   const double arm_i = rest.ai * cos_i, arm_j = rest.aj * cos_j;
-  const double ftt = ft * (arm_i + arm_j) * inv_len;
+  double ftt = ft * (arm_i + arm_j) * inv_len;
+  if constexpr (kStrain) {
+    // The strain terms' dependence on the bond direction (as in bond_normal): d(n.eps.n)/dtheta
+    // = 2 t.eps.n and d(t.eps.n)/dtheta = t.eps.t - n.eps.n, so that the force is the gradient
+    // of the bond energy (conservative).
+    auto tt_minus_nn = [&](const double* e) {
+      return e[0] * (ny * ny - nx * nx) + e[1] * (nx * nx - ny * ny) - 2 * e[2] * nx * ny;
+    };
+    ftt += (2 * fn * (st.ri * strain_tn(nx, ny, st.ei) + st.rj * strain_tn(nx, ny, st.ej)) -
+            ft * (st.ri * tt_minus_nn(st.ei) + st.rj * tt_minus_nn(st.ej))) *
+           inv_len;
+  }
   // t = (-ny, nx)
   b.fx = -fn * nx - ftt * ny;
   b.fy = -fn * ny + ftt * nx;

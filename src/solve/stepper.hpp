@@ -82,10 +82,13 @@ class Stepper {
 ///    (solve/strain_condensation.hpp) and the forces recomputed with them: two bond loops and
 ///    one sparse triangular solve pair per step. The step is the leapfrog of the condensed
 ///    conservative system: leapfrog_invariant is conserved (linear regime: to round-off), no
-///    attenuation, stable at DEM's critical step. Cost per step 3.1 (kt/kn 0.5) to 4.2 (kt/kn 0)
-///    times block_jacobi's on the seed sample (3.4 to 5.6 on a loaded machine; the solve, ~51k
-///    factor non-zeros, dominates), above the 2x that would make it the default; choose it
-///    where amplitudes and energies matter (wave tests).
+///    attenuation, stable at DEM's critical step (linear regime). Cost per step, measured by
+///    `ddem bench --strain-schemes` on a loaded machine: 2.5 (kt/kn 0.5) to 2.9 (kt/kn 0) times
+///    block_jacobi's on the seed sample, 6 to 10 at 5e4 discs, where the solve's factor (its
+///    fill grows faster than the disc count) dominates; above the 2x that would make it the
+///    default. Choose it where amplitudes and energies matter (wave tests). With finite
+///    kinematics the condensation stays that of the reference directions: a kt = 0 network of
+///    soft particles whose mechanisms rotate bonds far from them can diverge (use small_strain).
 ///  - block_jacobi (default), relaxed, lagged: one update per step from the forces of the previous
 ///    strains (a one-step lag): dissipative, first order in dt. Measured (tests/solve/
 ///    test_ddem_dynamics.cpp, shear pulse on a hex strip, kt/kn 0, kn/Ep 1, nu_p 0.3): amplitude
