@@ -27,7 +27,7 @@ bool launched_by_mpirun() {
 namespace {
 
 constexpr int kTagRequest = 1;  // worker -> master: ready for a unit (carries no data)
-constexpr int kTagUnit = 2;     // master -> worker: unit index, or -1: stop
+constexpr int kTagUnit = 2;     // master -> worker: unit indices (none: stop)
 constexpr int kTagResult = 3;   // worker -> master: one point's outcome
 
 // A point's outcome as bytes: index, ok, seconds, values, reason.
@@ -130,36 +130,75 @@ RunnerReport run_points_on_cluster(const std::vector<Point>& points,
   const auto todo = units_to_run(points, all_done, options, report.skipped);
   const int rank = cluster_rank(), size = cluster_size();
   report.jobs = static_cast<unsigned>(size);
-  // Runs one unit here, handing each outcome to `emit`.
+  // Runs one unit here, handing each outcome to `emit`. A rank keeps the sample of its last
+  // unit: the next chunk of that sample (dealt to it by affinity, below) reuses it.
+  std::string held_key;
+  BuiltSample held;
   auto run_unit = [&](std::size_t u, auto&& emit) {
     const Point& first = points[todo[u].front()];
-    Sample sample;
-    std::string problem;
-    try {
-      sample = make_sample(first.sample);
-    } catch (const std::exception& e) {
-      problem = std::string("rejected input: sample: ") + e.what();
+    const std::string key = canonical(first.sample);
+    if (key != held_key) {
+      held = build_study_sample(first.sample);
+      held_key = key;
     }
     for (const std::size_t k : todo[u]) {
       PointOutcome o;
-      if (!problem.empty())
-        o.reason = problem;
+      if (!held.problem.empty())
+        o.reason = held.problem;
       else
-        o = run_point(points[k], sample);
+        o = run_point(points[k], held.sample);
       emit(k, o);
     }
   };
+  // Rank 0 deals the undealt units of the sample a rank last got, else of the sample of the
+  // first undealt unit (unit order starts every sample before continuing any): to another
+  // rank all of that sample's undealt units at once (rank 0 answers only between its own
+  // points, so a rank given one short unit at a time would wait for it), to itself one.
+  std::vector<char> dealt(todo.size(), 0);
+  std::vector<std::string> last_of(static_cast<std::size_t>(size));
+  std::size_t first_undealt = 0, n_dealt = 0;
+  auto deal = [&](int to) {
+    std::vector<long long> out;
+    if (n_dealt == todo.size()) return out;
+    while (dealt[first_undealt]) ++first_undealt;
+    std::string& mine = last_of[static_cast<std::size_t>(to)];
+    bool any = false;
+    for (std::size_t v = first_undealt; v < todo.size() && !mine.empty(); ++v)
+      if (!dealt[v] && canonical(points[todo[v].front()].sample) == mine) any = true;
+    if (!any) mine = canonical(points[todo[first_undealt].front()].sample);
+    for (std::size_t v = first_undealt; v < todo.size(); ++v)
+      if (!dealt[v] && canonical(points[todo[v].front()].sample) == mine) {
+        dealt[v] = 1;
+        ++n_dealt;
+        out.push_back(static_cast<long long>(v));
+        if (to == 0) break;
+      }
+    return out;
+  };
 
   if (rank != 0) {
-    for (;;) {
+    // The request for the next unit goes out before this one runs, so that rank 0 (which
+    // answers between its own points) has dealt it by the time it is needed.
+    // Units come in batches (an empty batch: stop).
+    auto receive = [&]() {
+      MPI_Status st;
+      MPI_Probe(0, kTagUnit, MPI_COMM_WORLD, &st);
+      int count = 0;
+      MPI_Get_count(&st, MPI_LONG_LONG, &count);
+      std::vector<long long> batch(static_cast<std::size_t>(count));
+      MPI_Recv(batch.data(), count, MPI_LONG_LONG, 0, kTagUnit, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      return batch;
+    };
+    MPI_Send(nullptr, 0, MPI_CHAR, 0, kTagRequest, MPI_COMM_WORLD);
+    std::vector<long long> batch = receive();
+    while (!batch.empty()) {
       MPI_Send(nullptr, 0, MPI_CHAR, 0, kTagRequest, MPI_COMM_WORLD);
-      long long u = -1;
-      MPI_Recv(&u, 1, MPI_LONG_LONG, 0, kTagUnit, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-      if (u < 0) break;
-      run_unit(static_cast<std::size_t>(u), [&](std::size_t k, const PointOutcome& o) {
-        std::vector<char> b = pack(k, o);
-        MPI_Send(b.data(), static_cast<int>(b.size()), MPI_CHAR, 0, kTagResult, MPI_COMM_WORLD);
-      });
+      for (const long long u : batch)
+        run_unit(static_cast<std::size_t>(u), [&](std::size_t k, const PointOutcome& o) {
+          std::vector<char> b = pack(k, o);
+          MPI_Send(b.data(), static_cast<int>(b.size()), MPI_CHAR, 0, kTagResult, MPI_COMM_WORLD);
+        });
+      batch = receive();
     }
     return RunnerReport{};
   }
@@ -167,7 +206,6 @@ RunnerReport run_points_on_cluster(const std::vector<Point>& points,
   // Rank 0: deal units on request, journal every result, and work between messages.
   Progress prog;
   for (const auto& u : todo) prog.total += u.size();
-  std::size_t next = 0;
   int stopped = 0;
   auto record = [&](std::size_t k, const PointOutcome& o) {
     sink.record(points[k], point_key(points[k]), o);
@@ -188,9 +226,10 @@ RunnerReport run_points_on_cluster(const std::vector<Point>& points,
       if (!flag) return;
       if (st.MPI_TAG == kTagRequest) {
         MPI_Recv(nullptr, 0, MPI_CHAR, st.MPI_SOURCE, kTagRequest, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-        long long u = next < todo.size() ? static_cast<long long>(next++) : -1;
-        if (u < 0) ++stopped;
-        MPI_Send(&u, 1, MPI_LONG_LONG, st.MPI_SOURCE, kTagUnit, MPI_COMM_WORLD);
+        const std::vector<long long> batch = deal(st.MPI_SOURCE);
+        if (batch.empty()) ++stopped;
+        MPI_Send(batch.data(), static_cast<int>(batch.size()), MPI_LONG_LONG, st.MPI_SOURCE, kTagUnit,
+                 MPI_COMM_WORLD);
       } else {
         int count = 0;
         MPI_Get_count(&st, MPI_CHAR, &count);
@@ -204,11 +243,11 @@ RunnerReport run_points_on_cluster(const std::vector<Point>& points,
     }
   };
   try {
-    while (next < todo.size()) {
+    for (;;) {
       serve(false);
-      if (next >= todo.size()) break;
-      const std::size_t u = next++;
-      run_unit(u, [&](std::size_t k, const PointOutcome& o) {
+      const std::vector<long long> mine = deal(0);
+      if (mine.empty()) break;
+      run_unit(static_cast<std::size_t>(mine.front()), [&](std::size_t k, const PointOutcome& o) {
         record(k, o);
         serve(false);  // keep the other ranks fed while this unit runs
       });

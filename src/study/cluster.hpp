@@ -4,8 +4,12 @@
 // started by mpirun, everything here is the single process (rank 0 of 1) and costs nothing.
 //
 // Scheduling (run_points_on_cluster): rank 0 holds the journal and deals work units
-// (study/runner.hpp) one at a time to the ranks that ask; it works on units itself between
-// messages, so N ranks use N cores. Each finished point is sent to rank 0 at once and journaled
+// (study/runner.hpp) to the ranks that ask, a sample's undealt units at a time, preferring the
+// sample a rank already holds (a rank keeps its last sample, so its chunks share one build);
+// ranks ask for the next batch before running the current one. Rank 0 works on units itself,
+// one at a time, between messages, so N ranks use N cores (measured: 40 points of 8 packings of
+// 8000 discs, 2 ranks on 2 cores, 17.8 s against 21.5 s for one job: rank 0 answers only
+// between its own points, so a rank can wait for it while it builds a packing). Each finished point is sent to rank 0 at once and journaled
 // there. The points and their keys are the same as a local run's, so the table is identical.
 #include "study/runner.hpp"
 

@@ -15,19 +15,15 @@ namespace ddem {
 namespace {
 
 // A built sample, or why it could not be built.
-struct Built {
-  Sample sample;
-  std::string problem;
-};
 
 // Samples shared by the work units that need them: the first unit to ask builds it (the others
 // wait for it), the last one to release it frees it. Keyed by the canonical SampleSpec.
 class SampleCache {
  public:
   void expect(const SampleSpec& spec) { ++entries_[canonical(spec)].users; }
-  std::shared_ptr<const Built> get(const SampleSpec& spec) {
-    std::shared_future<std::shared_ptr<const Built>> f;
-    std::promise<std::shared_ptr<const Built>> mine;
+  std::shared_ptr<const BuiltSample> get(const SampleSpec& spec) {
+    std::shared_future<std::shared_ptr<const BuiltSample>> f;
+    std::promise<std::shared_ptr<const BuiltSample>> mine;
     bool build = false;
     {
       std::lock_guard<std::mutex> lock(mutex_);
@@ -38,17 +34,7 @@ class SampleCache {
       }
       f = e.future;
     }
-    if (build) {
-      auto b = std::make_shared<Built>();
-      try {
-        b->sample = make_sample(spec);
-      } catch (const InputError& e) {
-        b->problem = "rejected input: " + joined_lines(e.within("sample"));
-      } catch (const NumericalError& e) {
-        b->problem = std::string("numerical failure: sample: ") + e.what();
-      }
-      mine.set_value(std::move(b));
-    }
+    if (build) mine.set_value(std::make_shared<BuiltSample>(build_study_sample(spec)));
     return f.get();
   }
   void release(const SampleSpec& spec) {
@@ -60,13 +46,25 @@ class SampleCache {
  private:
   struct Entry {
     std::size_t users = 0;
-    std::shared_future<std::shared_ptr<const Built>> future;
+    std::shared_future<std::shared_ptr<const BuiltSample>> future;
   };
   std::mutex mutex_;
   std::map<std::string, Entry> entries_;
 };
 
 }  // namespace
+
+BuiltSample build_study_sample(const SampleSpec& spec) {
+  BuiltSample b;
+  try {
+    b.sample = make_sample(spec);
+  } catch (const InputError& e) {
+    b.problem = "rejected input: " + joined_lines(e.within("sample"));
+  } catch (const NumericalError& e) {
+    b.problem = std::string("numerical failure: sample: ") + e.what();
+  }
+  return b;
+}
 
 std::vector<std::vector<std::size_t>> work_units(const std::vector<Point>& points) {
   // Points of one sample, in study order; groups larger than a 64th of the study are cut into
@@ -82,14 +80,23 @@ std::vector<std::vector<std::size_t>> work_units(const std::vector<Point>& point
     groups[it->second].push_back(k);
   }
   const std::size_t most = std::max<std::size_t>(1, (points.size() + 63) / 64);
+  // Chunk c of every sample before chunk c + 1 of any: the threads start on different samples
+  // and build them side by side, instead of queueing on the first sample's build (with one
+  // point per chunk, a study of 8 samples x 5 points ran its packings one at a time).
+  std::vector<std::size_t> chunks(groups.size());
+  std::size_t most_chunks = 0;
+  for (std::size_t k = 0; k < groups.size(); ++k) {
+    chunks[k] = (groups[k].size() + most - 1) / most;
+    most_chunks = std::max(most_chunks, chunks[k]);
+  }
   std::vector<std::vector<std::size_t>> units;
-  for (const auto& g : groups) {
-    const std::size_t chunks = (g.size() + most - 1) / most;
-    for (std::size_t c = 0; c < chunks; ++c) {
-      const std::size_t lo = g.size() * c / chunks, hi = g.size() * (c + 1) / chunks;
+  for (std::size_t c = 0; c < most_chunks; ++c)
+    for (std::size_t k = 0; k < groups.size(); ++k) {
+      if (c >= chunks[k]) continue;
+      const auto& g = groups[k];
+      const std::size_t lo = g.size() * c / chunks[k], hi = g.size() * (c + 1) / chunks[k];
       units.emplace_back(g.begin() + static_cast<long>(lo), g.begin() + static_cast<long>(hi));
     }
-  }
   return units;
 }
 
@@ -158,7 +165,7 @@ RunnerReport run_points(const std::vector<Point>& points, const std::set<std::st
       const std::size_t u = next.fetch_add(1);
       if (u >= todo.size()) return;
       const Point& first = points[todo[u].front()];
-      const std::shared_ptr<const Built> built = cache.get(first.sample);
+      const std::shared_ptr<const BuiltSample> built = cache.get(first.sample);
       for (const std::size_t k : todo[u]) {
         PointOutcome o;
         if (!built->problem.empty())

@@ -56,7 +56,18 @@ struct RunnerReport {
   unsigned jobs = 1;
 };
 
-/// The work units of `points` (index lists into points, study order) and the shard's share.
+/// A study's sample, or why it could not be built: the reason a point records ("rejected
+/// input: sample/...", "numerical failure: sample: ..."). The one build of the local runner and
+/// of the cluster ranks, so both record the same reasons.
+struct BuiltSample {
+  Sample sample;
+  std::string problem;  ///< empty when built
+};
+BuiltSample build_study_sample(const SampleSpec& spec);
+
+/// The work units of `points` (index lists into points): the points of one sample in study
+/// order, cut into chunks; chunk c of every sample comes before chunk c + 1 of any, so that
+/// threads start on different samples and build them in parallel.
 std::vector<std::vector<std::size_t>> work_units(const std::vector<Point>& points);
 
 /// The work units this shard still has to run: those with unit index % shards == shard, less the

@@ -4,7 +4,8 @@
 # Reproduces: Phi_E = E/kn and Phi_nu = nu of the standard DEM against kt/kn for 11 porosities
 #   (phi-dem), of the DDEM against kt/kn, kn/Ep, nu_p for 3 porosities (phi-ddem), with the
 #   realisation scatter and the leave-one-out interpolation error of each table.
-# Run:    bash studies/tables/run.sh   (after bash scripts/setup.sh; 16 + 18 min on 2 cores of a shared machine).
+# Run:    bash studies/tables/run.sh   (after bash scripts/setup.sh; 610 s in all on 2 idle cores:
+#         phi-dem 2:47, phi-ddem 4:54, waves 0:11, DDEM waves 1:46, checks 0:23).
 #         Interrupted, it resumes where it stopped (the study folders in build/studies/ keep their
 #         journals); --fresh as first argument starts over.
 # Writes: results/tables/phi-dem.{json,csv}, phi-ddem.{json,csv} (tables with provenance and

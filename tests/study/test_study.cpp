@@ -80,6 +80,11 @@ TEST_CASE("study: expansion order, realisations fastest, stable distinct keys") 
   }
   CHECK(covered == pts.size());
   CHECK(samples.size() == 4);
+  // The first units are of four different samples: two threads build two packings at once.
+  const auto units = work_units(pts);
+  std::set<std::string> first;
+  for (std::size_t u = 0; u < 4; ++u) first.insert(canonical(pts[units[u].front()].sample));
+  CHECK(first.size() == 4);
 }
 
 TEST_CASE("study: invalid axes and combinations are one line each") {
