@@ -17,9 +17,9 @@
 #include "core/error.hpp"
 #include "core/format.hpp"
 #include "core/random.hpp"
+#include "solve/graph_order.hpp"
 
 #include <cholmod.h>
-#include <metis.h>
 
 namespace ddem {
 namespace {
@@ -624,31 +624,7 @@ std::vector<int> StaticSolver::Impl::nested_dissection() const {
     adj[static_cast<std::size_t>(vi)].push_back(vj);
     adj[static_cast<std::size_t>(vj)].push_back(vi);
   }
-  std::vector<idx_t> xadj(nv + 1, 0), adjncy;
-  for (std::size_t v = 0; v < nv; ++v) {
-    auto& a = adj[v];
-    std::sort(a.begin(), a.end());
-    a.erase(std::unique(a.begin(), a.end()), a.end());
-    adjncy.insert(adjncy.end(), a.begin(), a.end());
-    xadj[v + 1] = static_cast<idx_t>(adjncy.size());
-  }
-  std::vector<idx_t> order(nv), inverse(nv);
-  std::iota(order.begin(), order.end(), idx_t{0});
-  if (nv > 2 && !adjncy.empty()) {
-    idx_t options[METIS_NOPTIONS];
-    METIS_SetDefaultOptions(options);
-    options[METIS_OPTION_NUMBERING] = 0;
-    idx_t nvtx = static_cast<idx_t>(nv);
-    // METIS keeps its random generator in global state: concurrent calls (a study's threads)
-    // would race on it and the order, hence the round-off, would depend on the timing.
-    static std::mutex metis_mutex;
-    const std::lock_guard<std::mutex> lock(metis_mutex);
-    // METIS_NodeND(perm, iperm): perm[k] is the vertex eliminated k-th. Deterministic (METIS's
-    // default seed). On failure: the natural order (correct, only slower).
-    if (METIS_NodeND(&nvtx, xadj.data(), adjncy.data(), nullptr, options, order.data(),
-                     inverse.data()) != METIS_OK)
-      std::iota(order.begin(), order.end(), idx_t{0});
-  }
+  const std::vector<idx_t> order = ddem::nested_dissection(csr_graph(std::move(adj)));
   std::vector<int> perm;
   perm.reserve(n_dofs);
   for (const idx_t v : order) {

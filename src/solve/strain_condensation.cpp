@@ -1,14 +1,13 @@
 #include "solve/strain_condensation.hpp"
 
-#include <metis.h>
 
 #include <Eigen/Dense>
 #include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <cmath>
-#include <mutex>
-#include <numeric>
 #include <stdexcept>
+
+#include "solve/graph_order.hpp"
 
 namespace ddem {
 namespace {
@@ -25,56 +24,20 @@ inline void mul(const Mat3& a, const double* x, double* y) {
   y[2] = a[6] * x[0] + a[7] * x[1] + a[8] * x[2];
 }
 
-// The particle graph (one edge per bonded pair) in CSR form, without self-loops.
-struct Graph {
-  std::vector<idx_t> xadj, adjncy;
-};
-Graph particle_graph(const System& s) {
-  const std::size_t n = s.n_particles();
-  std::vector<std::vector<idx_t>> adj(n);
+// The particle graph, one edge per bonded pair.
+CsrGraph particle_graph(const System& s) {
+  std::vector<std::vector<idx_t>> adj(s.n_particles());
   for (std::size_t b = 0; b < s.n_bonds(); ++b) {
     const auto i = static_cast<std::size_t>(s.bi[b]), j = static_cast<std::size_t>(s.bj[b]);
-    if (i == j) continue;  // a bond to its own periodic image couples nothing new
-    adj[i].push_back(static_cast<idx_t>(j));
+    adj[i].push_back(static_cast<idx_t>(j));  // (a bond to its own periodic image: dropped)
     adj[j].push_back(static_cast<idx_t>(i));
   }
-  Graph g;
-  g.xadj.assign(n + 1, 0);
-  for (std::size_t v = 0; v < n; ++v) {
-    auto& a = adj[v];
-    std::sort(a.begin(), a.end());
-    a.erase(std::unique(a.begin(), a.end()), a.end());
-    g.adjncy.insert(g.adjncy.end(), a.begin(), a.end());
-    g.xadj[v + 1] = static_cast<idx_t>(g.adjncy.size());
-  }
-  return g;
-}
-
-// METIS nested dissection of the particle graph: order[k] is the particle eliminated k-th.
-// The natural order where METIS has nothing to do or fails (correct, only slower).
-std::vector<idx_t> nested_dissection(Graph g) {
-  const std::size_t n = g.xadj.size() - 1;
-  std::vector<idx_t> order(n), inverse(n);
-  std::iota(order.begin(), order.end(), idx_t{0});
-  if (n > 2 && !g.adjncy.empty()) {
-    idx_t options[METIS_NOPTIONS];
-    METIS_SetDefaultOptions(options);
-    options[METIS_OPTION_NUMBERING] = 0;
-    idx_t nv = static_cast<idx_t>(n);
-    // METIS keeps its random generator in global state: concurrent calls (a study's threads)
-    // would race on it and the order, hence the round-off, would depend on the timing.
-    static std::mutex metis_mutex;
-    const std::lock_guard<std::mutex> lock(metis_mutex);
-    if (METIS_NodeND(&nv, g.xadj.data(), g.adjncy.data(), nullptr, options, order.data(),
-                     inverse.data()) != METIS_OK)
-      std::iota(order.begin(), order.end(), idx_t{0});
-  }
-  return order;
+  return csr_graph(std::move(adj));
 }
 
 // The particle graph as a symmetric pattern matrix (unit diagonal), rows and columns in
 // elimination order when `order` is given.
-SpMat pattern(const Graph& g, const std::vector<idx_t>* order) {
+SpMat pattern(const CsrGraph& g, const std::vector<idx_t>* order) {
   const std::size_t n = g.xadj.size() - 1;
   std::vector<idx_t> slot(n);
   for (std::size_t k = 0; k < n; ++k) slot[order ? static_cast<std::size_t>((*order)[k]) : k] = static_cast<idx_t>(k);
@@ -91,7 +54,7 @@ SpMat pattern(const Graph& g, const std::vector<idx_t>* order) {
 }
 
 // Blocks of the Cholesky factor of the particle graph in the given order (symbolic only).
-long factor_blocks(const Graph& g, const std::vector<idx_t>& order) {
+long factor_blocks(const CsrGraph& g, const std::vector<idx_t>& order) {
   Eigen::SimplicialLLT<SpMat, Eigen::Lower, Eigen::NaturalOrdering<int>> symbolic;
   symbolic.analyzePattern(pattern(g, &order));
   return static_cast<long>(symbolic.matrixL().nestedExpression().nonZeros());
@@ -100,7 +63,7 @@ long factor_blocks(const Graph& g, const std::vector<idx_t>& order) {
 // The fill-reducing order of the particle graph: METIS nested dissection or AMD, whichever
 // leaves fewer blocks in the factor (nested dissection on large 2D networks, AMD on small ones).
 std::vector<idx_t> particle_order(const System& s) {
-  const Graph g = particle_graph(s);
+  const CsrGraph g = particle_graph(s);
   std::vector<idx_t> nd = nested_dissection(g);
   Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> p;
   Eigen::AMDOrdering<int>()(pattern(g, nullptr), p);  // p.indices()[k]: eliminated k-th
