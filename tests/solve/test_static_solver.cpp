@@ -202,15 +202,10 @@ TEST_CASE("static solver: a load-free mechanism is deflated and reported; the mo
   CHECK(StaticSolver(s, material(0.5)).modes().mechanisms == 0);
 }
 
-TEST_CASE("static solver: extended mechanisms (square lattice, kt = 0) are deflated: closed forms") {
-  // A square lattice with kt = 0 is floppy along every row and column (rows slide at no energy):
-  // 2 (n - 1) extended mechanisms once the anchor fixes a translation. They carry no load, so
-  // the stiffness is the lattice's own: each disc has one x and one y bond of length l = 2R in a
-  // cell area l^2 per disc, C11 = C22 = kn l^2 / l^2 = kn, C12 = 0, and C66 = 0 (shear is a
-  // mechanism of the lattice itself).
+namespace {
+// An n x n square lattice of touching discs of radius r, periodic in x and y, bonded.
+Sample square_lattice(int n, double r) {
   Sample s;
-  const int n = 20;
-  const double r = 1e-4;
   s.box = Box{0, 2 * r * n, 0, 2 * r * n, true, true};
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {
@@ -219,6 +214,19 @@ TEST_CASE("static solver: extended mechanisms (square lattice, kt = 0) are defla
       s.r.push_back(r);
     }
   make_bonds(s, 1e-6 * r);
+  return s;
+}
+}  // namespace
+
+TEST_CASE("static solver: extended mechanisms (square lattice, kt = 0) are deflated: closed forms") {
+  // A square lattice with kt = 0 is floppy along every row and column (rows slide at no energy):
+  // 2 (n - 1) extended mechanisms once the anchor fixes a translation. They carry no load, so
+  // the stiffness is the lattice's own: each disc has one x and one y bond of length l = 2R in a
+  // cell area l^2 per disc, C11 = C22 = kn l^2 / l^2 = kn, C12 = 0, and C66 = 0 (shear is a
+  // mechanism of the lattice itself).
+  const double r = 1e-4;
+  const int n = 20;
+  const Sample s = square_lattice(n, r);
   const Material m = material(0.0);
   const StaticSolver solver(s, m);
   CHECK(solver.modes().mechanisms == 2 * (n - 1));
@@ -284,17 +292,7 @@ TEST_CASE("static solver: a floppy network (too many mechanisms) is a NumericalE
   // The square lattice of the test above at n = 100: 2 (n - 1) = 198 mechanisms, more than the
   // 64 + 10^4 / 100 = 164 that are deflated. The supernodal L L^T fails or shows near-zero
   // pivots, and the LDL^T path counts them and refuses the network rather than solve it.
-  Sample s;
-  const int n = 100;
-  const double r = 1e-4;
-  s.box = Box{0, 2 * r * n, 0, 2 * r * n, true, true};
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) {
-      s.x.push_back(r + 2 * r * i);
-      s.y.push_back(r + 2 * r * j);
-      s.r.push_back(r);
-    }
-  make_bonds(s, 1e-6 * r);
+  const Sample s = square_lattice(100, 1e-4);
   try {
     const StaticSolver solver(s, material(0.0));
     FAIL("a floppy network was solved");
