@@ -309,20 +309,27 @@ int bench(const BenchArgs& a) {
   };
   const std::string blas = blas_name();
   std::printf("BLAS: %s\n", blas.c_str());
-  if (a.static_only) {
-    const nlohmann::json derived = static_rows();
-    print_judged(nlohmann::json::array(), derived);
+  // Every mode ends alike: the rows and figures printed, the load, and the JSON document.
+  auto finish = [&](const std::string& command, const nlohmann::json& rows, const nlohmann::json& derived,
+                    const nlohmann::json& inputs) {
+    print_judged(rows, derived);
     const std::string load_end = load_average();
     std::printf("load average at end: %s\n", load_end.c_str());
     if (!a.out.empty()) {
-      nlohmann::json doc = {{"derived", derived},
+      nlohmann::json doc = {{"benchmark", rows},
+                            {"derived", derived},
                             {"blas", blas},
                             {"load_average", {{"start", load_start}, {"end", load_end}}},
-                            {"provenance", provenance("ddem bench --static-only", {})}};
+                            {"provenance", provenance(command, inputs)}};
       write_text_file(a.out, doc.dump(2) + "\n");
     }
     return kExitOk;
-  }
+  };
+  auto print_header = [] {
+    std::printf("%-17s %8s %8s %5s %5s %-36s %2s %11s %11s %8s %s\n", "case", "discs", "bonds",
+                "model", "kt/kn", "kernel", "th", "p-steps/s", "per cpu-s", "bytes/p", "scheme");
+  };
+  if (a.static_only) return finish("ddem bench --static-only", nlohmann::json::array(), static_rows(), {});
   const std::string medium = "random-tiled-5e4", large = "random-tiled-1e6";
   if (a.strain_schemes) {
     // The DDEM step cost by strain scheme: DEM, DDEM block_jacobi and DDEM equilibrated
@@ -330,8 +337,7 @@ int bench(const BenchArgs& a) {
     // each kinematics and kt; the ratios against issue 11's 2x (equilibrated over block_jacobi;
     // the 5e4 rows decide whether equilibrated can be the default) and issue 12's 1.6x.
     cases.push_back({medium, tile(cell, 20, 1)});
-    std::printf("%-17s %8s %8s %5s %5s %-36s %2s %11s %11s %8s %s\n", "case", "discs", "bonds",
-                "model", "kt/kn", "kernel", "th", "p-steps/s", "per cpu-s", "bytes/p", "scheme");
+    print_header();
     nlohmann::json rows = nlohmann::json::array(), derived = nlohmann::json::array();
     for (const Case& c : cases)
       for (const Kinematics kin : {Kinematics::finite, Kinematics::small_strain})
@@ -361,17 +367,7 @@ int bench(const BenchArgs& a) {
                                    "value", kDdemOverDem, false));
           for (const auto* r : {&dem, &bj, &eq}) rows.push_back(*r);
         }
-    print_judged(nlohmann::json::array(), derived);
-    const std::string load_end = load_average();
-    std::printf("load average at end: %s\n", load_end.c_str());
-    if (!a.out.empty()) {
-      nlohmann::json doc = {{"benchmark", rows},
-                            {"derived", derived},
-                            {"load_average", {{"start", load_start}, {"end", load_end}}},
-                            {"provenance", provenance("ddem bench --strain-schemes", {})}};
-      write_text_file(a.out, doc.dump(2) + "\n");
-    }
-    return kExitOk;
+    return finish("ddem bench --strain-schemes", rows, derived, {});
   }
   cases.push_back({medium, tile(cell, 20, 1)});
   if (!a.quick) {
@@ -379,8 +375,7 @@ int bench(const BenchArgs& a) {
     cases.push_back({large, tile(cell, 20, 20)});
     std::printf("tiling to %zu discs: %.2f s\n", cases.back().sample.size(), seconds_since(t1));
   }
-  std::printf("%-17s %8s %8s %5s %5s %-36s %2s %11s %11s %8s %s\n", "case", "discs", "bonds",
-              "model", "kt/kn", "kernel", "th", "p-steps/s", "per cpu-s", "bytes/p", "scheme");
+  print_header();
   nlohmann::json rows = nlohmann::json::array();
   for (const auto& c : cases)
     for (const int threads : {1, 2}) {
@@ -393,18 +388,7 @@ int bench(const BenchArgs& a) {
   nlohmann::json derived = judge_rates(rows, medium, large);
   for (auto& r : static_rows()) derived.push_back(std::move(r));
   derived.push_back(time_critical_step(cases.back()));
-  print_judged(rows, derived);
-  const std::string load_end = load_average();
-  std::printf("load average at end: %s\n", load_end.c_str());
-  if (!a.out.empty()) {
-    nlohmann::json doc = {{"benchmark", rows},
-                          {"derived", derived},
-                          {"blas", blas},
-                          {"load_average", {{"start", load_start}, {"end", load_end}}},
-                          {"provenance", provenance("ddem bench", {{"seed_sample", seed_print}})}};
-    write_text_file(a.out, doc.dump(2) + "\n");
-  }
-  return kExitOk;
+  return finish("ddem bench", rows, derived, {{"seed_sample", seed_print}});
 }
 
 CLI::App* add_bench(CLI::App& app, BenchArgs& args) {

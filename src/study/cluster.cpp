@@ -132,14 +132,14 @@ RunnerReport run_points_on_cluster(const std::vector<Point>& points,
   report.jobs = static_cast<unsigned>(size);
   // Runs one unit here, handing each outcome to `emit`. A rank keeps the sample of its last
   // unit: the next chunk of that sample (dealt to it by affinity, below) reuses it.
+  std::vector<std::string> sample_of(todo.size());  // canonical SampleSpec of each unit
+  for (std::size_t u = 0; u < todo.size(); ++u) sample_of[u] = canonical(points[todo[u].front()].sample);
   std::string held_key;
   BuiltSample held;
   auto run_unit = [&](std::size_t u, auto&& emit) {
-    const Point& first = points[todo[u].front()];
-    const std::string key = canonical(first.sample);
-    if (key != held_key) {
-      held = build_study_sample(first.sample);
-      held_key = key;
+    if (sample_of[u] != held_key) {
+      held = build_study_sample(points[todo[u].front()].sample);
+      held_key = sample_of[u];
     }
     for (const std::size_t k : todo[u]) {
       PointOutcome o;
@@ -163,11 +163,11 @@ RunnerReport run_points_on_cluster(const std::vector<Point>& points,
     while (dealt[first_undealt]) ++first_undealt;
     std::string& mine = last_of[static_cast<std::size_t>(to)];
     bool any = false;
-    for (std::size_t v = first_undealt; v < todo.size() && !mine.empty(); ++v)
-      if (!dealt[v] && canonical(points[todo[v].front()].sample) == mine) any = true;
-    if (!any) mine = canonical(points[todo[first_undealt].front()].sample);
+    for (std::size_t v = first_undealt; v < todo.size() && !mine.empty() && !any; ++v)
+      any = !dealt[v] && sample_of[v] == mine;
+    if (!any) mine = sample_of[first_undealt];
     for (std::size_t v = first_undealt; v < todo.size(); ++v)
-      if (!dealt[v] && canonical(points[todo[v].front()].sample) == mine) {
+      if (!dealt[v] && sample_of[v] == mine) {
         dealt[v] = 1;
         ++n_dealt;
         out.push_back(static_cast<long long>(v));
