@@ -65,15 +65,23 @@ inline CellGradient strain(int k, double e = 1) {
   return g;
 }
 
-/// A small doubly periodic random packing (seed radii, porosity 0.1013, radii scaled to fit).
-inline Sample small_random(std::uint64_t seed, std::size_t n = 300) {
+/// Random packing parameters at the seed's radii and porosity (0.1013), box lx x ly, periodic in
+/// y and (periodic_x) in x.
+inline RandomPackingParams seed_packing(double lx, double ly, bool periodic_x) {
   RandomPackingParams p;
   p.rmin = 1.003e-4;
   p.rmax = 1.449e-4;
-  p.lx = 4e-3;
-  p.ly = 4e-3;
+  p.lx = lx;
+  p.ly = ly;
   p.porosity = 0.1013;
-  p.periodic_x = p.periodic_y = true;
+  p.periodic_x = periodic_x;
+  p.periodic_y = true;
+  return p;
+}
+
+/// A small doubly periodic random packing (seed radii, porosity 0.1013, radii scaled to fit).
+inline Sample small_random(std::uint64_t seed, std::size_t n = 300) {
+  RandomPackingParams p = seed_packing(4e-3, 4e-3, true);
   p.n_particles = n;
   p.seed = seed;
   p.fit = PorosityFit::scale_radii;

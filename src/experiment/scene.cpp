@@ -49,7 +49,7 @@ double VelocityPulse::at(double t) const {
 
 void require_stable_step(const CriticalStep& critical, const Material& material) {
   if (critical.stable_step_exists) return;
-  throw InputError(Problem{"/material/strain_scheme", std::string("\"") + std::string(to_string(material.strain_scheme)) + "\"", std::string("unstable at every time step on this sample (kn/Ep = ") + format_number(material.kn / material.ep) + " is above the scheme's limit); use equilibrated, block_jacobi or relaxed"});
+  throw InputError(Problem{"/material/strain_scheme", std::string("\"") + std::string(to_string(material.strain_scheme)) + "\"", std::string("unstable at every time step on this sample (kn/Ep = ") + format_number(material.kn / material.ep) + " is above the scheme's limit); use equilibrated (stable at DEM's step for any kn/Ep)"});
 }
 
 void check_initial_strain(const System& s, const Material& material,

@@ -98,7 +98,21 @@ struct BondResponse {
   double mi = 0, mj = 0;  ///< moments on i and j (N m), zero without tangential stiffness
   double h = 0, ut = 0;   ///< normal overlap and tangential slip (m), DDEM: h_eff, ut_eff
   double nx = 0, ny = 0;  ///< current unit direction i -> j
+  /// DDEM only: the bond's stress dyad per unit arm, Voigt sym(n (x) c) with c = -F_n n + F_t t
+  /// the contact force on i. The particle stress sums add r times it at both ends
+  /// (physics/ddem.hpp). c is the force without the parts that come from the direction
+  /// dependence of the strain terms and of the finite tangential law, so the sums are exactly
+  /// -dU/d eps (work conjugate to the strains) in every configuration.
+  double dyad[3] = {0, 0, 0};
 };
+
+/// Sets b.dyad from b.nx, b.ny and the contact force (-F_n n + F_t t), F_n = kn h, F_t = kt u_t.
+inline void set_stress_dyad(BondResponse& b, double fn, double ft) {
+  const double cx = -fn * b.nx - ft * b.ny, cy = -fn * b.ny + ft * b.nx;
+  b.dyad[0] = b.nx * cx;
+  b.dyad[1] = b.ny * cy;
+  b.dyad[2] = 0.5 * (b.nx * cy + b.ny * cx);
+}
 
 /// DDEM particle strains at the two ends of a bond (physics/ddem.hpp): Voigt strains and radii.
 struct EndStrains {
@@ -132,6 +146,7 @@ inline BondResponse bond_normal(double dx, double dy, double r0, double kn,
     const double ftt = 2 * fn * (st.ri * strain_tn(nx, ny, st.ei) + st.rj * strain_tn(nx, ny, st.ej)) * inv_len;
     b.fx -= ftt * ny;  // t = (-ny, nx)
     b.fy += ftt * nx;
+    set_stress_dyad(b, fn, 0.0);
   }
   return b;
 }
@@ -179,6 +194,7 @@ inline BondResponse bond_tangential(double dx, double dy, double r0, double kn, 
   b.fy = -fn * ny + ftt * nx;
   b.mi = ft * arm_i;
   b.mj = ft * arm_j;
+  if constexpr (kStrain) set_stress_dyad(b, fn, ft);
   return b;
 }
 
@@ -209,6 +225,9 @@ inline BondResponse bond_small_strain(double dux, double duy, double kn, double 
     b.fy += ft * nx;
     b.mi = ft * rest.ai;
     b.mj = ft * rest.aj;
+    if constexpr (kStrain) set_stress_dyad(b, fn, ft);
+  } else if constexpr (kStrain) {
+    set_stress_dyad(b, fn, 0.0);
   }
   return b;
 }

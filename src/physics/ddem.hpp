@@ -11,8 +11,11 @@
 //   h_eff  = h   + r_i (n.eps_i.n) + r_j (n.eps_j.n)
 //   ut_eff = u_t - r_i (t.eps_i.n) - r_j (t.eps_j.n)
 // Particle stress (item 1): sigma_i = (1/A_i) sym( sum_c s_ic (x) f_ic ), s_ic = r_i n (and
-// s_jc = -r_j n), A_i = pi r_i^2 t, or A_i / (1 - n) with the porosity-scaled option. These two
-// are work conjugate: sigma_i A_i = -dU_bonds/d eps_i.
+// s_jc = -r_j n), A_i = pi r_i^2 t, or A_i / (1 - n) with the porosity-scaled option, with
+// f_ic = -F_n n + F_t t the contact force (for the finite law, without the force parts that
+// come from the direction dependence of h_eff and ut_eff: they are second order and not work
+// conjugate). These two are work conjugate in every configuration: sigma_i A_i = -dU_bonds/d eps_i,
+// which makes the equilibrated scheme's balance the minimum of the energy (a symmetric problem).
 //
 // Strain update (item 4), applied once per step after the forces, for every particle:
 //   eps_i <- M_i tau_i + N_i eps_i,   tau_i = sum_c r n (x) f (the unnormalised stress sum)
@@ -48,11 +51,12 @@ inline double strain_tn(double nx, double ny, const double* e) {
   return nx * ny * (e[1] - e[0]) + 0.5 * e[2] * (nx * nx - ny * ny);
 }
 
-/// Adds the Voigt form of sym(s n (x) f) to tau (s the arm length).
-inline void add_stress(double* tau, double s, double nx, double ny, double fx, double fy) {
-  tau[0] += s * nx * fx;
-  tau[1] += s * ny * fy;
-  tau[2] += 0.5 * s * (nx * fy + ny * fx);
+/// Adds a bond's contribution s sym(n (x) c) to a stress sum tau, from its dyad sym(n (x) c)
+/// (physics/bond_law.hpp) and the arm length s.
+inline void add_stress(double* tau, double s, const double* dyad) {
+  tau[0] += s * dyad[0];
+  tau[1] += s * dyad[1];
+  tau[2] += s * dyad[2];
 }
 
 /// B_i's contribution of one bond (rest direction n, stiffnesses kn, kt times thickness):

@@ -13,6 +13,16 @@
 
 namespace ddem {
 namespace {
+// The equilibrated scheme's balance at every step: relative residual and evaluations allowed.
+// 1e-6: on the seed DDEM shear scene (finite kinematics, kt/kn 0.5, kn/Ep 5) the leapfrog
+// invariant then changes as with 1e-12 (to 0.2 % of its change, at 0.2 and 0.8 dt_cr), while
+// one evaluation per step (a single defect correction) leaves it 1.6x (0.2 dt_cr) to 5000x
+// (0.1 dt_cr, -3.9e-3) further from its start. Small-strain kinematics: exact at the first.
+constexpr double kBalanceTolerance = 1e-6;
+constexpr int kBalanceEvaluations = 100;
+// The initial balance (equilibrate()), from zero strains and for the block-diagonal
+// preconditioner too: conjugate gradients need ~sqrt(condition) evaluations per decade.
+constexpr int kEquilibrateEvaluations = 20000;
 
 // The stepper's threads (StepperOptions::threads > 1). A job of `count` chunks is run by the
 // calling thread together with helpers that join whenever the system schedules them: a chunk is
@@ -157,10 +167,10 @@ class Kernel final : public Stepper {
       bond_loop<false>(0, s_.n_bonds());
       if constexpr (kStrain) {
         if (condensation_) {
-          // Balance the strains at x_{n+1}, then the forces of the balanced state: the step
+          // Balance the strains at x_{n+1}, with the forces of the balanced state: the step
           // integrates the condensed conservative system (solve/strain_condensation.hpp).
-          condensation_->correct(s_);
-          compute_forces();
+          condensation_->balance(s_, [this] { compute_forces(); }, kBalanceTolerance,
+                                 kBalanceEvaluations);
         } else {
           update_strains();  // from the forces of the previous strains: lagged by a step
         }
@@ -170,17 +180,16 @@ class Kernel final : public Stepper {
 
   double equilibrate() override {
     if constexpr (kStrain) {
-      if (condensation_) {
-        double change = 0;
-        for (int sweep = 0; sweep < 200; ++sweep) {
-          compute_forces();
-          change = condensation_->correct(s_);
-          double size = 0;
-          for (const double e : s_.strain) size = std::max(size, std::abs(e));
-          if (change <= 1e-14 * size) break;
-        }
-        return change;
-      }
+      // The equilibrated scheme balances with its factor; the others need no factor of their
+      // own, and a block-diagonal preconditioner converges for them (plain block-Jacobi sweeps
+      // diverge where the coupling between particles is strong, e.g. kn/Ep 1000).
+      std::unique_ptr<StrainCondensation> diagonal;
+      if (!condensation_)
+        diagonal = std::make_unique<StrainCondensation>(s_, StrainCondensation::Preconditioner::block_diagonal);
+      StrainCondensation& c = condensation_ ? *condensation_ : *diagonal;
+      compute_forces();
+      c.balance(s_, [this] { compute_forces(); }, 1e-14, kEquilibrateEvaluations);
+      return c.residual(s_);
     }
     return -1;
   }
@@ -220,7 +229,7 @@ class Kernel final : public Stepper {
     }
     bond_f_.resize(2 * nb);
     if constexpr (kRotation) bond_m_.resize(2 * nb);
-    if constexpr (kStrain) bond_n_.resize(2 * nb);
+    if constexpr (kStrain) bond_dyad_.resize(3 * nb);
   }
 
   // Start of part t of `count` items split into `parts`.
@@ -271,7 +280,7 @@ class Kernel final : public Stepper {
     double* __restrict fx = s_.fx.data();
     double* __restrict fy = s_.fy.data();
     [[maybe_unused]] const double* __restrict bm = bond_m_.data();
-    [[maybe_unused]] const double* __restrict bn = bond_n_.data();
+    [[maybe_unused]] const double* __restrict bd = bond_dyad_.data();
     [[maybe_unused]] double* __restrict tq = s_.torque.data();
     [[maybe_unused]] double* __restrict tau = s_.tau.data();
     [[maybe_unused]] const double* __restrict rad = s_.r.data();
@@ -289,7 +298,7 @@ class Kernel final : public Stepper {
           gy += bf[b2 + 1];
         }
         if constexpr (kRotation) m += bm[e];
-        if constexpr (kStrain) add_stress(t, rad[p], bn[b2], bn[b2 + 1], bf[b2], bf[b2 + 1]);
+        if constexpr (kStrain) add_stress(t, rad[p], bd + 3 * (b2 / 2));
       }
       fx[p] = gx;
       fy[p] = gy;
@@ -402,7 +411,7 @@ class Kernel final : public Stepper {
     [[maybe_unused]] const double* __restrict th = s_.theta.data();
     [[maybe_unused]] double* __restrict bf = bond_f_.data();
     [[maybe_unused]] double* __restrict bm = bond_m_.data();
-    [[maybe_unused]] double* __restrict bn = bond_n_.data();
+    [[maybe_unused]] double* __restrict bd = bond_dyad_.data();
     // Image displacement of the periodic cell: (I + G) L - L.
     [[maybe_unused]] const double g1x = a1x - s_.box.lx(), g2y = a2y - s_.box.ly();
     for (std::size_t b = b0; b < b1; ++b) {
@@ -436,8 +445,9 @@ class Kernel final : public Stepper {
           bm[2 * b + 1] = f.mj;
         }
         if constexpr (kStrain) {
-          bn[2 * b] = f.nx;
-          bn[2 * b + 1] = f.ny;
+          bd[3 * b] = f.dyad[0];
+          bd[3 * b + 1] = f.dyad[1];
+          bd[3 * b + 2] = f.dyad[2];
         }
       } else {
         fx[i] += f.fx;
@@ -450,8 +460,8 @@ class Kernel final : public Stepper {
         }
         if constexpr (kStrain) {
           // Particle stress sums: both ends add r sym(n (x) f_i) (s_j = -r_j n, f_j = -f_i).
-          add_stress(tau + 3 * i, st.ri, f.nx, f.ny, f.fx, f.fy);
-          add_stress(tau + 3 * j, st.rj, f.nx, f.ny, f.fx, f.fy);
+          add_stress(tau + 3 * i, st.ri, f.dyad);
+          add_stress(tau + 3 * j, st.rj, f.dyad);
         }
       }
     }
@@ -466,7 +476,7 @@ class Kernel final : public Stepper {
   std::vector<std::int32_t> incidence_;  ///< 2b (end i of bond b) or 2b + 1 (end j), ascending b
   std::vector<double> bond_f_;           ///< force on i, (fx, fy) per bond
   std::vector<double> bond_m_;           ///< rotation: (mi, mj) per bond
-  std::vector<double> bond_n_;           ///< DDEM: current direction (nx, ny) per bond
+  std::vector<double> bond_dyad_;        ///< DDEM: stress dyad (3 per bond, physics/bond_law.hpp)
   std::unique_ptr<Team> team_;
 };
 
@@ -485,31 +495,6 @@ template <bool kSmall>
 std::unique_ptr<Stepper> pick_rotation(System& s, const StepperOptions& o, const Features& f) {
   if (f.rotation) return pick_strain<kSmall, true>(s, o, f);
   return pick_strain<kSmall, false>(s, o, f);
-}
-
-// Block-Jacobi sweeps with the configuration held: the strains of a static equilibrium.
-void equilibrate_strains(System& s, Stepper& stepper) {
-  const std::vector<Mat3> self = s.self_stiffness();
-  std::vector<Mat3> m(s.n_particles()), n(s.n_particles());
-  for (std::size_t i = 0; i < s.n_particles(); ++i)
-    strain_update_matrices(StrainScheme::block_jacobi, s.compliance, self[i], s.particle_area(i),
-                           0.0, m[i], n[i]);
-  std::swap(m, s.strain_m);
-  std::swap(n, s.strain_n);
-  std::vector<double> before(s.strain.size());
-  for (int sweep = 0; sweep < 10000; ++sweep) {
-    std::copy(s.strain.begin(), s.strain.end(), before.begin());  // no allocation per sweep
-    stepper.compute_forces();
-    stepper.update_strains();
-    double change = 0, size = 0;
-    for (std::size_t k = 0; k < before.size(); ++k) {
-      change = std::max(change, std::abs(s.strain[k] - before[k]));
-      size = std::max(size, std::abs(s.strain[k]));
-    }
-    if (change <= 1e-14 * size) break;
-  }
-  std::swap(m, s.strain_m);
-  std::swap(n, s.strain_n);
 }
 
 }  // namespace
@@ -548,7 +533,7 @@ std::unique_ptr<Stepper> make_stepper(System& system, const StepperOptions& opti
   std::unique_ptr<Stepper> stepper = features.small_strain
                                          ? pick_rotation<true>(system, options, features)
                                          : pick_rotation<false>(system, options, features);
-  if (features.strain && stepper->equilibrate() < 0) equilibrate_strains(system, *stepper);
+  if (features.strain) stepper->equilibrate();
   // Full-step velocities in, half-step velocities out: v_{-1/2} = v_0 - dt/2 f_0 / m.
   stepper->compute_forces();
   const double h = 0.5 * options.dt;

@@ -61,8 +61,8 @@ class Stepper {
   /// One strain update from the last force evaluation (DDEM only): eps <- M tau + N eps, or for
   /// the equilibrated scheme one defect correction of the coupled balance.
   virtual void update_strains() = 0;
-  /// Equilibrated scheme: brings the strains into balance with the configuration (corrections
-  /// until they change by < 1e-14 relative) and returns the last change; other schemes: -1.
+  /// DDEM: brings the strains into balance with the configuration (to 1e-14 relative or the
+  /// round-off floor, StrainCondensation::balance) and returns the residual left; DEM: -1.
   virtual double equilibrate() = 0;
   /// Name of the compiled combination, e.g. "translation+rotation" or "translation".
   virtual std::string kernel() const = 0;
@@ -73,22 +73,24 @@ class Stepper {
 /// Takes the system's velocities as the full-step velocities at t = system.time, computes the
 /// forces and shifts the velocities to the half step, so that advance() can start.
 /// DDEM: first brings the particle strains into equilibrium with the initial configuration
-/// (block-Jacobi sweeps, or the equilibrated scheme's coupled corrections, until they change by
-/// < 1e-14 relative), so that a run starts from its own static strain state.
+/// (equilibrate(): conjugate gradients preconditioned by the scheme's factor, or by the 3x3
+/// diagonal blocks for the other schemes), so that a run starts from its own static strain
+/// state; a balance that does not converge is a NumericalError.
 ///
 /// DDEM strain schemes (System::strain_scheme, from the material; this is the one place that
 /// acts on it):
-///  - equilibrated: after the drift the strains are balanced with the new positions
-///    (solve/strain_condensation.hpp) and the forces recomputed with them: two bond loops and
-///    one sparse triangular solve pair per step. The step is the leapfrog of the condensed
+///  - equilibrated: after the drift the strains are balanced with the new positions to a
+///    relative residual 1e-6 (solve/strain_condensation.hpp: conjugate gradients preconditioned
+///    by the rest-geometry factor; refactored at the current geometry when bonds have turned far)
+///    and the forces recomputed with them: small-strain kinematics, two bond loops and one sparse
+///    triangular solve pair per step; finite kinematics, one more of each per conjugate-gradient
+///    iteration (2 to 3 on the seed's DDEM shear scene). The step is the leapfrog of the condensed
 ///    conservative system: leapfrog_invariant is conserved (linear regime: to round-off), no
 ///    attenuation, stable at DEM's critical step (linear regime). Cost per step, measured by
 ///    `ddem bench --strain-schemes` on a loaded machine: 2.5 (kt/kn 0.5) to 2.9 (kt/kn 0) times
 ///    block_jacobi's on the seed sample, 6 to 10 at 5e4 discs, where the solve's factor (its
 ///    fill grows faster than the disc count) dominates; above the 2x that would make it the
-///    default. Choose it where amplitudes and energies matter (wave tests). With finite
-///    kinematics the condensation stays that of the reference directions: a kt = 0 network of
-///    soft particles whose mechanisms rotate bonds far from them can diverge (use small_strain).
+///    default. Choose it where amplitudes and energies matter (wave tests).
 ///  - block_jacobi (default), relaxed, lagged: one update per step from the forces of the previous
 ///    strains (a one-step lag): dissipative, first order in dt. Measured (tests/solve/
 ///    test_ddem_dynamics.cpp, shear pulse on a hex strip, kt/kn 0, kn/Ep 1, nu_p 0.3): amplitude

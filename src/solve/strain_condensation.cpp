@@ -5,12 +5,17 @@
 #include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
+#include "core/error.hpp"
+#include "core/format.hpp"
 #include "solve/graph_order.hpp"
 
 namespace ddem {
 namespace {
+// Evaluations after which balance() refactors K at the current geometry.
+constexpr int kRefreshAfter = 20;
 using M3 = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
 using SpMat = Eigen::SparseMatrix<double>;
 Mat3 from_eigen(const M3& m) {
@@ -72,17 +77,26 @@ std::vector<idx_t> particle_order(const System& s) {
 }
 }  // namespace
 
-Eigen::SparseMatrix<double> strain_hessian(const System& s) {
+Eigen::SparseMatrix<double> strain_hessian(const System& s, bool current, bool diagonal_only) {
   std::vector<Eigen::Triplet<double>> t;
-  t.reserve(36 * s.n_bonds());
+  t.reserve((diagonal_only ? 18 : 36) * s.n_bonds());
   for (std::size_t b = 0; b < s.n_bonds(); ++b) {
     double nx, ny;
-    s.rest_direction(b, nx, ny);
+    if (current && !s.small_strain()) {
+      double dx, dy;
+      s.branch(b, dx, dy);
+      const double len = std::sqrt(dx * dx + dy * dy);
+      nx = dx / len;
+      ny = dy / len;
+    } else {
+      s.rest_direction(b, nx, ny);
+    }
     const double gn[3] = {nx * nx, ny * ny, nx * ny};
     const double gt[3] = {-nx * ny, nx * ny, 0.5 * (nx * nx - ny * ny)};
     const std::size_t p[2] = {static_cast<std::size_t>(s.bi[b]), static_cast<std::size_t>(s.bj[b])};
     for (int a = 0; a < 2; ++a)
       for (int c = 0; c < 2; ++c) {
+        if (diagonal_only && a != c) continue;
         const double rr = s.r[p[a]] * s.r[p[c]];
         for (int u = 0; u < 3; ++u)
           for (int v = 0; v < 3; ++v)
@@ -96,7 +110,7 @@ Eigen::SparseMatrix<double> strain_hessian(const System& s) {
   return h;
 }
 
-StrainCondensation::StrainCondensation(const System& s) {
+StrainCondensation::StrainCondensation(const System& s, Preconditioner kind) : kind_(kind) {
   if (!s.has_strain()) throw std::logic_error("StrainCondensation: needs a ddem system");
   const std::size_t n = s.n_particles();
   root_.resize(n);
@@ -121,10 +135,38 @@ StrainCondensation::StrainCondensation(const System& s) {
     root_[i] = from_eigen(root / std::sqrt(a));
     pinv_root_[i] = from_eigen(pinv * std::sqrt(a));
   }
-  // Elimination order: particle order[k] takes block slot k.
-  const std::vector<idx_t> order = particle_order(s);
+  // Elimination order: particle order[k] takes block slot k (block diagonal: any order).
   slot_.assign(n, 0);
-  for (std::size_t k = 0; k < n; ++k) slot_[static_cast<std::size_t>(order[k])] = static_cast<std::int32_t>(k);
+  if (kind_ == Preconditioner::factor) {
+    const std::vector<idx_t> order = particle_order(s);
+    for (std::size_t k = 0; k < n; ++k) slot_[static_cast<std::size_t>(order[k])] = static_cast<std::int32_t>(k);
+  } else {
+    for (std::size_t k = 0; k < n; ++k) slot_[k] = static_cast<std::int32_t>(k);
+  }
+  factorize(s, false);
+  z_.assign(3 * n, 0.0);
+  w_.assign(3 * n, 0.0);
+  load(s);
+  // Round-off floor of r = D^{1/2} tau - z: each bond's h and u_t are differences of
+  // coordinates of size `scale`, so they carry an absolute error of a few ulps of it, and tau
+  // sums these times (kn + kt) r_i. Residuals below 4 eps times that sum are noise.
+  double scale = std::max(s.box.lx(), s.box.ly());
+  for (std::size_t i = 0; i < n; ++i) scale = std::max({scale, std::abs(s.x0[i]), std::abs(s.y0[i])});
+  std::vector<double> sum(n, 0.0);
+  for (std::size_t b = 0; b < s.n_bonds(); ++b)
+    for (const std::int32_t p : {s.bi[b], s.bj[b]})
+      sum[static_cast<std::size_t>(p)] += (s.kn + s.kt) * s.r[static_cast<std::size_t>(p)] * scale;
+  floor_ = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    double row = 0;
+    for (int u = 0; u < 3; ++u)
+      row = std::max(row, std::abs(root_[i][3 * u]) + std::abs(root_[i][3 * u + 1]) + std::abs(root_[i][3 * u + 2]));
+    floor_ = std::max(floor_, 4 * std::numeric_limits<double>::epsilon() * row * sum[i]);
+  }
+}
+
+void StrainCondensation::factorize(const System& s, bool current) {
+  const std::size_t n = n_particles();
   // K = I + R H R with R = blockdiag(D_i^{1/2}), assembled in the permuted order (lower part).
   const int dim = static_cast<int>(3 * n);
   std::vector<Eigen::Triplet<double>> rt;
@@ -135,7 +177,7 @@ StrainCondensation::StrainCondensation(const System& s) {
         rt.emplace_back(static_cast<int>(3 * i) + u, static_cast<int>(3 * i) + w, root_[i][3 * u + w]);
   SpMat r(dim, dim);
   r.setFromTriplets(rt.begin(), rt.end());
-  const SpMat rhr = r * strain_hessian(s) * r;
+  const SpMat rhr = r * strain_hessian(s, current, kind_ == Preconditioner::block_diagonal) * r;
   std::vector<Eigen::Triplet<double>> lower;
   lower.reserve(static_cast<std::size_t>(rhr.nonZeros()) / 2 + 3 * n);
   const auto at = [this](int k) { return 3 * slot_[static_cast<std::size_t>(k / 3)] + k % 3; };
@@ -184,10 +226,9 @@ StrainCondensation::StrainCondensation(const System& s) {
     }
     col_[bc + 1] = static_cast<std::int64_t>(row_.size());
   }
-  z_.assign(3 * n, 0.0);
-  w_.assign(3 * n, 0.0);
-  load(s);
 }
+
+void StrainCondensation::refactor(const System& s) { factorize(s, true); }
 
 void StrainCondensation::solve_in_place(double* w) const {
   const std::size_t n = n_particles();
@@ -265,6 +306,107 @@ double StrainCondensation::correct(System& s) {
     }
   }
   return change;
+}
+
+double StrainCondensation::imbalance(const System& s, const double* z, double* r) const {
+  double worst = 0;
+  for (std::size_t i = 0; i < n_particles(); ++i) {
+    const std::size_t q = 3 * static_cast<std::size_t>(slot_[i]);
+    double d[3];
+    mul(root_[i], &s.tau[3 * i], d);
+    for (std::size_t k = 0; k < 3; ++k) {
+      r[q + k] = d[k] - z[q + k];
+      worst = std::max(worst, std::abs(r[q + k]));
+    }
+  }
+  return worst;
+}
+
+void StrainCondensation::store(System& s, const double* z) const {
+  for (std::size_t i = 0; i < n_particles(); ++i)
+    mul(root_[i], z + 3 * static_cast<std::size_t>(slot_[i]), &s.strain[3 * i]);
+}
+
+int StrainCondensation::balance(System& s, const std::function<void()>& evaluate,
+                                double tolerance, int max_evaluations) {
+  const std::size_t m = 3 * n_particles();
+  const auto largest = [m](const std::vector<double>& v) {
+    double a = 0;
+    for (std::size_t k = 0; k < m; ++k) a = std::max(a, std::abs(v[k]));
+    return a;
+  };
+  const auto dot = [m](const std::vector<double>& a, const std::vector<double>& b) {
+    double d = 0;
+    for (std::size_t k = 0; k < m; ++k) d += a[k] * b[k];
+    return d;
+  };
+  // Conjugate gradients on K(x) z = b(x), whose residual b - K(x) z is r = D^{1/2} tau - z:
+  // tau is affine in the strains at fixed positions and minus the strain gradient of the bond
+  // energy (physics/ddem.hpp), so K(x) = I + D^{1/2} H(x) D^{1/2} is symmetric positive
+  // definite in any configuration, and K p is the change of r between z and a trial z + p.
+  // A trial that already meets the tolerance is kept (its forces are computed), so in the
+  // linear case a step costs one solve and one evaluation.
+  load(s);
+  r_.resize(m);
+  p_.resize(m);
+  q_.resize(m);
+  const auto met = [&](double r, double z) { return r <= std::max(tolerance * z, floor_); };
+  if (met(imbalance(s, z_.data(), r_.data()), largest(z_))) return 0;
+  w_ = r_;
+  solve_in_place(w_.data());
+  p_ = w_;
+  double rho = dot(r_, w_);
+  int evaluations = 0;
+  bool refreshed = false;
+  while (evaluations < max_evaluations) {
+    if (evaluations >= kRefreshAfter && !refreshed) {
+      // The factor of another geometry preconditions K(x) poorly: refactor at this one and
+      // restart from the current z (its true residual).
+      refreshed = true;
+      refactor(s);
+      store(s, z_.data());
+      evaluate();
+      ++evaluations;
+      if (met(imbalance(s, z_.data(), r_.data()), largest(z_))) return evaluations;
+      w_ = r_;
+      solve_in_place(w_.data());
+      p_ = w_;
+      rho = dot(r_, w_);
+      continue;
+    }
+    for (std::size_t k = 0; k < m; ++k) w_[k] = z_[k] + p_[k];
+    store(s, w_.data());
+    evaluate();
+    ++evaluations;
+    if (met(imbalance(s, w_.data(), q_.data()), largest(w_))) {
+      z_.swap(w_);
+      return evaluations;
+    }
+    for (std::size_t k = 0; k < m; ++k) q_[k] = r_[k] - q_[k];  // K p
+    const double pq = dot(p_, q_);
+    if (!(pq > 0)) break;  // K is positive definite: only non-finite values come here
+    const double alpha = rho / pq;
+    for (std::size_t k = 0; k < m; ++k) {
+      z_[k] += alpha * p_[k];
+      r_[k] -= alpha * q_[k];
+    }
+    if (met(largest(r_), largest(z_))) {
+      store(s, z_.data());
+      evaluate();
+      return evaluations + 1;
+    }
+    w_ = r_;
+    solve_in_place(w_.data());
+    const double rho_next = dot(r_, w_);
+    const double beta = rho_next / rho;
+    rho = rho_next;
+    for (std::size_t k = 0; k < m; ++k) p_[k] = w_[k] + beta * p_[k];
+  }
+  store(s, z_.data());
+  throw NumericalError("step " + std::to_string(s.step) + " (t = " + format_number(s.time) +
+                       " s): the equilibrated strain balance did not reach the relative residual " +
+                       format_number(tolerance) + " in " + std::to_string(evaluations) +
+                       " evaluations (residual " + format_number(largest(r_) / largest(z_)) + ")");
 }
 
 double StrainCondensation::residual(const System& s) {

@@ -20,15 +20,18 @@
 // gathers of D^{1/2} tau and z). The sweeps read L twice per step and are bound by memory
 // bandwidth: measured at 5e4 discs 24-26 ms per solve against 30-35 ms for CHOLMOD's
 // (supernodal or simplicial, METIS order) and 42 ms for the former scalar Eigen solve (AMD).
-// The stepper keeps z and, from the stress
-// sums tau(x, eps_old) of its bond loop, corrects it as a defect correction:
-//   z <- z + K^{-1} (D^{1/2} tau(x, eps_old) - z),   eps = D^{1/2} z.
-// For small-strain kinematics tau is affine in (x, eps) with exactly this H, so one correction
-// gives the balance to round-off; for finite kinematics H is the rest-geometry Hessian and one
-// correction per step leaves a residual of the order of the geometric nonlinearity (strain
-// times the correction), carried to the next step (warm start). (Repeating the correction
-// within the step was tried: it does not change the finite-kinematics energy drift, which comes
-// from the finite DDEM bond law itself, see tests/solve/test_ddem_dynamics.cpp.)
+// The stepper balances the strains at every step (balance()): from the stress sums tau of its
+// bond loop, conjugate gradients on K(x) z = D^{1/2} tau0(x), preconditioned by this factor and
+// warm-started from the last strains. For small-strain kinematics K(x) = K and tau is affine in
+// (x, eps) with exactly this H, so the first iterate is the balance to round-off (one solve and
+// one bond loop, as the plain defect correction z <- z + K^{-1} (D^{1/2} tau - z)). For finite
+// kinematics K(x) holds the current bond directions: K is then only a preconditioner. The plain
+// correction is a fixed-point iteration with rate |I - K^{-1} K(x)|, which exceeds 1 once bonds
+// turn far from their rest directions (a kt = 0 strip of soft discs under a 1.3 % shear pulse
+// diverged that way: tests/solve/test_ddem_dynamics.cpp); conjugate gradients converge for any
+// configuration, as K(x) is symmetric positive definite (tau is minus the strain gradient of
+// the bond energy, physics/ddem.hpp), and a balance that needs many iterations refactors K at
+// the current geometry.
 //
 // Energy: the strains then minimise W(x, eps) = U_bonds + sum A_i eps.C_p.eps / 2 at every step,
 // so the forces are -dW*/dx of the condensed potential W*(x) = min_eps W (envelope theorem):
@@ -37,6 +40,7 @@
 // critical step is safe for it (solve/critical_dt.hpp).
 #include <Eigen/SparseCore>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "solve/system.hpp"
@@ -45,14 +49,37 @@ namespace ddem {
 
 class StrainCondensation {
  public:
+  /// What stands for K^{-1}: its sparse Cholesky factor (the equilibrated scheme: exact in the
+  /// linear regime), or the inverse of its 3x3 diagonal blocks (no fill, for the initial balance
+  /// of the other schemes, which need no factor of their own).
+  enum class Preconditioner { factor, block_diagonal };
+
   /// Assembles and factorises K for a DDEM system (rest geometry). Throws std::logic_error for a
   /// system without strains.
-  explicit StrainCondensation(const System& s);
+  explicit StrainCondensation(const System& s, Preconditioner kind = Preconditioner::factor);
+
+  /// Factorises K again at the current bond directions (finite kinematics; the same pattern and
+  /// order): balance() does it when the rest-geometry factor has become a poor preconditioner.
+  void refactor(const System& s);
 
   /// One defect correction from the system's tau (the stress sums of the last force evaluation
   /// with the system's current strains, z = D^{-1/2} eps, least squares where D is singular);
   /// writes the new strains into s.strain. Returns the largest |change of eps|.
   double correct(System& s);
+
+  /// Balances the strains with the current positions to a relative residual `tolerance`
+  /// (max |r| <= tolerance max |z|, r = D^{1/2} tau - z), or to the round-off floor of r where
+  /// that is larger (bond strains so small that the rounding of the coordinates, differences of
+  /// which make h and u_t, limits the residual): conjugate gradients on
+  /// K(x) z = D^{1/2} tau0(x), preconditioned by the rest-geometry factor, from the system's
+  /// strains. On entry s.tau holds the stress sums of the current strains; `evaluate` recomputes
+  /// them (and the forces) for s.strain. On return the strains meet the tolerance and s.tau and
+  /// the forces are theirs. Returns the evaluations made (small-strain kinematics: K(x) = K,
+  /// the first one is exact). A balance that has not converged after 20 evaluations
+  /// refactors K at the current bond directions once and goes on from there (bonds turned far
+  /// from their rest directions). Throws NumericalError after max_evaluations.
+  int balance(System& s, const std::function<void()>& evaluate, double tolerance,
+              int max_evaluations);
 
   /// Relative residual of the balance after the forces of the current strains were computed:
   /// max |D^{1/2} tau - z| / max |z| (0 for zero strains). Round-off for small-strain
@@ -69,6 +96,11 @@ class StrainCondensation {
 
  private:
   void load(const System& s);
+  void factorize(const System& s, bool current);
+  // r = D^{1/2} tau - z (permuted order, z given); returns max |r|.
+  double imbalance(const System& s, const double* z, double* r) const;
+  // s.strain = D^{1/2} z.
+  void store(System& s, const double* z) const;
   // L y = w then L^T x = y, in place on w (permuted order, 3 per particle).
   void solve_in_place(double* w) const;
   std::vector<Mat3> root_;       ///< D_i^{1/2}, particle order
@@ -81,11 +113,17 @@ class StrainCondensation {
   std::vector<std::int64_t> col_;
   std::vector<std::int32_t> row_;
   std::vector<double> off_;
+  Preconditioner kind_;
   long factor_nonzeros_ = 0;
+  double floor_ = 0;  ///< round-off floor of the balance residual (absolute, z units)
   std::vector<double> z_, w_;  ///< permuted order
+  std::vector<double> r_, p_, q_;  ///< balance(): residual, direction, K p (permuted order)
 };
 
-/// Hessian of the bond energy in the particle strains, H (3n x 3n), at the rest geometry.
-Eigen::SparseMatrix<double> strain_hessian(const System& s);
+/// Hessian of the bond energy in the particle strains, H (3n x 3n), at the rest geometry or
+/// (current, finite kinematics) at the current bond directions; diagonal_only: its 3x3
+/// diagonal blocks alone.
+Eigen::SparseMatrix<double> strain_hessian(const System& s, bool current = false,
+                                           bool diagonal_only = false);
 
 }  // namespace ddem

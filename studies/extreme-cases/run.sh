@@ -5,8 +5,12 @@
 # Reproduces: for the standard DEM (kt/kn 0 to 100) and the DDEM (kt/kn 0 to 100, kn/Ep 0.1 to
 #   1000, nu_p 0 and 0.49, every strain scheme), on a periodic hexagonal cell, a random periodic
 #   packing and the seed strip: the measured largest stable dt over the reported dt_cr (bisection
-#   to 0.1 %), runs at 0.999 dt_cr and at the default 0.8 dt_cr, each case classified.
-# Run:    bash studies/extreme-cases/run.sh   (after bash scripts/setup.sh; a few minutes on 2 cores)
+#   to 0.1 %), runs at 0.999 dt_cr and at the default 0.8 dt_cr, each case classified; and
+#   finite-amplitude shear pulses (1.3 % strain) on random strips at the default safety,
+#   equilibrated and block_jacobi (ddem-strip-waves.json: nonlinear, which the linear step-map
+#   sweeps cannot see).
+# Run:    bash studies/extreme-cases/run.sh   (after bash scripts/setup.sh; 27 min on 2 cores, 23 of
+#         them the finite-amplitude wave study, whose kn/Ep 1000 and kt/kn 100 runs take 1e5 steps)
 # Writes: results/stability/extreme-cases.csv (one row per case, with its class) and
 #         results/stability/extreme-cases.png; the study folders stay in build/studies/extreme-cases/.
 set -euo pipefail

@@ -10,6 +10,7 @@
 #include "core/error.hpp"
 #include "experiment/elastic_constants.hpp"
 #include "experiment/quasi_static.hpp"
+#include "fixtures.hpp"
 #include "sample/hex_lattice.hpp"
 #include "sample/random_packing.hpp"
 
@@ -24,13 +25,7 @@ Material material(double a) {
   return m;
 }
 Sample random_cell(std::uint64_t seed, std::size_t n) {
-  RandomPackingParams p;
-  p.rmin = 1.003e-4;
-  p.rmax = 1.449e-4;
-  p.lx = 1;
-  p.ly = 1;
-  p.porosity = 0.1013;
-  p.periodic_x = p.periodic_y = true;
+  RandomPackingParams p = test::seed_packing(1, 1, true);
   p.n_particles = n;
   p.seed = seed;
   p.fit = PorosityFit::scale_radii;

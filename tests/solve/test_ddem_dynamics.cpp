@@ -7,6 +7,8 @@
 #include "approx.hpp"
 #include "fixtures.hpp"
 #include "experiment/initial_fields.hpp"
+#include "experiment/scene.hpp"
+#include "sample/random_packing.hpp"
 #include "measure/energy.hpp"
 #include "sample/hex_lattice.hpp"
 #include "solve/critical_dt.hpp"
@@ -110,17 +112,44 @@ TEST_CASE("equilibrated DDEM conserves the leapfrog invariant over 1e5 steps, bl
 
 TEST_CASE("equilibrated DDEM, finite kinematics at a small amplitude: drift below 1e-6") {
   // Bond strains ~1e-7 (kick 1e-11 m, 1e-4 m/s on 1e-4 m discs, kt/kn 0.5): the drift is that
-  // of the linear regime. At larger amplitudes the finite DDEM bond law (physics/bond_law.hpp)
-  // is not exactly conservative: its strain terms r n.eps.n use the current n but the force
-  // omits their dn/dx, a non-conservative force O(strain^2): measured on this start at 10x the
-  // amplitude (strains ~1e-6) -1.5e-6 over 2e4 steps (DEM 3e-8), scaling as the amplitude
-  // squared; repeating the strain correction within the step does not change it.
+  // of the linear regime. At larger amplitudes the finite law is nonlinear and the invariant
+  // fluctuates by O(dt^2) (the strong-pulse test below); the forces stay conservative (bond
+  // forces are the energy gradient, physics/bond_law.hpp; the strains are balanced in every
+  // configuration with stress sums work conjugate to them).
   System s(test::hex_cell(6), ddem_small(0.5, 5.0, 0.45, StrainScheme::equilibrated,
                                          Kinematics::finite));
   kick(s, 1e-11, 1e-4);
   const double drift = invariant_drift(s, 0.8, 20000);
   WARN("equilibrated, finite kinematics: invariant drift over 2e4 steps " << drift);
   REQUIRE(std::abs(drift) < 1e-6);
+}
+
+TEST_CASE("equilibrated DDEM, finite kinematics: a kt = 0 strip of soft discs under a strong "
+          "pulse stays bounded and conservative at the default step") {
+  // The case that diverged (issue 8): random strip (seed radii and porosity), kt/kn 0,
+  // kn/Ep 10, nu_p 0, shear pulse A = 1e-5 m at 20 mean diameters per wavelength (shear strain
+  // 2 pi A / L = 1.3 %). Mechanisms turn bonds far enough that one rest-geometry correction
+  // per step no longer contracts: the leapfrog invariant doubled by t = 1.9e-5 s at any safety
+  // (exit 3). With the strains balanced to the tolerance in every configuration (and particle
+  // stress sums work conjugate to the strains) the system is conservative: the invariant
+  // changes by -3.7e-5 over the run, the O(dt^2) fluctuation of a nonlinear system. Bound
+  // 1e-3: 27x that, and far below the doubling of the divergence.
+  RandomPackingParams p = test::seed_packing(0.014712, 0.005, false);
+  p.seed = 1;
+  Scene sc;
+  sc.sample = make_random_packing(p);
+  sc.material = ddem_small(0.0, 10.0, 0.0, StrainScheme::equilibrated, Kinematics::finite);
+  sc.fixed_edges = {Edge::right};
+  sc.edge_tolerance = 0.05 * p.rmin;
+  sc.initial_displacement = {CosinePulse{Axis::y, 1e-5, 0.004904, sc.sample.box.xlo}};
+  sc.duration = 4e-5;
+  sc.energy_every = 100;
+  PreparedScene prepared = prepare_scene(std::move(sc));
+  const SceneResult r = run_scene(prepared);
+  const double change = (*r.final_invariant - *r.initial_invariant) / *r.initial_invariant;
+  WARN("kt = 0 soft strip, finite kinematics, 0.8 dt_cr: invariant change " << change << " over "
+                                                                            << r.steps << " steps");
+  REQUIRE(std::abs(change) < 1e-3);
 }
 
 namespace {

@@ -86,8 +86,8 @@ Residuals residuals(const System& sys) {
     fy[j] -= f.fy;
     tq[i] += f.mi;
     tq[j] += f.mj;
-    add_stress(&tau[3 * i], sys.r[i], f.nx, f.ny, f.fx, f.fy);
-    add_stress(&tau[3 * j], sys.r[j], f.nx, f.ny, f.fx, f.fy);
+    add_stress(&tau[3 * i], sys.r[i], f.dyad);
+    add_stress(&tau[3 * j], sys.r[j], f.dyad);
     fmax = std::max(fmax, std::hypot(f.fx, f.fy));
   }
   Residuals res;
