@@ -1,5 +1,7 @@
 #include "solve/critical_dt.hpp"
 
+#include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -110,32 +112,56 @@ double omega_max_squared_bound(const System& s) {
 namespace {
 
 // Largest eigenvalue of a symmetric PSD operator on the dofs (v already M^{-1/2} scaled), by
-// power iteration from a seeded start; lambda and whether it settled.
+// the Lanczos iteration from a seeded start: the largest Ritz value theta of the tridiagonal T_k
+// rises to lambda_max from below, far faster than a power iteration's Rayleigh quotient (the
+// 1e6-disc tiled cell at kt/kn 0.5: 2.7 s against 13.6 s, `ddem bench`). Returned:
+// theta + beta_k |s_k|, with s the Ritz vector in T_k's basis: beta_k |s_k| is the residual norm |A y - theta y| of the Ritz pair, so
+// an eigenvalue lies within it, and the estimate errs upward (a smaller, safe dt_cr). Converged
+// when that residual is below tolerance x theta. No reorthogonalisation: in floating point the
+// Ritz values stay within the spectrum up to O(eps |A|) (Paige), so the largest one cannot
+// overshoot; lost orthogonality only adds copies of converged values.
 template <class Apply>
-double power_iteration(const Dofs& d, const CriticalStepOptions& o, Apply apply_op, int& iterations,
-                       bool& converged) {
-  std::vector<double> v(d.inv_sqrt_mass.size()), w(v.size());
+double largest_eigenvalue(const Dofs& d, const CriticalStepOptions& o, Apply apply_op,
+                          int& iterations, bool& converged) {
+  const std::size_t n = d.inv_sqrt_mass.size();
+  std::vector<double> v(n), prev(n, 0.0), w(n);
   std::uint64_t state = o.seed;
-  for (std::size_t k = 0; k < v.size(); ++k) v[k] = d.inv_sqrt_mass[k] > 0 ? unit_random(state) : 0;
+  for (std::size_t k = 0; k < n; ++k) v[k] = d.inv_sqrt_mass[k] > 0 ? unit_random(state) : 0;
   double norm = std::sqrt(dot(v, v));
-  double lambda = 0;
   iterations = 0;
   converged = false;
   if (!(norm > 0)) return 0;
   for (double& e : v) e /= norm;
+  std::vector<double> alpha, beta;  // T_k: diagonal alpha, off-diagonal beta
+  double lambda = 0;
+  int next_check = 8;
   for (int it = 1; it <= o.max_iterations; ++it) {
     apply_op(v, w);
-    const double next = dot(v, w);  // Rayleigh quotient, v normalised
-    norm = std::sqrt(dot(w, w));
+    const double a = dot(v, w);
+    const double b_prev = beta.empty() ? 0.0 : beta.back();
+    for (std::size_t k = 0; k < n; ++k) w[k] -= a * v[k] + b_prev * prev[k];
+    alpha.push_back(a);
+    const double b = std::sqrt(dot(w, w));
     iterations = it;
-    if (!(norm > 0)) break;
-    for (std::size_t k = 0; k < v.size(); ++k) v[k] = w[k] / norm;
-    const bool settled = std::abs(next - lambda) <= o.tolerance * next;
-    lambda = next;
-    if (settled && it > 10) {
-      converged = true;
-      break;
+    const bool exhausted = !(b > 1e-14 * std::abs(a));  // an invariant subspace: T_k is exact
+    if (it >= next_check || exhausted || it == o.max_iterations) {
+      next_check = it + std::max(8, it / 8);  // O(k^3) per check: about 10 % of the iterations
+      const int m = static_cast<int>(alpha.size());
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es;
+      es.computeFromTridiagonal(Eigen::Map<const Eigen::VectorXd>(alpha.data(), m),
+                                Eigen::Map<const Eigen::VectorXd>(beta.data(), m - 1),
+                                Eigen::ComputeEigenvectors);
+      const double theta = es.eigenvalues()(m - 1);
+      const double residual = b * std::abs(es.eigenvectors()(m - 1, m - 1));
+      lambda = theta + (exhausted ? 0.0 : residual);
+      if (exhausted || residual <= o.tolerance * theta) {
+        converged = true;
+        break;
+      }
     }
+    beta.push_back(b);
+    prev.swap(v);
+    for (std::size_t k = 0; k < n; ++k) v[k] = w[k] / b;
   }
   return lambda;
 }
@@ -147,11 +173,11 @@ CriticalStep dem_critical_step(const System& s, const CriticalStepOptions& o) {
   const Dofs d = make_dofs(s);
   double lambda = 0;
   if (bound > 0)
-    lambda = power_iteration(
+    lambda = largest_eigenvalue(
         d, o, [&](const std::vector<double>& v, std::vector<double>& w) { apply(s, d, v, w); },
         out.iterations, out.converged);
   if (out.converged && lambda <= bound * (1 + 1e-12)) {
-    out.method = "power_iteration";
+    out.method = "lanczos";
     out.omega_max = std::sqrt(lambda);
   } else {
     out.method = "gershgorin_bound";
@@ -169,7 +195,7 @@ double condensed_omega(const System& s, const CriticalStepOptions& o) {
   std::vector<double> q(d.inv_sqrt_mass.size()), f, tau, eps(s.strain.size(), 0.0);
   int iterations = 0;
   bool converged = false;
-  const double lambda = power_iteration(
+  const double lambda = largest_eigenvalue(
       d, o,
       [&](const std::vector<double>& v, std::vector<double>& w) {
         for (std::size_t k = 0; k < q.size(); ++k) q[k] = v[k] * d.inv_sqrt_mass[k];

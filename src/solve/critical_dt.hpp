@@ -4,9 +4,10 @@
 // linearised about the reference configuration (physics/bond_law.hpp: linear_bond), over the
 // free degrees of freedom (fixed particles excluded; rotations only when kt > 0).
 //
-// omega_max^2 is estimated by power iteration; its Rayleigh quotient approaches the eigenvalue
-// from below, so the estimate is checked against a guaranteed upper bound (Gershgorin's circle
-// theorem on the same matrix). If the iteration does not converge the bound is used instead.
+// omega_max^2 is estimated by the Lanczos iteration (critical_dt.cpp): the largest Ritz value
+// plus the residual norm of its Ritz pair, so the estimate errs upward, by at most the
+// tolerance; it is checked against a guaranteed upper bound (Gershgorin's circle theorem on the
+// same matrix). If the iteration does not converge the bound is used instead.
 //
 // Cundall local damping with coefficient alpha scales a force by up to (1 + alpha) while it
 // decelerates a particle, so the damped scheme's step is dt_cr / sqrt(1 + alpha): with
@@ -16,7 +17,7 @@
 //  - equilibrated scheme: the stepper integrates the condensed system, whose stiffness
 //    K* = K_xx - K_xe (K_ee)^{-1} K_ex is below DEM's K_xx (a Schur complement of a PSD matrix),
 //    so omega*_max <= omega_max and DEM's dt_cr is safe (and is used: DDEM never allows a larger
-//    step than DEM with the same kn). omega_condensed reports omega*_max (power iteration on
+//    step than DEM with the same kn). omega_condensed reports omega*_max (Lanczos on
 //    M^{-1/2} K* M^{-1/2}, strains balanced by solve/strain_condensation.hpp).
 //  - block_jacobi, relaxed, lagged: the lagged strain update makes the one-step map of the
 //    state (x, v, eps) non-symmetric and its stability limit can lie below DEM's (the seed strip
@@ -39,7 +40,7 @@ namespace ddem {
 
 struct CriticalStepOptions {
   int max_iterations = 3000;
-  double tolerance = 1e-7;  ///< stop when the Rayleigh quotient changes less than this (relative)
+  double tolerance = 1e-7;  ///< stop when the Ritz pair's residual is below this (relative)
   std::uint64_t seed = 1;   ///< start vector (deterministic)
   double local_damping = 0; ///< Cundall alpha of the run: dt_cr is divided by sqrt(1 + alpha)
   /// DDEM: account for the strain update (above). false: DEM's step of the same network (the
@@ -52,7 +53,7 @@ struct CriticalStep {
   double dt_cr = 0;               ///< 2 / (omega_max sqrt(1 + alpha)) (s)
   double omega_max = 0;           ///< rad/s, from the method below
   double omega_bound = 0;         ///< guaranteed upper bound (Gershgorin), rad/s
-  std::string method;             ///< "power_iteration", "gershgorin_bound" or "step_map_probe"
+  std::string method;             ///< "lanczos", "gershgorin_bound" or "step_map_probe"
   int iterations = 0;
   bool converged = false;
   double dt_cr_dem = 0;           ///< DEM's step of the same bonded network (s)

@@ -86,17 +86,23 @@ class Stepper {
 ///    triangular solve pair per step; finite kinematics, one more of each per conjugate-gradient
 ///    iteration (2 to 3 on the seed's DDEM shear scene). The step is the leapfrog of the condensed
 ///    conservative system: leapfrog_invariant is conserved (linear regime: to round-off), no
-///    attenuation, stable at DEM's critical step (linear regime). Cost per step, measured by
-///    `ddem bench --strain-schemes` on a loaded machine: 2.5 (kt/kn 0.5) to 2.9 (kt/kn 0) times
-///    block_jacobi's on the seed sample, 6 to 10 at 5e4 discs, where the solve's factor (its
-///    fill grows faster than the disc count) dominates; above the 2x that would make it the
+///    attenuation, stable at DEM's critical step (linear regime). Cost per step against
+///    block_jacobi's, `ddem bench --strain-schemes` (one core, load ~1): small strain 3.5
+///    (kt/kn 0.5) to 4.0 (kt/kn 0) on the seed sample, 10 to 14 at 5e4 discs, where the
+///    solve's factor (its fill grows faster than the disc count) dominates; finite kinematics
+///    4.1 to 6.6 and 14 to 25 (2.4 to 2.7 and 5.3 to 7.1 with the single correction per step
+///    that diverged on soft kt = 0 strips); above the 2x that would make it the
 ///    default. Choose it where amplitudes and energies matter (wave tests).
 ///  - block_jacobi (default), relaxed, lagged: one update per step from the forces of the previous
 ///    strains (a one-step lag): dissipative, first order in dt. Measured (tests/solve/
 ///    test_ddem_dynamics.cpp, shear pulse on a hex strip, kt/kn 0, kn/Ep 1, nu_p 0.3): amplitude
 ///    -0.40 %/mm at 0.8 dt_cr and -0.10 %/mm at 0.2 (equilibrated: 0.00 %/mm at both); on a
 ///    hex cell (kn/Ep 5) the energy falls by 90 % in 2e4 steps at 0.2 dt_cr. Their stability
-///    limit is the coupled one of critical_time_step, which can lie below DEM's.
+///    limit is the coupled one of critical_time_step, which can lie below DEM's. That limit is
+///    of the linearised map: with finite kinematics at a large amplitude and stiff coupling
+///    (kn/Ep 1000, or kt/kn 100 with kn/Ep 10; 1.3 % shear pulses on random strips) block_jacobi
+///    diverges at any step, while small strain or a 1e-3 smaller amplitude stays bounded
+///    (results/stability/extreme-cases.csv, study ddem-strip-waves; the watchdog stops it).
 /// `features` overrides required_features (tests use it to force a kernel); it must include
 /// everything required.
 std::unique_ptr<Stepper> make_stepper(System& system, const StepperOptions& options);

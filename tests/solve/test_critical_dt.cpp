@@ -47,10 +47,11 @@ TEST_CASE("critical time step of a periodic hexagonal packing") {
     const double expected = std::max(6 + 2 * a, 24 * a);
     const double got = cs.omega_max * cs.omega_max * s.mass[0] / s.kn;
     INFO("kt/kn = " << a << ": method " << cs.method << ", " << cs.iterations << " iterations");
-    REQUIRE(cs.method == "power_iteration");
-    // The power iteration stops when its Rayleigh quotient changes by < 1e-7 per iteration;
-    // on this small lattice (a handful of distinct top eigenvalues) it is then within ~1e-5.
-    REQUIRE_CLOSE(got, expected, 1e-4);
+    REQUIRE(cs.method == "lanczos");
+    // Lanczos returns the largest Ritz value plus its residual (< 1e-7 of it): never below the
+    // closed form (so dt_cr is never above the limit), and above it by at most the residual.
+    REQUIRE(got >= expected * (1 - 1e-12));
+    REQUIRE(got <= expected * (1 + 2e-7));
     // Gershgorin's bound holds and is not absurdly loose.
     const double bound = cs.omega_bound * cs.omega_bound * s.mass[0] / s.kn;
     REQUIRE(bound >= expected * (1 - 1e-12));
