@@ -20,8 +20,10 @@ namespace {
 // (0.1 dt_cr, -3.9e-3) further from its start. Small-strain kinematics: exact at the first.
 constexpr double kBalanceTolerance = 1e-6;
 constexpr int kBalanceEvaluations = 100;
-// The initial balance (equilibrate()), from zero strains and for the block-diagonal
-// preconditioner too: conjugate gradients need ~sqrt(condition) evaluations per decade.
+// The initial balance (equilibrate()): to round-off (or the residual's round-off floor), from
+// zero strains and for the block-diagonal preconditioner too, for which conjugate gradients
+// need ~sqrt(condition) evaluations per decade.
+constexpr double kEquilibrateTolerance = 1e-14;
 constexpr int kEquilibrateEvaluations = 20000;
 
 // The stepper's threads (StepperOptions::threads > 1). A job of `count` chunks is run by the
@@ -188,7 +190,7 @@ class Kernel final : public Stepper {
         diagonal = std::make_unique<StrainCondensation>(s_, StrainCondensation::Preconditioner::block_diagonal);
       StrainCondensation& c = condensation_ ? *condensation_ : *diagonal;
       compute_forces();
-      c.balance(s_, [this] { compute_forces(); }, 1e-14, kEquilibrateEvaluations);
+      c.balance(s_, [this] { compute_forces(); }, kEquilibrateTolerance, kEquilibrateEvaluations);
       return c.residual(s_);
     }
     return -1;
@@ -459,7 +461,7 @@ class Kernel final : public Stepper {
           tq[j] += f.mj;
         }
         if constexpr (kStrain) {
-          // Particle stress sums: both ends add r sym(n (x) f_i) (s_j = -r_j n, f_j = -f_i).
+          // Particle stress sums: both ends add r sym(n (x) c) (s_j = -r_j n, c_j = -c_i).
           add_stress(tau + 3 * i, st.ri, f.dyad);
           add_stress(tau + 3 * j, st.rj, f.dyad);
         }

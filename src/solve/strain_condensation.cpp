@@ -351,11 +351,15 @@ int StrainCondensation::balance(System& s, const std::function<void()>& evaluate
   p_.resize(m);
   q_.resize(m);
   const auto met = [&](double r, double z) { return r <= std::max(tolerance * z, floor_); };
+  double rho = 0;
+  const auto start = [&] {  // the first direction: the preconditioned residual
+    w_ = r_;
+    solve_in_place(w_.data());
+    p_ = w_;
+    rho = dot(r_, w_);
+  };
   if (met(imbalance(s, z_.data(), r_.data()), largest(z_))) return 0;
-  w_ = r_;
-  solve_in_place(w_.data());
-  p_ = w_;
-  double rho = dot(r_, w_);
+  start();
   int evaluations = 0;
   bool refreshed = false;
   while (evaluations < max_evaluations) {
@@ -368,10 +372,7 @@ int StrainCondensation::balance(System& s, const std::function<void()>& evaluate
       evaluate();
       ++evaluations;
       if (met(imbalance(s, z_.data(), r_.data()), largest(z_))) return evaluations;
-      w_ = r_;
-      solve_in_place(w_.data());
-      p_ = w_;
-      rho = dot(r_, w_);
+      start();
       continue;
     }
     for (std::size_t k = 0; k < m; ++k) w_[k] = z_[k] + p_[k];
@@ -404,23 +405,17 @@ int StrainCondensation::balance(System& s, const std::function<void()>& evaluate
   }
   store(s, z_.data());
   throw NumericalError("step " + std::to_string(s.step) + " (t = " + format_number(s.time) +
-                       " s): the equilibrated strain balance did not reach the relative residual " +
+                       " s): the strain balance did not reach the relative residual " +
                        format_number(tolerance) + " in " + std::to_string(evaluations) +
                        " evaluations (residual " + format_number(largest(r_) / largest(z_)) + ")");
 }
 
 double StrainCondensation::residual(const System& s) {
   load(s);
-  double worst = 0, size = 0;
-  for (std::size_t i = 0; i < n_particles(); ++i) {
-    double d[3];
-    mul(root_[i], &s.tau[3 * i], d);
-    for (int k = 0; k < 3; ++k) {
-      const double z = z_[3 * static_cast<std::size_t>(slot_[i]) + static_cast<std::size_t>(k)];
-      worst = std::max(worst, std::abs(d[k] - z));
-      size = std::max(size, std::abs(z));
-    }
-  }
+  r_.resize(z_.size());
+  const double worst = imbalance(s, z_.data(), r_.data());
+  double size = 0;
+  for (const double z : z_) size = std::max(size, std::abs(z));
   return size > 0 ? worst / size : 0.0;
 }
 
