@@ -25,6 +25,8 @@ constexpr int kBalanceEvaluations = 100;
 // need ~sqrt(condition) evaluations per decade.
 constexpr double kEquilibrateTolerance = 1e-14;
 constexpr int kEquilibrateEvaluations = 20000;
+// block_jacobi under finite kinematics: steps between refreshes of its update matrices.
+constexpr std::int64_t kRefreshEvery = 16;
 
 // The stepper's threads (StepperOptions::threads > 1). A job of `count` chunks is run by the
 // calling thread together with helpers that join whenever the system schedules them: a chunk is
@@ -119,13 +121,17 @@ template <bool kSmall, bool kRotation, bool kStrain, bool kDamping>
 class Kernel final : public Stepper {
  public:
   Kernel(System& s, const StepperOptions& o, const Features& f) : s_(s), opt_(o), features_(f) {
-    if constexpr (kStrain)
+    if constexpr (kStrain) {
       if (s_.strain_scheme == StrainScheme::equilibrated)
         condensation_ = std::make_unique<StrainCondensation>(s_);
+      if constexpr (!kSmall) current_self_ = s_.strain_scheme == StrainScheme::block_jacobi;
+    }
     // The equilibrated scheme's solve is serial: it keeps the one-thread path.
     if (opt_.threads > 1 && !condensation_) {
       build_gather();
       team_ = std::make_unique<Team>(opt_.threads);
+    } else if (current_self_) {
+      build_incidence();
     }
   }
 
@@ -174,6 +180,7 @@ class Kernel final : public Stepper {
           condensation_->balance(s_, [this] { compute_forces(); }, kBalanceTolerance,
                                  kBalanceEvaluations);
         } else {
+          if (refresh_now()) current_update_matrices(0, s_.n_particles(), nullptr);
           update_strains();  // from the forces of the previous strains: lagged by a step
         }
       }
@@ -215,6 +222,14 @@ class Kernel final : public Stepper {
   // each sum starts from 0 as there: the same additions in the same order, so the result is
   // bit-identical to one thread's for any thread count (no atomics, no reduction order).
   void build_gather() {
+    const std::size_t nb = s_.n_bonds();
+    build_incidence();
+    bond_f_.resize(2 * nb);
+    if constexpr (kRotation) bond_m_.resize(2 * nb);
+    if constexpr (kStrain) bond_dyad_.resize(3 * nb);
+    if constexpr (kStrain && !kSmall) bond_n_.resize(2 * nb);
+  }
+  void build_incidence() {
     const std::size_t n = s_.n_particles(), nb = s_.n_bonds();
     offset_.assign(n + 1, 0);
     for (std::size_t b = 0; b < nb; ++b) {
@@ -229,9 +244,41 @@ class Kernel final : public Stepper {
       incidence_[static_cast<std::size_t>(next[static_cast<std::size_t>(s_.bi[b])]++)] = e;
       incidence_[static_cast<std::size_t>(next[static_cast<std::size_t>(s_.bj[b])]++)] = e + 1;
     }
-    bond_f_.resize(2 * nb);
-    if constexpr (kRotation) bond_m_.resize(2 * nb);
-    if constexpr (kStrain) bond_dyad_.resize(3 * nb);
+  }
+
+  // block_jacobi under finite kinematics: its update matrices (physics/ddem.hpp) from the
+  // self-stiffness B_i at the current bond directions, for the particles in [p0, p1), before
+  // their update. With B_i of the rest directions the lagged map lost its stability at large
+  // amplitudes and stiff coupling (1.3 % shear pulses on random strips at kn/Ep 1000, or kt/kn
+  // 100: results/stability/extreme-cases.csv, study ddem-strip-waves). Directions from the
+  // threaded bond pass's buffer, or computed here as the bond law does (the same bits).
+  // Every kRefreshEvery steps (the bonds turn little within them: a refresh per step cost
+  // 2.7x block_jacobi's step and bought no stability over this).
+  bool refresh_now() const { return current_self_ && s_.step % kRefreshEvery == 0; }
+  void current_update_matrices(std::size_t p0, std::size_t p1, const double* directions) {
+    const std::int32_t* off = offset_.data();
+    const std::int32_t* inc = incidence_.data();
+    for (std::size_t p = p0; p < p1; ++p) {
+      Mat3 self{};
+      const double w = s_.r[p] * s_.r[p] / s_.particle_area(p);
+      for (std::int32_t k = off[p]; k < off[p + 1]; ++k) {
+        const auto b = static_cast<std::size_t>(inc[k] >> 1);
+        double nx, ny;
+        if (directions) {
+          nx = directions[2 * b];
+          ny = directions[2 * b + 1];
+        } else {
+          double dx, dy;
+          s_.branch(b, dx, dy);
+          const double inv_len = 1.0 / std::sqrt(dx * dx + dy * dy);
+          nx = dx * inv_len;
+          ny = dy * inv_len;
+        }
+        add_self_stiffness(self, w, nx, ny, s_.kn, s_.kt);
+      }
+      strain_update_matrices(StrainScheme::block_jacobi, s_.compliance, self, s_.particle_area(p),
+                             0.0, s_.strain_m[p], s_.strain_n[p]);
+    }
   }
 
   // Start of part t of `count` items split into `parts`.
@@ -259,7 +306,10 @@ class Kernel final : public Stepper {
     const std::function<void(std::uint32_t)> particles = [&](std::uint32_t c) {
       const std::size_t p0 = part(n, c, cp), p1 = part(n, c + 1, cp);
       gather(p0, p1);
-      if constexpr (kStrain) update_strains(p0, p1);
+      if constexpr (kStrain) {
+        if (refresh_now()) current_update_matrices(p0, p1, bond_n_.data());
+        update_strains(p0, p1);
+      }
       if (fused) kick_drift(p0, p1);
     };
     team_->start();
@@ -414,6 +464,7 @@ class Kernel final : public Stepper {
     [[maybe_unused]] double* __restrict bf = bond_f_.data();
     [[maybe_unused]] double* __restrict bm = bond_m_.data();
     [[maybe_unused]] double* __restrict bd = bond_dyad_.data();
+    [[maybe_unused]] double* __restrict bn = bond_n_.data();
     // Image displacement of the periodic cell: (I + G) L - L.
     [[maybe_unused]] const double g1x = a1x - s_.box.lx(), g2y = a2y - s_.box.ly();
     for (std::size_t b = b0; b < b1; ++b) {
@@ -450,6 +501,10 @@ class Kernel final : public Stepper {
           bd[3 * b] = f.dyad[0];
           bd[3 * b + 1] = f.dyad[1];
           bd[3 * b + 2] = f.dyad[2];
+          if constexpr (!kSmall) {
+            bn[2 * b] = f.nx;
+            bn[2 * b + 1] = f.ny;
+          }
         }
       } else {
         fx[i] += f.fx;
@@ -473,12 +528,15 @@ class Kernel final : public Stepper {
   StepperOptions opt_;
   Features features_;
   std::unique_ptr<StrainCondensation> condensation_;  ///< equilibrated scheme only
-  // Threaded path only (build_gather): incidence lists and per-bond buffers.
+  // Incidence lists (threaded path, and block_jacobi under finite kinematics) and per-bond
+  // buffers (threaded path: build_gather).
   std::vector<std::int32_t> offset_;     ///< particle p's bond ends: incidence_[offset_[p], offset_[p + 1])
   std::vector<std::int32_t> incidence_;  ///< 2b (end i of bond b) or 2b + 1 (end j), ascending b
   std::vector<double> bond_f_;           ///< force on i, (fx, fy) per bond
   std::vector<double> bond_m_;           ///< rotation: (mi, mj) per bond
   std::vector<double> bond_dyad_;        ///< DDEM: stress dyad (3 per bond, physics/bond_law.hpp)
+  std::vector<double> bond_n_;           ///< DDEM, finite kinematics: current direction per bond
+  bool current_self_ = false;            ///< block_jacobi, finite kinematics (current_update_matrices)
   std::unique_ptr<Team> team_;
 };
 

@@ -99,10 +99,11 @@ class Stepper {
 ///    -0.40 %/mm at 0.8 dt_cr and -0.10 %/mm at 0.2 (equilibrated: 0.00 %/mm at both); on a
 ///    hex cell (kn/Ep 5) the energy falls by 90 % in 2e4 steps at 0.2 dt_cr. Their stability
 ///    limit is the coupled one of critical_time_step, which can lie below DEM's. That limit is
-///    of the linearised map: with finite kinematics at a large amplitude and stiff coupling
-///    (kn/Ep 1000, or kt/kn 100 with kn/Ep 10; 1.3 % shear pulses on random strips) block_jacobi
-///    diverges at any step, while small strain or a 1e-3 smaller amplitude stays bounded
-///    (results/stability/extreme-cases.csv, study ddem-strip-waves; the watchdog stops it).
+///    of the linearised map; with finite kinematics block_jacobi takes its update matrices from
+///    the current bond directions (refreshed every 16 steps, +10 % on its step): with those of
+///    the rest directions it diverged at any step under 1.3 % shear pulses on random strips at
+///    kn/Ep 1000, or kt/kn 100 (extreme-case sweep, study ddem-strip-waves), while small strain
+///    or a 1e-3 smaller amplitude stayed bounded.
 /// `features` overrides required_features (tests use it to force a kernel); it must include
 /// everything required.
 std::unique_ptr<Stepper> make_stepper(System& system, const StepperOptions& options);

@@ -152,6 +152,33 @@ TEST_CASE("equilibrated DDEM, finite kinematics: a kt = 0 strip of soft discs un
   REQUIRE(std::abs(change) < 1e-3);
 }
 
+TEST_CASE("block_jacobi DDEM, finite kinematics: a stiffly coupled strip under a strong pulse "
+          "stays bounded", "[slow]") {
+  // kt/kn 0, kn/Ep 1000, nu_p 0: with its update matrices from the rest directions the lagged
+  // map of block_jacobi grew at every time step tried (0.8, 0.4 and 0.2 of the coupled dt_cr:
+  // the invariant doubled after about 300 steps), while the same strip under small strain or a
+  // 1000x smaller pulse stayed bounded: the nonlinearity, not the step. With the self-stiffness
+  // at the current directions (solve/stepper.cpp) it stays bounded. block_jacobi dissipates;
+  // bound: the invariant never 1 % above its start (the divergence doubled it). 2000 steps at
+  // the default 0.8 of the coupled dt_cr: 7x the old blow-up time.
+  Sample sample = make_random_packing(test::seed_packing(0.014712, 0.005, false));
+  System s(sample, ddem_small(0.0, 1000.0, 0.0, StrainScheme::block_jacobi, Kinematics::finite));
+  double xmin = INFINITY;
+  for (const double x : s.x0) xmin = std::min(xmin, x);
+  apply_initial_fields(s, {CosinePulse{Axis::y, 1e-5, 0.004904, xmin}}, {});
+  const CriticalStep cs = critical_time_step(s);  // the coupled step of the lagged map
+  auto stepper = make_stepper(s, StepperOptions{0.8 * cs.dt_cr});
+  const double start = leapfrog_invariant(s);
+  double top = start;
+  for (int k = 0; k < 20; ++k) {
+    stepper->advance(100);
+    top = std::max(top, leapfrog_invariant(s));
+  }
+  INFO("invariant: start " << start << ", largest " << top << ", end " << leapfrog_invariant(s));
+  REQUIRE(std::isfinite(top));
+  REQUIRE(top <= 1.01 * start);
+}
+
 namespace {
 // Peak band-mean y displacement at x (band: |X - x| <= 1.01 r, all heights) over a shear pulse
 // on a hex strip walled on the right; returns the amplitude at x1 and x2.
