@@ -18,7 +18,7 @@
 // which makes the equilibrated scheme's balance the minimum of the energy (a symmetric problem).
 //
 // Strain update (item 4), applied once per step after the forces, for every particle:
-//   eps_i <- M_i tau_i + N_i eps_i,   tau_i = sum_c r n (x) f (the unnormalised stress sum)
+//   eps_i <- M_i tau_i + N_i eps_i,   tau_i = sum_c r sym(n (x) f_c) (the unnormalised stress sum)
 //   lagged:        eps = S_p sigma                 M = S_p / A_i,             N = 0
 //   relaxed:       eps += beta (S_p sigma - eps)   M = beta S_p / A_i,        N = (1 - beta) I
 //   block_jacobi:  (I + S_p B_i) eps = S_p sigma^0, sigma^0 = sigma + B_i eps_old:

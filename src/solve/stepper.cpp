@@ -14,7 +14,8 @@
 namespace ddem {
 namespace {
 // The equilibrated scheme's balance at every step: relative residual and evaluations allowed.
-// 1e-6: on the seed DDEM shear scene (finite kinematics, kt/kn 0.5, kn/Ep 5) the leapfrog
+// 1e-6: on the seed DDEM shear scene (`ddem run studies/seed-wave/ddem-shear.json` with
+// time.safety 0.1 to 0.8; finite kinematics, kt/kn 0.5, kn/Ep 5) the leapfrog
 // invariant then changes as with 1e-12 (to 0.2 % of its change, at 0.2 and 0.8 dt_cr), while
 // one evaluation per step (a single defect correction) leaves it 1.6x (0.2 dt_cr) to 5000x
 // (0.1 dt_cr, -3.9e-3) further from its start. Small-strain kinematics: exact at the first.
@@ -252,8 +253,11 @@ class Kernel final : public Stepper {
   // amplitudes and stiff coupling (1.3 % shear pulses on random strips at kn/Ep 1000, or kt/kn
   // 100: results/stability/extreme-cases.csv, study ddem-strip-waves). Directions from the
   // threaded bond pass's buffer, or computed here as the bond law does (the same bits).
-  // Every kRefreshEvery steps (the bonds turn little within them: a refresh per step cost
-  // 2.7x block_jacobi's step and bought no stability over this).
+  // Every kRefreshEvery steps, as the bonds turn little within them: `ddem bench
+  // --strain-schemes` measured +10 % on block_jacobi's step this way and 2.7x with a refresh
+  // at every step; on the kt/kn 0, kn/Ep 1000 strip both are bounded (tests/solve/
+  // test_ddem_dynamics.cpp). Whether a refresh per step also saves kt/kn 100, kn/Ep 1000 (still
+  // unstable with this one) is not measured.
   bool refresh_now() const { return current_self_ && s_.step % kRefreshEvery == 0; }
   void current_update_matrices(std::size_t p0, std::size_t p1, const double* directions) {
     const std::int32_t* off = offset_.data();

@@ -100,7 +100,7 @@ class Stepper {
 ///    hex cell (kn/Ep 5) the energy falls by 90 % in 2e4 steps at 0.2 dt_cr. Their stability
 ///    limit is the coupled one of critical_time_step, which can lie below DEM's. That limit is
 ///    of the linearised map; with finite kinematics block_jacobi takes its update matrices from
-///    the current bond directions (refreshed every 16 steps, +10 % on its step): with those of
+///    the current bond directions (refreshed every 16 steps, +10 % on its step by `ddem bench --strain-schemes`): with those of
 ///    the rest directions it diverged at any step under 1.3 % shear pulses on random strips at
 ///    kn/Ep 1000, or kt/kn 100 (extreme-case sweep, study ddem-strip-waves), while small strain
 ///    or a 1e-3 smaller amplitude stayed bounded.
