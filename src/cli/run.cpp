@@ -129,8 +129,11 @@ int run(const RunArgs& args) {
     std::cout << "  full-step energy initial " << result.initial_energy->total() << " J, final "
               << result.final_energy->total() << " J\n";
   if (result.final_invariant)
-    std::cout << "  leapfrog invariant (conserved) initial " << *result.initial_invariant
-              << " J, final " << *result.final_invariant << " J\n";
+    std::cout << "  leapfrog invariant ("
+              << (result.invariant_not_conserved.empty() ? "conserved"
+                                                          : "not conserved: " + result.invariant_not_conserved)
+              << ") initial " << *result.initial_invariant << " J, final "
+              << *result.final_invariant << " J\n";
   if (wave) {
     const WavePrediction& p = wave->prediction;
     std::cout << "  wave test (" << (p.component == Axis::y ? "shear" : "longitudinal")

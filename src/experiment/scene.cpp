@@ -232,7 +232,14 @@ SceneResult run_scene(PreparedScene& p, SceneObserver* observer) {
   observe();
   const auto start = Clock::now();
   auto last_report = start;
-  const Watchdog watchdog(s, scene.velocity_pulse || !scene.cell_motion.empty(), p.critical.dt_cr);
+  const bool driven = scene.velocity_pulse || !scene.cell_motion.empty();
+  if (driven)
+    r.invariant_not_conserved = "driven (a boundary pulse or imposed cell motion feeds energy in)";
+  else if (scene.local_damping > 0)
+    r.invariant_not_conserved = "local damping removes energy";
+  else if (s.has_strain() && s.strain_scheme != StrainScheme::equilibrated)
+    r.invariant_not_conserved = "the lagged DDEM strains dissipate, first order in dt";
+  const Watchdog watchdog(s, driven, p.critical.dt_cr);
   const std::int64_t check_every = Watchdog::cadence(s.n_particles());
   while (s.step < p.steps) {
     const std::int64_t target = std::min(next_event(s.step), s.step + check_every);

@@ -107,6 +107,9 @@ struct SceneResult {
   /// The leapfrog invariant at the first and last step (measure/energy.hpp): what an undamped
   /// run conserves; the full-step total above dips below it by dt^2/8 sum |f|^2/m.
   std::optional<double> initial_invariant, final_invariant;
+  /// Why this run does not conserve the invariant ("" when it does): local damping, a lagged
+  /// DDEM strain scheme (dissipative, first order in dt), or a drive that feeds energy in.
+  std::string invariant_not_conserved;
   ProbeHistory probes;
   std::vector<EnergySample> energy;
   std::vector<double> snapshot_times;  ///< actual times of the snapshots written

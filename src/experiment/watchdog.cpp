@@ -27,6 +27,17 @@ bool first_non_finite(const std::vector<double>& v, std::size_t stride, std::siz
   return false;
 }
 
+// What to change when the energy grows: a lagged strain scheme under finite kinematics has a
+// finite-amplitude limit that no step below the linear dt_cr removes (results/stability/
+// extreme-cases.csv, study ddem-strip-waves); otherwise the step or the input is at fault.
+std::string remedy(const System& s) {
+  if (s.has_strain() && !s.small_strain() && s.strain_scheme != StrainScheme::equilibrated)
+    return "; the lagged strain schemes lose stability at finite amplitude where the coupling is "
+           "stiff: use material.strain_scheme \"equilibrated\" (energy-conserving) or "
+           "kinematics \"small_strain\"";
+  return "; lower the step (time.safety or time.dt)";
+}
+
 }  // namespace
 
 Watchdog::Watchdog(const System& s, bool driven, double dt_cr) : driven_(driven), dt_cr_(dt_cr) {
@@ -83,7 +94,8 @@ void Watchdog::check(const System& s) const {
                        format_number(now) + " J, above " + format_number(kEnergyGrowthBound) +
                        " x its initial " + format_number(initial_) +
                        " J: energy grows without a source (unstable); dt = " +
-                       format_number(s.dt) + " s, dt_cr = " + format_number(dt_cr_) + " s");
+                       format_number(s.dt) + " s, dt_cr = " + format_number(dt_cr_) + " s" +
+                       remedy(s));
 }
 
 }  // namespace ddem

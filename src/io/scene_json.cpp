@@ -198,10 +198,12 @@ json summary_json(const SceneResult& r) {
     s["leapfrog_invariant"] = {
         {"initial", *r.initial_invariant},
         {"final", *r.final_invariant},
-        {"relative_change", (*r.final_invariant - *r.initial_invariant) / *r.initial_invariant}};
+        {"relative_change", (*r.final_invariant - *r.initial_invariant) / *r.initial_invariant},
+        {"conserved", r.invariant_not_conserved.empty()},
+        {"not_conserved_because", r.invariant_not_conserved}};
     s["energy_note"] =
         "leapfrog_invariant is the energy the central-difference scheme conserves (undamped, "
-        "linear regime: to round-off); energy_initial/energy_final/energy_total_range are "
+        "undriven, DEM or equilibrated DDEM; linear regime: to round-off); energy_initial/energy_final/energy_total_range are "
         "full-step energies, which oscillate below it by dt^2/8 sum |f|^2/m: a dip there is not "
         "a loss";
   }

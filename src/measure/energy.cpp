@@ -1,5 +1,7 @@
 #include "measure/energy.hpp"
 
+#include "physics/ddem.hpp"
+
 namespace ddem {
 
 Energies energies(const System& s) {
@@ -13,7 +15,16 @@ Energies energies(const System& s) {
       e.rotational += 0.5 * w * w / s.inv_inertia[i];
     }
   }
-  for (std::size_t k = 0; k < s.strain.size(); ++k) e.particle += 0.5 * s.strain[k] * s.tau[k];
+  if (s.has_strain()) {
+    const Mat3 c = particle_stiffness(s.compliance);
+    for (std::size_t i = 0; i < s.n_particles(); ++i) {
+      const double* q = s.strain.data() + 3 * i;
+      double w = 0;
+      for (int r = 0; r < 3; ++r)
+        for (int k = 0; k < 3; ++k) w += q[r] * c[3 * r + k] * q[k];
+      e.particle += 0.5 * s.particle_area(i) * w;
+    }
+  }
   for (std::size_t b = 0; b < s.n_bonds(); ++b) {
     const BondResponse r = s.evaluate_bond(b);
     e.normal += 0.5 * s.kn * r.h * r.h;

@@ -14,8 +14,8 @@ struct Energies {
   double rotational = 0;  ///< sum I omega^2 / 2
   double normal = 0;      ///< sum kn h^2 / 2 over bonds
   double tangential = 0;  ///< sum kt u_t^2 / 2 over bonds
-  /// DDEM particle strain energy sum A_i eps_i . sigma_i / 2 = sum eps_i . tau_i / 2 (sigma_i from
-  /// the last force evaluation; equal to A_i eps.C_p.eps / 2 when the strains are in balance).
+  /// DDEM particle strain energy sum A_i eps_i.C_p.eps_i / 2 (physics/ddem.hpp), a function of
+  /// the state in every scheme (at balance it equals sum eps_i.tau_i / 2, never negative).
   double particle = 0;
   double total() const { return kinetic + rotational + normal + tangential + particle; }
 };

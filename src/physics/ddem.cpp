@@ -21,6 +21,15 @@ Mat3 particle_compliance(double ep, double nu, Plane plane) {
   return {a, b, 0, b, a, 0, 0, 0, g};
 }
 
+Mat3 particle_stiffness(const Mat3& compliance) {
+  const Eigen::SelfAdjointEigenSolver<M3> eig(to_eigen(compliance));
+  const Eigen::Vector3d l = eig.eigenvalues();
+  Eigen::Vector3d inv = Eigen::Vector3d::Zero();
+  for (int k = 0; k < 3; ++k)  // the singular direction of nu_p = 0.5: rounded to ~1e-16 l_max
+    if (l[k] > 1e-12 * l.cwiseAbs().maxCoeff()) inv[k] = 1 / l[k];
+  return from_eigen(eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose());
+}
+
 void add_self_stiffness(Mat3& b, double r2_over_area, double nx, double ny, double kn, double kt) {
   // s = (r^2/A) [kn (n.e.n) n(x)n + kt (t.e.n) sym(n(x)t)]: columns are the images of the unit
   // Voigt strains. n.e.n = (nx^2, ny^2, nx ny).e ; t.e.n = (-nx ny, nx ny, (nx^2 - ny^2)/2).e

@@ -43,6 +43,10 @@ using Vec3 = std::array<double, 3>;
 /// Particle compliance S_p in the scene's plane reading (no singularity at nu_p = 0.5).
 Mat3 particle_compliance(double ep, double nu_p, Plane plane);
 
+/// The particle stiffness C_p: the pseudo-inverse of S_p (which is singular at nu_p = 0.5 in
+/// plane strain, volumetric strain then carrying no energy). Strain energy A eps.C_p.eps / 2.
+Mat3 particle_stiffness(const Mat3& compliance);
+
 /// n.eps.n and t.eps.n of a Voigt strain e for the unit bond direction n.
 inline double strain_nn(double nx, double ny, const double* e) {
   return e[0] * nx * nx + e[1] * ny * ny + e[2] * nx * ny;

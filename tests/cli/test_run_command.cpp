@@ -62,6 +62,8 @@ TEST_CASE("ddem run writes the resolved scene, summary, probes, energies and sna
   const std::string summary = read(out / "summary.json");
   REQUIRE(summary.find("\"particle_steps_per_second\"") != std::string::npos);
   REQUIRE(summary.find("\"git_revision\"") != std::string::npos);
+  // an undamped, undriven DEM run: its leapfrog invariant is the conserved energy
+  REQUIRE(summary.find("\"conserved\": true") != std::string::npos);
   // defaults are echoed: the schema's default safety factor 0.8
   REQUIRE(read(out / "scene.resolved.json").find("\"safety\": 0.8") != std::string::npos);
   fs::remove_all(out);

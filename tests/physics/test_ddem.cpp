@@ -161,3 +161,36 @@ TEST_CASE("ddem: hexagonal cell in static equilibrium follows the series law "
           }
         }
 }
+
+TEST_CASE("ddem: the particle stiffness inverts the compliance, a pseudo-inverse at nu_p = 0.5") {
+  // C S C = C and S C S = S (the Moore-Penrose conditions that matter for the energy), to
+  // round-off of a 3x3 eigen-decomposition (1e-12 relative to the entries' scale).
+  const auto product = [](const Mat3& a, const Mat3& b) {
+    Mat3 c{};
+    for (int r = 0; r < 3; ++r)
+      for (int k = 0; k < 3; ++k)
+        for (int j = 0; j < 3; ++j) c[3 * r + k] += a[3 * r + j] * b[3 * j + k];
+    return c;
+  };
+  for (const Plane plane : {Plane::plane_strain, Plane::plane_stress})
+    for (const double nu : {0.0, 0.3, 0.49, 0.5}) {
+      const double ep = 2e9;
+      const Mat3 s = particle_compliance(ep, nu, plane), c = particle_stiffness(s);
+      const Mat3 scs = product(s, product(c, s)), csc = product(c, product(s, c));
+      double s_max = 0, c_max = 0;
+      for (int k = 0; k < 9; ++k) {
+        s_max = std::max(s_max, std::abs(s[k]));
+        c_max = std::max(c_max, std::abs(c[k]));
+      }
+      INFO("nu_p " << nu << (plane == Plane::plane_strain ? " plane strain" : " plane stress"));
+      for (int k = 0; k < 9; ++k) {
+        CHECK(scs[k] == Approx(s[k]).margin(1e-12 * s_max));
+        CHECK(csc[k] == Approx(c[k]).margin(1e-12 * c_max));
+      }
+      // Invertible except at nu_p = 0.5 in plane strain: there C S = I too.
+      if (nu < 0.5 || plane == Plane::plane_stress) {
+        const Mat3 cs = product(c, s);
+        for (int k = 0; k < 9; ++k) CHECK(cs[k] == Approx(k % 4 == 0 ? 1.0 : 0.0).margin(1e-12));
+      }
+    }
+}
