@@ -44,17 +44,15 @@ ElasticModuli from_columns(const Stress2 col[3]) {
 // so plane-strain nu_p = 0.5 is fine): A_tot e = -S_p (K_eE E + K_ee e), A_tot = sum A_i,
 // i.e. e = T E with T = -(A_tot I + S_p K_ee)^-1 S_p K_eE (S_p K_ee has eigenvalues >= 0, so the
 // matrix is invertible), and the stress dU/dE / A = (K_EE + K_Ee T) E / A.
-ElasticModuli kinematic_estimate_ddem(const Sample& sample, const Material& material) {
-  throw_if_any(material_problems(material, false));
-  const System sys(sample, material);  // stiffnesses times thickness, S_p, particle areas
+ElasticModuli kinematic_estimate_ddem(const System& sys) {
   using M3 = Eigen::Matrix3d;
   M3 kee_e = M3::Zero(), ke_big = M3::Zero(), kee = M3::Zero();
-  for (const Bond& b : sample.bonds) {
+  for (std::size_t b = 0; b < sys.n_bonds(); ++b) {
     double lx, ly;
-    reference_branch(sample, b, lx, ly);
+    sys.reference_branch(b, lx, ly);
     const double len = std::hypot(lx, ly), nx = lx / len, ny = ly / len;
     const double rho =
-        sample.r[static_cast<std::size_t>(b.i)] + sample.r[static_cast<std::size_t>(b.j)];
+        sys.r[static_cast<std::size_t>(sys.bi[b])] + sys.r[static_cast<std::size_t>(sys.bj[b])];
     const Eigen::Vector3d pn(nx * nx, ny * ny, nx * ny);
     const Eigen::Vector3d pt(-nx * ny, nx * ny, 0.5 * (nx * nx - ny * ny));
     const M3 p = sys.kn * pn * pn.transpose() + sys.kt * pt * pt.transpose();
@@ -68,7 +66,7 @@ ElasticModuli kinematic_estimate_ddem(const Sample& sample, const Material& mate
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) sp(r, c) = sys.compliance[static_cast<std::size_t>(3 * r + c)];
   const M3 t = -(a_tot * M3::Identity() + sp * kee).partialPivLu().solve(sp * kee_e.transpose());
-  const M3 c = (ke_big + kee_e * t) / (sample.box.area() * material.thickness);
+  const M3 c = (ke_big + kee_e * t) / (sys.box.area() * sys.thickness);
   Stress2 col[3];
   for (int k = 0; k < 3; ++k) col[k] = Stress2{c(0, k), c(1, k), c(2, k)};
   return from_columns(col);
@@ -120,14 +118,19 @@ PlaneReadings uniaxial_stress_moduli(const ElasticModuli& c, int axis) {
 }
 
 ElasticModuli kinematic_estimate(const Sample& sample, const Material& material) {
-  if (material.model == Model::ddem) return kinematic_estimate_ddem(sample, material);
+  throw_if_any(material_problems(material, false));
+  return kinematic_estimate(System(sample, material));
+}
+
+ElasticModuli kinematic_estimate(const System& sys) {
+  if (sys.has_strain()) return kinematic_estimate_ddem(sys);
   // Affine translations, no rotation: q = (0, 0, 0, (G l)_x, (G l)_y, 0) in linear_bond's dofs
   // (its g_n, g_t see only the relative translation G l and the rotations).
-  const double kn = material.kn * material.thickness, kt = material.kt * material.thickness;
+  const double kn = sys.kn, kt = sys.kt;  // times thickness
   Stress2 col[3];
-  for (const Bond& b : sample.bonds) {
+  for (std::size_t b = 0; b < sys.n_bonds(); ++b) {
     double lx, ly;
-    reference_branch(sample, b, lx, ly);
+    sys.reference_branch(b, lx, ly);
     const double len = std::hypot(lx, ly);
     const LinearBond g = linear_bond(TangentialRest{lx / len, ly / len, 0.0, 0.0});
     for (int k = 0; k < 3; ++k) {
@@ -142,7 +145,7 @@ ElasticModuli kinematic_estimate(const Sample& sample, const Material& material)
       col[k].xy += 0.5 * (lx * fy + ly * fx);
     }
   }
-  const double scale = 1.0 / (sample.box.area() * material.thickness);
+  const double scale = 1.0 / (sys.box.area() * sys.thickness);
   for (auto& c : col) {
     c.xx *= scale;
     c.yy *= scale;
@@ -156,8 +159,10 @@ ElasticConstants elastic_constants(const Sample& sample, const Material& materia
   const auto t0 = Clock::now();
   if (!(sample.box.periodic_x && sample.box.periodic_y))
     throw InputError(Problem{"sample", "", "must be periodic in x and y (static periodic homogenisation); for a strip use strip_moduli"});
+  throw_if_any(material_problems(material, false));
   ElasticConstants out;
-  const StaticSolver solver(sample, material, StaticBoundary{}, options.solver);
+  const System sys(sample, material);  // one build for the solve and the kinematic estimate
+  const StaticSolver solver(sys, StaticBoundary{}, options.solver);
   const auto t1 = Clock::now();
   const std::vector<StaticSolution> sol =
       solver.solve({StaticLoad{unit_strain(0), {}, {}, {}}, StaticLoad{unit_strain(1), {}, {}, {}},
@@ -165,7 +170,7 @@ ElasticConstants elastic_constants(const Sample& sample, const Material& materia
   out.solve_seconds = seconds_since(t1);
   const Stress2 col[3] = {sol[0].stress, sol[1].stress, sol[2].stress};
   out.homogenised = from_columns(col);
-  out.kinematic = kinematic_estimate(sample, material);
+  out.kinematic = kinematic_estimate(sys);
 
   const SampleStats st = compute_stats(sample);
   out.porosity = st.porosity;
@@ -189,22 +194,35 @@ ElasticConstants elastic_constants(const Sample& sample, const Material& materia
   return out;
 }
 
+namespace {
+std::vector<Problem> strip_problems(const Box& box, std::size_t n) {
+  std::vector<Problem> problems;
+  if (box.periodic_x) problems.push_back({"sample", "", "must be walled in x (strip moduli)"});
+  if (!box.periodic_y) problems.push_back({"sample", "", "must be periodic in y (strip moduli)"});
+  if (n == 0) problems.push_back({"sample", "", "has no particles"});
+  return problems;
+}
+}  // namespace
+
 StripModuli strip_moduli(const Sample& sample, const Material& material,
                          const StripOptions& options) {
-  const auto t0 = Clock::now();
-  std::vector<Problem> problems;
-  if (sample.box.periodic_x) problems.push_back({"sample", "", "must be walled in x (strip moduli)"});
-  if (!sample.box.periodic_y) problems.push_back({"sample", "", "must be periodic in y (strip moduli)"});
-  if (sample.size() == 0) problems.push_back({"sample", "", "has no particles"});
+  std::vector<Problem> problems = strip_problems(sample.box, sample.size());
+  for (Problem& p : material_problems(material, false)) problems.push_back(std::move(p));
   throw_if_any(problems);
+  return strip_moduli(System(sample, material), options);
+}
+
+StripModuli strip_moduli(const System& sys, const StripOptions& options) {
+  const auto t0 = Clock::now();
+  throw_if_any(strip_problems(sys.box, sys.n_particles()));
 
   StripModuli out;
   double width = options.layer_width;
-  if (!(width > 0)) width = 1.5 * *std::max_element(sample.r.begin(), sample.r.end());
-  const double xmin = *std::min_element(sample.x.begin(), sample.x.end());
-  const double xmax = *std::max_element(sample.x.begin(), sample.x.end());
-  for (std::size_t p = 0; p < sample.size(); ++p) {
-    const bool left = sample.x[p] < xmin + width, right = sample.x[p] > xmax - width;
+  if (!(width > 0)) width = 1.5 * *std::max_element(sys.r.begin(), sys.r.end());
+  const double xmin = *std::min_element(sys.x0.begin(), sys.x0.end());
+  const double xmax = *std::max_element(sys.x0.begin(), sys.x0.end());
+  for (std::size_t p = 0; p < sys.n_particles(); ++p) {
+    const bool left = sys.x0[p] < xmin + width, right = sys.x0[p] > xmax - width;
     if (left && right) {
       throw InputError(Problem{"layer_width", format_number(width) + " m", "the end layers overlap (strip too short)"});
     }
@@ -215,7 +233,7 @@ StripModuli strip_moduli(const Sample& sample, const Material& material,
   boundary.prescribed = out.left;
   boundary.prescribed.insert(boundary.prescribed.end(), out.right.begin(), out.right.end());
   boundary.prescribe_rotation = options.prescribe_rotation;
-  const StaticSolver solver(sample, material, boundary, options.solver);
+  const StaticSolver solver(sys, boundary, options.solver);
 
   // Unit loads: affine values on the layers (StaticLoad with empty values).
   CellGradient xx, shear, yy;
@@ -232,7 +250,7 @@ StripModuli strip_moduli(const Sample& sample, const Material& material,
       (k < nl ? lxs : rxs) += s.rx[k];
       (k < nl ? lys : rys) += s.ry[k];
     }
-    const double scale = 1.0 / (sample.box.ly() * material.thickness);
+    const double scale = 1.0 / (sys.box.ly() * sys.thickness);
     tx = 0.5 * (rxs - lxs) * scale;
     ty = 0.5 * (rys - lys) * scale;
   };

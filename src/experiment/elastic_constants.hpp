@@ -120,6 +120,8 @@ ElasticConstants elastic_constants(const Sample& sample, const Material& materia
 /// Kinematic (uniform-strain) estimate alone, of any sample (area: the box); for ddem the
 /// uniform-particle-strain one above (InputError for ep <= 0 or nu_p outside [0, 0.5]).
 ElasticModuli kinematic_estimate(const Sample& sample, const Material& material);
+/// The same from a System's reference configuration and constants.
+ElasticModuli kinematic_estimate(const System& system);
 
 // ---- A strip's own moduli from prescribed end layers ------------------------------------------
 
@@ -162,5 +164,7 @@ struct StripModuli {
 /// from the bulk's, O(1 / nx)). Sample walled in x (InputError otherwise).
 StripModuli strip_moduli(const Sample& sample, const Material& material,
                          const StripOptions& options = {});
+/// The same from a System's reference configuration (a caller that has one builds no second).
+StripModuli strip_moduli(const System& system, const StripOptions& options = {});
 
 }  // namespace ddem

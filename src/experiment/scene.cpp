@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 
 #include "core/error.hpp"
 #include "core/format.hpp"
@@ -81,8 +82,7 @@ void check_initial_strain(const System& s, const Material& material,
                           "linear elasticity that the tables and wave predictions assume"});
 }
 
-PreparedScene prepare_scene(Scene scene) {
-  std::vector<Problem> problems;
+std::vector<std::int32_t> hold_edges(Scene& scene, std::vector<Problem>& problems) {
   Sample& sample = scene.sample;
   std::vector<std::int32_t> driven;
   // An edge along a periodic axis does not exist: fixing or driving "the left edge" of a sample
@@ -106,6 +106,14 @@ PreparedScene prepare_scene(Scene scene) {
       sample.fixed.push_back(i);
   std::sort(sample.fixed.begin(), sample.fixed.end());
   sample.fixed.erase(std::unique(sample.fixed.begin(), sample.fixed.end()), sample.fixed.end());
+  return driven;
+}
+
+PreparedScene prepare_scene(Scene scene, std::unique_ptr<System> system) {
+  std::vector<Problem> problems;
+  Sample& sample = scene.sample;
+  const std::vector<std::int32_t> driven = hold_edges(scene, problems);
+  if (!scene.duration && !scene.steps) problems.push_back({"/time", "", "needs a duration or a step count"});
 
   if (!scene.cell_motion.empty() && !(sample.box.periodic_x || sample.box.periodic_y))
     problems.push_back({"/boundary/cell_motion", "", "needs a sample periodic in x or y"});
@@ -129,7 +137,14 @@ PreparedScene prepare_scene(Scene scene) {
   throw_if_any(problems);
   p.driven = driven;
 
-  p.system = std::make_unique<System>(sample, scene.material);
+  if (system) {
+    if (system->n_particles() != sample.size() || system->n_bonds() != sample.bonds.size())
+      throw std::logic_error("prepare_scene: the system is not the scene's");
+    system->hold(sample.fixed);
+    p.system = std::move(system);
+  } else {
+    p.system = std::make_unique<System>(sample, scene.material);
+  }
   System& s = *p.system;
   CriticalStepOptions cso = scene.critical_step;
   cso.local_damping = scene.local_damping;

@@ -143,9 +143,17 @@ void check_initial_strain(const System& s, const Material& material,
 /// naming the strain scheme: such a scene is refused, not run into a blow-up.
 void require_stable_step(const CriticalStep& critical, const Material& material);
 
+/// Adds the particles the scene holds (its fixed edges and a driven edge) to scene.sample.fixed
+/// (sorted, once each; again on a resolved scene it adds nothing) and returns the driven ones.
+/// An edge along a periodic axis is a problem, appended to `problems`.
+std::vector<std::int32_t> hold_edges(Scene& scene, std::vector<Problem>& problems);
+
 /// Builds the system, applies initial fields and checks what needs it. Throws InputError
 /// (lines "/json/pointer = value: rule", no file prefix) for a dt above dt_cr, bad probe ids, ...
-PreparedScene prepare_scene(Scene scene);
+/// `system`: one already built from scene.sample and scene.material and not advanced (e.g. the
+/// wave test's, whose predictions read it), used instead of a second build; the particles the
+/// scene holds (fixed edges, a driven edge) are then held in it.
+PreparedScene prepare_scene(Scene scene, std::unique_ptr<System> system = nullptr);
 
 /// Runs a prepared scene. Throws NumericalError when the state stops being finite.
 SceneResult run_scene(PreparedScene& prepared, SceneObserver* observer = nullptr);

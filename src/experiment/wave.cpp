@@ -88,19 +88,27 @@ RegionPrediction predict_region(const Sample& sample, const Material& material,
   return out;
 }
 
-WavePrediction predict_wave(const Sample& sample, const Material& material, Axis component) {
+namespace {
+// predict_wave from the System of the sample and material (its reference configuration).
+WavePrediction predict(const System& sys, const Sample& sample, double rho_p, Axis component) {
   WavePrediction p;
   p.component = component;
-  p.bulk_density = compute_stats(sample).bulk_density(material.rho_p);
-  const StripModuli sm = strip_moduli(sample, material);
+  p.bulk_density = compute_stats(sample).bulk_density(rho_p);
+  const StripModuli sm = strip_moduli(sys);
   p.modulus = component == Axis::y ? sm.c66 : sm.c11;
   p.c = std::sqrt(p.modulus / p.bulk_density);
   p.readings = sm.isotropic;
   p.strip = sm;
-  const ElasticModuli k = kinematic_estimate(sample, material);
+  const ElasticModuli k = kinematic_estimate(sys);
   p.c_kinematic = std::sqrt((component == Axis::y ? k.c66 : k.c11) / p.bulk_density);
   p.c_eq1_plane_stress = eq1(component, sm.isotropic.plane_stress, p.bulk_density);
   return p;
+}
+}  // namespace
+
+WavePrediction predict_wave(const Sample& sample, const Material& material, Axis component) {
+  throw_if_any(material_problems(material, false));
+  return predict(System(sample, material), sample, material.rho_p, component);
 }
 
 WavePlan plan_wave(const WaveTest& test) {
@@ -121,7 +129,11 @@ WavePlan plan_wave(const WaveTest& test) {
   WavePlan plan;
   WaveResult& out = plan.result;
   const Axis component = pulse ? pulse->component : base.velocity_pulse->component;
-  out.prediction = predict_wave(base.sample, base.material, component);
+  // The one System of the wave point: the predictions read its reference configuration, then
+  // the run advances it.
+  throw_if_any(material_problems(base.material, true));
+  auto system = std::make_unique<System>(base.sample, base.material);
+  out.prediction = predict(*system, base.sample, base.material.rho_p, component);
   const double c = out.prediction.c;
   // Spatial length of the pulse and where it starts: the field's, or a driven edge's c T.
   const double len = pulse ? pulse->wavelength : c * base.velocity_pulse->duration;
@@ -215,7 +227,7 @@ WavePlan plan_wave(const WaveTest& test) {
   out.duration = scene.duration ? *scene.duration : 0;
 
   const bool given = scene.duration || scene.steps;
-  PreparedScene prepared = prepare_scene(std::move(scene));
+  PreparedScene prepared = prepare_scene(std::move(scene), std::move(system));
   // A run given by the scene must last at least until the pulse's peak (at x_start, moving at
   // the predicted speed) reaches the farthest receiver, or that receiver measures no arrival.
   const double needed = (x_far - x_start) / c;

@@ -265,8 +265,8 @@ struct StaticSolver::Impl {
   std::size_t factor_nnz = 0;
   double assembly_s = 0, factor_s = 0, ordering_s = 0;
 
-  void build(const Sample& sample, const Material& material, const StaticBoundary& boundary,
-             const StaticOptions& options);
+  void build(const System& sys, const StaticBoundary& boundary, const StaticOptions& options,
+             Clock::time_point t0);
   void remove_dangling(const std::vector<std::vector<std::int32_t>>& adjacency);
   void remove_isolated();
   void number_dofs();
@@ -341,44 +341,48 @@ struct StaticSolver::Impl {
   std::vector<StaticSolution> solve(const std::vector<StaticLoad>& loads) const;
 };
 
-void StaticSolver::Impl::build(const Sample& sample, const Material& material,
-                               const StaticBoundary& boundary, const StaticOptions& options) {
-  const auto t0 = Clock::now();
-  n = sample.size();
-  lx = sample.box.lx();
-  ly = sample.box.ly();
-  area = sample.box.area();
-  thickness = material.thickness;
-  x0 = sample.x;
-  y0 = sample.y;
-
-  // Validate the boundary: one line per problem.
+namespace {
+// The boundary's and options' problems, one line each (the material's are material_problems).
+std::vector<Problem> boundary_problems(std::size_t n, const Box& box, const StaticBoundary& boundary,
+                                       const StaticOptions& options) {
   std::vector<Problem> problems;
-  prescribed = boundary.prescribed;
-  prescribe_rotation = boundary.prescribe_rotation;
-  periodic = prescribed.empty();
-  prescribed_index.assign(n, -1);
-  for (std::size_t k = 0; k < prescribed.size(); ++k) {
-    const std::int32_t p = prescribed[k];
+  std::vector<std::uint8_t> seen(n, 0);
+  for (const std::int32_t p : boundary.prescribed) {
     if (p < 0 || static_cast<std::size_t>(p) >= n) {
       problems.push_back({"boundary/prescribed", std::to_string(p), "no such particle; expected 0 to " + std::to_string(n - 1)});
       continue;
     }
-    if (prescribed_index[static_cast<std::size_t>(p)] >= 0)
+    if (seen[static_cast<std::size_t>(p)])
       problems.push_back({"boundary/prescribed", std::to_string(p), "listed twice"});
-    prescribed_index[static_cast<std::size_t>(p)] = static_cast<std::int32_t>(k);
+    seen[static_cast<std::size_t>(p)] = 1;
   }
-  if (periodic && !(sample.box.periodic_x && sample.box.periodic_y))
+  if (boundary.prescribed.empty() && !(box.periodic_x && box.periodic_y))
     problems.push_back({"boundary/prescribed", "", "none: periodic homogenisation needs a sample periodic in x and y"});
   if (n == 0) problems.push_back({"sample", "", "has no particles"});
-  for (Problem& p : material_problems(material, false)) problems.push_back(std::move(p));
   if (!(options.near_zero_pivot > 0 && options.near_zero_pivot < 1))
     problems.push_back({"options/near_zero_pivot", format_number(options.near_zero_pivot), "must be in (0, 1)"});
-  throw_if_any(problems);
+  return problems;
+}
+}  // namespace
+
+void StaticSolver::Impl::build(const System& sys, const StaticBoundary& boundary,
+                               const StaticOptions& options, Clock::time_point t0) {
+  n = sys.n_particles();
+  lx = sys.box.lx();
+  ly = sys.box.ly();
+  area = sys.box.area();
+  thickness = sys.thickness;
+  x0 = sys.x0;
+  y0 = sys.y0;
+  prescribed = boundary.prescribed;
+  prescribe_rotation = boundary.prescribe_rotation;
+  periodic = prescribed.empty();
+  prescribed_index.assign(n, -1);
+  for (std::size_t k = 0; k < prescribed.size(); ++k)
+    prescribed_index[static_cast<std::size_t>(prescribed[k])] = static_cast<std::int32_t>(k);
 
   // The System is the one place that turns (sample, material) into bond constants: its rest
   // directions and arms (kt > 0) and its stiffnesses times thickness.
-  const System sys(sample, material);
   kn = sys.kn;
   kt = sys.kt;
   per = sys.has_rotation() ? 3 : 2;
@@ -1004,7 +1008,19 @@ std::vector<StaticSolution> StaticSolver::Impl::solve(const std::vector<StaticLo
 StaticSolver::StaticSolver(const Sample& sample, const Material& material,
                            const StaticBoundary& boundary, const StaticOptions& options)
     : impl_(std::make_unique<Impl>()) {
-  impl_->build(sample, material, boundary, options);
+  const auto t0 = Clock::now();
+  std::vector<Problem> problems = boundary_problems(sample.size(), sample.box, boundary, options);
+  for (Problem& p : material_problems(material, false)) problems.push_back(std::move(p));
+  throw_if_any(problems);
+  impl_->build(System(sample, material), boundary, options, t0);
+}
+
+StaticSolver::StaticSolver(const System& system, const StaticBoundary& boundary,
+                           const StaticOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  const auto t0 = Clock::now();
+  throw_if_any(boundary_problems(system.n_particles(), system.box, boundary, options));
+  impl_->build(system, boundary, options, t0);
 }
 StaticSolver::~StaticSolver() = default;
 StaticSolver::StaticSolver(StaticSolver&&) noexcept = default;

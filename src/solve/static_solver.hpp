@@ -201,6 +201,11 @@ class StaticSolver {
   /// NumericalError for a singular network (see header).
   StaticSolver(const Sample& sample, const Material& material, const StaticBoundary& boundary = {},
                const StaticOptions& options = {});
+  /// The same from a System's reference configuration (x0, its rest state and constants; the
+  /// state it has advanced to is not read), built from a valid material: a caller that has the
+  /// System already builds no second one.
+  StaticSolver(const System& system, const StaticBoundary& boundary = {},
+               const StaticOptions& options = {});
   ~StaticSolver();
   StaticSolver(StaticSolver&&) noexcept;
   StaticSolver& operator=(StaticSolver&&) noexcept;

@@ -14,10 +14,9 @@ System::System(const Sample& sample, const Material& material)
   mass.resize(n);
   inv_mass.resize(n);
   fixed.assign(n, 0);
-  for (auto f : sample.fixed) fixed[static_cast<std::size_t>(f)] = 1;
   for (std::size_t i = 0; i < n; ++i) {
     mass[i] = material.mass(r[i]);
-    inv_mass[i] = fixed[i] ? 0.0 : 1.0 / mass[i];
+    inv_mass[i] = 1.0 / mass[i];
   }
   x = x0;
   y = y0;
@@ -58,9 +57,9 @@ System::System(const Sample& sample, const Material& material)
     cos_theta.assign(n, 1.0);
     sin_theta.assign(n, 0.0);
     inv_inertia.resize(n);
-    for (std::size_t i = 0; i < n; ++i)
-      inv_inertia[i] = fixed[i] ? 0.0 : 1.0 / material.inertia(r[i]);
+    for (std::size_t i = 0; i < n; ++i) inv_inertia[i] = 1.0 / material.inertia(r[i]);
   }
+  hold(sample.fixed);
 
   thickness = material.thickness;
   if (material.model == Model::ddem) {
@@ -80,6 +79,15 @@ System::System(const Sample& sample, const Material& material)
     for (std::size_t i = 0; i < n; ++i)
       strain_update_matrices(material.strain_scheme, compliance, self[i], particle_area(i),
                              relaxation, strain_m[i], strain_n[i]);
+  }
+}
+
+void System::hold(const std::vector<std::int32_t>& particles) {
+  for (const auto f : particles) {
+    const auto i = static_cast<std::size_t>(f);
+    fixed[i] = 1;
+    inv_mass[i] = 0.0;
+    if (has_rotation()) inv_inertia[i] = 0.0;
   }
 }
 

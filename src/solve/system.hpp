@@ -27,6 +27,9 @@ struct CellGradient {
 
 struct System {
   System(const Sample& sample, const Material& material);
+  /// Holds these particles at their reference positions (fixed: inv_mass = 0 and, with
+  /// rotations, inv_inertia = 0), besides those held already.
+  void hold(const std::vector<std::int32_t>& particles);
 
   std::size_t n_particles() const { return r.size(); }
   std::size_t n_bonds() const { return bi.size(); }
@@ -68,6 +71,14 @@ struct System {
   std::vector<std::int8_t> img_x, img_y;
   std::vector<double> r0;
   std::vector<TangentialRest> rest;  ///< when kt > 0 or small-strain kinematics
+
+  /// Branch vector of bond b in the reference configuration, as reference_branch() of the
+  /// sample computes it (the same arithmetic, so the same bits).
+  void reference_branch(std::size_t b, double& dx, double& dy) const {
+    const auto i = static_cast<std::size_t>(bi[b]), j = static_cast<std::size_t>(bj[b]);
+    dx = x0[j] + img_x[b] * box.lx() - x0[i];
+    dy = y0[j] + img_y[b] * box.ly() - y0[i];
+  }
 
   /// Displacement of the image of j minus that of i (small-strain kinematics).
   void relative_displacement(std::size_t b, double& dux, double& duy) const {

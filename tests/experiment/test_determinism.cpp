@@ -67,3 +67,23 @@ TEST_CASE("determinism: a random packing and its elastic constants, bit for bit"
   const double vb[4] = {eb.homogenised.c11, eb.homogenised.c22, eb.homogenised.c12, eb.homogenised.c66};
   CHECK(std::memcmp(va, vb, sizeof va) == 0);
 }
+
+TEST_CASE("determinism: a scene prepared with a System built beforehand runs as with its own") {
+  // The wave test builds its System first (for the predictions) and hands it to prepare_scene,
+  // which must hold the fixed edge in it as it does in its own build.
+  Scene s;
+  s.sample = test::seed_sample();
+  s.material = test::dem_material(0.5);
+  s.fixed_edges = {Edge::right};
+  s.edge_tolerance = 0.05 * 1.003e-4;
+  s.initial_displacement = {CosinePulse{Axis::y, 1e-5, 0.01, s.sample.box.xlo}};
+  s.steps = 200;
+  for (std::int32_t p = 0; p < 682; p += 31) s.probes.push_back(Probe{p, {}});
+  auto given = std::make_unique<System>(s.sample, s.material);
+  PreparedScene own = prepare_scene(s), with = prepare_scene(s, std::move(given));
+  REQUIRE(own.scene.sample.fixed.size() > 0);
+  for (const auto f : own.scene.sample.fixed) CHECK(with.system->inv_mass[static_cast<std::size_t>(f)] == 0.0);
+  const SceneResult a = run_scene(own), b = run_scene(with);
+  REQUIRE(a.probes.values.size() > 0);
+  CHECK(same_bits(a.probes.values, b.probes.values));
+}

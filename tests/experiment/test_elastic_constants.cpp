@@ -452,3 +452,26 @@ TEST_CASE("strip moduli, ddem: a hexagonal strip approaches the periodic series 
     previous = err;
   }
 }
+
+TEST_CASE("strip moduli and the kinematic estimate from a System: the same bits as from the sample") {
+  // A wave point builds one System and reads its predictions from it (experiment/wave.cpp);
+  // the System overloads must compute exactly what the sample ones do, also after the System
+  // has moved (they read its reference configuration).
+  RandomPackingParams p = test::seed_packing(0.006, 0.003, false);
+  const Sample s = make_random_packing(p);
+  for (const Material& m :
+       {test::dem_material(0.5), test::dem_material(0.0),
+        test::ddem_material(0.5, 5, 0.3, Plane::plane_strain, StrainScheme::block_jacobi)}) {
+    System sys(s, m);
+    for (std::size_t i = 0; i < sys.n_particles(); ++i) sys.x[i] += 1e-7 * static_cast<double>(i % 7);
+    const StripModuli a = strip_moduli(s, m), b = strip_moduli(sys);
+    CHECK(a.c11 == b.c11);
+    CHECK(a.c66 == b.c66);
+    CHECK(a.c12 == b.c12);
+    CHECK(a.ux_c11 == b.ux_c11);
+    const ElasticModuli ka = kinematic_estimate(s, m), kb = kinematic_estimate(sys);
+    CHECK(ka.c11 == kb.c11);
+    CHECK(ka.c66 == kb.c66);
+    CHECK(ka.c12 == kb.c12);
+  }
+}
