@@ -34,11 +34,10 @@ struct Planned {
 Planned plan(const std::string& scene) {
   Planned p{read_scene(scene), {}, {}};
   try {
-    PreparedScene prepared = prepare_scene(p.in.scene);
     if (p.in.wave)
-      p.wave.emplace(plan_wave(WaveTest{prepared.scene, *p.in.wave}));
+      p.wave.emplace(plan_wave(WaveTest{p.in.scene, *p.in.wave}));  // prepares the scene
     else
-      p.plain.emplace(std::move(prepared));
+      p.plain.emplace(prepare_scene(p.in.scene));
   } catch (const InputError& e) {
     throw e.in_file(scene);
   }

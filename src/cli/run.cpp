@@ -65,13 +65,22 @@ int run(const RunArgs& args) {
   std::optional<OutputDir> out;
   if (!args.check) out.emplace(args.out.empty() ? default_out(args.scene) : args.out, in.input_files);
   const VtkOptions vtk{in.resolved["outputs"]["vtk_bonds"], in.resolved["outputs"]["particle_strain"]};
-  PreparedScene prepared = [&] {
-    try {
-      return prepare_scene(std::move(in.scene));
-    } catch (const InputError& e) {
-      throw e.in_file(args.scene);
+  // A wave test's plan prepares the scene (one System, one critical step); a plain run
+  // prepares it directly.
+  std::optional<WaveTest> test;
+  std::optional<WavePlan> plan;
+  std::optional<PreparedScene> plain;
+  try {
+    if (in.wave) {
+      test.emplace(WaveTest{in.scene, *in.wave});
+      plan.emplace(plan_wave(*test));
+    } else {
+      plain.emplace(prepare_scene(std::move(in.scene)));
     }
-  }();
+  } catch (const InputError& e) {
+    throw e.in_file(args.scene);
+  }
+  PreparedScene& prepared = plan ? plan->prepared : *plain;
   for (const auto& w : prepared.warnings) std::cerr << args.scene << ": warning: " << w.line() << "\n";
   if (args.check) {
     std::cout << args.scene << ": valid; " << prepared.system->n_particles() << " particles, "
@@ -81,9 +90,9 @@ int run(const RunArgs& args) {
   }
   Writer writer(*out, vtk, in.resolved["outputs"]["snapshot_csv"], args.quiet);
   std::optional<WaveResult> wave;
-  if (in.wave) {
+  if (plan) {
     try {
-      wave = run_wave(WaveTest{prepared.scene, *in.wave}, &writer);
+      wave = measure_wave(*test, *plan, run_scene(prepared, &writer));
     } catch (const InputError& e) {
       throw e.in_file(args.scene);
     }

@@ -112,7 +112,14 @@ WavePrediction predict_wave(const Sample& sample, const Material& material, Axis
 }
 
 WavePlan plan_wave(const WaveTest& test) {
-  const Scene& base = test.scene;
+  // The scene with the particles it holds resolved (receivers are free particles).
+  Scene resolved = test.scene;
+  {
+    std::vector<Problem> problems;
+    hold_edges(resolved, problems);
+    throw_if_any(problems);
+  }
+  const Scene& base = resolved;
   std::size_t pulse_index = 0;
   const CosinePulse* pulse = find_pulse(base, &pulse_index);
   if (!pulse && !base.velocity_pulse)
@@ -167,15 +174,16 @@ WavePlan plan_wave(const WaveTest& test) {
   out.pairs = select_pairs(cx, cy, po);
   if (!out.pairs.valid) throw InputError(Problem{"/wave/receivers", "", out.pairs.reason});
 
-  // Probes: the pair particles, then every band's members.
+  // Probes: the scene's own first (probes.csv keeps them), then the pair particles, then every
+  // band's members; plan indices count from the first receiver probe.
   Scene scene = base;
-  scene.probes.clear();
+  const std::size_t own = scene.probes.size();
   std::vector<std::int32_t> probes;
   auto probe_index = [&](std::int32_t particle) {
     const auto it = std::find(probes.begin(), probes.end(), particle);
-    if (it != probes.end()) return static_cast<std::size_t>(it - probes.begin());
+    if (it != probes.end()) return own + static_cast<std::size_t>(it - probes.begin());
     probes.push_back(particle);
-    return probes.size() - 1;
+    return own + probes.size() - 1;
   };
   const double half = test.receivers.band_half_width_rmax * rmax;
   std::vector<std::size_t>& pair_probe = plan.pair_probe;                 // [2k], [2k+1]: a, b of pair k

@@ -125,8 +125,9 @@ RegionPrediction predict_region(const Sample& sample, const Material& material,
                                 double band_half_width);
 
 /// A wave test set up but not run: the prediction and receivers (result, without run,
-/// estimates and strip fits), the prepared scene whose probes (prepared.probe_particles) the
-/// measurement needs, and where each receiver's members sit among those probes.
+/// estimates and strip fits), the prepared scene whose probes (prepared.probe_particles: the
+/// scene's own, then the receivers') the measurement needs, and where each receiver's members
+/// sit among those probes.
 struct WavePlan {
   WaveResult result;
   PreparedScene prepared;

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "approx.hpp"
+#include "core/error.hpp"
 #include "experiment/wave.hpp"
 #include "io/sample_json.hpp"
 #include "sample/hex_lattice.hpp"
@@ -163,4 +164,26 @@ TEST_CASE("wave test driven by a boundary velocity pulse: c_s and c_l within 1 %
       REQUIRE_CLOSE(e.velocity.mean, exact, 0.01);
     }
   }
+}
+
+TEST_CASE("wave test: the scene's own probes are kept before the receivers and change nothing") {
+  HexLatticeParams p;
+  p.radius = 1e-4;
+  p.nx = 120;
+  p.ny = 6;
+  p.periodicity = HexPeriodicity::y_only;
+  WaveTest t = wave_test(make_hex_lattice(p), 0.5, Axis::y, 1e-7, 4e-3);
+  const WaveResult plain = run_wave(t);
+  t.scene.probes = {Probe{3, {}}, Probe{{}, std::make_pair(5e-3, 3e-4)}};
+  const WavePlan plan = plan_wave(t);
+  REQUIRE(plan.prepared.probe_particles.size() > 2);
+  CHECK(plan.prepared.probe_particles[0] == 3);
+  for (const std::size_t k : plan.pair_probe) CHECK(k >= 2);  // receivers after the two
+  const WaveResult with = run_wave(t);
+  REQUIRE(with.estimates.size() == plain.estimates.size());
+  for (std::size_t k = 0; k < plain.estimates.size(); ++k)
+    CHECK(with.estimates[k].velocity.mean == plain.estimates[k].velocity.mean);
+  // A bad probe id is still the scene's error.
+  t.scene.probes = {Probe{100000, {}}};
+  CHECK_THROWS_AS(plan_wave(t), InputError);
 }
