@@ -175,6 +175,26 @@ PreparedScene prepare_scene(Scene scene, std::unique_ptr<System> system) {
   p.snapshot_steps.erase(std::unique(p.snapshot_steps.begin(), p.snapshot_steps.end()),
                          p.snapshot_steps.end());
 
+  // Recorded histories are bounded: refused here, never a failure for memory mid-run. Samples
+  // at steps 0, k, 2k, ... <= steps; energies also at the last step.
+  const double steps_d = static_cast<double>(p.steps);
+  const double per_sample = static_cast<double>(p.probe_particles.size()) *
+                            static_cast<double>(make_probe_history(s, {}).quantities.size() * sizeof(double));
+  if (scene.probe_every == 0)
+    scene.probe_every = std::max<std::int64_t>(
+        1, static_cast<std::int64_t>(std::ceil((steps_d + 1) * per_sample / kAutoHistoryBytes)));
+  const double probe_bytes =
+      per_sample * (std::floor(steps_d / static_cast<double>(std::max<std::int64_t>(1, scene.probe_every))) + 1);
+  const double energy_bytes =
+      scene.energy_every > 0
+          ? static_cast<double>(sizeof(EnergySample)) *
+                (std::floor(steps_d / static_cast<double>(scene.energy_every)) + 2)
+          : 0.0;
+  if (probe_bytes + energy_bytes > kMaxHistoryBytes) {
+    const bool probes = probe_bytes >= energy_bytes;
+    throw InputError(Problem{probes ? "/probes/every" : "/outputs/energy_every", format_number(static_cast<double>(probes ? scene.probe_every : scene.energy_every)), "the run would record " + format_number(probe_bytes + energy_bytes) + " bytes of histories (" + (probes ? std::to_string(p.probe_particles.size()) + " probes" : std::string("energies")) + " over " + std::to_string(p.steps) + " steps); at most " + format_number(kMaxHistoryBytes) + ": sample less often"});
+  }
+
   if (!scene.cell_motion.empty()) s.set_cell(scene.cell_motion.at(0.0));
   apply_initial_fields(s, scene.initial_displacement, scene.initial_velocity);
   check_initial_strain(s, scene.material, p.warnings);
@@ -212,6 +232,9 @@ SceneResult run_scene(PreparedScene& p, SceneObserver* observer) {
   r.kernel = stepper->kernel();
   r.bytes_per_particle = s.bytes_per_particle();
   r.probes = make_probe_history(s, p.probe_particles);
+  r.probes.values.reserve(static_cast<std::size_t>(
+      (p.steps / std::max<std::int64_t>(1, scene.probe_every) + 1) *
+      static_cast<std::int64_t>(p.probe_particles.size() * r.probes.quantities.size())));
 
   // Event steps: probes, energies, snapshots. The loop advances straight to the next event.
   const bool probing = !p.probe_particles.empty();
@@ -255,11 +278,17 @@ SceneResult run_scene(PreparedScene& p, SceneObserver* observer) {
   else if (s.has_strain() && s.strain_scheme != StrainScheme::equilibrated)
     r.invariant_not_conserved = "the lagged DDEM strains dissipate, first order in dt";
   const Watchdog watchdog(s, driven, p.critical.dt_cr);
+  // The watchdog at its own cadence and after the last step, not at every event (a wave's
+  // receivers sample every step, and a check costs about a step).
   const std::int64_t check_every = Watchdog::cadence(s.n_particles());
+  std::int64_t next_check = s.step + check_every;
   while (s.step < p.steps) {
-    const std::int64_t target = std::min(next_event(s.step), s.step + check_every);
+    const std::int64_t target = std::min(next_event(s.step), next_check);
     stepper->advance(target - s.step);
-    watchdog.check(s);
+    if (s.step >= next_check || s.step == p.steps) {
+      watchdog.check(s);
+      next_check = s.step + check_every;
+    }
     observe();
     const auto now = Clock::now();
     if (observer && now - last_report > std::chrono::seconds(1)) {

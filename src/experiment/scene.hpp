@@ -69,7 +69,9 @@ struct Scene {
   CriticalStepOptions critical_step;
   // Measurements (each costs only when requested)
   std::vector<Probe> probes;
-  std::int64_t probe_every = 1;         ///< steps between probe samples
+  /// Steps between probe samples; 0: automatic, every step unless the histories would exceed
+  /// kAutoHistoryBytes, then the smallest cadence within it (the wave test's receivers).
+  std::int64_t probe_every = 1;
   std::int64_t energy_every = 0;        ///< steps between energy samples; 0: none
   std::vector<double> snapshot_times;   ///< s; each rounded to the nearest step
 };
@@ -88,6 +90,13 @@ struct EnergySample {
   Energies energies;  ///< full-step energies: oscillate by O((omega dt)^2) about the invariant
   double leapfrog_invariant = 0;  ///< measure/energy.hpp: the conserved one (undamped, linear)
 };
+
+/// Most bytes a run's recorded histories (probes and energies) may take: beyond it the scene is
+/// refused before it runs (sample less often), rather than the run failing for memory.
+inline constexpr double kMaxHistoryBytes = 4.0 * 1024 * 1024 * 1024;
+/// The budget of an automatic probe cadence (Scene::probe_every = 0): a study runs one point per
+/// core, so a 2-core machine holds two of these.
+inline constexpr double kAutoHistoryBytes = 256.0 * 1024 * 1024;
 
 /// Most steps a run may have (the schema's maximum of time.steps): counts beyond it would
 /// overflow the integer arithmetic of event steps, and no useful run comes near it.

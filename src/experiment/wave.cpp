@@ -89,6 +89,10 @@ RegionPrediction predict_region(const Sample& sample, const Material& material,
 }
 
 namespace {
+// The fewest samples per pulse length a receiver may record: the arrival times the estimators
+// read are then resolved to 1 % of the pulse's duration before any interpolation.
+constexpr double kMinSamplesPerPulse = 100;
+
 // predict_wave from the System of the sample and material (its reference configuration).
 WavePrediction predict(const System& sys, const Sample& sample, double rho_p, Axis component) {
   WavePrediction p;
@@ -224,7 +228,7 @@ WavePlan plan_wave(const WaveTest& test) {
     out.strip_fit_x.push_back(mean_x(base.sample, ids));
   }
   for (const auto p : probes) scene.probes.push_back(Probe{p, {}});
-  scene.probe_every = 1;
+  scene.probe_every = 0;  // every step, unless the receivers' histories would exceed their budget
 
   // Duration: the pulse's tail past the farthest receiver at 1/1.3 of the predicted speed,
   // unless the scene says otherwise.
@@ -241,6 +245,13 @@ WavePlan plan_wave(const WaveTest& test) {
   const double needed = (x_far - x_start) / c;
   if (given && static_cast<double>(prepared.steps) * prepared.dt < needed)
     throw InputError(Problem{std::string(prepared.scene.duration ? "/time/duration" : "/time/steps"), "", std::string("the run lasts ") + format_number(static_cast<double>(prepared.steps) * prepared.dt) + " s, too short for the receivers: the pulse's peak reaches the farthest one after " + format_number(needed) + " s at the predicted speed " + format_number(c) + " m/s"});
+  // The receivers must resolve the pulse in time: a cadence coarser than a step (only when their
+  // histories would exceed kAutoHistoryBytes: long runs with many receivers) must leave at
+  // least kMinSamplesPerPulse samples per pulse length.
+  const double steps_per_pulse = len / c / prepared.dt;
+  const auto k_max = std::max<std::int64_t>(1, static_cast<std::int64_t>(steps_per_pulse / kMinSamplesPerPulse));
+  if (prepared.scene.probe_every > k_max)
+    throw InputError(Problem{"/wave", "", "the receivers' histories fit their budget (" + format_number(kAutoHistoryBytes) + " bytes) only when sampled every " + std::to_string(prepared.scene.probe_every) + " steps, " + format_number(steps_per_pulse / static_cast<double>(prepared.scene.probe_every)) + " samples per pulse, below " + format_number(kMinSamplesPerPulse) + ": fewer receivers (pairs, strip_fit_bands, band_half_width_rmax) or a shorter run"});
   // The signal that carries the bump: the displacement for a displacement pulse, the velocity
   // for a velocity pulse (whose displacement is a step).
   plan.quantity = (component == Axis::y ? 1 : 0) + (pulse ? 0 : 2);  // uy/ux or vy/vx

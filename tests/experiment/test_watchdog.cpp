@@ -1,6 +1,7 @@
-// The watchdog of every explicit run (experiment/watchdog.hpp): a non-finite state and a grown
-// leapfrog invariant are numerical failures whose message names the step, the particle, the
-// quantity and what to change.
+// The guards of every explicit run: the watchdog (experiment/watchdog.hpp: a non-finite state
+// and a grown leapfrog invariant are numerical failures whose message names the step, the
+// particle, the quantity and what to change), the conservation verdict, and the bound on the
+// recorded histories (experiment/scene.hpp).
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <string>
@@ -104,4 +105,22 @@ TEST_CASE("a run says whether its leapfrog invariant is conserved, and why not")
         std::string::npos);
   CHECK(reason(test::dem_material(0.5), 0.1, false).find("local damping") != std::string::npos);
   CHECK(reason(test::dem_material(0.5), 0, true).find("driven") != std::string::npos);
+}
+
+TEST_CASE("recorded histories are bounded: an automatic probe cadence fits its budget") {
+  // 400 discs probed, 5 quantities (kt > 0): 16 000 bytes per sample. 20 000 steps at every
+  // step would take 320 MB > kAutoHistoryBytes (268 MB): the smallest cadence that fits is 2.
+  Scene s;
+  s.sample = test::hex_cell(20);
+  s.material = test::dem_material(0.5);
+  for (std::int32_t p = 0; p < 400; ++p) s.probes.push_back(Probe{p, {}});
+  s.steps = 20000;
+  s.probe_every = 0;
+  CHECK(prepare_scene(s).scene.probe_every == 2);
+  s.steps = 1000;  // 16 MB: every step
+  CHECK(prepare_scene(s).scene.probe_every == 1);
+  // An explicit cadence beyond kMaxHistoryBytes is refused before the run.
+  s.steps = 1000000;  // 16 GB
+  s.probe_every = 1;
+  CHECK_THROWS_WITH(prepare_scene(s), Catch::Contains("/probes/every") && Catch::Contains("sample less often"));
 }

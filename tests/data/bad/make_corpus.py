@@ -151,6 +151,8 @@ add("scene", "probe-id-negative.json", patch(GOOD, "probes/particles", [-1]), RU
 add("scene", "probe-every-zero.json", patch(GOOD, "probes/every", 0), RUN, 2, r"{case}: /probes/every = 0")
 add("scene", "probe-every-1e30.json", patch(GOOD, "probes/every", 1e30), RUN, 2, r"{case}: /probes/every")
 add("scene", "energy-every-1e30.json", patch(GOOD, "outputs", {"energy_every": 1e30}), RUN, 2, r"{case}: /outputs/energy_every")
+add("scene", "probe-history-too-large.json", patch(patch(GOOD, "time/steps", 10**9), "probes/particles", list(range(64))), RUN, 2, r"{case}: /probes/every = 1: the run would record .* bytes of histories \(64 probes over 1000000000 steps\); at most")
+add("scene", "energy-history-too-large.json", patch(patch(patch(GOOD, "time/steps", 10**10), "probes", DELETE), "outputs", {"energy_every": 1}), RUN, 2, r"{case}: /outputs/energy_every = 1: the run would record")
 add("scene", "snapshot-1e12.json", patch(GOOD, "outputs", {"snapshots": [1e12]}), RUN, 2, r"{case}: /outputs/snapshots/0 = 1e\+12")
 add("scene", "snapshot-negative.json", patch(GOOD, "outputs", {"snapshots": [-1]}), RUN, 2, r"{case}: /outputs/snapshots/0")
 add("scene", "hex-nx-2p32p3.json", patch(GOOD, "sample/hex/nx", 2**32 + 3), RUN, 2, r"{case}: /sample/hex/nx = 4294967299")
