@@ -9,7 +9,7 @@
 #   finite-amplitude shear pulses (1.3 % strain) on random strips at the default safety,
 #   equilibrated and block_jacobi (ddem-strip-waves.json: nonlinear, which the linear step-map
 #   sweeps cannot see).
-# Run:    bash studies/extreme-cases/run.sh   (after bash scripts/setup.sh; 27 min on 2 cores, 23 of
+# Run:    bash studies/extreme-cases/run.sh   (after bash scripts/setup.sh; 15 min on 2 cores, 13 of
 #         them the finite-amplitude wave study, whose kn/Ep 1000 and kt/kn 100 runs take 1e5 steps)
 # Writes: results/stability/extreme-cases.csv (one row per case, with its class) and
 #         results/stability/extreme-cases.png; the study folders stay in build/studies/extreme-cases/.
