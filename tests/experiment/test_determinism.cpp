@@ -18,16 +18,22 @@ bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
 }
 
-SceneResult seed_run() {
+// The seed strip with its fixed right edge, the paper's shear pulse and 22 probes.
+Scene seed_scene(std::int64_t steps) {
   Scene s;
   s.sample = test::seed_sample();
   s.material = test::dem_material(0.5);
   s.fixed_edges = {Edge::right};
   s.edge_tolerance = 0.05 * 1.003e-4;
   s.initial_displacement = {CosinePulse{Axis::y, 1e-5, 0.01, s.sample.box.xlo}};
-  s.steps = 300;
-  s.energy_every = 50;
+  s.steps = steps;
   for (std::int32_t p = 0; p < 682; p += 31) s.probes.push_back(Probe{p, {}});
+  return s;
+}
+
+SceneResult seed_run() {
+  Scene s = seed_scene(300);
+  s.energy_every = 50;
   PreparedScene prepared = prepare_scene(std::move(s));
   return run_scene(prepared);
 }
@@ -71,14 +77,7 @@ TEST_CASE("determinism: a random packing and its elastic constants, bit for bit"
 TEST_CASE("determinism: a scene prepared with a System built beforehand runs as with its own") {
   // The wave test builds its System first (for the predictions) and hands it to prepare_scene,
   // which must hold the fixed edge in it as it does in its own build.
-  Scene s;
-  s.sample = test::seed_sample();
-  s.material = test::dem_material(0.5);
-  s.fixed_edges = {Edge::right};
-  s.edge_tolerance = 0.05 * 1.003e-4;
-  s.initial_displacement = {CosinePulse{Axis::y, 1e-5, 0.01, s.sample.box.xlo}};
-  s.steps = 200;
-  for (std::int32_t p = 0; p < 682; p += 31) s.probes.push_back(Probe{p, {}});
+  const Scene s = seed_scene(200);
   auto given = std::make_unique<System>(s.sample, s.material);
   PreparedScene own = prepare_scene(s), with = prepare_scene(s, std::move(given));
   REQUIRE(own.scene.sample.fixed.size() > 0);
