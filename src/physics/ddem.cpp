@@ -59,8 +59,9 @@ void strain_update_matrices(StrainScheme scheme, const Mat3& compliance, const M
     case StrainScheme::block_jacobi: {
       const M3 b = to_eigen(self);
       const M3 inv = (M3::Identity() + s * b).inverse();  // I + S B: eigenvalues >= 1
-      m = from_eigen(inv * s / area);
-      n = from_eigen(inv * s * b);
+      const double w = scheme == StrainScheme::block_jacobi ? kBlockJacobiDamping : 1.0;
+      m = from_eigen(w * inv * s / area);
+      n = from_eigen(w * inv * s * b + (1 - w) * M3::Identity());
       return;
     }
   }

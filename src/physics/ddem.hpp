@@ -21,8 +21,9 @@
 //   eps_i <- M_i tau_i + N_i eps_i,   tau_i = sum_c r sym(n (x) f_c) (the unnormalised stress sum)
 //   lagged:        eps = S_p sigma                 M = S_p / A_i,             N = 0
 //   relaxed:       eps += beta (S_p sigma - eps)   M = beta S_p / A_i,        N = (1 - beta) I
-//   block_jacobi:  (I + S_p B_i) eps = S_p sigma^0, sigma^0 = sigma + B_i eps_old:
-//                  M = (I + S_p B_i)^-1 S_p / A_i,  N = (I + S_p B_i)^-1 S_p B_i
+//   block_jacobi:  (I + S_p B_i) eps* = S_p sigma^0, sigma^0 = sigma + B_i eps_old, damped:
+//                  eps = w eps* + (1 - w) eps_old, w = kBlockJacobiDamping:
+//                  M = w (I + S_p B_i)^-1 S_p / A_i,  N = w (I + S_p B_i)^-1 S_p B_i + (1 - w) I
 //   equilibrated:  the strains of the static balance at every step, all particles together
 //                  (solve/strain_condensation.hpp); (M, N) are block_jacobi's, its diagonal part.
 // where B_i = (r_i^2 / A_i) sum_c [kn n(x)n(x)n(x)n + kt sym(n(x)t)(x)sym(n(x)t)] is how
@@ -39,6 +40,25 @@ namespace ddem {
 
 using Mat3 = std::array<double, 9>;  ///< row-major 3x3 in Voigt form
 using Vec3 = std::array<double, 3>;
+
+/// block_jacobi's damping w (above). Why: at fixed positions the undamped update is a block
+/// Jacobi sweep on the strain balance K_ee eps = f, whose iteration matrix G = -D^-1 W (D the
+/// particles' own blocks A_i (C_p + B_i), W the coupling through shared bonds) has its
+/// eigenvalues in (-1, 1): D -+ W are sums of positive semidefinite bond terms plus A_i C_p.
+/// When the bonds are much stiffer than the particles (kt/Ep or kn/Ep large) the load-carrying
+/// modes (neighbours straining alike) sit at g = -1 + O(Ep/k): the strains alternate in sign
+/// from step to step and decay by only O(Ep/k) per step. Under finite kinematics the turning
+/// bonds pump those modes: undamped, 1.3 % shear pulses on random strips (the extreme-case
+/// study ddem-strip-waves, kt/kn 3 to 100 by kn/Ep 30 to 1000) blew up at the default step in
+/// all six cases with kt/Ep >= 9e3 and in none of the ten with kt/Ep <= 3e3; a refresh of B_i
+/// at every step only delayed it. Damping maps g to 1 - w (1 - g): that end to -1 + 2 (1 - w), so with 0.9
+/// those modes lose at least 20 % per step whatever the coupling. w = 0.99 already kept kt/kn
+/// 30 and 100 at kn/Ep 1000 bounded; 0.9 is ten times that margin. Cost in the linear regime:
+/// the strains trail their balance by about 1/(2w) of a step instead of 1/2, so the scheme's
+/// dissipation grows by ~10 % (hex strip shear pulse, kn/Ep 1: 0.40 -> 0.43 %/mm at 0.8 dt_cr,
+/// 0.10 -> 0.115 at 0.2), and the coupled critical step can only rise (seed strip, kt/kn 0,
+/// kn/Ep 5, nu_p 0.45: 0.770 -> 0.863 of DEM's).
+constexpr double kBlockJacobiDamping = 0.9;
 
 /// Particle compliance S_p in the scene's plane reading (no singularity at nu_p = 0.5).
 Mat3 particle_compliance(double ep, double nu_p, Plane plane);

@@ -256,8 +256,10 @@ class Kernel final : public Stepper {
   // Every kRefreshEvery steps, as the bonds turn little within them: `ddem bench
   // --strain-schemes` measured +10 % on block_jacobi's step this way and 2.7x with a refresh
   // at every step; on the kt/kn 0, kn/Ep 1000 strip both are bounded (tests/solve/
-  // test_ddem_dynamics.cpp). Whether a refresh per step also saves kt/kn 100, kn/Ep 1000 (still
-  // unstable with this one) is not measured.
+  // test_ddem_dynamics.cpp). Where the coupling is stiffer (kt/Ep >= 9e3) neither kept the
+  // undamped update bounded; the damping (kBlockJacobiDamping, physics/ddem.hpp) does, and it
+  // tolerates B_i that far (1 - w) from the current one, not the rest directions' (with those,
+  // damped: x = NaN within 7e3 steps on the kt/kn 0 to 100, kn/Ep 1000 strips).
   bool refresh_now() const { return current_self_ && s_.step % kRefreshEvery == 0; }
   void current_update_matrices(std::size_t p0, std::size_t p1, const double* directions) {
     const std::int32_t* off = offset_.data();

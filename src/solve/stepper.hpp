@@ -94,16 +94,18 @@ class Stepper {
 ///    that diverged on soft kt = 0 strips); above the 2x that would make it the
 ///    default. Choose it where amplitudes and energies matter (wave tests).
 ///  - block_jacobi (default), relaxed, lagged: one update per step from the forces of the previous
-///    strains (a one-step lag): dissipative, first order in dt. Measured (tests/solve/
+///    strains (a one-step lag; block_jacobi damped, physics/ddem.hpp): dissipative, first order
+///    in dt. Measured (tests/solve/
 ///    test_ddem_dynamics.cpp, shear pulse on a hex strip, kt/kn 0, kn/Ep 1, nu_p 0.3): amplitude
-///    -0.40 %/mm at 0.8 dt_cr and -0.10 %/mm at 0.2 (equilibrated: 0.00 %/mm at both); on a
+///    -0.43 %/mm at 0.8 dt_cr and -0.115 %/mm at 0.2 (equilibrated: 0.00 %/mm at both); on a
 ///    hex cell (kn/Ep 5) the energy falls by 90 % in 2e4 steps at 0.2 dt_cr. Their stability
 ///    limit is the coupled one of critical_time_step, which can lie below DEM's. That limit is
 ///    of the linearised map; with finite kinematics block_jacobi takes its update matrices from
 ///    the current bond directions (refreshed every 16 steps, +10 % on its step by `ddem bench --strain-schemes`): with those of
 ///    the rest directions it diverged at any step under 1.3 % shear pulses on random strips at
 ///    kn/Ep 1000, or kt/kn 100 (extreme-case sweep, study ddem-strip-waves), while small strain
-///    or a 1e-3 smaller amplitude stayed bounded.
+///    or a 1e-3 smaller amplitude stayed bounded; undamped it still diverged there for
+///    kt/Ep >= 9e3 (kBlockJacobiDamping, physics/ddem.hpp, says why and what the damping costs).
 /// `features` overrides required_features (tests use it to force a kernel); it must include
 /// everything required.
 std::unique_ptr<Stepper> make_stepper(System& system, const StepperOptions& options);
