@@ -111,6 +111,10 @@ std::vector<std::int32_t> hold_edges(Scene& scene, std::vector<Problem>& problem
 
 PreparedScene prepare_scene(Scene scene, std::unique_ptr<System> system) {
   std::vector<Problem> problems;
+  for (Problem& q : material_problems(scene.material, true)) {  // a library caller's too
+    q.where = "/" + q.where;
+    problems.push_back(std::move(q));
+  }
   Sample& sample = scene.sample;
   const std::vector<std::int32_t> driven = hold_edges(scene, problems);
   if (!scene.duration && !scene.steps) problems.push_back({"/time", "", "needs a duration or a step count"});

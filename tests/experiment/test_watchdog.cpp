@@ -124,3 +124,23 @@ TEST_CASE("recorded histories are bounded: an automatic probe cadence fits its b
   s.probe_every = 1;
   CHECK_THROWS_WITH(prepare_scene(s), Catch::Contains("/probes/every") && Catch::Contains("sample less often"));
 }
+
+TEST_CASE("prepare_scene validates a library caller's material, one line per problem") {
+  // The scene files are validated by io; a Scene built in C++ goes through the same rules
+  // (physics/material.cpp: material_problems) before anything is built from it.
+  Scene s;
+  s.sample = test::hex_cell(4);
+  s.material = test::ddem_material(0.5, 5, 0.3, Plane::plane_strain, StrainScheme::block_jacobi);
+  s.steps = 10;
+  s.material.kn = -1;
+  s.material.rho_p = std::nan("");
+  s.material.nu_p = 0.7;
+  try {
+    prepare_scene(s);
+    FAIL("accepted a negative kn");
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    CHECK_THAT(what, Catch::Contains("/material/kn = -1") && Catch::Contains("/material/rho_p") &&
+                         Catch::Contains("/material/nu_p = 0.7"));
+  }
+}
