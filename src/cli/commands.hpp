@@ -67,10 +67,12 @@ struct TableArgs {
   std::string table;
   std::vector<std::pair<std::string, double>> at;  ///< axis values of the query
   std::vector<std::string> columns;
+  bool loo = false;  ///< `table loo` (else `table query`)
 };
-/// ddem table query TABLE.json --kt-over-kn 0.3 ... [--column NAME]
+/// ddem table query TABLE.json --kt-over-kn 0.3 ... [--column NAME];
+/// ddem table loo TABLE.json [--column NAME]
 CLI::App* add_table(CLI::App& app, TableArgs& args);
-int table_query(const TableArgs& args);
+int table(const TableArgs& args);
 
 struct CalibrateArgs {
   std::string target;

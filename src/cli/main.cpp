@@ -54,7 +54,7 @@ int dispatch(int argc, char** argv) {
         throw ddem::InputError(ddem::Problem{"", "", "ddem study: give STUDY.json and -o DIR (or: ddem study merge DIR... -o DIR)"});
       return ddem::cli::study(study_args, merge);
     }
-    if (table->parsed()) return ddem::cli::table_query(table_args);
+    if (table->parsed()) return ddem::cli::table(table_args);
     if (calibrate->parsed()) return ddem::cli::calibrate(calibrate_args, "ddem calibrate");
     if (export_->parsed()) return ddem::cli::export_lammps(export_args);
     if (wave_compare->parsed()) return ddem::cli::wave_compare(wave_compare_args);

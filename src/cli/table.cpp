@@ -1,5 +1,7 @@
 // ddem table query TABLE.json --kt-over-kn 0.3 --porosity 0.1 [...] [--column NAME]: interpolated
 // values of a study table (study/interpolate.hpp) with their error estimates.
+// ddem table loo TABLE.json [--column NAME]: the table's leave-one-out errors, overall and along
+// each axis, beside its realisation scatter: which axis to refine.
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -10,6 +12,49 @@
 #include "io/study_json.hpp"
 
 namespace ddem::cli {
+
+namespace {
+// The columns named by --column (all when none), or an error per unknown name.
+std::vector<int> chosen_columns(const Table& t, const TableArgs& args) {
+  std::vector<Problem> problems;
+  std::vector<int> columns;
+  for (const auto& name : args.columns) {
+    const int c = t.column(name);
+    if (c < 0) problems.push_back(file_problem(args.table, std::string("no column ") + name));
+    columns.push_back(c);
+  }
+  throw_if_any(problems);
+  if (columns.empty())
+    for (std::size_t c = 0; c < t.columns.size(); ++c) columns.push_back(static_cast<int>(c));
+  return columns;
+}
+
+int table_loo(const TableArgs& args) {
+  const Table t = read_table(args.table);
+  const GridInterpolator grid(t);
+  const std::vector<int> columns = chosen_columns(t, args);
+  std::printf("# relative errors; loo/se: rms LOO error over the median standard error of the mean "
+              "(above ~1: interpolation, not the realisations, limits the table there)\n");
+  std::printf("%-32s %-20s %6s %11s %11s %11s %8s\n", "column", "along", "nodes", "max_rel",
+              "rms_rel", "median_se", "loo/se");
+  for (const int c : columns) {
+    const LooStats s = grid.leave_one_out(c);
+    if (s.nodes == 0) continue;
+    const char* name = t.columns[static_cast<std::size_t>(c)].name.c_str();
+    // The standard error relative to the column's typical size, as the LOO errors are.
+    double mean_abs = 0;
+    for (const auto& r : t.rows) mean_abs += std::abs(r.mean[static_cast<std::size_t>(c)]);
+    mean_abs /= static_cast<double>(t.rows.size());
+    const double se_rel = mean_abs > 0 ? s.median_se / mean_abs : NAN;
+    auto line = [&](const char* along, const LooErrors& e) {
+      std::printf("%-32s %-20s %6zu %11.3g %11.3g %11.3g %8.3g\n", name, along, e.nodes, e.max_rel,
+                  e.rms_rel, se_rel, e.rms_rel / se_rel);
+    };
+    line("(all axes)", s);
+    for (const auto& [axis, e] : s.by_axis) line(axis.c_str(), e);
+  }
+  return kExitOk;
+}
 
 int table_query(const TableArgs& args) {
   const Table t = read_table(args.table);
@@ -35,16 +80,8 @@ int table_query(const TableArgs& args) {
     if (std::isnan(x[a]))
       problems.push_back(file_problem(args.table, std::string("give --") + grid.axes()[a].name + " (the table covers [" + format_number(grid.axes()[a].nodes.front()) + ", " + format_number(grid.axes()[a].nodes.back()) + "])"));
   throw_if_any(problems);
-  std::vector<int> columns;
-  for (const auto& name : args.columns) {
-    const int c = t.column(name);
-    if (c < 0) problems.push_back(file_problem(args.table, std::string("no column ") + name));
-    columns.push_back(c);
-  }
-  throw_if_any(problems);
-  if (columns.empty())
-    for (std::size_t c = 0; c < t.columns.size(); ++c) columns.push_back(static_cast<int>(c));
-  std::printf("%-32s %14s %12s %12s %12s\n", "column", "value", "interp_err", "sd", "se");
+  const std::vector<int> columns = chosen_columns(t, args);
+  std::printf("%-32s %14s %12s %-12s %12s %12s\n", "column", "value", "interp_err", "(along)", "sd", "se");
   for (const int c : columns) {
     Interpolated v;
     try {
@@ -52,11 +89,15 @@ int table_query(const TableArgs& args) {
     } catch (const InputError& e) {
       throw e.in_file(args.table);
     }
-    std::printf("%-32s %14.8g %12.3g %12.3g %12.3g\n", t.columns[static_cast<std::size_t>(c)].name.c_str(),
-                v.value, v.loo_error, v.sd, v.se);
+    std::printf("%-32s %14.8g %12.3g %-12s %12.3g %12.3g\n", t.columns[static_cast<std::size_t>(c)].name.c_str(),
+                v.value, v.loo_error, v.loo_axis.empty() ? "-" : v.loo_axis.c_str(), v.sd, v.se);
   }
   return kExitOk;
 }
+
+}  // namespace
+
+int table(const TableArgs& args) { return args.loo ? table_loo(args) : table_query(args); }
 
 CLI::App* add_table(CLI::App& app, TableArgs& args) {
   CLI::App* sub = app.add_subcommand("table", "Query a study table");
@@ -73,6 +114,11 @@ CLI::App* add_table(CLI::App& app, TableArgs& args) {
         std::string("Value of the axis ") + axis);
   }
   query->add_option("-c,--column", args.columns, "Columns to print (default: all)");
+  CLI::App* loo = sub->add_subcommand(
+      "loo", "Leave-one-out errors of a table, overall and along each axis, beside its scatter");
+  loo->add_option("table", args.table, "table.json of a study folder")->required();
+  loo->add_option("-c,--column", args.columns, "Columns to print (default: all)");
+  loo->callback([&args] { args.loo = true; });
   sub->require_subcommand(1);
   return sub;
 }

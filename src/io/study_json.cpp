@@ -425,15 +425,18 @@ json table_json(const Table& t, const json& study, const json& provenance, doubl
     for (std::size_t c = 0; c < t.columns.size(); ++c) {
       const LooStats s = grid.leave_one_out(static_cast<int>(c));
       if (s.nodes == 0) continue;
-      loo[t.columns[c].name] = {{"nodes", s.nodes},
-                                {"max_abs", s.max_abs},
-                                {"rms_abs", s.rms_abs},
-                                {"max_rel", s.max_rel},
-                                {"rms_rel", s.rms_rel},
-                                {"median_sd", number_or_null(s.median_sd)},
-                                {"median_se", number_or_null(s.median_se)},
-                                {"rms_sd", number_or_null(s.rms_sd)},
-                                {"rms_se", number_or_null(s.rms_se)}};
+      auto errors = [](const LooErrors& e) {
+        return json{{"nodes", e.nodes}, {"max_abs", e.max_abs}, {"rms_abs", e.rms_abs},
+                    {"max_rel", e.max_rel}, {"rms_rel", e.rms_rel}};
+      };
+      json by_axis = json::object();
+      for (const auto& [axis, e] : s.by_axis) by_axis[axis] = errors(e);
+      json& out = loo[t.columns[c].name] = errors(s);
+      out["by_axis"] = by_axis;
+      out["median_sd"] = number_or_null(s.median_sd);
+      out["median_se"] = number_or_null(s.median_se);
+      out["rms_sd"] = number_or_null(s.rms_sd);
+      out["rms_se"] = number_or_null(s.rms_se);
     }
   } catch (const InputError& e) {
     loo = {{"not_a_grid", joined_lines(e)}};
@@ -450,7 +453,9 @@ json table_json(const Table& t, const json& study, const json& provenance, doubl
           {"points", points},
           {"leave_one_out",
            {{"method", "each node interior to an axis with >= 3 nodes predicted by PCHIP from its "
-                       "grid line without it (twice the spacing: conservative)"},
+                       "grid line without it (twice the spacing: conservative); a node's error is "
+                       "its largest over the axes, by_axis the same along each axis alone (refine "
+                       "the axis whose errors stand above the realisation scatter)"},
             {"columns", loo}}},
           {"timing",
            {{"note", "wall times vary between runs; the values above do not"},

@@ -111,12 +111,11 @@ GridInterpolator::GridInterpolator(const Table& table) : table_(table) {
 
   // Leave-one-out along every axis with >= 3 nodes, at nodes interior to it.
   const std::size_t nc = table.columns.size();
-  loo_.assign(nc, std::vector<double>(total, kNaN));
+  loo_.assign(nc, std::vector<std::vector<double>>(axes_.size(), std::vector<double>(total, kNaN)));
   for (std::size_t c = 0; c < nc; ++c)
     for (std::size_t flat = 0; flat < total; ++flat) {
       const double own = table.rows[row_of_[flat]].mean[c];
       if (std::isnan(own)) continue;
-      double worst = kNaN;
       for (std::size_t a = 0; a < axes_.size(); ++a) {
         const std::size_t n = axes_[a].nodes.size();
         const std::size_t i = (flat / stride_[a]) % n;
@@ -131,10 +130,8 @@ GridInterpolator::GridInterpolator(const Table& table) : table_(table) {
           ys.push_back(y);
         }
         if (!complete) continue;
-        const double err = std::abs(pchip(xs, ys, coordinate(a, axes_[a].nodes[i])) - own);
-        worst = std::isnan(worst) ? err : std::max(worst, err);
+        loo_[c][a][flat] = std::abs(pchip(xs, ys, coordinate(a, axes_[a].nodes[i])) - own);
       }
-      loo_[c][flat] = worst;
     }
 }
 
@@ -246,7 +243,11 @@ Interpolated GridInterpolator::at(int column, const std::vector<double>& x) cons
       throw InputError(Problem{"", "", "no value of " + table_.columns[c].name + " at the grid point (" + at + ")" +
                                    (row.failures.empty() ? "" : ": " + row.failures.front())});
     }
-    if (!std::isnan(loo_[c][flat])) out.loo_error = std::max(out.loo_error, loo_[c][flat]);
+    for (std::size_t a = 0; a < d; ++a)
+      if (loo_[c][a][flat] > out.loo_error) {  // false for NaN
+        out.loo_error = loo_[c][a][flat];
+        out.loo_axis = axes_[a].name;
+      }
     if (w > 0) {
       if (!std::isnan(row.sd[c])) out.sd += w * row.sd[c];
       if (!std::isnan(row.se[c])) out.se += w * row.se[c];
@@ -258,25 +259,39 @@ Interpolated GridInterpolator::at(int column, const std::vector<double>& x) cons
 LooStats GridInterpolator::leave_one_out(int column) const {
   LooStats s;
   const auto c = static_cast<std::size_t>(column);
-  double sum_abs = 0, sum_rel = 0;
   std::vector<double> sds, ses;
   for (std::size_t flat = 0; flat < row_of_.size(); ++flat) {
     const AggregateRow& row = table_.rows[row_of_[flat]];
     if (!std::isnan(row.sd[c])) sds.push_back(row.sd[c]);
     if (!std::isnan(row.se[c])) ses.push_back(row.se[c]);
-    const double e = loo_[c][flat];
-    if (std::isnan(e)) continue;
-    ++s.nodes;
-    s.max_abs = std::max(s.max_abs, e);
-    sum_abs += e * e;
-    const double rel = row.mean[c] != 0 ? e / std::abs(row.mean[c]) : 0;
-    s.max_rel = std::max(s.max_rel, rel);
-    sum_rel += rel * rel;
   }
-  if (s.nodes) {
-    s.rms_abs = std::sqrt(sum_abs / static_cast<double>(s.nodes));
-    s.rms_rel = std::sqrt(sum_rel / static_cast<double>(s.nodes));
-  }
+  // The errors of the nodes along axis `only` (all axes: each node's largest).
+  auto errors = [&](std::size_t only) {
+    LooErrors out;
+    double sum_abs = 0, sum_rel = 0;
+    for (std::size_t flat = 0; flat < row_of_.size(); ++flat) {
+      double e = kNaN;
+      for (std::size_t a = 0; a < axes_.size(); ++a)
+        if ((only == axes_.size() || a == only) && !std::isnan(loo_[c][a][flat]))
+          e = std::isnan(e) ? loo_[c][a][flat] : std::max(e, loo_[c][a][flat]);
+      if (std::isnan(e)) continue;
+      ++out.nodes;
+      out.max_abs = std::max(out.max_abs, e);
+      sum_abs += e * e;
+      const double mean = table_.rows[row_of_[flat]].mean[c];
+      const double rel = mean != 0 ? e / std::abs(mean) : 0;
+      out.max_rel = std::max(out.max_rel, rel);
+      sum_rel += rel * rel;
+    }
+    if (out.nodes) {
+      out.rms_abs = std::sqrt(sum_abs / static_cast<double>(out.nodes));
+      out.rms_rel = std::sqrt(sum_rel / static_cast<double>(out.nodes));
+    }
+    return out;
+  };
+  static_cast<LooErrors&>(s) = errors(axes_.size());
+  for (std::size_t a = 0; a < axes_.size(); ++a)
+    if (axes_[a].nodes.size() >= 3) s.by_axis.emplace_back(axes_[a].name, errors(a));
   auto median = [](std::vector<double> v) {
     if (v.empty()) return kNaN;
     std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());

@@ -24,7 +24,9 @@
 // grid line without it (so from twice the local spacing) and compared with its value. This
 // overestimates the error at the table's own spacing (by ~2^3 for a cubic's h^3 error): it is a
 // conservative estimate. A query's error estimate is the largest LOO error of the nodes of its
-// cell (0 where no node of the cell has one: lines with only two nodes).
+// cell (0 where no node of the cell has one: lines with only two nodes), and the axis whose
+// grid line gave it. The statistics are also kept per axis (LooStats::by_axis), so a table says
+// which axis is too coarse: refine that one.
 #include <string>
 #include <utility>
 #include <vector>
@@ -52,12 +54,19 @@ struct Interpolated {
   double loo_error = 0;  ///< absolute interpolation-error estimate (see the header)
   double sd = 0;         ///< realisation standard deviation, interpolated (multilinear)
   double se = 0;         ///< standard error of the mean, interpolated (multilinear)
+  std::string loo_axis;  ///< the axis along which loo_error was found ("" if none)
 };
 
-struct LooStats {
+/// Leave-one-out errors over a set of nodes.
+struct LooErrors {
   std::size_t nodes = 0;  ///< nodes with a LOO estimate
   double max_abs = 0, rms_abs = 0;
   double max_rel = 0, rms_rel = 0;  ///< relative to |value|
+};
+
+struct LooStats : LooErrors {
+  /// The same along each grid axis with >= 3 nodes alone (its name, in axes() order).
+  std::vector<std::pair<std::string, LooErrors>> by_axis;
   /// The table's realisation scatter, for comparison: median and root mean square over its rows
   /// of the standard deviation and of the standard error of the mean.
   double median_sd = 0, median_se = 0, rms_sd = 0, rms_se = 0;
@@ -95,7 +104,8 @@ class GridInterpolator {
   std::vector<std::pair<std::string, double>> fixed_;
   std::vector<std::size_t> stride_;
   std::vector<std::size_t> row_of_;       ///< grid index (flat) -> table row
-  std::vector<std::vector<double>> loo_;  ///< per column, per grid node; NaN where none
+  /// Per column, per grid axis, per grid node: the LOO error along that axis; NaN where none.
+  std::vector<std::vector<std::vector<double>>> loo_;
   double coordinate(std::size_t a, double x) const;
   void locate(const std::vector<double>& x, std::vector<double>& t,
               std::vector<std::size_t>& cell) const;

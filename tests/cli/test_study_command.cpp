@@ -186,6 +186,20 @@ TEST_CASE("ddem study: killed with SIGKILL at random moments and resumed, the ta
   const Outcome out_of = run_ddem("table query " + (ref / "table.json").string() + " --kt-over-kn 1.5 --porosity 0.1");
   CHECK(out_of.code == 2);
   CHECK_THAT(out_of.err, Catch::Contains("kt_over_kn = 1.5: outside the table, which covers [0, 1]"));
+
+  // The leave-one-out report: per axis with >= 3 nodes (kt_over_kn here; porosity has 2), and
+  // the same errors as table.json's.
+  const Outcome loo = run_ddem("table loo " + (ref / "table.json").string() + " -c phi_E_plane_strain");
+  INFO(loo.out << loo.err);
+  CHECK(loo.code == 0);
+  CHECK_THAT(loo.out, Catch::Contains("phi_E_plane_strain               kt_over_kn"));
+  CHECK_THAT(loo.out, !Catch::Contains("phi_E_plane_strain               porosity"));
+  const json stored = json::parse(read(ref / "table.json"))["leave_one_out"]["columns"]["phi_E_plane_strain"];
+  CHECK(stored["by_axis"]["kt_over_kn"]["max_rel"] == stored["max_rel"]);
+  const Outcome bad_column = run_ddem("table loo " + (ref / "table.json").string() + " -c phi_e");
+  CHECK(bad_column.code == 2);
+  CHECK_THAT(bad_column.err, Catch::Contains("no column phi_e"));
+  CHECK(bad_column.out.empty());
 }
 
 TEST_CASE("ddem study: failed points are recorded, the others complete, exit code 5") {

@@ -99,6 +99,29 @@ TEST_CASE("interpolation: a smooth function's error falls like h^3, and LOO boun
   CHECK(gc.leave_one_out(0).max_abs >= ec);
 }
 
+TEST_CASE("leave-one-out per axis: a table names the axis that is too coarse") {
+  // Linear in porosity (exact along it), curved in sqrt(kt/kn) (the cubic term is not
+  // reproduced from twice the spacing), so every LOO error is along kt_over_kn.
+  auto f = [](double kt, double k, double n) {
+    const double a = std::sqrt(kt);
+    return 1 + a * a * a + 0.3 * std::log10(k) + 2 * n;
+  };
+  const GridInterpolator g(grid_table({0, 0.04, 0.16, 0.36, 0.64, 1}, {0.1, 1, 10},
+                                      {0.05, 0.1, 0.15, 0.2}, f));
+  const LooStats s = g.leave_one_out(0);
+  REQUIRE(s.by_axis.size() == 3);
+  double along_kt = -1;
+  for (const auto& [axis, e] : s.by_axis) {
+    if (axis == "kt_over_kn") along_kt = e.max_abs;
+    else CHECK(e.max_abs < 1e-12);  // porosity and log10 kn_over_ep: linear, exact
+  }
+  CHECK(along_kt > 1e-4);
+  CHECK(s.max_abs == along_kt);  // a node's error is its largest over the axes
+  const Interpolated v = g.at(0, {0.12, 0.5, 2.0});
+  CHECK(v.loo_axis == "kt_over_kn");
+  CHECK(v.loo_error > 0);
+}
+
 TEST_CASE("interpolation: outside the table is an error naming the axis and its range") {
   const GridInterpolator g(grid_table({0, 0.5, 1}, {0.01, 1}, {0.1, 0.2}, [](double a, double, double) { return a; }));
   CHECK(std::isnan(g.value(0, {0.15, 1.2, 0.1})));

@@ -252,6 +252,8 @@ add("cli", "study-shard-3-of-2", None, ["study", "{dir}/../study/ok.json", "-o",
 add("cli", "study-shard-0-of-0", None, ["study", "{dir}/../study/ok.json", "-o", "{out}", "--shard", "0/0"], 2, r"shard")
 add("cli", "study-no-out", None, ["study", "{dir}/../study/ok.json"], 2, r"-o")
 add("cli", "table-missing", None, ["table", "query", "{dir}/no-table.json", "--kt-over-kn", "0.3"], 2, r"no-table.json")
+add("cli", "table-loo-missing", None, ["table", "loo", "{dir}/no-table.json"], 2, r"no-table.json")
+add("cli", "table-loo-not-a-table", None, ["table", "loo", "{dir}/study/ok.json"], 2, r"ok.json")
 
 # --- study files ----------------------------------------------------------------------------
 STUDY_RUN = ["study", "-q", "{case}", "-o", "{out}"]
