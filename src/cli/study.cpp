@@ -4,6 +4,7 @@
 
 #include "cli/commands.hpp"
 #include "core/error.hpp"
+#include "core/version.hpp"
 #include "io/progress.hpp"
 #include "io/study_folder.hpp"
 #include "study/cluster.hpp"
@@ -36,6 +37,10 @@ int report(const StudyRunResult& r, const std::string& dir) {
             << r.failed << " failed; " << format_duration(r.report.seconds) << " on "
             << r.report.jobs << (cluster_size() > 1 ? " MPI rank" : " thread")
             << (r.report.jobs == 1 ? "" : "s") << "\n";
+  for (const auto& [revision, n] : r.other_revisions)
+    std::cout << "  " << n << " point" << (n == 1 ? " was" : "s were") << " computed by another build ("
+              << revision << "; this is " << git_revision()
+              << "): --fresh recomputes them, provenance.point_revisions lists every build\n";
   if (r.table_written)
     std::cout << "  table: " << dir << "/table.json, " << dir << "/table.csv\n";
   else

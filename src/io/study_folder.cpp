@@ -11,6 +11,7 @@
 #include <system_error>
 
 #include "core/error.hpp"
+#include "core/version.hpp"
 #include "io/json_file.hpp"
 #include "io/output_dir.hpp"
 #include "io/progress.hpp"
@@ -89,8 +90,21 @@ class Lock {
   int fd_ = -1;
 };
 
+// How many of the study's recorded points each build computed (its git revision).
+std::map<std::string, std::size_t> point_revisions(const StudyInput& study,
+                                                   const std::map<std::string, PointRow>& records) {
+  std::map<std::string, std::size_t> out;
+  for (const Point& p : study.points) {
+    const auto it = records.find(point_key(p));
+    if (it != records.end()) ++out[it->second.revision];
+  }
+  return out;
+}
+
 void write_table(const StudyInput& study, const std::map<std::string, PointRow>& records,
-                 const std::string& dir, const json& prov, double wall, unsigned jobs) {
+                 const std::string& dir, json prov, double wall, unsigned jobs) {
+  // The builds whose points the table holds: a resumed or merged journal can mix them.
+  prov["point_revisions"] = point_revisions(study, records);
   const Table t = table_from_records(study, records);
   write_text_file(dir + "/table.json", table_json(t, study.resolved, prov, wall, jobs).dump(1) + "\n");
   write_text_file(dir + "/table.csv", table_csv(t, prov));
@@ -149,6 +163,8 @@ StudyRunResult run_study_folder(const StudyInput& study, const std::string& dir,
     ++res.recorded;
     res.failed += it->second.ok ? 0 : 1;
   }
+  for (const auto& [revision, n] : point_revisions(study, journal->records()))
+    if (revision != git_revision()) res.other_revisions[revision] = n;
   if (res.recorded == study.points.size()) {
     write_table(study, journal->records(), dir, prov, res.report.seconds, res.report.jobs);
     res.table_written = true;
@@ -197,6 +213,7 @@ StudyRunResult merge_study_folders(const std::vector<std::string>& dirs, const s
       o.reason = it->second.reason;
       o.values = it->second.values;
       o.seconds = it->second.seconds;
+      o.revision = it->second.revision;
       journal.record(p, key, o);
     }
   }
@@ -209,6 +226,8 @@ StudyRunResult merge_study_folders(const std::vector<std::string>& dirs, const s
     ++res.recorded;
     res.failed += it->second.ok ? 0 : 1;
   }
+  for (const auto& [revision, n] : point_revisions(*study, merged))
+    if (revision != git_revision()) res.other_revisions[revision] = n;
   if (res.recorded == res.points) {
     write_table(*study, merged, out, prov, 0, 0);
     res.table_written = true;

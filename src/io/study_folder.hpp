@@ -15,6 +15,7 @@
 // results of the points the two studies share) or --fresh (start over) is given. One process at a time: the
 // journal is locked (flock) for the run. Tables are written to a temporary file and renamed, so
 // a kill never leaves half a table.
+#include <map>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,9 @@ struct StudyRunResult {
   bool table_written = false;  ///< every point has a result: table.json and table.csv written
   bool torn_line = false;      ///< the journal's torn last line was cut off (its point redone)
   bool follower = false;       ///< an MPI rank other than 0: it computed, rank 0 reports
+  /// Recorded points computed by other builds than this one (git revision -> count): a journal
+  /// resumed or merged across builds. The table's provenance lists every build (point_revisions).
+  std::map<std::string, std::size_t> other_revisions;
 };
 
 /// Runs (or resumes) `study` into folder `dir`.

@@ -14,6 +14,7 @@
 
 #include "core/error.hpp"
 #include "core/format.hpp"
+#include "core/version.hpp"
 #include "experiment/initial_fields.hpp"
 #include "io/json_file.hpp"
 #include "io/json_schema.hpp"
@@ -246,6 +247,7 @@ PointRow row_of_line(const json& l) {
   r.reason = l.value("reason", "");
   r.values = values_of(l.at("values"));
   r.seconds = l.value("seconds", 0.0);
+  r.revision = l.value("revision", "unknown");
   return r;
 }
 
@@ -316,7 +318,8 @@ Journal::~Journal() {
 void Journal::record(const Point& point, const std::string& key, const PointOutcome& o) {
   const json line = {{"key", key},         {"index", point.index}, {"ok", o.ok},
                      {"values", values_json(o.values)}, {"reason", o.reason},
-                     {"seconds", o.seconds}};
+                     {"seconds", o.seconds},
+                     {"revision", o.revision.empty() ? std::string(git_revision()) : o.revision}};
   const std::string text = line.dump(-1, ' ', false, json::error_handler_t::replace) + "\n";
   const char* p = text.data();
   std::size_t left = text.size();

@@ -8,7 +8,8 @@
 // problem is one line "FILE: /json/pointer = value: rule".
 //
 // The journal (DIR/journal.jsonl) is JSON Lines, append-only, one line per finished point:
-//   {"key": "...", "index": N, "ok": true, "values": [...], "reason": "", "seconds": s}
+//   {"key": "...", "index": N, "ok": true, "values": [...], "reason": "", "seconds": s,
+//    "revision": "git revision of the build that computed it"}
 // (a NaN value is null). Each line is written with one write(2) and fsync'ed before the next
 // point is reported, so a killed study loses at most the point being written; a torn last line
 // (no newline, or not JSON) is cut off when the journal is reopened and its point is redone.

@@ -29,6 +29,7 @@ struct PointOutcome {
   std::string reason;          ///< empty when ok
   std::vector<double> values;  ///< experiment_columns(kind).size() values when ok
   double seconds = 0;          ///< wall time of the point (not of its sample's generation)
+  std::string revision;        ///< the build that computed it; empty: this one (git_revision())
 };
 
 /// Runs point `p` on `sample` (make_sample(p.sample)). Never throws for a failure of the

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "core/error.hpp"
+#include "core/version.hpp"
 
 namespace ddem {
 namespace {
@@ -199,7 +200,8 @@ class Collect final : public PointSink {
   explicit Collect(std::size_t n) : rows(n) {}
   void record(const Point& p, const std::string& key, const PointOutcome& o) override {
     std::lock_guard<std::mutex> lock(m_);
-    rows[p.index] = PointRow{key, p.coords, o.ok, o.reason, o.values, o.seconds};
+    rows[p.index] = PointRow{key, p.coords, o.ok, o.reason, o.values, o.seconds,
+                             o.revision.empty() ? std::string(git_revision()) : o.revision};
   }
   std::vector<PointRow> rows;
 

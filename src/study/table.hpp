@@ -24,6 +24,7 @@ struct PointRow {
   std::string reason;
   std::vector<double> values;  ///< one per column when ok
   double seconds = 0;
+  std::string revision;  ///< git revision of the build that computed it ("unknown": not recorded)
 };
 
 struct AggregateRow {

@@ -162,6 +162,27 @@ TEST_CASE("ddem study: killed with SIGKILL at random moments and resumed, the ta
   CHECK_THAT(again.out, Catch::Contains("1 now") && Catch::Contains("torn last line redone"));
   CHECK(values_of(ref / "table.json") == values_of(torn / "table.json"));
 
+  // A journal resumed across builds: the points another build computed are kept, said so, and
+  // listed in the table's provenance.
+  const fs::path mixed = scratch() / "mixed";
+  fs::remove_all(mixed);
+  fs::copy(ref, mixed);
+  fs::remove(mixed / "table.json");
+  std::string lines = read(mixed / "journal.jsonl");
+  const std::size_t at = lines.find("\"revision\":\"");
+  REQUIRE(at != std::string::npos);
+  const std::size_t from = at + 12, to = lines.find('"', from);
+  const std::string ours = lines.substr(from, to - from);
+  lines.replace(from, to - from, "feedface");
+  std::ofstream(mixed / "journal.jsonl", std::ios::trunc) << lines;
+  const Outcome resumed = run_ddem("study -q " + study.string() + " -o " + mixed.string());
+  INFO(resumed.out << resumed.err);
+  REQUIRE(resumed.code == 0);
+  CHECK_THAT(resumed.out, Catch::Contains("1 point was computed by another build (feedface"));
+  const json prov = json::parse(read(mixed / "table.json"))["provenance"];
+  CHECK(prov["point_revisions"]["feedface"] == 1);
+  CHECK(prov["point_revisions"][ours] == json::parse(read(ref / "table.json"))["points"].size() - 1);
+
   // --jobs 1 and two shards merged give the same table.
   const fs::path one = scratch() / "one", s0 = scratch() / "s0", s1 = scratch() / "s1",
                  merged = scratch() / "merged";
