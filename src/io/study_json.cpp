@@ -552,7 +552,10 @@ Table read_table(const std::string& path) {
       t.family.emplace_back(it.key(), it.value().get<std::string>());
     t.realisations = j.at("realisations");
     for (const auto& a : j.at("axes")) t.axes.push_back(a.at("name"));
-    for (const auto& c : j.at("columns")) t.columns.push_back({c.at("name"), c.at("description")});
+    for (const auto& c : j.at("columns")) {  // the quantity from the column's declaration
+      const std::string name = c.at("name");
+      t.columns.emplace_back(name, c.at("description").get<std::string>(), column_quantity(t.experiment, name));
+    }
     for (const auto& r : j.at("rows")) {
       AggregateRow row;
       row.coords = coords_of(r.at("coords"));

@@ -13,9 +13,9 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 std::vector<Column> readings_columns(const std::string& prefix, const std::string& what) {
-  return {{prefix + "phi_E_plane_strain", "E / kn, plane-strain reading" + what},
+  return {{prefix + "phi_E_plane_strain", "E / kn, plane-strain reading" + what, Quantity::modulus},
           {prefix + "phi_nu_plane_strain", "nu, plane-strain reading" + what},
-          {prefix + "phi_E_plane_stress", "E / kn, plane-stress reading" + what},
+          {prefix + "phi_E_plane_stress", "E / kn, plane-stress reading" + what, Quantity::modulus},
           {prefix + "phi_nu_plane_stress", "nu, plane-stress reading" + what}};
 }
 
@@ -30,20 +30,21 @@ const std::vector<Column> kSampleColumns = {
 
 std::vector<Column> make_elastic_columns() {
   std::vector<Column> c = {
-      {"C11_over_kn", "homogenised stiffness (Voigt, engineering shear) over kn"},
-      {"C22_over_kn", ""},
+      {"C11_over_kn", "homogenised stiffness (Voigt, engineering shear) over kn", Quantity::modulus},
+      {"C22_over_kn", "", Quantity::modulus},
       {"C12_over_kn", ""},
-      {"C66_over_kn", ""},
+      {"C66_over_kn", "", Quantity::modulus},
       {"C16_over_kn", ""},
       {"C26_over_kn", ""},
-      {"K_over_kn", "2D bulk modulus of the isotropic projection over kn"},
-      {"mu_over_kn", "shear modulus of the isotropic projection over kn"},
+      {"K_over_kn", "2D bulk modulus of the isotropic projection over kn", Quantity::modulus},
+      {"mu_over_kn", "shear modulus of the isotropic projection over kn", Quantity::modulus},
       {"anisotropy", "||C - C_iso|| / ||C|| (Mandel, Frobenius)"}};
   append(c, readings_columns("", " (isotropic projection)"));
   append(c, readings_columns("kinematic_", " of the kinematic (uniform-strain) upper bound"));
-  append(c, {{"c_s_over_sqrt_kn_rho", "continuum shear-wave speed sqrt(mu / rho) over sqrt(kn / rho)"},
+  append(c, {{"c_s_over_sqrt_kn_rho", "continuum shear-wave speed sqrt(mu / rho) over sqrt(kn / rho)",
+              Quantity::speed},
              {"c_l_over_sqrt_kn_rho",
-              "continuum longitudinal speed sqrt((K + mu) / rho) over sqrt(kn / rho)"}});
+              "continuum longitudinal speed sqrt((K + mu) / rho) over sqrt(kn / rho)", Quantity::speed}});
   append(c, kSampleColumns);
   append(c, {{"Z_active", "Z of the load-bearing network"},
              {"removed_particles", "dangling and isolated particles removed (zero-energy modes)"},
@@ -52,12 +53,12 @@ std::vector<Column> make_elastic_columns() {
 }
 
 std::vector<Column> make_strip_columns() {
-  std::vector<Column> c = {{"C11_over_kn", "strip's uniaxial-strain modulus over kn"},
-                           {"C66_over_kn", "strip's shear modulus over kn"},
+  std::vector<Column> c = {{"C11_over_kn", "strip's uniaxial-strain modulus over kn", Quantity::modulus},
+                           {"C66_over_kn", "strip's shear modulus over kn", Quantity::modulus},
                            {"C12_over_kn", ""}};
   append(c, readings_columns("", " (isotropic, from C11 and C66)"));
-  append(c, {{"c_s_over_sqrt_kn_rho", "sqrt(C66 / rho) over sqrt(kn / rho)"},
-             {"c_l_over_sqrt_kn_rho", "sqrt(C11 / rho) over sqrt(kn / rho)"}});
+  append(c, {{"c_s_over_sqrt_kn_rho", "sqrt(C66 / rho) over sqrt(kn / rho)", Quantity::speed},
+             {"c_l_over_sqrt_kn_rho", "sqrt(C11 / rho) over sqrt(kn / rho)", Quantity::speed}});
   append(c, kSampleColumns);
   return c;
 }
@@ -76,20 +77,21 @@ std::vector<Column> make_quasi_static_columns() {
 
 std::vector<Column> make_wave_columns() {
   std::vector<Column> c = {
-      {"c_predicted_over_sqrt_kn_rho", "continuum prediction of the strip's static moduli"},
-      {"c_kinematic_over_sqrt_kn_rho", "from the kinematic (uniform-strain) estimate"}};
+      {"c_predicted_over_sqrt_kn_rho", "continuum prediction of the strip's static moduli", Quantity::speed},
+      {"c_kinematic_over_sqrt_kn_rho", "from the kinematic (uniform-strain) estimate", Quantity::speed}};
   for (const bool bands : {false, true})
     for (const Estimator e : kEstimators) {
       const std::string tag = std::string(to_string(e)) + (bands ? "_bands" : "_particles");
-      c.push_back({"c_" + tag + "_over_sqrt_kn_rho", "measured speed over sqrt(kn / rho)"});
+      c.push_back({"c_" + tag + "_over_sqrt_kn_rho", "measured speed over sqrt(kn / rho)", Quantity::speed});
       c.push_back({"error_" + tag, "measured / predicted - 1"});
       c.push_back({"sd_" + tag + "_over_sqrt_kn_rho", "standard deviation over the pairs"});
     }
   c.push_back({"c_local_strip_fit_over_sqrt_kn_rho",
-               "static prediction for the strip fit's bands (region predictions, regressed alike)"});
+               "static prediction for the strip fit's bands (region predictions, regressed alike)",
+               Quantity::speed});
   for (const Estimator e : kEstimators) {
     const std::string tag = "strip_fit_" + std::string(to_string(e));
-    c.push_back({"c_" + tag + "_over_sqrt_kn_rho", "arrival time regressed on band position"});
+    c.push_back({"c_" + tag + "_over_sqrt_kn_rho", "arrival time regressed on band position", Quantity::speed});
     c.push_back({"error_" + tag, "strip fit / its local static prediction - 1"});
     c.push_back({"se_" + tag + "_over_sqrt_kn_rho", "standard error of the fitted speed"});
   }
@@ -261,6 +263,12 @@ const std::vector<Column>& experiment_columns(ExperimentKind kind) {
     case ExperimentKind::step_limit: return step_limit;
   }
   return elastic;
+}
+
+Quantity column_quantity(ExperimentKind kind, const std::string& name) {
+  for (const Column& c : experiment_columns(kind))
+    if (c.name == name) return c.quantity;
+  return Quantity::other;
 }
 
 PointOutcome run_point(const Point& p, const Sample& sample) {

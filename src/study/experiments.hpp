@@ -14,10 +14,21 @@
 
 namespace ddem {
 
+/// What a column measures, which decides how it is interpolated between table nodes
+/// (study/interpolate.hpp: line_scale): a modulus (a stiffness over kn), a wave speed, or
+/// anything else.
+enum class Quantity { other, modulus, speed };
+
 struct Column {
+  Column(std::string name_, std::string description_, Quantity quantity_ = Quantity::other)
+      : name(std::move(name_)), description(std::move(description_)), quantity(quantity_) {}
   std::string name;
   std::string description;
+  Quantity quantity;
 };
+
+/// The declared quantity of column `name` of an experiment kind (other if it has none).
+Quantity column_quantity(ExperimentKind kind, const std::string& name);
 
 /// The value columns of an experiment kind, in order.
 const std::vector<Column>& experiment_columns(ExperimentKind kind);

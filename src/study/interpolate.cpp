@@ -109,8 +109,11 @@ GridInterpolator::GridInterpolator(const Table& table) : table_(table) {
                                    " grid points have no row (a Latin-hypercube or partial table cannot be "
                                    "interpolated on a grid)"});
 
-  // Leave-one-out along every axis with >= 3 nodes, at nodes interior to it.
   const std::size_t nc = table.columns.size();
+  line_.assign(nc, {});
+  for (std::size_t c = 0; c < nc; ++c)
+    for (const GridAxis& a : axes_) line_[c].push_back(line_scale(table.columns[c].quantity, a.name));
+  // Leave-one-out along every axis with >= 3 nodes, at nodes interior to it.
   loo_.assign(nc, std::vector<std::vector<double>>(axes_.size(), std::vector<double>(total, kNaN)));
   for (std::size_t c = 0; c < nc; ++c)
     for (std::size_t flat = 0; flat < total; ++flat) {
@@ -126,11 +129,11 @@ GridInterpolator::GridInterpolator(const Table& table) : table_(table) {
           if (j == i) continue;
           const double y = table.rows[row_of_[flat + (j - i) * stride_[a]]].mean[c];
           if (std::isnan(y)) complete = false;
-          xs.push_back(coordinate(a, axes_[a].nodes[j]));
+          xs.push_back(axes_[a].nodes[j]);
           ys.push_back(y);
         }
         if (!complete) continue;
-        loo_[c][a][flat] = std::abs(pchip(xs, ys, coordinate(a, axes_[a].nodes[i])) - own);
+        loo_[c][a][flat] = std::abs(line(c, a, xs, ys, axes_[a].nodes[i]) - own);
       }
     }
 }
@@ -147,13 +150,64 @@ AxisScale axis_scale(const std::string& name) {
   return AxisScale::linear;
 }
 
-double GridInterpolator::coordinate(std::size_t a, double x) const {
-  switch (axes_[a].scale) {
+LineScale line_scale(Quantity q, const std::string& axis) {
+  LineScale s{axis_scale(axis), ValueScale::value};
+  if ((axis == "kn_over_ep" || axis == "nu_p") && q != Quantity::other) {
+    s.coordinate = AxisScale::linear;
+    s.value = q == Quantity::modulus ? ValueScale::reciprocal : ValueScale::reciprocal_square;
+  }
+  return s;
+}
+
+namespace {
+double to_coordinate(AxisScale s, double x) {
+  switch (s) {
     case AxisScale::log10: return std::log10(x);
     case AxisScale::sqrt: return std::sqrt(x);
     case AxisScale::linear: break;
   }
   return x;
+}
+double to_value(ValueScale s, double y) {
+  switch (s) {
+    case ValueScale::reciprocal: return 1 / y;
+    case ValueScale::reciprocal_square: return 1 / (y * y);
+    case ValueScale::value: break;
+  }
+  return y;
+}
+double from_value(ValueScale s, double v) {
+  switch (s) {
+    case ValueScale::reciprocal: return 1 / v;
+    case ValueScale::reciprocal_square: return 1 / std::sqrt(v);
+    case ValueScale::value: break;
+  }
+  return v;
+}
+}  // namespace
+
+double GridInterpolator::coordinate(std::size_t a, double x) const {
+  return to_coordinate(axes_[a].scale, x);
+}
+
+double GridInterpolator::line(std::size_t c, std::size_t a, const std::vector<double>& xs,
+                              std::vector<double> ys, double x) const {
+  const LineScale& s = line_[c][a];
+  std::vector<double> cs;
+  for (const double v : xs) cs.push_back(to_coordinate(s.coordinate, v));
+  const double at = to_coordinate(s.coordinate, x);
+  const bool positive = std::all_of(ys.begin(), ys.end(), [](double y) { return y > 0 && std::isfinite(y); });
+  if (s.value != ValueScale::value && positive) {
+    for (double& y : ys) y = to_value(s.value, y);
+    const double v = pchip(cs, ys, at);
+    if (v > 0) return from_value(s.value, v);  // PCHIP stays within the data's range: always
+    for (double& y : ys) y = from_value(s.value, y);
+  }
+  if (s.coordinate == axes_[a].scale || s.value == ValueScale::value) return pchip(cs, ys, at);
+  // Values that cannot be transformed: as a column of no quantity (the axis' own coordinate).
+  cs.clear();
+  for (const double v : xs) cs.push_back(coordinate(a, v));
+  return pchip(cs, ys, coordinate(a, x));
 }
 
 bool GridInterpolator::inside(const std::vector<double>& x, Problem* why) const {
@@ -171,16 +225,13 @@ bool GridInterpolator::inside(const std::vector<double>& x, Problem* why) const 
   return true;
 }
 
-void GridInterpolator::locate(const std::vector<double>& x, std::vector<double>& t,
-                              std::vector<std::size_t>& cell) const {
-  t.resize(axes_.size());
+void GridInterpolator::locate(const std::vector<double>& x, std::vector<std::size_t>& cell) const {
   cell.resize(axes_.size());
   for (std::size_t a = 0; a < axes_.size(); ++a) {
     const auto& nodes = axes_[a].nodes;
     auto k = static_cast<std::size_t>(std::upper_bound(nodes.begin(), nodes.end(), x[a]) -
                                       nodes.begin());
     cell[a] = std::clamp<std::size_t>(k == 0 ? 0 : k - 1, 0, nodes.size() - 2);
-    t[a] = coordinate(a, x[a]);
   }
 }
 
@@ -192,20 +243,19 @@ double GridInterpolator::eval(int column, const std::vector<double>& t,
   const std::size_t lo = cell[a] == 0 ? 0 : cell[a] - 1, hi = std::min(n - 1, cell[a] + 2);
   std::vector<double> xs, ys;
   for (std::size_t j = lo; j <= hi; ++j) {
-    xs.push_back(coordinate(a, axes_[a].nodes[j]));
+    xs.push_back(axes_[a].nodes[j]);
     ys.push_back(eval(column, t, cell, a + 1, base + j * stride_[a]));
   }
   // The window [k-1, k+2] gives the slopes at k and k+1 that the whole line gives (the end
   // slopes use the first or last three nodes, which the window holds).
-  return pchip(xs, ys, t[a]);
+  return line(static_cast<std::size_t>(column), a, xs, std::move(ys), t[a]);
 }
 
 double GridInterpolator::value(int column, const std::vector<double>& x) const {
   if (!inside(x)) return kNaN;
-  std::vector<double> t;
   std::vector<std::size_t> cell;
-  locate(x, t, cell);
-  return eval(column, t, cell, 0, 0);
+  locate(x, cell);
+  return eval(column, x, cell, 0, 0);
 }
 
 Interpolated GridInterpolator::at(int column, const std::vector<double>& x) const {
@@ -213,11 +263,10 @@ Interpolated GridInterpolator::at(int column, const std::vector<double>& x) cons
     throw std::logic_error("GridInterpolator: no such column");
   Problem why;
   if (!inside(x, &why)) throw InputError(why);
-  std::vector<double> t;
   std::vector<std::size_t> cell;
-  locate(x, t, cell);
+  locate(x, cell);
   Interpolated out;
-  out.value = eval(column, t, cell, 0, 0);
+  out.value = eval(column, x, cell, 0, 0);
   // The cell's corners: LOO errors, and multilinear weights for the scatter.
   const std::size_t d = axes_.size();
   for (std::size_t corner = 0; corner < (std::size_t{1} << d); ++corner) {
@@ -228,7 +277,7 @@ Interpolated GridInterpolator::at(int column, const std::vector<double>& x) cons
       const std::size_t k = cell[a] + (up ? 1 : 0);
       const double x0 = coordinate(a, axes_[a].nodes[cell[a]]);
       const double x1 = coordinate(a, axes_[a].nodes[cell[a] + 1]);
-      const double s = (t[a] - x0) / (x1 - x0);
+      const double s = (coordinate(a, x[a]) - x0) / (x1 - x0);
       w *= up ? s : 1 - s;
       flat += k * stride_[a];
     }

@@ -13,8 +13,22 @@
 //  * it is monotone between nodes where the data are (Phi_nu falls with kt/kn): calibration's
 //    root of Phi_nu = nu stays unique where the table says it is, and no overshoot creates
 //    spurious solutions; it is C1, so gradient-based polishing sees a continuous gradient.
-// Coordinates: kn_over_ep in log10 (its tables are log-spaced over five decades); kt_over_kn in
-// sqrt(kt/kn): near-isostatic networks stiffen like the square root of the tangential stiffness
+// Coordinates and values, per column and axis (line_scale, the one place that decides them):
+//  * moduli (C11, C22, C66, K, mu, Phi_E over kn) along kn_over_ep and nu_p: the reciprocal (a
+//    compliance) in linear kn/Ep and nu_p. Why: the particles' compliance S_p = f(nu_p) / Ep
+//    acts in series with the contacts', so 1 / Phi is close to affine in kn/Ep (exactly, in the
+//    series limit). Measured on the shipped phi-ddem table (leave-one-out along kn_over_ep, rms
+//    relative): Phi_E 6.4 % in log10 kn/Ep -> 0.20 % as 1 / Phi_E in kn/Ep; K along nu_p 27 %
+//    -> 0.23 % (K diverges as nu_p -> 0.5; 1 / K does not);
+//  * wave speeds (c = sqrt(M / rho)) along the same axes: 1 / c^2, for the same reason: c_s
+//    1.3 % -> 0.12 %, c_l 1.2 % -> 0.34 % along kn_over_ep; c_l along nu_p 6.2 % -> 0.45 %;
+//  * everything else (Phi_nu, C12, anisotropy, counts) along kn_over_ep: the value in log10 kn/Ep
+//    (its tables are log-spaced over five decades);
+//  * every column along the other axes: the value itself (the reciprocal measured worse there:
+//    Phi_E along kt/kn 1.0 -> 1.6 %, along porosity 2.9 -> 6.8 %).
+// A transformed line whose values are not all > 0 (a floppy network's zero modulus) is
+// interpolated as values. The transforms are monotone, so PCHIP's shape preservation holds
+// for the column itself. Axis coordinates otherwise: kt_over_kn in sqrt(kt/kn): near-isostatic networks stiffen like the square root of the tangential stiffness
 // (measured on the DEM table at porosity 0.16: Phi_E(kt) - Phi_E(0) grows 0.286, 0.122, 0.084
 // over kt/kn 0-0.1-0.2-0.3, as sqrt does: 0.316, 0.131, 0.100), which a cubic in kt/kn cannot
 // follow near 0 while one in sqrt(kt/kn) can; the other axes linearly. Axes with one value are fixed (not interpolated; a query must match them).
@@ -45,8 +59,18 @@ struct GridAxis {
   AxisScale scale = AxisScale::linear;
 };
 
-/// The scale of an axis (the one place that decides it; see the header).
+/// The scale of an axis, for columns of no particular quantity (see the header).
 AxisScale axis_scale(const std::string& name);
+
+/// The transform of a column's values along a grid line (see the header).
+enum class ValueScale { value, reciprocal, reciprocal_square };
+
+/// How a column of quantity q is interpolated along axis `axis` (the one place; see the header).
+struct LineScale {
+  AxisScale coordinate = AxisScale::linear;
+  ValueScale value = ValueScale::value;
+};
+LineScale line_scale(Quantity q, const std::string& axis);
 
 /// A value at a query point.
 struct Interpolated {
@@ -106,9 +130,12 @@ class GridInterpolator {
   std::vector<std::size_t> row_of_;       ///< grid index (flat) -> table row
   /// Per column, per grid axis, per grid node: the LOO error along that axis; NaN where none.
   std::vector<std::vector<std::vector<double>>> loo_;
+  std::vector<std::vector<LineScale>> line_;  ///< per column, per grid axis
   double coordinate(std::size_t a, double x) const;
-  void locate(const std::vector<double>& x, std::vector<double>& t,
-              std::vector<std::size_t>& cell) const;
+  /// PCHIP of column c's values ys at the nodes xs (ascending) of axis a, at x.
+  double line(std::size_t c, std::size_t a, const std::vector<double>& xs, std::vector<double> ys,
+              double x) const;
+  void locate(const std::vector<double>& x, std::vector<std::size_t>& cell) const;
   double eval(int column, const std::vector<double>& t, const std::vector<std::size_t>& cell,
               std::size_t axis, std::size_t base) const;
 };

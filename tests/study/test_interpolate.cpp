@@ -122,6 +122,43 @@ TEST_CASE("leave-one-out per axis: a table names the axis that is too coarse") {
   CHECK(v.loo_error > 0);
 }
 
+TEST_CASE("interpolation: moduli as compliances and speeds as 1/c^2 along kn/Ep and nu_p") {
+  // Particles in series with the contacts: 1/Phi affine in kn/Ep (and here in nu_p), the
+  // shipped tables' structure (study/interpolate.hpp). A modulus column interpolates such data
+  // exactly, a speed column c = sqrt(Phi) too; the same data as a column of no quantity (PCHIP
+  // in log10 kn/Ep) do not, which makes the check able to fail. A line with a zero value is
+  // interpolated as values (no division by zero).
+  auto compliance = [](double kt, double k, double nu) { return (1 + kt) * (2 + 3 * k + 0.5 * nu); };
+  Table t;
+  t.columns = {{"m", "", Quantity::modulus}, {"c", "", Quantity::speed}, {"o", ""}, {"z", "", Quantity::modulus}};
+  t.axes = {"kt_over_kn", "kn_over_ep", "nu_p"};
+  const std::vector<double> kt = {0, 0.25, 1}, ke = {1e-3, 1e-2, 0.1, 1, 10, 100}, nu = {0, 0.2, 0.49};
+  for (const double a : kt)
+    for (const double k : ke)
+      for (const double n : nu) {
+        AggregateRow r;
+        r.coords = {{"kt_over_kn", a}, {"kn_over_ep", k}, {"nu_p", n}};
+        const double m = 1 / compliance(a, k, n);
+        r.mean = {m, std::sqrt(m), m, k == 1 ? 0.0 : m};
+        r.sd = r.se = {0, 0, 0, 0};
+        r.n_ok = 1;
+        t.rows.push_back(r);
+      }
+  const GridInterpolator g(t);
+  double worst_other = 0;
+  for (const double k : {2e-3, 0.03, 0.5, 3.0, 42.0})
+    for (const double n : {0.07, 0.3, 0.45}) {
+      const double m = 1 / compliance(0.25, k, n);
+      CHECK(std::abs(g.value(0, {0.25, k, n}) / m - 1) < 1e-12);
+      CHECK(std::abs(g.value(1, {0.25, k, n}) / std::sqrt(m) - 1) < 1e-12);
+      worst_other = std::max(worst_other, std::abs(g.value(2, {0.25, k, n}) / m - 1));
+      CHECK(std::isfinite(g.value(3, {0.25, k, n})));
+    }
+  CHECK(worst_other > 1e-3);
+  for (const auto& [axis, e] : g.leave_one_out(0).by_axis)  // kt/kn: values in sqrt(kt/kn), not exact
+    if (axis != "kt_over_kn") CHECK(e.max_rel < 1e-12);
+}
+
 TEST_CASE("interpolation: outside the table is an error naming the axis and its range") {
   const GridInterpolator g(grid_table({0, 0.5, 1}, {0.01, 1}, {0.1, 0.2}, [](double a, double, double) { return a; }));
   CHECK(std::isnan(g.value(0, {0.15, 1.2, 0.1})));
