@@ -235,7 +235,7 @@ void GridInterpolator::locate(const std::vector<double>& x, std::vector<std::siz
   }
 }
 
-double GridInterpolator::eval(int column, const std::vector<double>& t,
+double GridInterpolator::eval(int column, const std::vector<double>& x,
                               const std::vector<std::size_t>& cell, std::size_t a,
                               std::size_t base) const {
   if (a == axes_.size()) return table_.rows[row_of_[base]].mean[static_cast<std::size_t>(column)];
@@ -244,11 +244,11 @@ double GridInterpolator::eval(int column, const std::vector<double>& t,
   std::vector<double> xs, ys;
   for (std::size_t j = lo; j <= hi; ++j) {
     xs.push_back(axes_[a].nodes[j]);
-    ys.push_back(eval(column, t, cell, a + 1, base + j * stride_[a]));
+    ys.push_back(eval(column, x, cell, a + 1, base + j * stride_[a]));
   }
   // The window [k-1, k+2] gives the slopes at k and k+1 that the whole line gives (the end
   // slopes use the first or last three nodes, which the window holds).
-  return line(static_cast<std::size_t>(column), a, xs, std::move(ys), t[a]);
+  return line(static_cast<std::size_t>(column), a, xs, std::move(ys), x[a]);
 }
 
 double GridInterpolator::value(int column, const std::vector<double>& x) const {

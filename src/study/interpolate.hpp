@@ -26,8 +26,9 @@
 //    (its tables are log-spaced over five decades);
 //  * every column along the other axes: the value itself (the reciprocal measured worse there:
 //    Phi_E along kt/kn 1.0 -> 1.6 %, along porosity 2.9 -> 6.8 %).
-// A transformed line whose values are not all > 0 (a floppy network's zero modulus) is
-// interpolated as values. The transforms are monotone, so PCHIP's shape preservation holds
+// Where the values a line interpolates from (its window of nodes, or the whole line for the
+// leave-one-out) are not all > 0 (a floppy network's zero modulus), they are interpolated as
+// values. The transforms are monotone, so PCHIP's shape preservation holds
 // for the column itself. Axis coordinates otherwise: kt_over_kn in sqrt(kt/kn): near-isostatic networks stiffen like the square root of the tangential stiffness
 // (measured on the DEM table at porosity 0.16: Phi_E(kt) - Phi_E(0) grows 0.286, 0.122, 0.084
 // over kt/kn 0-0.1-0.2-0.3, as sqrt does: 0.316, 0.131, 0.100), which a cubic in kt/kn cannot
@@ -136,7 +137,7 @@ class GridInterpolator {
   double line(std::size_t c, std::size_t a, const std::vector<double>& xs, std::vector<double> ys,
               double x) const;
   void locate(const std::vector<double>& x, std::vector<std::size_t>& cell) const;
-  double eval(int column, const std::vector<double>& t, const std::vector<std::size_t>& cell,
+  double eval(int column, const std::vector<double>& x, const std::vector<std::size_t>& cell,
               std::size_t axis, std::size_t base) const;
 };
 

@@ -2,7 +2,7 @@
 # The shipped micro-macro tables (issue: study runner): the embedded defaults of ddem-calibrate.
 #
 # Reproduces: Phi_E = E/kn and Phi_nu = nu of the standard DEM against kt/kn for 11 porosities
-#   (phi-dem), of the DDEM against kt/kn, kn/Ep, nu_p for 3 porosities (phi-ddem), with the
+#   (phi-dem), of the DDEM against kt/kn, kn/Ep, nu_p for 5 porosities (phi-ddem), with the
 #   realisation scatter and the leave-one-out interpolation error of each table.
 # Run:    bash studies/tables/run.sh   (after bash scripts/setup.sh; 610 s in all on 2 idle cores:
 #         phi-dem 2:47, phi-ddem 4:54, waves 0:11, DDEM waves 1:46, checks 0:23).
