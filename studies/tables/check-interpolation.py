@@ -27,7 +27,7 @@ def query(ddem, table, coords):
     out = subprocess.run(args, capture_output=True, text=True, check=True).stdout.splitlines()
     values = {}
     for line in out[1:]:
-        name, value, err, sd, se = line.split()
+        name, value, err, _along, sd, se = line.split()  # _along: the axis of the estimate
         values[name] = (float(value), float(err), float(sd), float(se))
     return values
 
