@@ -33,22 +33,18 @@ int table_loo(const TableArgs& args) {
   const Table t = read_table(args.table);
   const GridInterpolator grid(t);
   const std::vector<int> columns = chosen_columns(t, args);
-  std::printf("# relative errors; loo/se: rms LOO error over the median standard error of the mean "
-              "(above ~1: interpolation, not the realisations, limits the table there)\n");
-  std::printf("%-32s %-20s %6s %11s %11s %11s %8s\n", "column", "along", "nodes", "max_rel",
-              "rms_rel", "median_se", "loo/se");
+  std::printf("# leave-one-out errors (absolute, and rms relative to the values) and the median "
+              "standard error of the mean; loo/se = rms_abs / median_se (above ~1: interpolation, "
+              "not the realisations, limits the table along that axis)\n");
+  std::printf("%-32s %-20s %6s %11s %11s %9s %11s %8s\n", "column", "along", "nodes", "max_abs",
+              "rms_abs", "rms_rel", "median_se", "loo/se");
   for (const int c : columns) {
     const LooStats s = grid.leave_one_out(c);
     if (s.nodes == 0) continue;
     const char* name = t.columns[static_cast<std::size_t>(c)].name.c_str();
-    // The standard error relative to the column's typical size, as the LOO errors are.
-    double mean_abs = 0;
-    for (const auto& r : t.rows) mean_abs += std::abs(r.mean[static_cast<std::size_t>(c)]);
-    mean_abs /= static_cast<double>(t.rows.size());
-    const double se_rel = mean_abs > 0 ? s.median_se / mean_abs : NAN;
     auto line = [&](const char* along, const LooErrors& e) {
-      std::printf("%-32s %-20s %6zu %11.3g %11.3g %11.3g %8.3g\n", name, along, e.nodes, e.max_rel,
-                  e.rms_rel, se_rel, e.rms_rel / se_rel);
+      std::printf("%-32s %-20s %6zu %11.3g %11.3g %9.3g %11.3g %8.3g\n", name, along, e.nodes,
+                  e.max_abs, e.rms_abs, e.rms_rel, s.median_se, e.rms_abs / s.median_se);
     };
     line("(all axes)", s);
     for (const auto& [axis, e] : s.by_axis) line(axis.c_str(), e);
