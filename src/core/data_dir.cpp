@@ -24,6 +24,18 @@ bool is_dir(const fs::path& p) {
   return fs::is_directory(p, ec);
 }
 
+// The source tree's folder relative to the working folder when it lies inside it (what
+// provenance and messages then show: "results/tables/phi-dem.json", not the path of the machine
+// that ran it), else as it is.
+std::string shown(const std::string& source) {
+  std::error_code ec;
+  const fs::path cwd = fs::current_path(ec);
+  if (ec) return source;
+  const fs::path rel = fs::path(source).lexically_relative(cwd);
+  if (rel.empty() || *rel.begin() == "..") return source;
+  return rel.string();
+}
+
 // The first of: $env (which must then exist), <prefix>/share/ddem/<share> of an installed ddem,
 // the source tree's `source` folder. `hint` ends the message when none exists.
 std::string find_dir(const char* env_name, const char* share, const char* source,
@@ -40,7 +52,7 @@ std::string find_dir(const char* env_name, const char* share, const char* source
     if (is_dir(installed)) return installed.string();
     tried.push_back(installed.string());
   }
-  if (is_dir(source)) return source;
+  if (is_dir(source)) return shown(source);
   tried.push_back(source);
   std::string where;
   for (const auto& t : tried) where += (where.empty() ? "" : ", ") + t;
