@@ -58,14 +58,16 @@ def main():
         w.writeheader()
         w.writerows(rows)
     print(f"{check} against {table} ({len(c['rows'])} held-out points):")
-    for col in COLUMNS:
-        r = [x for x in rows if x["column"] == col]
+    porosities = sorted({x.get("porosity", 0) for x in rows})  # a summary per porosity
+    for por, col in [(p, c) for p in porosities for c in COLUMNS]:
+        r = [x for x in rows if x["column"] == col and x.get("porosity", 0) == por]
+        col_label = f"{col} @ {por}" if len(porosities) > 1 else col
         rms = math.sqrt(sum(x["difference"] ** 2 for x in r) / len(r))
         worst = max(abs(x["difference"]) for x in r)
         sd = math.sqrt(sum(x["table_sd"] ** 2 for x in r) / len(r))
         se = math.sqrt(sum(x["computed_se"] ** 2 for x in r) / len(r))
         loo = math.sqrt(sum(x["loo_error_estimate"] ** 2 for x in r) / len(r))
-        print(f"  {col:22s} rms difference {rms:.2e}, largest {worst:.2e}; rms realisation sd "
+        print(f"  {col_label:30s} rms difference {rms:.2e}, largest {worst:.2e}; rms realisation sd "
               f"{sd:.2e}, se {se:.2e}; rms LOO estimate {loo:.2e}")
 
 
