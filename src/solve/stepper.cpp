@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <condition_variable>
+#include <memory>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
@@ -36,10 +37,18 @@ constexpr std::int64_t kRefreshEvery = 16;
 // the caller carries on alone instead of waiting a whole time slice at a barrier. Which thread
 // runs a chunk never changes a result: a chunk's work is the same whoever does it. Helpers
 // spin (yielding) while advance() runs and sleep between calls.
+// Affinity: the chunks are split into one contiguous block per thread, and thread t claims from
+// its own block first (then takes what is left of the others'). Particles and bonds are in
+// space-filling-curve order, so a thread's bond chunks touch mostly the particles of its own
+// particle chunks: their positions and forces stay in its cache instead of moving between cores
+// every step (with one shared ticket, 2 threads gave 1.1x on 5e4 discs, small strain, kt = 0;
+// perf put a third of the time on the stores of the kick that the other core then read).
 class Team {
  public:
-  explicit Team(int threads) {
-    for (int t = 1; t < threads; ++t) helpers_.emplace_back([this] { helper(); });
+  explicit Team(int threads)
+      : blocks_(static_cast<std::uint32_t>(threads)), tickets_(new std::atomic<std::uint64_t>[static_cast<std::size_t>(threads)]) {
+    for (std::uint32_t b = 0; b < blocks_; ++b) tickets_[b].store(0, std::memory_order_relaxed);
+    for (std::uint32_t t = 1; t < blocks_; ++t) helpers_.emplace_back([this, t] { helper(t); });
   }
   ~Team() {
     {
@@ -70,28 +79,44 @@ class Team {
     job_ = &job;
     done_.store(0, std::memory_order_relaxed);
     count_.store(count, std::memory_order_relaxed);
-    ++job_id_;
-    ticket_.store(static_cast<std::uint64_t>(job_id_) << 32, std::memory_order_release);
-    while (claim()) {
-    }
+    const std::uint32_t id = ++job_id_;
+    // The job is published before its tickets: a claim checks that its ticket names this job,
+    // so a ticket left from the last job (exhausted, or read before it was reset) never runs a
+    // chunk of this one.
+    current_.store(id, std::memory_order_release);
+    for (std::uint32_t b = 0; b < blocks_; ++b)
+      tickets_[b].store((static_cast<std::uint64_t>(id) << 32) | first(count, b), std::memory_order_release);
+    work(0);
     while (done_.load(std::memory_order_acquire) < count) std::this_thread::yield();
   }
 
  private:
-  // Claims and runs one chunk of the current job; false when none is left.
-  bool claim() {
-    std::uint64_t t = ticket_.load(std::memory_order_acquire);
+  std::uint32_t first(std::uint32_t count, std::uint32_t block) const {
+    return static_cast<std::uint32_t>(static_cast<std::uint64_t>(count) * block / blocks_);
+  }
+  // Claims and runs chunks of the current job, thread `self`'s block first; false if none.
+  bool work(std::uint32_t self) {
+    bool any = false;
+    for (std::uint32_t k = 0; k < blocks_; ++k)
+      while (claim((self + k) % blocks_)) any = true;
+    return any;
+  }
+  // Claims and runs one chunk of block b of the current job; false when none is left.
+  bool claim(std::uint32_t b) {
+    const std::uint32_t id = current_.load(std::memory_order_acquire);
+    std::uint64_t t = tickets_[b].load(std::memory_order_acquire);
     for (;;) {
+      if (static_cast<std::uint32_t>(t >> 32) != id) return false;  // not this job's (yet)
       const auto chunk = static_cast<std::uint32_t>(t);
-      if (chunk >= count_.load(std::memory_order_acquire)) return false;
-      if (ticket_.compare_exchange_weak(t, t + 1, std::memory_order_acq_rel)) {
+      if (chunk >= first(count_.load(std::memory_order_acquire), b + 1)) return false;
+      if (tickets_[b].compare_exchange_weak(t, t + 1, std::memory_order_acq_rel)) {
         (*job_)(chunk);
         done_.fetch_add(1, std::memory_order_release);
         return true;
       }
     }
   }
-  void helper() {
+  void helper(std::uint32_t self) {
     for (;;) {
       {
         std::unique_lock<std::mutex> lock(mutex_);
@@ -99,7 +124,7 @@ class Team {
         if (quit_) return;
       }
       for (int idle = 0; idle < 1000; ++idle)  // then back to the lock, to check for sleep
-        if (claim()) idle = 0;
+        if (work(self)) idle = 0;
         else std::this_thread::yield();
     }
   }
@@ -108,10 +133,12 @@ class Team {
   std::mutex mutex_;
   std::condition_variable wake_;
   bool awake_ = false, quit_ = false;
-  // ticket_ = (job id << 32) | next chunk; a claim succeeds only on the current job's ticket.
-  // count_ and job_ are written before the ticket's release store; a claim reads job_ only
-  // after its successful exchange (acquire), when the job cannot change until it is done.
-  std::atomic<std::uint64_t> ticket_{0};
+  const std::uint32_t blocks_;  ///< one per thread
+  // tickets_[b] = (job id << 32) | next chunk of block b. count_ and job_ are written before
+  // current_'s release store, the tickets after it; a claim reads job_ only after its
+  // successful exchange on a ticket of the current job, when the job cannot change until done.
+  std::unique_ptr<std::atomic<std::uint64_t>[]> tickets_;
+  std::atomic<std::uint32_t> current_{0};
   std::atomic<std::uint32_t> count_{0};
   std::atomic<std::uint32_t> done_{0};
   std::uint32_t job_id_ = 0;
