@@ -78,12 +78,11 @@ class Team {
   void run(std::uint32_t count, const std::function<void(std::uint32_t)>& job) {
     job_ = &job;
     done_.store(0, std::memory_order_relaxed);
-    count_.store(count, std::memory_order_relaxed);
     const std::uint32_t id = ++job_id_;
-    // The job is published before its tickets: a claim checks that its ticket names this job,
-    // so a ticket left from the last job (exhausted, or read before it was reset) never runs a
-    // chunk of this one.
-    current_.store(id, std::memory_order_release);
+    // The job (its id and chunk count in one word) is published before its tickets: a claim
+    // reads both at once and takes only a ticket of that job, so a ticket left from the last job
+    // (exhausted, or read before it was reset) never runs a chunk of this one.
+    job_state_.store((static_cast<std::uint64_t>(id) << 32) | count, std::memory_order_release);
     for (std::uint32_t b = 0; b < blocks_; ++b)
       tickets_[b].store((static_cast<std::uint64_t>(id) << 32) | first(count, b), std::memory_order_release);
     work(0);
@@ -103,12 +102,13 @@ class Team {
   }
   // Claims and runs one chunk of block b of the current job; false when none is left.
   bool claim(std::uint32_t b) {
-    const std::uint32_t id = current_.load(std::memory_order_acquire);
+    const std::uint64_t job = job_state_.load(std::memory_order_acquire);
+    const auto id = static_cast<std::uint32_t>(job >> 32), end = first(static_cast<std::uint32_t>(job), b + 1);
     std::uint64_t t = tickets_[b].load(std::memory_order_acquire);
     for (;;) {
       if (static_cast<std::uint32_t>(t >> 32) != id) return false;  // not this job's (yet)
       const auto chunk = static_cast<std::uint32_t>(t);
-      if (chunk >= first(count_.load(std::memory_order_acquire), b + 1)) return false;
+      if (chunk >= end) return false;
       if (tickets_[b].compare_exchange_weak(t, t + 1, std::memory_order_acq_rel)) {
         (*job_)(chunk);
         done_.fetch_add(1, std::memory_order_release);
@@ -134,12 +134,12 @@ class Team {
   std::condition_variable wake_;
   bool awake_ = false, quit_ = false;
   const std::uint32_t blocks_;  ///< one per thread
-  // tickets_[b] = (job id << 32) | next chunk of block b. count_ and job_ are written before
-  // current_'s release store, the tickets after it; a claim reads job_ only after its
-  // successful exchange on a ticket of the current job, when the job cannot change until done.
+  // job_state_ = (job id << 32) | chunk count; tickets_[b] = (job id << 32) | next chunk of
+  // block b. job_ is written before job_state_'s release store, the tickets after it; a claim
+  // reads job_ only after its successful exchange on a ticket of the job it read, which cannot
+  // change until that job is done.
   std::unique_ptr<std::atomic<std::uint64_t>[]> tickets_;
-  std::atomic<std::uint32_t> current_{0};
-  std::atomic<std::uint32_t> count_{0};
+  std::atomic<std::uint64_t> job_state_{0};
   std::atomic<std::uint32_t> done_{0};
   std::uint32_t job_id_ = 0;
   const std::function<void(std::uint32_t)>* job_ = nullptr;
