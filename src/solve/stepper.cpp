@@ -41,8 +41,9 @@ constexpr std::int64_t kRefreshEvery = 16;
 // its own block first (then takes what is left of the others'). Particles and bonds are in
 // space-filling-curve order, so a thread's bond chunks touch mostly the particles of its own
 // particle chunks: their positions and forces stay in its cache instead of moving between cores
-// every step (with one shared ticket, 2 threads gave 1.1x on 5e4 discs, small strain, kt = 0;
-// perf put a third of the time on the stores of the kick that the other core then read).
+// every step. With one shared ticket, 2 threads gave 1.11x on 5e4 discs (DEM, small strain,
+// kt = 0; perf put a third of the time on the stores of the kick that the other core then
+// read); with the blocks 1.55x, and 1.55 to 2.13x over the eight kernels (`ddem bench`).
 class Team {
  public:
   explicit Team(int threads)
