@@ -21,6 +21,16 @@ inline Sample hex_cell(int n, HexPeriodicity periodicity = HexPeriodicity::xy) {
   return make_hex_lattice(p);
 }
 
+/// A strip of nx x ny discs (radius 1e-4 m), periodic in y only: the wave and strip tests'.
+inline Sample hex_strip(int nx, int ny) {
+  HexLatticeParams p;
+  p.radius = 1e-4;
+  p.nx = nx;
+  p.ny = ny;
+  p.periodicity = HexPeriodicity::y_only;
+  return make_hex_lattice(p);
+}
+
 /// The seed paper's material: kn = 10 GPa, rho_p = 2000 kg/m^3, with kt = a kn.
 inline Material dem_material(double a, Kinematics k = Kinematics::finite) {
   Material m;

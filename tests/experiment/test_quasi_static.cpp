@@ -34,12 +34,7 @@ Sample random_cell(std::uint64_t seed, std::size_t n) {
 // A hexagonal rectangle walled on all sides: the y-periodic lattice without its wrap-around
 // bonds.
 Sample hex_block(int nx, int ny) {
-  HexLatticeParams p;
-  p.radius = 1e-4;
-  p.nx = nx;
-  p.ny = ny;
-  p.periodicity = HexPeriodicity::y_only;
-  Sample s = make_hex_lattice(p);
+  Sample s = test::hex_strip(nx, ny);
   s.box.periodic_y = false;
   std::vector<Bond> kept;
   for (const Bond& b : s.bonds)

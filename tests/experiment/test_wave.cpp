@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "approx.hpp"
+#include "fixtures.hpp"
 #include "core/error.hpp"
 #include "experiment/wave.hpp"
 #include "io/sample_json.hpp"
@@ -28,12 +29,7 @@ WaveTest wave_test(Sample sample, double kt_over_kn, Axis component, double ampl
 
 TEST_CASE("wave test on a hexagonal strip: c_s and c_l within 1 % of the lattice closed forms") {
   const double r = 1e-4;
-  HexLatticeParams p;
-  p.radius = r;
-  p.nx = 200;
-  p.ny = 8;
-  p.periodicity = HexPeriodicity::y_only;
-  const Sample strip = make_hex_lattice(p);
+  const Sample strip = test::hex_strip(200, 8);
   // Lattice density and moduli (design.md §4): rho = rho_p pi / (2 sqrt 3),
   // rho c_s^2 = mu = (sqrt3/4)(kn + kt), rho c_l^2 = K + mu = (sqrt3/2) kn + mu.
   const double rho = 2000 * M_PI / (2 * std::sqrt(3.0));
@@ -140,17 +136,13 @@ TEST_CASE("wave test on the seed sample: c_s within 3 % of the sample's own cont
 
 TEST_CASE("wave test driven by a boundary velocity pulse: c_s and c_l within 1 % on a hex strip") {
   const double r = 1e-4;
-  HexLatticeParams p;
-  p.radius = r;
-  p.nx = 200;
-  p.ny = 8;
-  p.periodicity = HexPeriodicity::y_only;
+  const Sample strip = test::hex_strip(200, 8);
   const double rho = 2000 * M_PI / (2 * std::sqrt(3.0));
   for (const Axis component : {Axis::y, Axis::x}) {
     const double a = 0.5, mu = std::sqrt(3.0) / 4 * (1 + a) * 1e10;
     const double exact =
         std::sqrt((component == Axis::y ? mu : std::sqrt(3.0) / 2 * 1e10 + mu) / rho);
-    WaveTest t = wave_test(make_hex_lattice(p), a, component, 0, 1);
+    WaveTest t = wave_test(strip, a, component, 0, 1);
     t.scene.initial_displacement.clear();
     // Pulse length c T = 50 spacings, as in the displacement-pulse test.
     t.scene.velocity_pulse = VelocityPulse{Edge::left, component, 1e-3, 50 * 2 * r / exact};
@@ -167,12 +159,7 @@ TEST_CASE("wave test driven by a boundary velocity pulse: c_s and c_l within 1 %
 }
 
 TEST_CASE("wave test: the scene's own probes are kept before the receivers and change nothing") {
-  HexLatticeParams p;
-  p.radius = 1e-4;
-  p.nx = 120;
-  p.ny = 6;
-  p.periodicity = HexPeriodicity::y_only;
-  WaveTest t = wave_test(make_hex_lattice(p), 0.5, Axis::y, 1e-7, 4e-3);
+  WaveTest t = wave_test(test::hex_strip(120, 6), 0.5, Axis::y, 1e-7, 4e-3);
   const WaveResult plain = run_wave(t);
   t.scene.probes = {Probe{3, {}}, Probe{{}, std::make_pair(5e-3, 3e-4)}};
   const WavePlan plan = plan_wave(t);

@@ -185,12 +185,7 @@ namespace {
 std::pair<double, double> pulse_peaks(StrainScheme scheme, double safety, double x1, double x2,
                                       double& seconds) {
   const double r = 1e-4;
-  HexLatticeParams p;
-  p.radius = r;
-  p.nx = 200;
-  p.ny = 4;
-  p.periodicity = HexPeriodicity::y_only;
-  Sample sample = make_hex_lattice(p);
+  Sample sample = test::hex_strip(200, 4);
   double xmax = -INFINITY;
   for (const double x : sample.x) xmax = std::max(xmax, x);
   for (std::size_t i = 0; i < sample.size(); ++i)

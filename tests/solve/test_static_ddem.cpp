@@ -234,12 +234,7 @@ TEST_CASE("static ddem: dangling discs carry no force and follow the strained ne
 }
 
 TEST_CASE("static ddem: prescribed end layers of a strip, strains solved") {
-  HexLatticeParams p;
-  p.radius = 1e-4;
-  p.nx = 10;
-  p.ny = 8;
-  p.periodicity = HexPeriodicity::y_only;
-  const Sample s = make_hex_lattice(p);
+  const Sample s = test::hex_strip(10, 8);
   const double xmin = *std::min_element(s.x.begin(), s.x.end());
   const double xmax = *std::max_element(s.x.begin(), s.x.end());
   StaticBoundary bc;
