@@ -203,7 +203,7 @@ double GridInterpolator::line(std::size_t c, std::size_t a, const std::vector<do
     if (v > 0) return from_value(s.value, v);  // PCHIP stays within the data's range: always
     for (double& y : ys) y = from_value(s.value, y);
   }
-  if (s.coordinate == axes_[a].scale || s.value == ValueScale::value) return pchip(cs, ys, at);
+  if (s.coordinate == axes_[a].scale) return pchip(cs, ys, at);
   // Values that cannot be transformed: as a column of no quantity (the axis' own coordinate).
   cs.clear();
   for (const double v : xs) cs.push_back(coordinate(a, v));
