@@ -56,6 +56,41 @@ void single_threaded_blas() {
   });
 }
 
+// CHOLMOD 5's supernodal routines open OpenMP regions of a fixed four threads
+// (num_threads(CHOLMOD_OMP_NUM_THREADS): OMP_NUM_THREADS does not apply) around workspace loops,
+// once per supernode. Their fork and join cost more than the loops: perf put a quarter of a
+// 2000-disc DDEM table point (2 cores, one job) on libgomp's futex waits, and with a study's two
+// jobs that is eight threads on two cores. While CHOLMOD runs, the calling thread's
+// max-active-levels ICV is 0, which makes every OpenMP region serial in that thread alone (the
+// ICV is per thread in libgomp); it is restored after, so a caller's own OpenMP is untouched.
+// Looked up at run time like the BLAS setting: nothing to do where libgomp is not loaded.
+class SerialOpenMp {
+ public:
+  SerialOpenMp() {
+    if (api().get != nullptr && api().set != nullptr) {
+      saved_ = api().get();
+      api().set(0);
+    }
+  }
+  ~SerialOpenMp() {
+    if (saved_ >= 0) api().set(saved_);
+  }
+  SerialOpenMp(const SerialOpenMp&) = delete;
+  SerialOpenMp& operator=(const SerialOpenMp&) = delete;
+
+ private:
+  struct Api {
+    int (*get)() = nullptr;
+    void (*set)(int) = nullptr;
+  };
+  static const Api& api() {
+    static const Api a{reinterpret_cast<int (*)()>(dlsym(RTLD_DEFAULT, "omp_get_max_active_levels")),
+                       reinterpret_cast<void (*)(int)>(dlsym(RTLD_DEFAULT, "omp_set_max_active_levels"))};
+    return a;
+  }
+  int saved_ = -1;
+};
+
 class Supernodal {
  public:
   Supernodal() {
@@ -79,6 +114,7 @@ class Supernodal {
   bool factorise(SpMat& lower, std::vector<int>& perm, const std::vector<double>& diag,
                  double rel, double& ordering_s) {
     const auto t0 = Clock::now();
+    const SerialOpenMp serial;
     lower.makeCompressed();
     cholmod_sparse a{};
     a.nrow = a.ncol = static_cast<std::size_t>(lower.rows());
@@ -126,6 +162,7 @@ class Supernodal {
 
   /// Solves K X = B. Thread-safe: its own cholmod_common (workspace) per call.
   Eigen::MatrixXd solve(const Eigen::MatrixXd& rhs) const {
+    const SerialOpenMp serial;
     cholmod_common c;
     cholmod_start(&c);
     c.print = 0;
