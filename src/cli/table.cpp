@@ -33,18 +33,21 @@ int table_loo(const TableArgs& args) {
   const Table t = read_table(args.table);
   const GridInterpolator grid(t);
   const std::vector<int> columns = chosen_columns(t, args);
-  std::printf("# leave-one-out errors (absolute, and rms relative to the values) and the median "
-              "standard error of the mean; loo/se = rms_abs / median_se (above ~1: interpolation, "
-              "not the realisations, limits the table along that axis)\n");
-  std::printf("%-32s %-20s %6s %11s %11s %9s %11s %8s\n", "column", "along", "nodes", "max_abs",
-              "rms_abs", "rms_rel", "median_se", "loo/se");
+  std::printf("# leave-one-out errors (absolute, and rms relative to the values), the median "
+              "standard error of the mean (loo/se = rms_abs / median_se), and each node's error "
+              "against its own realisation standard deviation: loo/sd their median, >sd the share of "
+              "nodes above it (loo/sd above 1: interpolation, not the packings, limits the table "
+              "along that axis; refine it)\n");
+  std::printf("%-32s %-20s %6s %11s %11s %9s %11s %8s %8s %6s\n", "column", "along", "nodes",
+              "max_abs", "rms_abs", "rms_rel", "median_se", "loo/se", "loo/sd", ">sd");
   for (const int c : columns) {
     const LooStats s = grid.leave_one_out(c);
     if (s.nodes == 0) continue;
     const char* name = t.columns[static_cast<std::size_t>(c)].name.c_str();
     auto line = [&](const char* along, const LooErrors& e) {
-      std::printf("%-32s %-20s %6zu %11.3g %11.3g %9.3g %11.3g %8.3g\n", name, along, e.nodes,
-                  e.max_abs, e.rms_abs, e.rms_rel, s.median_se, e.rms_abs / s.median_se);
+      std::printf("%-32s %-20s %6zu %11.3g %11.3g %9.3g %11.3g %8.3g %8.3g %6.2f\n", name, along,
+                  e.nodes, e.max_abs, e.rms_abs, e.rms_rel, s.median_se, e.rms_abs / s.median_se,
+                  e.median_over_sd, e.share_above_sd);
     };
     line("(all axes)", s);
     for (const auto& [axis, e] : s.by_axis) line(axis.c_str(), e);

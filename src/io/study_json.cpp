@@ -430,7 +430,9 @@ json table_json(const Table& t, const json& study, const json& provenance, doubl
       if (s.nodes == 0) continue;
       auto errors = [](const LooErrors& e) {
         return json{{"nodes", e.nodes}, {"max_abs", e.max_abs}, {"rms_abs", e.rms_abs},
-                    {"max_rel", e.max_rel}, {"rms_rel", e.rms_rel}};
+                    {"max_rel", e.max_rel}, {"rms_rel", e.rms_rel},
+                    {"median_over_sd", number_or_null(e.median_over_sd)},
+                    {"share_above_sd", number_or_null(e.share_above_sd)}};
       };
       json by_axis = json::object();
       for (const auto& [axis, e] : s.by_axis) by_axis[axis] = errors(e);
@@ -458,7 +460,9 @@ json table_json(const Table& t, const json& study, const json& provenance, doubl
            {{"method", "each node interior to an axis with >= 3 nodes predicted by PCHIP from its "
                        "grid line without it (twice the spacing: conservative); a node's error is "
                        "its largest over the axes, by_axis the same along each axis alone (refine "
-                       "the axis whose errors stand above the realisation scatter)"},
+                       "the axis whose errors stand above the realisation scatter); median_over_sd is the median over the "
+                       "nodes of each one's error over its own realisation standard deviation, share_above_sd "
+                       "the share of nodes whose error exceeds it"},
             {"columns", loo}}},
           {"timing",
            {{"note", "wall times vary between runs; the values above do not"},

@@ -314,10 +314,16 @@ LooStats GridInterpolator::leave_one_out(int column) const {
     if (!std::isnan(row.sd[c])) sds.push_back(row.sd[c]);
     if (!std::isnan(row.se[c])) ses.push_back(row.se[c]);
   }
+  auto median = [](std::vector<double> v) {
+    if (v.empty()) return kNaN;
+    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
   // The errors of the nodes along axis `only` (all axes: each node's largest).
   auto errors = [&](std::size_t only) {
     LooErrors out;
     double sum_abs = 0, sum_rel = 0;
+    std::vector<double> over_sd;
     for (std::size_t flat = 0; flat < row_of_.size(); ++flat) {
       double e = kNaN;
       for (std::size_t a = 0; a < axes_.size(); ++a)
@@ -331,21 +337,22 @@ LooStats GridInterpolator::leave_one_out(int column) const {
       const double rel = mean != 0 ? e / std::abs(mean) : 0;
       out.max_rel = std::max(out.max_rel, rel);
       sum_rel += rel * rel;
+      const double sd = table_.rows[row_of_[flat]].sd[c];
+      if (sd > 0) over_sd.push_back(e / sd);  // false for NaN
     }
     if (out.nodes) {
       out.rms_abs = std::sqrt(sum_abs / static_cast<double>(out.nodes));
       out.rms_rel = std::sqrt(sum_rel / static_cast<double>(out.nodes));
     }
+    out.median_over_sd = median(over_sd);
+    const auto above = std::count_if(over_sd.begin(), over_sd.end(), [](double r) { return r > 1; });
+    out.share_above_sd =
+        over_sd.empty() ? kNaN : static_cast<double>(above) / static_cast<double>(over_sd.size());
     return out;
   };
   static_cast<LooErrors&>(s) = errors(axes_.size());
   for (std::size_t a = 0; a < axes_.size(); ++a)
     if (axes_[a].nodes.size() >= 3) s.by_axis.emplace_back(axes_[a].name, errors(a));
-  auto median = [](std::vector<double> v) {
-    if (v.empty()) return kNaN;
-    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
-    return v[v.size() / 2];
-  };
   s.median_sd = median(sds);
   s.median_se = median(ses);
   auto rms = [](const std::vector<double>& v) {

@@ -41,7 +41,12 @@
 // conservative estimate. A query's error estimate is the largest LOO error of the nodes of its
 // cell (0 where no node of the cell has one: lines with only two nodes), and the axis whose
 // grid line gave it. The statistics are also kept per axis (LooStats::by_axis), so a table says
-// which axis is too coarse: refine that one.
+// which axis is too coarse: refine that one. Against the realisation scatter, node by node
+// (LooErrors::median_over_sd, share_above_sd): the standard deviation over the packings, not the standard error of
+// their mean, because even a perfect interpolant of the noisy means has a LOO error of about
+// sqrt(1.5) standard errors (its own node's noise and half its two neighbours'): below the
+// standard error no table could pass, while an interpolation error below the sd is lost in the
+// packing-to-packing variation a user's own sample has.
 #include <string>
 #include <utility>
 #include <vector>
@@ -87,6 +92,15 @@ struct LooErrors {
   std::size_t nodes = 0;  ///< nodes with a LOO estimate
   double max_abs = 0, rms_abs = 0;
   double max_rel = 0, rms_rel = 0;  ///< relative to |value|
+  /// Against each node's own realisation scatter (its standard deviation over the packings), over
+  /// the nodes that have one (> 0): the median of error / sd, and the share of nodes whose error
+  /// exceeds their sd. Per node, because the scatter varies a thousandfold over a table (it grows
+  /// towards the rigidity loss at high porosity and kt/kn 0, and nearly vanishes where soft
+  /// particles carry the strain), as the error does. The median, not a mean: an sd from 3 or 4
+  /// realisations is itself uncertain, and 1 / sd has no finite variance then (a chi
+  /// distribution with 2 or 3 degrees of freedom), so a mean of the ratios is ruled by the few
+  /// nodes whose packings happened to agree.
+  double median_over_sd = 0, share_above_sd = 0;
 };
 
 struct LooStats : LooErrors {

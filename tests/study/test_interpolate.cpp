@@ -122,6 +122,38 @@ TEST_CASE("leave-one-out per axis: a table names the axis that is too coarse") {
   CHECK(v.loo_error > 0);
 }
 
+TEST_CASE("leave-one-out against the realisation scatter: noise alone stays below the sd") {
+  // Linear data whose means carry the noise of 4 realisations (se = sd / 2): a perfect
+  // interpolant's LOO error is then the noise of its node and of the neighbours it interpolates
+  // from, about sqrt(1.5) se, above the standard error and below the standard deviation
+  // (interpolate.hpp: why the table is judged against the sd).
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> noise(0, 0.005);
+  std::vector<double> kt, n;
+  for (int i = 0; i <= 30; ++i) kt.push_back(0.001 * i * i);  // uniform in sqrt(kt/kn)
+  for (int i = 0; i <= 30; ++i) n.push_back(0.05 + 0.005 * i);
+  const GridInterpolator g(grid_table(kt, {1.0}, n, [&](double k, double, double p) {
+    return 1 + 2 * std::sqrt(k) - 3 * p + noise(rng);
+  }));
+  const LooStats s = g.leave_one_out(0);
+  CHECK(s.median_sd == 0.01);
+  CHECK(s.rms_abs / s.median_se > 1);  // no table of noisy means passes against the se
+  CHECK(s.median_over_sd > 0.3);
+  CHECK(s.median_over_sd < 1);
+  CHECK(s.share_above_sd < 0.5);
+  // A wiggle along porosity that the grid does not resolve (wavelength 6 spacings) stands out
+  // against the same scatter.
+  const GridInterpolator curved(grid_table(kt, {1.0}, n, [&](double k, double, double p) {
+    return 1 + 2 * std::sqrt(k) - 3 * p + 0.1 * std::sin(2 * M_PI * p / 0.03) + noise(rng);
+  }));
+  const LooStats c = curved.leave_one_out(0);
+  for (const auto& [axis, e] : c.by_axis)
+    if (axis == "porosity") {
+      CHECK(e.median_over_sd > 1);
+      CHECK(e.share_above_sd > 0.5);
+    }
+}
+
 TEST_CASE("interpolation: moduli as compliances and speeds as 1/c^2 along kn/Ep and nu_p") {
   // Particles in series with the contacts: 1/Phi affine in kn/Ep (and here in nu_p), the
   // shipped tables' structure (study/interpolate.hpp). A modulus column interpolates such data
