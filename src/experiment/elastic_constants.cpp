@@ -106,10 +106,14 @@ ElasticModuli moduli_from_voigt(double c11, double c22, double c12, double c66, 
       den += c[a][b] * c[a][b];
     }
   m.anisotropy = den > 0 ? std::sqrt(num / den) : 0.0;
-  // 2D (plane-stress) pair of the isotropic projection; plane_readings maps it to plane strain,
-  // which gives E = mu (3K - mu) / K, nu = (K - mu) / (2K).
-  m.isotropic = plane_readings(4 * k * mu / (k + mu), (k - mu) / (k + mu));
+  m.isotropic = isotropic_readings(k, mu);
   return m;
+}
+
+PlaneReadings isotropic_readings(double k, double mu) {
+  // The 2D (plane-stress) pair; plane_readings maps it to plane strain, which gives
+  // E = mu (3K - mu) / K, nu = (K - mu) / (2K).
+  return plane_readings(4 * k * mu / (k + mu), (k - mu) / (k + mu));
 }
 
 PlaneReadings uniaxial_stress_moduli(const ElasticModuli& c, int axis) {
@@ -264,7 +268,7 @@ StripModuli strip_moduli(const System& sys, const StripOptions& options) {
   out.ux_c11 = sol[0].ux;
   out.uy_c66 = sol[1].uy;
   const double k = out.c11 - out.c66, mu = out.c66;
-  out.isotropic = plane_readings(4 * k * mu / (k + mu), (k - mu) / (k + mu));
+  out.isotropic = isotropic_readings(k, mu);
   out.modes = solver.modes();
   out.wall_seconds = seconds_since(t0);
   return out;

@@ -66,6 +66,8 @@ struct PlaneReadings {
   }
 };
 PlaneReadings plane_readings(double e2d, double nu2d);
+/// The readings of an isotropic 2D stiffness of bulk modulus K and shear modulus mu (header).
+PlaneReadings isotropic_readings(double bulk, double shear);
 
 /// A stiffness, its isotropic projection and its E, nu readings.
 struct ElasticModuli {

@@ -556,9 +556,12 @@ Table read_table(const std::string& path) {
       t.family.emplace_back(it.key(), it.value().get<std::string>());
     t.realisations = j.at("realisations");
     for (const auto& a : j.at("axes")) t.axes.push_back(a.at("name"));
-    for (const auto& c : j.at("columns")) {  // the quantity from the column's declaration
+    for (const auto& c : j.at("columns")) {  // quantity and derivation from its declaration
       const std::string name = c.at("name");
-      t.columns.emplace_back(name, c.at("description").get<std::string>(), column_quantity(t.experiment, name));
+      const Column* declared = declared_column(t.experiment, name);
+      t.columns.emplace_back(name, c.at("description").get<std::string>(),
+                             declared ? declared->quantity : Quantity::other,
+                             declared ? declared->derived : Derivation{});
     }
     for (const auto& r : j.at("rows")) {
       AggregateRow row;

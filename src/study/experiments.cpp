@@ -12,11 +12,20 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-std::vector<Column> readings_columns(const std::string& prefix, const std::string& what) {
-  return {{prefix + "phi_E_plane_strain", "E / kn, plane-strain reading" + what, Quantity::modulus},
-          {prefix + "phi_nu_plane_strain", "nu, plane-strain reading" + what},
-          {prefix + "phi_E_plane_stress", "E / kn, plane-stress reading" + what, Quantity::modulus},
-          {prefix + "phi_nu_plane_stress", "nu, plane-stress reading" + what}};
+// The readings columns; with `bulk` and `shear` columns named, each is derived from them.
+std::vector<Column> readings_columns(const std::string& prefix, const std::string& what,
+                                     const std::string& bulk = "", const std::string& shear = "") {
+  auto of = [&](double (*f)(double, double)) {
+    return bulk.empty() ? Derivation{} : Derivation{bulk, shear, f};
+  };
+  return {{prefix + "phi_E_plane_strain", "E / kn, plane-strain reading" + what, Quantity::modulus,
+           of([](double k, double mu) { return isotropic_readings(k, mu).plane_strain.E; })},
+          {prefix + "phi_nu_plane_strain", "nu, plane-strain reading" + what, Quantity::other,
+           of([](double k, double mu) { return isotropic_readings(k, mu).plane_strain.nu; })},
+          {prefix + "phi_E_plane_stress", "E / kn, plane-stress reading" + what, Quantity::modulus,
+           of([](double k, double mu) { return isotropic_readings(k, mu).plane_stress.E; })},
+          {prefix + "phi_nu_plane_stress", "nu, plane-stress reading" + what, Quantity::other,
+           of([](double k, double mu) { return isotropic_readings(k, mu).plane_stress.nu; })}};
 }
 
 void append(std::vector<Column>& to, const std::vector<Column>& more) {
@@ -39,12 +48,14 @@ std::vector<Column> make_elastic_columns() {
       {"K_over_kn", "2D bulk modulus of the isotropic projection over kn", Quantity::modulus},
       {"mu_over_kn", "shear modulus of the isotropic projection over kn", Quantity::modulus},
       {"anisotropy", "||C - C_iso|| / ||C|| (Mandel, Frobenius)"}};
-  append(c, readings_columns("", " (isotropic projection)"));
+  append(c, readings_columns("", " (isotropic projection)", "K_over_kn", "mu_over_kn"));
   append(c, readings_columns("kinematic_", " of the kinematic (uniform-strain) upper bound"));
   append(c, {{"c_s_over_sqrt_kn_rho", "continuum shear-wave speed sqrt(mu / rho) over sqrt(kn / rho)",
-              Quantity::speed},
+              Quantity::speed,
+              {"K_over_kn", "mu_over_kn", [](double, double mu) { return std::sqrt(mu); }}},
              {"c_l_over_sqrt_kn_rho",
-              "continuum longitudinal speed sqrt((K + mu) / rho) over sqrt(kn / rho)", Quantity::speed}});
+              "continuum longitudinal speed sqrt((K + mu) / rho) over sqrt(kn / rho)", Quantity::speed,
+              {"K_over_kn", "mu_over_kn", [](double k, double mu) { return std::sqrt(k + mu); }}}});
   append(c, kSampleColumns);
   append(c, {{"Z_active", "Z of the load-bearing network"},
              {"removed_particles", "dangling and isolated particles removed (zero-energy modes)"},
@@ -265,10 +276,10 @@ const std::vector<Column>& experiment_columns(ExperimentKind kind) {
   return elastic;
 }
 
-Quantity column_quantity(ExperimentKind kind, const std::string& name) {
+const Column* declared_column(ExperimentKind kind, const std::string& name) {
   for (const Column& c : experiment_columns(kind))
-    if (c.name == name) return c.quantity;
-  return Quantity::other;
+    if (c.name == name) return &c;
+  return nullptr;
 }
 
 PointOutcome run_point(const Point& p, const Sample& sample) {

@@ -19,16 +19,28 @@ namespace ddem {
 /// anything else.
 enum class Quantity { other, modulus, speed };
 
+/// A column that is a function of two others of its experiment, node by node (E, nu and the
+/// continuum speeds of the isotropic stiffness (K, mu)). It is interpolated as that function of
+/// their interpolated values (study/interpolate.hpp), so that the E, nu and speeds a query gets
+/// are those of one interpolated stiffness.
+struct Derivation {
+  std::string a, b;                          ///< the columns it is a function of
+  double (*f)(double a, double b) = nullptr;  ///< nullptr: not derived
+};
+
 struct Column {
-  Column(std::string name_, std::string description_, Quantity quantity_ = Quantity::other)
-      : name(std::move(name_)), description(std::move(description_)), quantity(quantity_) {}
+  Column(std::string name_, std::string description_, Quantity quantity_ = Quantity::other,
+         Derivation derived_ = {})
+      : name(std::move(name_)), description(std::move(description_)), quantity(quantity_),
+        derived(std::move(derived_)) {}
   std::string name;
   std::string description;
   Quantity quantity;
+  Derivation derived;
 };
 
-/// The declared quantity of column `name` of an experiment kind (other if it has none).
-Quantity column_quantity(ExperimentKind kind, const std::string& name);
+/// Column `name` as an experiment kind declares it, or nullptr.
+const Column* declared_column(ExperimentKind kind, const std::string& name);
 
 /// The value columns of an experiment kind, in order.
 const std::vector<Column>& experiment_columns(ExperimentKind kind);

@@ -111,9 +111,28 @@ GridInterpolator::GridInterpolator(const Table& table) : table_(table) {
 
   const std::size_t nc = table.columns.size();
   line_.assign(nc, {});
-  for (std::size_t c = 0; c < nc; ++c)
+  inputs_.assign(nc, {-1, -1});
+  for (std::size_t c = 0; c < nc; ++c) {
     for (const GridAxis& a : axes_) line_[c].push_back(line_scale(table.columns[c].quantity, a.name));
-  // Leave-one-out along every axis with >= 3 nodes, at nodes interior to it.
+    const Derivation& d = table.columns[c].derived;
+    if (d.f != nullptr && table.column(d.a) >= 0 && table.column(d.b) >= 0)
+      inputs_[c] = {table.column(d.a), table.column(d.b)};
+  }
+  // Leave-one-out along every axis with >= 3 nodes, at nodes interior to it: column c's
+  // prediction at node flat from its grid line along a without it (NaN if the line has a gap).
+  auto predict = [&](std::size_t c, std::size_t a, std::size_t flat) {
+    const std::size_t n = axes_[a].nodes.size();
+    const std::size_t i = (flat / stride_[a]) % n;
+    std::vector<double> xs, ys;
+    for (std::size_t j = 0; j < n; ++j) {
+      if (j == i) continue;
+      const double y = table.rows[row_of_[flat + (j - i) * stride_[a]]].mean[c];
+      if (std::isnan(y)) return kNaN;
+      xs.push_back(axes_[a].nodes[j]);
+      ys.push_back(y);
+    }
+    return line(c, a, xs, std::move(ys), axes_[a].nodes[i]);
+  };
   loo_.assign(nc, std::vector<std::vector<double>>(axes_.size(), std::vector<double>(total, kNaN)));
   for (std::size_t c = 0; c < nc; ++c)
     for (std::size_t flat = 0; flat < total; ++flat) {
@@ -123,17 +142,11 @@ GridInterpolator::GridInterpolator(const Table& table) : table_(table) {
         const std::size_t n = axes_[a].nodes.size();
         const std::size_t i = (flat / stride_[a]) % n;
         if (n < 3 || i == 0 || i == n - 1) continue;
-        std::vector<double> xs, ys;
-        bool complete = true;
-        for (std::size_t j = 0; j < n; ++j) {
-          if (j == i) continue;
-          const double y = table.rows[row_of_[flat + (j - i) * stride_[a]]].mean[c];
-          if (std::isnan(y)) complete = false;
-          xs.push_back(axes_[a].nodes[j]);
-          ys.push_back(y);
-        }
-        if (!complete) continue;
-        loo_[c][a][flat] = std::abs(line(c, a, xs, ys, axes_[a].nodes[i]) - own);
+        const auto [ia, ib] = inputs_[c];
+        const double v = ia < 0 ? predict(c, a, flat)
+                                : table.columns[c].derived.f(predict(static_cast<std::size_t>(ia), a, flat),
+                                                             predict(static_cast<std::size_t>(ib), a, flat));
+        if (!std::isnan(v)) loo_[c][a][flat] = std::abs(v - own);
       }
     }
 }
@@ -251,11 +264,19 @@ double GridInterpolator::eval(int column, const std::vector<double>& x,
   return line(static_cast<std::size_t>(column), a, xs, std::move(ys), x[a]);
 }
 
+double GridInterpolator::mean(int column, const std::vector<double>& x,
+                              const std::vector<std::size_t>& cell) const {
+  const auto [a, b] = inputs_[static_cast<std::size_t>(column)];
+  if (a < 0) return eval(column, x, cell, 0, 0);
+  return table_.columns[static_cast<std::size_t>(column)].derived.f(eval(a, x, cell, 0, 0),
+                                                                     eval(b, x, cell, 0, 0));
+}
+
 double GridInterpolator::value(int column, const std::vector<double>& x) const {
   if (!inside(x)) return kNaN;
   std::vector<std::size_t> cell;
   locate(x, cell);
-  return eval(column, x, cell, 0, 0);
+  return mean(column, x, cell);
 }
 
 Interpolated GridInterpolator::at(int column, const std::vector<double>& x) const {
@@ -266,7 +287,7 @@ Interpolated GridInterpolator::at(int column, const std::vector<double>& x) cons
   std::vector<std::size_t> cell;
   locate(x, cell);
   Interpolated out;
-  out.value = eval(column, x, cell, 0, 0);
+  out.value = mean(column, x, cell);
   // The cell's corners: LOO errors, and multilinear weights for the scatter.
   const std::size_t d = axes_.size();
   for (std::size_t corner = 0; corner < (std::size_t{1} << d); ++corner) {

@@ -25,7 +25,14 @@
 //  * everything else (Phi_nu, C12, anisotropy, counts) along kn_over_ep: the value in log10 kn/Ep
 //    (its tables are log-spaced over five decades);
 //  * every column along the other axes: the value itself (the reciprocal measured worse there:
-//    Phi_E along kt/kn 1.0 -> 1.6 %, along porosity 2.9 -> 6.8 %).
+//    Phi_E along kt/kn 1.0 -> 1.6 %, along porosity 2.9 -> 6.8 %);
+//  * a derived column (study/experiments.hpp: Derivation; the E and nu readings and the
+//    continuum speeds of the elastic experiment, functions of K and mu) is not interpolated
+//    itself: it is its function of its inputs' interpolated values, at a query and in the
+//    leave-one-out alike. So E, nu, c_s and c_l of a query are those of one stiffness, and nu
+//    inherits the compliances' accuracy: on the phi-ddem table (4 packings) the median LOO error
+//    of Phi_nu over its sd along kn_over_ep fell from 0.90 (Phi_nu in log10 kn/Ep) to 0.03. At a
+//    node the value is f(mean K, mean mu), not the mean of f: they differ by O(sd^2), ~1e-6 there.
 // Where the values a line interpolates from (its window of nodes, or the whole line for the
 // leave-one-out) are not all > 0 (a floppy network's zero modulus), they are interpolated as
 // values. The transforms are monotone, so PCHIP's shape preservation holds
@@ -47,6 +54,7 @@
 // sqrt(1.5) standard errors (its own node's noise and half its two neighbours'): below the
 // standard error no table could pass, while an interpolation error below the sd is lost in the
 // packing-to-packing variation a user's own sample has.
+#include <array>
 #include <string>
 #include <utility>
 #include <vector>
@@ -146,11 +154,16 @@ class GridInterpolator {
   /// Per column, per grid axis, per grid node: the LOO error along that axis; NaN where none.
   std::vector<std::vector<std::vector<double>>> loo_;
   std::vector<std::vector<LineScale>> line_;  ///< per column, per grid axis
+  /// Per column: the two columns a derived one is a function of ({-1, -1}: not derived, or its
+  /// inputs are not in the table).
+  std::vector<std::array<int, 2>> inputs_;
   double coordinate(std::size_t a, double x) const;
   /// PCHIP of column c's values ys at the nodes xs (ascending) of axis a, at x.
   double line(std::size_t c, std::size_t a, const std::vector<double>& xs, std::vector<double> ys,
               double x) const;
   void locate(const std::vector<double>& x, std::vector<std::size_t>& cell) const;
+  /// Column `column` at x in cell: eval, or a derived column's function of its inputs' evals.
+  double mean(int column, const std::vector<double>& x, const std::vector<std::size_t>& cell) const;
   double eval(int column, const std::vector<double>& x, const std::vector<std::size_t>& cell,
               std::size_t axis, std::size_t base) const;
 };

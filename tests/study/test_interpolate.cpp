@@ -214,3 +214,41 @@ TEST_CASE("interpolation: a failed node is an error that says so; a partial grid
   partial.rows.pop_back();  // (kt/kn 1, kn/Ep 1) is missing, (1, 0.01) is not
   CHECK_THROWS_WITH(GridInterpolator(partial), Catch::Contains("1 of the 6 grid points have no row"));
 }
+
+TEST_CASE("interpolation: a derived column is its function of its inputs' interpolated values") {
+  // K and mu in series with the particles (compliances affine in kn/Ep: interpolated exactly);
+  // nu = (K - mu) / (2 K) of them is not affine in anything the grid knows, so as a column of its
+  // own it carries an interpolation error, while derived from K and mu it is exact, at a query
+  // and in the leave-one-out alike. The column "nu_copy" holds the same values, not derived.
+  auto nu_of = [](double k, double mu) { return (k - mu) / (2 * k); };
+  Table t;
+  t.columns = {{"K", "", Quantity::modulus},
+               {"mu", "", Quantity::modulus},
+               {"nu", "", Quantity::other, {"K", "mu", [](double k, double mu) { return (k - mu) / (2 * k); }}},
+               {"nu_copy", ""}};
+  t.axes = {"kn_over_ep", "nu_p"};
+  auto bulk = [](double k, double n) { return 1 / (0.5 + (1 + n) * k); };
+  auto shear = [](double k, double n) { return 1 / (1.5 + (2 - n) * k); };
+  for (const double k : {1e-3, 1e-2, 0.1, 1.0, 10.0, 100.0})
+    for (const double n : {0.0, 0.2, 0.49}) {
+      AggregateRow r;
+      r.coords = {{"kn_over_ep", k}, {"nu_p", n}};
+      const double nu = nu_of(bulk(k, n), shear(k, n));
+      r.mean = {bulk(k, n), shear(k, n), nu, nu};
+      r.sd = r.se = {0, 0, 0, 0};
+      r.n_ok = 1;
+      t.rows.push_back(r);
+    }
+  const GridInterpolator g(t);
+  double worst_copy = 0;
+  for (const double k : {2e-3, 0.03, 0.5, 3.0, 42.0})
+    for (const double n : {0.07, 0.3, 0.45}) {
+      const double nu = nu_of(bulk(k, n), shear(k, n));
+      CHECK(std::abs(g.value(2, {k, n}) - nu) < 1e-12);
+      CHECK(std::abs(g.at(2, {k, n}).value - nu) < 1e-12);
+      worst_copy = std::max(worst_copy, std::abs(g.value(3, {k, n}) - nu));
+    }
+  CHECK(worst_copy > 1e-3);  // the check can fail: the same data, interpolated as values, are not exact
+  CHECK(g.leave_one_out(2).max_abs < 1e-12);
+  CHECK(g.leave_one_out(3).max_abs > 1e-3);
+}
