@@ -4,7 +4,7 @@ set datafile separator ","
 set datafile columnheaders
 set terminal pngcairo size 1400,1000 font ",11" noenhanced
 set output png
-set multiplot layout 2,2 title "DDEM micro-macro functions at porosity 0.1013 (2000 discs, 3 packings per point; plane strain)"
+set multiplot layout 2,2 title "DDEM micro-macro functions at porosity 0.1013 (2000 discs, 5 packings per point; plane strain)"
 set logscale x
 set xlabel "kn / Ep"
 set grid
