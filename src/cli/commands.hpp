@@ -66,6 +66,7 @@ int study(const StudyArgs& args, bool merge);
 struct TableArgs {
   std::string table;
   std::vector<std::pair<std::string, double>> at;  ///< axis values of the query
+  std::string points;  ///< --points: a CSV of query points (empty: the one point of `at`)
   std::vector<std::string> columns;
   bool loo = false;  ///< `table loo` (else `table query`)
 };

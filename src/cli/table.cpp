@@ -1,19 +1,29 @@
 // ddem table query TABLE.json --kt-over-kn 0.3 --porosity 0.1 [...] [--column NAME]: interpolated
-// values of a study table (study/interpolate.hpp) with their error estimates.
+// values of a study table (study/interpolate.hpp) with their error estimates; --points FILE.csv
+// (a header of axis names, a point per line) answers many points at once, as CSV.
 // ddem table loo TABLE.json [--column NAME]: the table's leave-one-out errors, overall and along
 // each axis, beside its realisation scatter: which axis to refine.
 #include <cmath>
 #include <cstdio>
+#include <sstream>
 #include <iostream>
 
 #include "cli/commands.hpp"
 #include "core/error.hpp"
 #include "core/format.hpp"
+#include "io/json_file.hpp"
 #include "io/study_json.hpp"
 
 namespace ddem::cli {
 
 namespace {
+// The command-line option of an axis: kt_over_kn -> --kt-over-kn.
+std::string option(std::string axis) {
+  for (char& ch : axis)
+    if (ch == '_') ch = '-';
+  return "--" + axis;
+}
+
 // The columns named by --column (all when none), or an error per unknown name.
 std::vector<int> chosen_columns(const Table& t, const TableArgs& args) {
   std::vector<Problem> problems;
@@ -55,12 +65,14 @@ int table_loo(const TableArgs& args) {
   return kExitOk;
 }
 
-int table_query(const TableArgs& args) {
-  const Table t = read_table(args.table);
-  const GridInterpolator grid(t);
-  std::vector<Problem> problems;
+// The grid point of one query: a value per grid axis from `at` (axis name, value); a fixed axis
+// may be given with its one value. Problems name `where`: the table (axis options) or a line of
+// the points file (`in_file`), and a missing axis by its option or its column name.
+std::vector<double> query_point(const GridInterpolator& grid, const std::string& where, bool in_file,
+                                const std::vector<std::pair<std::string, double>>& at,
+                                std::vector<Problem>& problems) {
   std::vector<double> x(grid.axes().size(), NAN);
-  for (const auto& [name, value] : args.at) {
+  for (const auto& [name, value] : at) {
     const int a = grid.axis(name);
     if (a >= 0) {
       x[static_cast<std::size_t>(a)] = value;
@@ -71,26 +83,113 @@ int table_query(const TableArgs& args) {
       if (fname == name) {
         fixed = true;
         if (value != fvalue)
-          problems.push_back(file_problem(args.table, name + " has the single value " + format_number(fvalue) + " in this table; asked for " + format_number(value)));
+          problems.push_back(file_problem(where, name + " has the single value " + format_number(fvalue) + " in this table; asked for " + format_number(value)));
       }
-    if (!fixed) problems.push_back(file_problem(args.table, name + " is not an axis of this table"));
+    if (!fixed) problems.push_back(file_problem(where, name + " is not an axis of this table"));
   }
+  bool complete = true;
   for (std::size_t a = 0; a < x.size(); ++a)
-    if (std::isnan(x[a]))
-      problems.push_back(file_problem(args.table, std::string("give --") + grid.axes()[a].name + " (the table covers [" + format_number(grid.axes()[a].nodes.front()) + ", " + format_number(grid.axes()[a].nodes.back()) + "])"));
+    if (std::isnan(x[a])) {
+      complete = false;
+      problems.push_back(file_problem(where, "give " + (in_file ? grid.axes()[a].name : option(grid.axes()[a].name)) + " (the table covers [" + format_number(grid.axes()[a].nodes.front()) + ", " + format_number(grid.axes()[a].nodes.back()) + "])"));
+    }
+  Problem outside;
+  if (complete && !grid.inside(x, &outside)) problems.push_back(file_problem(where, outside.line()));
+  return x;
+}
+
+// A query of a points file: its line number and its (axis, value) pairs.
+struct PointLine {
+  std::size_t line;
+  std::vector<std::pair<std::string, double>> at;
+};
+
+// The queries of a points file: a header line of axis names, then one point per line, comma
+// separated numbers (blank lines skipped). Lines with a problem are left out (and reported).
+std::vector<PointLine> read_points(const std::string& path, std::vector<Problem>& problems) {
+  std::istringstream in(read_input_text(path, "a CSV file of points"));
+  auto split = [](const std::string& line) {
+    std::vector<std::string> out(1);
+    for (const char ch : line) {
+      if (ch == ',') out.emplace_back();
+      else if (ch != ' ' && ch != '\r') out.back() += ch;
+    }
+    return out;
+  };
+  std::string line;
+  if (!std::getline(in, line)) throw InputError(file_problem(path, "is empty: a header line of axis names is expected"));
+  const std::vector<std::string> header = split(line);
+  std::vector<PointLine> points;
+  for (std::size_t n = 2; std::getline(in, line); ++n) {
+    if (line.find_first_not_of(" \r") == std::string::npos) continue;
+    const std::vector<std::string> cells = split(line);
+    const std::string where = path + ":" + std::to_string(n);
+    if (cells.size() != header.size()) {
+      problems.push_back(file_problem(where, std::to_string(cells.size()) + " values for the header's " + std::to_string(header.size()) + " axes"));
+      continue;
+    }
+    PointLine point{n, {}};
+    bool ok = true;
+    for (std::size_t k = 0; k < cells.size(); ++k) {
+      std::size_t used = 0;
+      double v = NAN;
+      try {
+        v = std::stod(cells[k], &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || used != cells[k].size() || !std::isfinite(v)) {
+        problems.push_back(file_problem(where, header[k] + " = '" + cells[k] + "' is not a finite number"));
+        ok = false;
+      }
+      point.at.emplace_back(header[k], v);
+    }
+    if (ok) points.push_back(std::move(point));
+  }
+  if (points.empty() && problems.empty()) problems.push_back(file_problem(path, "has no point below its header"));
+  return points;
+}
+
+int table_query(const TableArgs& args) {
+  const Table t = read_table(args.table);
+  const GridInterpolator grid(t);
+  std::vector<Problem> problems;
+  if (!args.points.empty() && !args.at.empty())
+    problems.push_back(file_problem(args.points, "give the points either in this file or as axis options, not both"));
+  std::vector<std::vector<double>> xs;
+  if (args.points.empty()) {
+    xs.push_back(query_point(grid, args.table, false, args.at, problems));
+  } else if (problems.empty()) {
+    for (const PointLine& p : read_points(args.points, problems))
+      xs.push_back(query_point(grid, args.points + ":" + std::to_string(p.line), true, p.at, problems));
+  }
   throw_if_any(problems);
   const std::vector<int> columns = chosen_columns(t, args);
-  std::printf("%-32s %14s %12s %-12s %12s %12s\n", "column", "value", "interp_err", "(along)", "sd", "se");
-  for (const int c : columns) {
-    Interpolated v;
-    try {
-      v = grid.at(c, x);
-    } catch (const InputError& e) {
-      throw e.in_file(args.table);
-    }
-    std::printf("%-32s %14.8g %12.3g %-12s %12.3g %12.3g\n", t.columns[static_cast<std::size_t>(c)].name.c_str(),
-                v.value, v.loo_error, v.loo_axis.empty() ? "-" : v.loo_axis.c_str(), v.sd, v.se);
+  // One answer: a table for the eye; several (--points): CSV, the point's axes first.
+  const bool csv = !args.points.empty();
+  if (csv) {
+    for (const GridAxis& a : grid.axes()) std::printf("%s,", a.name.c_str());
+    std::printf("column,value,interp_err,along,sd,se\n");
+  } else {
+    std::printf("%-32s %14s %12s %-12s %12s %12s\n", "column", "value", "interp_err", "(along)", "sd", "se");
   }
+  for (const std::vector<double>& x : xs)
+    for (const int c : columns) {
+      Interpolated v;
+      try {
+        v = grid.at(c, x);
+      } catch (const InputError& e) {
+        throw e.in_file(csv ? args.points : args.table);
+      }
+      const char* name = t.columns[static_cast<std::size_t>(c)].name.c_str();
+      const char* along = v.loo_axis.empty() ? "-" : v.loo_axis.c_str();
+      if (csv) {
+        for (const double xa : x) std::printf("%s,", format_number(xa).c_str());
+        std::printf("%s,%.17g,%.17g,%s,%.17g,%.17g\n", name, v.value, v.loo_error, along, v.sd, v.se);
+      } else {
+        std::printf("%-32s %14.8g %12.3g %-12s %12.3g %12.3g\n", name, v.value, v.loo_error, along, v.sd, v.se);
+      }
+    }
   return kExitOk;
 }
 
@@ -105,13 +204,13 @@ CLI::App* add_table(CLI::App& app, TableArgs& args) {
   query->add_option("table", args.table, "table.json of a study folder")->required();
   for (const char* axis : {"kt_over_kn", "kn_over_ep", "nu_p", "porosity", "n_particles",
                            "refinement", "safety", "wavelength_over_diameter"}) {
-    std::string flag = std::string("--") + axis;
-    for (char& ch : flag)
-      if (ch == '_') ch = '-';
     query->add_option_function<double>(
-        flag, [&args, axis](double v) { args.at.emplace_back(axis, v); },
+        option(axis), [&args, axis](double v) { args.at.emplace_back(axis, v); },
         std::string("Value of the axis ") + axis);
   }
+  query->add_option("--points", args.points,
+                    "CSV of query points (a header line of axis names, one point per line): "
+                    "answers them all, as CSV on stdout");
   query->add_option("-c,--column", args.columns, "Columns to print (default: all)");
   CLI::App* loo = sub->add_subcommand(
       "loo", "Leave-one-out errors of a table, overall and along each axis, beside its scatter");

@@ -18,19 +18,21 @@ namespace {
 
 using nlohmann::json;
 
+}  // namespace
+
 // --- reading ---------------------------------------------------------------------------------
 
 // std::fopen/std::fread rather than iostreams: POSIX guarantees errno for them, so the message
 // can say *why* ("No such file or directory", "Permission denied", "Is a directory").
 // Only regular files are read (a FIFO, a device or /dev/zero would be read without bound), and
 // at most kMaxInputBytes of them.
-std::string read_text(const std::string& path) {
+std::string read_input_text(const std::string& path, const std::string& expected) {
   // stat before open: opening a FIFO would block until someone writes to it.
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0)
     throw InputError(file_problem(path, std::string("cannot open: ") + std::strerror(errno)));
   if (!S_ISREG(st.st_mode))
-    throw InputError(file_problem(path, "not a regular file (a folder, device or pipe); give a JSON file"));
+    throw InputError(file_problem(path, "not a regular file (a folder, device or pipe); give " + expected));
   errno = 0;
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(path.c_str(), "rb"),
                                                        &std::fclose);
@@ -38,7 +40,7 @@ std::string read_text(const std::string& path) {
   if (::fstat(::fileno(file.get()), &st) != 0)
     throw InputError(file_problem(path, std::string("cannot open: ") + std::strerror(errno)));
   if (!S_ISREG(st.st_mode))
-    throw InputError(file_problem(path, "not a regular file (a folder, device or pipe); give a JSON file"));
+    throw InputError(file_problem(path, "not a regular file (a folder, device or pipe); give " + expected));
   if (static_cast<std::uint64_t>(st.st_size) > kMaxInputBytes)
     throw InputError(Problem{"", std::to_string(st.st_size) + " bytes",
                              "larger than the limit of " + std::to_string(kMaxInputBytes) + " bytes for an input file",
@@ -59,6 +61,8 @@ std::string read_text(const std::string& path) {
   }
   return text;
 }
+
+namespace {
 
 // A SAX consumer that builds nothing and remembers where parsing stopped. The DOM parser
 // reports the byte offset of syntax errors but not of number overflows (out_of_range.406);
@@ -235,7 +239,7 @@ void append_compact(const json& v, std::string& out, std::size_t limit) {
 }  // namespace
 
 nlohmann::json read_json_file(const std::string& path) {
-  const std::string text = read_text(path);
+  const std::string text = read_input_text(path, "a JSON file");
   try {
     return json::parse(text);
   } catch (const json::exception& first) {

@@ -16,6 +16,11 @@ namespace ddem {
 /// Largest input file ddem reads (256 MiB: a sample of about 4 million discs).
 constexpr std::uint64_t kMaxInputBytes = std::uint64_t{256} << 20;
 
+/// The text of the input file at `path`, read by the rules below (one problem line naming the
+/// file when it cannot be read, is not a regular file (the rule asks for `expected`, e.g. "a CSV
+/// file") or is larger than kMaxInputBytes). Every input file is read through it.
+std::string read_input_text(const std::string& path, const std::string& expected);
+
 /// Parses the JSON file at `path` (strict JSON: no comments, no trailing commas).
 /// Throws ddem::InputError with exactly one problem line, prefixed by `path` as given, when the
 /// file cannot be opened or read, is not a regular file, is larger than kMaxInputBytes, or is

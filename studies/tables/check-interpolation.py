@@ -9,26 +9,37 @@ the difference) with the provenance of both tables in its header, and prints per
 and largest difference beside the RMS realisation standard deviation and standard error.
 """
 import csv
+import io
 import json
 import math
+import os
 import subprocess
 import sys
+import tempfile
 
 COLUMNS = ["phi_E_plane_strain", "phi_nu_plane_strain", "c_s_over_sqrt_kn_rho",
            "c_l_over_sqrt_kn_rho"]
 
 
-def query(ddem, table, coords):
-    args = [ddem, "table", "query", table]
-    for k, v in coords.items():
-        args += ["--" + k.replace("_", "-"), repr(v)]
-    for c in COLUMNS:
-        args += ["-c", c]
-    out = subprocess.run(args, capture_output=True, text=True, check=True).stdout.splitlines()
-    values = {}
-    for line in out[1:]:
-        name, value, err, _along, sd, se = line.split()  # _along: the axis of the estimate
-        values[name] = (float(value), float(err), float(sd), float(se))
+def query(ddem, table, points):
+    """The interpolated COLUMNS at every point (a list of {axis: value}), by one ddem call."""
+    axes = sorted(points[0])
+    with tempfile.NamedTemporaryFile("w", suffix=".csv", delete=False) as f:
+        f.write(",".join(axes) + "\n")
+        for p in points:
+            f.write(",".join(repr(p[a]) for a in axes) + "\n")
+    try:
+        args = [ddem, "table", "query", table, "--points", f.name]
+        for c in COLUMNS:
+            args += ["-c", c]
+        out = subprocess.run(args, capture_output=True, text=True, check=True).stdout
+    finally:
+        os.unlink(f.name)
+    lines = list(csv.DictReader(io.StringIO(out)))
+    values = [{} for _ in points]
+    for k, line in enumerate(lines):  # one line per point and column, in that order
+        values[k // len(COLUMNS)][line["column"]] = tuple(
+            float(line[x]) for x in ("value", "interp_err", "sd", "se"))
     return values
 
 
@@ -38,10 +49,9 @@ def main():
     c = json.load(open(check))
     index = {col["name"]: k for k, col in enumerate(c["columns"])}
     rows = []
-    for row in c["rows"]:
-        if row["n"] == 0:
-            continue
-        got = query(ddem, table, row["coords"])
+    held_out = [row for row in c["rows"] if row["n"] > 0]
+    answers = query(ddem, table, [row["coords"] for row in held_out])
+    for row, got in zip(held_out, answers):
         for col in COLUMNS:
             k = index[col]
             mean, se = row["mean"][k], row["se"][k]

@@ -204,6 +204,28 @@ TEST_CASE("ddem study: killed with SIGKILL at random moments and resumed, the ta
   INFO(q.out << q.err);
   CHECK(q.code == 0);
   CHECK_THAT(q.out, Catch::Contains("phi_E_plane_strain"));
+  // A points file answers the same, every point in one call, as CSV.
+  const fs::path points = scratch() / "points.csv";
+  {
+    std::ofstream f(points);
+    f << "porosity,kt_over_kn\n0.1,0.3\n\n0.12,0.7\n";
+  }
+  const Outcome batch = run_ddem("table query " + (ref / "table.json").string() + " --points " +
+                                 points.string() + " -c phi_E_plane_strain");
+  INFO(batch.out << batch.err);
+  REQUIRE(batch.code == 0);
+  std::istringstream answer(batch.out);
+  std::string header, first, second, extra;
+  std::getline(answer, header);
+  std::getline(answer, first);
+  std::getline(answer, second);
+  CHECK(!std::getline(answer, extra));
+  CHECK(header == "porosity,kt_over_kn,column,value,interp_err,along,sd,se");  // the table's axis order
+  CHECK_THAT(first, Catch::StartsWith("0.1,0.3,phi_E_plane_strain,"));
+  CHECK_THAT(second, Catch::StartsWith("0.12,0.7,phi_E_plane_strain,"));
+  const double batch_value = std::stod(first.substr(first.find("strain,") + 7));
+  const double single_value = std::stod(q.out.substr(q.out.find("phi_E_plane_strain", q.out.find('\n')) + 18));
+  CHECK(std::abs(batch_value / single_value - 1) < 1e-8);  // the single answer prints 8 digits
   const Outcome out_of = run_ddem("table query " + (ref / "table.json").string() + " --kt-over-kn 1.5 --porosity 0.1");
   CHECK(out_of.code == 2);
   CHECK_THAT(out_of.err, Catch::Contains("kt_over_kn = 1.5: outside the table, which covers [0, 1]"));

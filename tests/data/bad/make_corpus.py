@@ -254,6 +254,19 @@ add("cli", "study-no-out", None, ["study", "{dir}/../study/ok.json"], 2, r"-o")
 add("cli", "table-missing", None, ["table", "query", "{dir}/no-table.json", "--kt-over-kn", "0.3"], 2, r"no-table.json")
 add("cli", "table-loo-missing", None, ["table", "loo", "{dir}/no-table.json"], 2, r"no-table.json")
 add("cli", "table-loo-not-a-table", None, ["table", "loo", "{dir}/study/ok.json"], 2, r"ok.json")
+# Batch queries (ddem table query --points) on the shipped DEM table: one line per bad point.
+DEM_TABLE = "{dir}/../../../../results/tables/phi-dem.json"
+QUERY_POINTS = ["table", "query", DEM_TABLE, "--points", "{case}"]
+add("table", "points-missing.csv", None, ["table", "query", DEM_TABLE, "--points", "{dir}/no-points.csv"], 2, r"no-points.csv: cannot open")
+add("table", "points-text.csv", "porosity,kt_over_kn\n0.1,much\n", QUERY_POINTS, 2, r"{case}:2: kt_over_kn = 'much' is not a finite number", raw=True)
+add("table", "points-short-line.csv", "porosity,kt_over_kn\n0.1\n", QUERY_POINTS, 2, r"{case}:2: 1 values for the header's 2 axes", raw=True)
+add("table", "points-outside.csv", "porosity,kt_over_kn\n0.1,0.3\n0.1,7\n", QUERY_POINTS, 2, r"{case}:3: kt_over_kn = 7: outside the table", raw=True)
+add("table", "points-unknown-axis.csv", "porosity,kt_over_kn,temperature\n0.1,0.3,300\n", QUERY_POINTS, 2, r"{case}:2: temperature is not an axis", raw=True)
+add("table", "points-missing-axis.csv", "porosity\n0.1\n", QUERY_POINTS, 2, r"{case}:2: give kt_over_kn", raw=True)
+add("table", "points-header-only.csv", "porosity,kt_over_kn\n", QUERY_POINTS, 2, r"{case}: has no point below its header", raw=True)
+add("table", "points-empty.csv", "", QUERY_POINTS, 2, r"{case}: is empty", raw=True)
+add("table", "points-nan.csv", "porosity,kt_over_kn\n0.1,nan\n", QUERY_POINTS, 2, r"{case}:2: kt_over_kn = 'nan' is not a finite number", raw=True)
+add("table", "points-and-options.csv", "porosity,kt_over_kn\n0.1,0.3\n", QUERY_POINTS + ["--porosity", "0.1"], 2, r"{case}: give the points either in this file or as axis options", raw=True)
 
 # --- study files ----------------------------------------------------------------------------
 STUDY_RUN = ["study", "-q", "{case}", "-o", "{out}"]
