@@ -6,6 +6,7 @@ project(ddem VERSION 0.1.0 LANGUAGES CXX)
 #   -> measure -> experiment -> study -> io -> cli.  Dependencies point one way only.
 
 option(DDEM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(DDEM_TSAN "Build with ThreadSanitizer (the stepper's thread team; CI runs its thread test so)" OFF)
 option(DDEM_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(DDEM_FUZZ "Build the libFuzzer harness tests/fuzz (needs clang: -DCMAKE_CXX_COMPILER=clang++)" OFF)
 option(DDEM_WITH_MPI "Run studies over MPI ranks (mpirun -np N ddem study ...; Debian libopenmpi-dev)" OFF)

@@ -11,6 +11,10 @@ function(ddem_settings target)
                                             -fno-sanitize-recover=undefined,float-cast-overflow)
     target_link_options(${target} PUBLIC -fsanitize=address,undefined,float-cast-overflow)
   endif()
+  if(DDEM_TSAN)
+    target_compile_options(${target} PUBLIC -fsanitize=thread -fno-omit-frame-pointer)
+    target_link_options(${target} PUBLIC -fsanitize=thread)
+  endif()
 endfunction()
 
 # ddem_stage(name DEPENDS other_stages...): a static library made of src/<name>/*.cpp.
