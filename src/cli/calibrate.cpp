@@ -192,6 +192,9 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
       StudyRunOptions o;
       o.runner.jobs = args.jobs;
       o.quiet = args.quiet;
+      // The folder is this output folder's own cache of computed points: a study changed since
+      // (a new table grid) keeps the points both versions have and computes the rest.
+      o.extend = true;
       o.command = command;
       const StudyRunResult rr = run_study_folder(study, sdir, o);
       if (!rr.table_written || rr.failed > 0)

@@ -7,6 +7,7 @@
 // (realisation sd + leave-one-out error of the table), so a test fails when the answer is off by
 // more than the calibration claims.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -517,5 +518,32 @@ TEST_CASE("calibrate: a given sample file gets its own table points and gives ba
   CHECK(j["micro"]["kt_over_kn"]["value"].get<double>() == Approx(0.35).margin(1e-4));
   CHECK(j["micro"]["kn"]["value"].get<double>() == Approx(kn).epsilon(1e-4));
   CHECK(j["verification"].is_null());  // a given sample has no fresh realisations
+  // The same output folder with a table of another kt/kn grid (kt/kn 0.05 dropped): its cache
+  // of computed points is extended, not refused (it is this output's own), and nothing new is
+  // computed, since the new grid's points are all in it.
+  Table coarser = dem_table();
+  auto keep = [](const std::vector<Coordinate>& coords) {
+    for (const auto& c : coords)
+      if (c.axis == "kt_over_kn" && std::get<double>(c.value) == 0.05) return false;
+    return true;
+  };
+  coarser.rows.erase(std::remove_if(coarser.rows.begin(), coarser.rows.end(),
+                                    [&](const AggregateRow& r) { return !keep(r.coords); }),
+                     coarser.rows.end());
+  coarser.points.erase(std::remove_if(coarser.points.begin(), coarser.points.end(),
+                                      [&](const PointRow& p) { return !keep(p.coords); }),
+                       coarser.points.end());
+  fs::create_directories(d + "/coarser");
+  std::ofstream(d + "/coarser/phi-dem.json")
+      << table_json(coarser, nlohmann::json::object(), provenance("test", {}), 0, 1).dump();
+  const std::string journal = d + "/out/tables/phi-dem-sample-seed682/journal.jsonl";
+  REQUIRE(fs::exists(journal));
+  const auto lines = fs::file_size(journal);
+  const Run again = run_cli(d + "/target.json -o " + d + "/out --tables " + d + "/coarser -q", d);
+  INFO(again.err);
+  REQUIRE(again.code == 0);
+  CHECK(fs::file_size(journal) == lines);
+  const auto ja = nlohmann::json::parse(slurp(d + "/out/calibrated.json"));
+  CHECK(ja["micro"]["kt_over_kn"]["value"].get<double>() == Approx(0.35).margin(1e-4));
   fs::remove_all(d);
 }
