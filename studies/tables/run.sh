@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # The shipped micro-macro tables (issue: study runner): the embedded defaults of ddem-calibrate.
 #
-# Reproduces: Phi_E = E/kn and Phi_nu = nu of the standard DEM against kt/kn for 11 porosities
+# Reproduces: Phi_E = E/kn and Phi_nu = nu of the standard DEM against kt/kn for 14 porosities
 #   (phi-dem), of the DDEM against kt/kn, kn/Ep, nu_p for 9 porosities (phi-ddem), with the
 #   realisation scatter and the leave-one-out interpolation error of each table.
-# Run:    bash studies/tables/run.sh   (after bash scripts/setup.sh; about 15 min in all on 2
-#         cores: phi-dem 2:11, phi-ddem at five porosities 6:18 and its four further ones 4:04,
-#         waves 0:07, DDEM waves 1:11, checks 0:18, each measured on 2 cores).
+# Run:    bash studies/tables/run.sh   (after bash scripts/setup.sh; 18:35 in all on 2 cores, --fresh:
+#         phi-dem 3:49 (1596 points), phi-ddem 11:21 (26730 points), waves 0:06, DDEM waves 1:02,
+#         held-out checks 0:31).
 #         Interrupted, it resumes where it stopped (the study folders in build/studies/ keep their
 #         journals); --fresh as first argument starts over, --extend keeps the points of a changed study that its new version still has.
 # Writes: results/tables/phi-dem.{json,csv}, phi-ddem.{json,csv} (tables with provenance and
