@@ -4,9 +4,9 @@
 # Reproduces: Phi_E = E/kn and Phi_nu = nu of the standard DEM against kt/kn for 14 porosities
 #   (phi-dem), of the DDEM against kt/kn, kn/Ep, nu_p for 9 porosities (phi-ddem), with the
 #   realisation scatter and the leave-one-out interpolation error of each table.
-# Run:    bash studies/tables/run.sh   (after bash scripts/setup.sh; 18:35 in all on 2 cores, --fresh:
-#         phi-dem 3:49 (1596 points), phi-ddem 11:21 (26730 points), waves 0:06, DDEM waves 1:02,
-#         held-out checks 0:31).
+# Run:    bash studies/tables/run.sh   (after bash scripts/setup.sh; 17:07 in all on 2 cores, --fresh:
+#         phi-dem 3:45 (1596 points), phi-ddem 11:37 (26730 points), waves 0:06, DDEM waves 1:02,
+#         held-out checks 0:32).
 #         Interrupted, it resumes where it stopped (the study folders in build/studies/ keep their
 #         journals); --fresh as first argument starts over, --extend keeps the points of a changed study that its new version still has.
 # Writes: results/tables/phi-dem.{json,csv}, phi-ddem.{json,csv} (tables with provenance and
