@@ -5,8 +5,8 @@
 // each axis, beside its realisation scatter: which axis to refine.
 #include <cmath>
 #include <cstdio>
-#include <sstream>
 #include <iostream>
+#include <sstream>
 
 #include "cli/commands.hpp"
 #include "core/error.hpp"
@@ -156,40 +156,49 @@ int table_query(const TableArgs& args) {
   std::vector<Problem> problems;
   if (!args.points.empty() && !args.at.empty())
     problems.push_back(file_problem(args.points, "give the points either in this file or as axis options, not both"));
-  std::vector<std::vector<double>> xs;
+  std::vector<std::pair<std::string, std::vector<double>>> queries;  // where, grid point
   if (args.points.empty()) {
-    xs.push_back(query_point(grid, args.table, false, args.at, problems));
+    queries.emplace_back(args.table, query_point(grid, args.table, false, args.at, problems));
   } else if (problems.empty()) {
-    for (const PointLine& p : read_points(args.points, problems))
-      xs.push_back(query_point(grid, args.points + ":" + std::to_string(p.line), true, p.at, problems));
+    for (const PointLine& p : read_points(args.points, problems)) {
+      const std::string where = args.points + ":" + std::to_string(p.line);
+      queries.emplace_back(where, query_point(grid, where, true, p.at, problems));
+    }
   }
   throw_if_any(problems);
   const std::vector<int> columns = chosen_columns(t, args);
-  // One answer: a table for the eye; several (--points): CSV, the point's axes first.
+  // Every answer before any is printed (a failed node a point needs is reported alone). One
+  // answer: a table for the eye; several (--points): CSV, the point's axes first.
   const bool csv = !args.points.empty();
+  std::string out;
+  char line[512];
   if (csv) {
-    for (const GridAxis& a : grid.axes()) std::printf("%s,", a.name.c_str());
-    std::printf("column,value,interp_err,along,sd,se\n");
+    for (const GridAxis& a : grid.axes()) out += a.name + ",";
+    out += "column,value,interp_err,along,sd,se\n";
   } else {
-    std::printf("%-32s %14s %12s %-12s %12s %12s\n", "column", "value", "interp_err", "(along)", "sd", "se");
+    std::snprintf(line, sizeof line, "%-32s %14s %12s %-12s %12s %12s\n", "column", "value", "interp_err", "(along)", "sd", "se");
+    out += line;
   }
-  for (const std::vector<double>& x : xs)
+  for (const auto& [where, x] : queries)
     for (const int c : columns) {
       Interpolated v;
       try {
         v = grid.at(c, x);
       } catch (const InputError& e) {
-        throw e.in_file(csv ? args.points : args.table);
+        if (!csv) throw e.in_file(args.table);
+        throw InputError(file_problem(where, e.problems().front().line() + " (in " + args.table + ")"));
       }
       const char* name = t.columns[static_cast<std::size_t>(c)].name.c_str();
       const char* along = v.loo_axis.empty() ? "-" : v.loo_axis.c_str();
       if (csv) {
-        for (const double xa : x) std::printf("%s,", format_number(xa).c_str());
-        std::printf("%s,%.17g,%.17g,%s,%.17g,%.17g\n", name, v.value, v.loo_error, along, v.sd, v.se);
+        for (const double xa : x) out += format_number(xa) + ",";
+        std::snprintf(line, sizeof line, "%s,%.17g,%.17g,%s,%.17g,%.17g\n", name, v.value, v.loo_error, along, v.sd, v.se);
       } else {
-        std::printf("%-32s %14.8g %12.3g %-12s %12.3g %12.3g\n", name, v.value, v.loo_error, along, v.sd, v.se);
+        std::snprintf(line, sizeof line, "%-32s %14.8g %12.3g %-12s %12.3g %12.3g\n", name, v.value, v.loo_error, along, v.sd, v.se);
       }
+      out += line;
     }
+  std::fputs(out.c_str(), stdout);
   return kExitOk;
 }
 
