@@ -69,6 +69,7 @@ struct TableArgs {
   std::string points;  ///< --points: a CSV of query points (empty: the one point of `at`)
   std::vector<std::string> columns;
   bool loo = false;  ///< `table loo` (else `table query`)
+  std::size_t worst = 0;  ///< `table loo --worst N`: list the N nodes of largest error / sd
 };
 /// ddem table query TABLE.json --kt-over-kn 0.3 ... [--column NAME];
 /// ddem table loo TABLE.json [--column NAME]

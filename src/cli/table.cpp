@@ -1,8 +1,9 @@
 // ddem table query TABLE.json --kt-over-kn 0.3 --porosity 0.1 [...] [--column NAME]: interpolated
 // values of a study table (study/interpolate.hpp) with their error estimates; --points FILE.csv
 // (a header of axis names, a point per line) answers many points at once, as CSV.
-// ddem table loo TABLE.json [--column NAME]: the table's leave-one-out errors, overall and along
-// each axis, beside its realisation scatter: which axis to refine.
+// ddem table loo TABLE.json [--column NAME] [--worst N]: the table's leave-one-out errors, overall
+// and along each axis, beside its realisation scatter: which axis to refine, and (--worst) at
+// which nodes.
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -62,6 +63,18 @@ int table_loo(const TableArgs& args) {
     line("(all axes)", s);
     for (const auto& [axis, e] : s.by_axis) line(axis.c_str(), e);
   }
+  if (args.worst == 0) return kExitOk;
+  std::printf("\n# the nodes whose leave-one-out error stands highest above their own sd\n");
+  std::printf("%-32s %-20s %11s %11s %8s  %s\n", "column", "along", "error", "sd", "error/sd", "node");
+  for (const int c : columns)
+    for (const GridInterpolator::LooNode& n : grid.worst_nodes(c, args.worst)) {
+      std::string at;
+      for (const auto& co : t.rows[n.row].coords)
+        if (std::holds_alternative<double>(co.value))
+          at += (at.empty() ? "" : " ") + co.axis + "=" + format_number(std::get<double>(co.value));
+      std::printf("%-32s %-20s %11.3g %11.3g %8.3g  %s\n", t.columns[static_cast<std::size_t>(c)].name.c_str(),
+                  n.axis.c_str(), n.error, n.sd, n.sd > 0 ? n.error / n.sd : NAN, at.c_str());
+    }
   return kExitOk;
 }
 
@@ -225,6 +238,10 @@ CLI::App* add_table(CLI::App& app, TableArgs& args) {
       "loo", "Leave-one-out errors of a table, overall and along each axis, beside its scatter");
   loo->add_option("table", args.table, "table.json of a study folder")->required();
   loo->add_option("-c,--column", args.columns, "Columns to print (default: all)");
+  loo->add_option("--worst", args.worst,
+                  "Also list, per column, the N nodes whose error stands highest above their own "
+                  "sd: where to refine")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{1000000}));
   loo->callback([&args] { args.loo = true; });
   sub->require_subcommand(1);
   return sub;

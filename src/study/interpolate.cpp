@@ -386,4 +386,22 @@ LooStats GridInterpolator::leave_one_out(int column) const {
   return s;
 }
 
+std::vector<GridInterpolator::LooNode> GridInterpolator::worst_nodes(int column,
+                                                                     std::size_t count) const {
+  const auto c = static_cast<std::size_t>(column);
+  std::vector<LooNode> nodes;
+  for (std::size_t flat = 0; flat < row_of_.size(); ++flat)
+    for (std::size_t a = 0; a < axes_.size(); ++a)
+      if (!std::isnan(loo_[c][a][flat]))
+        nodes.push_back({row_of_[flat], axes_[a].name, loo_[c][a][flat], table_.rows[row_of_[flat]].sd[c]});
+  auto ratio = [](const LooNode& n) { return n.sd > 0 ? n.error / n.sd : -1.0; };  // false for NaN
+  auto before = [&](const LooNode& x, const LooNode& y) {
+    return ratio(x) != ratio(y) ? ratio(x) > ratio(y) : x.error > y.error;
+  };
+  const std::size_t keep = std::min(count, nodes.size());
+  std::partial_sort(nodes.begin(), nodes.begin() + static_cast<long>(keep), nodes.end(), before);
+  nodes.resize(keep);
+  return nodes;
+}
+
 }  // namespace ddem

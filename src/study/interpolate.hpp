@@ -145,6 +145,16 @@ class GridInterpolator {
   /// Leave-one-out statistics of a column (header).
   LooStats leave_one_out(int column) const;
 
+  /// A node's leave-one-out error along one axis, beside its realisation sd.
+  struct LooNode {
+    std::size_t row = 0;  ///< index into table().rows
+    std::string axis;     ///< the axis the node was left out along
+    double error = 0, sd = 0;
+  };
+  /// The `count` nodes of column `column` whose LOO error is largest against their own sd
+  /// (error / sd, descending; nodes without an sd > 0 last, by error): where to refine.
+  std::vector<LooNode> worst_nodes(int column, std::size_t count) const;
+
  private:
   Table table_;
   std::vector<GridAxis> axes_;

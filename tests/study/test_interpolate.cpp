@@ -117,6 +117,19 @@ TEST_CASE("leave-one-out per axis: a table names the axis that is too coarse") {
   }
   CHECK(along_kt > 1e-4);
   CHECK(s.max_abs == along_kt);  // a node's error is its largest over the axes
+  // The worst nodes are along kt/kn, in falling error / sd (the sd is the same everywhere here),
+  // the first being the node of the largest error.
+  const auto worst = g.worst_nodes(0, 5);
+  REQUIRE(worst.size() == 5);
+  CHECK(worst.front().error == along_kt);
+  for (std::size_t k = 0; k < worst.size(); ++k) {
+    CHECK(worst[k].axis == "kt_over_kn");
+    CHECK(worst[k].sd == 0.01);
+    if (k > 0) CHECK(worst[k].error <= worst[k - 1].error);
+  }
+  // Every node interior to an axis, once per such axis: kt/kn (4 of 6 x 3 x 4), kn/Ep (6 x 1 of
+  // 3 x 4), porosity (6 x 3 x 2 of 4).
+  CHECK(g.worst_nodes(0, 100000).size() == 4 * 3 * 4 + 6 * 1 * 4 + 6 * 3 * 2);
   const Interpolated v = g.at(0, {0.12, 0.5, 2.0});
   CHECK(v.loo_axis == "kt_over_kn");
   CHECK(v.loo_error > 0);

@@ -257,6 +257,8 @@ add("cli", "table-loo-not-a-table", None, ["table", "loo", "{dir}/study/ok.json"
 # Batch queries (ddem table query --points) on the shipped DEM table: one line per bad point.
 DEM_TABLE = "{dir}/../../../../results/tables/phi-dem.json"
 QUERY_POINTS = ["table", "query", DEM_TABLE, "--points", "{case}"]
+add("table", "loo-worst-zero", None, ["table", "loo", DEM_TABLE, "--worst", "0"], 2, r"--worst")
+add("table", "loo-worst-text", None, ["table", "loo", DEM_TABLE, "--worst", "many"], 2, r"--worst")
 add("table", "points-missing.csv", None, ["table", "query", DEM_TABLE, "--points", "{dir}/no-points.csv"], 2, r"no-points.csv: cannot open")
 add("table", "points-text.csv", "porosity,kt_over_kn\n0.1,much\n", QUERY_POINTS, 2, r"{case}:2: kt_over_kn = 'much' is not a finite number", raw=True)
 add("table", "points-short-line.csv", "porosity,kt_over_kn\n0.1\n", QUERY_POINTS, 2, r"{case}:2: 1 values for the header's 2 axes", raw=True)
