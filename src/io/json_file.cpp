@@ -14,11 +14,6 @@
 #include "core/error.hpp"
 
 namespace ddem {
-namespace {
-
-using nlohmann::json;
-
-}  // namespace
 
 // --- reading ---------------------------------------------------------------------------------
 
@@ -63,6 +58,8 @@ std::string read_input_text(const std::string& path, const std::string& expected
 }
 
 namespace {
+
+using nlohmann::json;
 
 // A SAX consumer that builds nothing and remembers where parsing stopped. The DOM parser
 // reports the byte offset of syntax errors but not of number overflows (out_of_range.406);
