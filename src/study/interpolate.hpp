@@ -32,7 +32,13 @@
 //    leave-one-out alike. So E, nu, c_s and c_l of a query are those of one stiffness, and nu
 //    inherits the compliances' accuracy: on the phi-ddem table (4 packings) the median LOO error
 //    of Phi_nu over its sd along kn_over_ep fell from 0.90 (Phi_nu in log10 kn/Ep) to 0.03. At a
-//    node the value is f(mean K, mean mu), not the mean of f: they differ by O(sd^2), ~1e-6 there.
+//    node the value is f(mean K, mean mu), not the mean of f: they differ at second order in the
+//    scatter, by a median 1e-3 of the node's sd on the shipped tables and at most 0.5 sd (Phi_nu
+//    at porosity 0.18, kt/kn 0, next to the rigidity loss, where K scatters by 44 %). E and the
+//    speeds increase with K and mu, so they stay monotone where K and mu are; nu = (K - mu) / 2K
+//    need not between nodes: on the shipped phi-dem it is monotone along kt/kn everywhere but
+//    next to the rigidity loss, at porosity 0.17 between kt/kn 0 and 0.01, where K doubles and
+//    nu rises by 5e-3 (0.4 of the node's sd) to kt/kn 0.001 before it falls.
 // Where the values a line interpolates from (its window of nodes, or the whole line for the
 // leave-one-out) are not all > 0 (a floppy network's zero modulus), they are interpolated as
 // values. The transforms are monotone, so PCHIP's shape preservation holds
