@@ -17,17 +17,22 @@ namespace ddem {
 
 // --- reading ---------------------------------------------------------------------------------
 
-// std::fopen/std::fread rather than iostreams: POSIX guarantees errno for them, so the message
-// can say *why* ("No such file or directory", "Permission denied", "Is a directory").
-// Only regular files are read (a FIFO, a device or /dev/zero would be read without bound), and
-// at most kMaxInputBytes of them.
-std::string read_input_text(const std::string& path, const std::string& expected) {
+void require_regular_file(const std::string& path, const std::string& expected) {
   // stat before open: opening a FIFO would block until someone writes to it.
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0)
     throw InputError(file_problem(path, std::string("cannot open: ") + std::strerror(errno)));
   if (!S_ISREG(st.st_mode))
     throw InputError(file_problem(path, "not a regular file (a folder, device or pipe); give " + expected));
+}
+
+// std::fopen/std::fread rather than iostreams: POSIX guarantees errno for them, so the message
+// can say *why* ("No such file or directory", "Permission denied", "Is a directory").
+// Only regular files are read (a FIFO, a device or /dev/zero would be read without bound), and
+// at most kMaxInputBytes of them.
+std::string read_input_text(const std::string& path, const std::string& expected) {
+  require_regular_file(path, expected);
+  struct stat st {};
   errno = 0;
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(path.c_str(), "rb"),
                                                        &std::fclose);

@@ -16,6 +16,10 @@ namespace ddem {
 /// Largest input file ddem reads (256 MiB: a sample of about 4 million discs).
 constexpr std::uint64_t kMaxInputBytes = std::uint64_t{256} << 20;
 
+/// Throws InputError (one line naming the file) unless `path` is a regular file that exists: a
+/// folder, device or pipe (whose open would block) is refused before it is opened.
+void require_regular_file(const std::string& path, const std::string& expected);
+
 /// The text of the input file at `path`, read by the rules below (one problem line naming the
 /// file when it cannot be read, is not a regular file (the rule asks for `expected`, e.g. "a CSV
 /// file") or is larger than kMaxInputBytes). Every input file is read through it.

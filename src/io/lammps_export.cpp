@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
 
 #include "core/error.hpp"
 #include "core/format.hpp"
+#include "io/json_file.hpp"
 #include "sample/gaps.hpp"
 
 namespace ddem {
@@ -197,6 +199,11 @@ LammpsFiles lammps_files(const PreparedScene& prepared, const std::string& heade
 
 ProbeHistory read_lammps_dump(const std::string& path, const System& reference,
                               const std::vector<std::int32_t>& particles, double dt) {
+  // Streamed, so not through read_input_text's size limit (a long run's dump is large); a FIFO
+  // or device is refused before it is opened.
+  std::error_code exists_error;
+  if (std::filesystem::exists(path, exists_error))
+    require_regular_file(path, "the dump file LAMMPS wrote");
   std::ifstream f(path);
   if (!f) throw InputError(file_problem(path, "cannot open (run LAMMPS in the export folder first)"));
   std::vector<std::int64_t> slot(reference.n_particles() + 1, -1);

@@ -1,6 +1,7 @@
 // The LAMMPS export's files (io/lammps_export.hpp): masses, stiffnesses, bond types, groups,
 // refusals, and reading a dump back. The end-to-end check against LAMMPS itself is
 // tests/cli/check_lammps_export.py.
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <catch2/catch.hpp>
@@ -136,7 +137,11 @@ TEST_CASE("lammps export: a dump read back as displacements of the probes; bad d
   { std::ofstream o(path); o << "garbage\n"; }
   CHECK_THROWS_AS(read_lammps_dump(path, sys, {3}, 1e-8), InputError);
   std::filesystem::remove(path);
-  CHECK_THROWS_AS(read_lammps_dump(path, sys, {3}, 1e-8), InputError);
+  CHECK_THROWS_WITH(read_lammps_dump(path, sys, {3}, 1e-8), Catch::Contains("run LAMMPS"));
+  // A pipe in the dump's place is refused, not opened (which would wait for a writer forever).
+  REQUIRE(::mkfifo(path.c_str(), 0600) == 0);
+  CHECK_THROWS_WITH(read_lammps_dump(path, sys, {3}, 1e-8), Catch::Contains("not a regular file"));
+  std::filesystem::remove(path);
 }
 
 }  // namespace
