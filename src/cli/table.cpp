@@ -18,6 +18,17 @@
 namespace ddem::cli {
 
 namespace {
+// printf onto the end of `out`, however long the result (column names come from the table file).
+template <class... Args>
+void appendf(std::string& out, const char* format, Args... args) {
+  const int n = std::snprintf(nullptr, 0, format, args...);
+  if (n <= 0) return;
+  const std::size_t at = out.size();
+  out.resize(at + static_cast<std::size_t>(n) + 1);
+  std::snprintf(&out[at], static_cast<std::size_t>(n) + 1, format, args...);
+  out.resize(at + static_cast<std::size_t>(n));
+}
+
 // The command-line option of an axis: kt_over_kn -> --kt-over-kn.
 std::string option(std::string axis) {
   for (char& ch : axis)
@@ -184,13 +195,11 @@ int table_query(const TableArgs& args) {
   // answer: a table for the eye; several (--points): CSV, the point's axes first.
   const bool csv = !args.points.empty();
   std::string out;
-  char line[512];
   if (csv) {
     for (const GridAxis& a : grid.axes()) out += a.name + ",";
     out += "column,value,interp_err,along,sd,se\n";
   } else {
-    std::snprintf(line, sizeof line, "%-32s %14s %12s %-12s %12s %12s\n", "column", "value", "interp_err", "(along)", "sd", "se");
-    out += line;
+    appendf(out, "%-32s %14s %12s %-12s %12s %12s\n", "column", "value", "interp_err", "(along)", "sd", "se");
   }
   for (const auto& [where, x] : queries)
     for (const int c : columns) {
@@ -205,11 +214,10 @@ int table_query(const TableArgs& args) {
       const char* along = v.loo_axis.empty() ? "-" : v.loo_axis.c_str();
       if (csv) {
         for (const double xa : x) out += format_number(xa) + ",";
-        std::snprintf(line, sizeof line, "%s,%.17g,%.17g,%s,%.17g,%.17g\n", name, v.value, v.loo_error, along, v.sd, v.se);
+        appendf(out, "%s,%.17g,%.17g,%s,%.17g,%.17g\n", name, v.value, v.loo_error, along, v.sd, v.se);
       } else {
-        std::snprintf(line, sizeof line, "%-32s %14.8g %12.3g %-12s %12.3g %12.3g\n", name, v.value, v.loo_error, along, v.sd, v.se);
+        appendf(out, "%-32s %14.8g %12.3g %-12s %12.3g %12.3g\n", name, v.value, v.loo_error, along, v.sd, v.se);
       }
-      out += line;
     }
   std::fputs(out.c_str(), stdout);
   return kExitOk;

@@ -10,6 +10,16 @@ using namespace ddem;
 
 namespace {
 
+// A row of exact values: the given means, no scatter, one realisation.
+AggregateRow exact_row(std::vector<Coordinate> coords, std::vector<double> mean) {
+  AggregateRow r;
+  r.coords = std::move(coords);
+  r.sd = r.se = std::vector<double>(mean.size(), 0.0);
+  r.mean = std::move(mean);
+  r.n_ok = 1;
+  return r;
+}
+
 // A table on a grid of kt_over_kn x kn_over_ep (log) x porosity with one column f(x).
 template <class F>
 Table grid_table(const std::vector<double>& a, const std::vector<double>& k,
@@ -181,13 +191,9 @@ TEST_CASE("interpolation: moduli as compliances and speeds as 1/c^2 along kn/Ep 
   for (const double a : kt)
     for (const double k : ke)
       for (const double n : nu) {
-        AggregateRow r;
-        r.coords = {{"kt_over_kn", a}, {"kn_over_ep", k}, {"nu_p", n}};
         const double m = 1 / compliance(a, k, n);
-        r.mean = {m, std::sqrt(m), m, k == 1 ? 0.0 : m};
-        r.sd = r.se = {0, 0, 0, 0};
-        r.n_ok = 1;
-        t.rows.push_back(r);
+        t.rows.push_back(exact_row({{"kt_over_kn", a}, {"kn_over_ep", k}, {"nu_p", n}},
+                                   {m, std::sqrt(m), m, k == 1 ? 0.0 : m}));
       }
   const GridInterpolator g(t);
   double worst_other = 0;
@@ -244,13 +250,8 @@ TEST_CASE("interpolation: a derived column is its function of its inputs' interp
   auto shear = [](double k, double n) { return 1 / (1.5 + (2 - n) * k); };
   for (const double k : {1e-3, 1e-2, 0.1, 1.0, 10.0, 100.0})
     for (const double n : {0.0, 0.2, 0.49}) {
-      AggregateRow r;
-      r.coords = {{"kn_over_ep", k}, {"nu_p", n}};
       const double nu = nu_of(bulk(k, n), shear(k, n));
-      r.mean = {bulk(k, n), shear(k, n), nu, nu};
-      r.sd = r.se = {0, 0, 0, 0};
-      r.n_ok = 1;
-      t.rows.push_back(r);
+      t.rows.push_back(exact_row({{"kn_over_ep", k}, {"nu_p", n}}, {bulk(k, n), shear(k, n), nu, nu}));
     }
   const GridInterpolator g(t);
   double worst_copy = 0;
