@@ -2,7 +2,9 @@
 function(ddem_settings target)
   target_compile_features(${target} PUBLIC cxx_std_17)
   set_target_properties(${target} PROPERTIES CXX_EXTENSIONS OFF)
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
+  # -fno-math-errno: std::sqrt without the errno branch (nothing reads errno), so that loops
+  # over bonds vectorise (solve/stepper.cpp); the results are the same.
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -fno-math-errno)
   if(DDEM_SANITIZE)
     # float-cast-overflow is not part of GCC's -fsanitize=undefined: a double too large for its
     # integer (a step count, an index) must be caught too.

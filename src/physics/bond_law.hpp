@@ -22,6 +22,7 @@
 //   M_i = F_t a_i c_i,   M_j = F_t a_j c_j.
 // At the rest state (c = 1, L = r0) this is the design's f_i = -F_n n + F_t t, M = F_t a.
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <cstring>
 
@@ -115,10 +116,18 @@ inline void set_stress_dyad(BondResponse& b, double fn, double ft) {
 }
 
 /// DDEM particle strains at the two ends of a bond (physics/ddem.hpp): Voigt strains and radii.
+/// Held by value (not pointers into the strain array), so that a loop over bonds vectorises.
 struct EndStrains {
-  const double* ei = nullptr;
-  const double* ej = nullptr;
+  double ei[3] = {0, 0, 0};
+  double ej[3] = {0, 0, 0};
   double ri = 0, rj = 0;
+  /// The ends i, j of a bond, from every particle's Voigt strain (3 per particle) and radius.
+  static EndStrains of(const double* strain, const double* radius, std::size_t i, std::size_t j) {
+    return EndStrains{{strain[3 * i], strain[3 * i + 1], strain[3 * i + 2]},
+                      {strain[3 * j], strain[3 * j + 1], strain[3 * j + 2]},
+                      radius[i],
+                      radius[j]};
+  }
 };
 
 /// Normal-only bond (kt = 0: no tangential force, no moments, no rotation state).
@@ -126,7 +135,7 @@ struct EndStrains {
 /// strains move the contact (h_eff of physics/ddem.hpp).
 template <bool kStrain = false>
 inline BondResponse bond_normal(double dx, double dy, double r0, double kn,
-                                const EndStrains& st = {}) {
+                                EndStrains st = {}) {
   BondResponse b;
   const double len = std::sqrt(dx * dx + dy * dy);
   const double inv_len = 1.0 / len;
@@ -156,7 +165,7 @@ inline BondResponse bond_normal(double dx, double dy, double r0, double kn,
 template <bool kStrain = false>
 inline BondResponse bond_tangential(double dx, double dy, double r0, double kn, double kt,
                                     const TangentialRest& rest, double ci, double si, double cj,
-                                    double sj, const EndStrains& st = {}) {
+                                    double sj, EndStrains st = {}) {
   BondResponse b;
   const double len = std::sqrt(dx * dx + dy * dy);
   const double inv_len = 1.0 / len;
@@ -206,7 +215,7 @@ inline BondResponse bond_tangential(double dx, double dy, double r0, double kn, 
 template <bool kTangential, bool kStrain = false>
 inline BondResponse bond_small_strain(double dux, double duy, double kn, double kt,
                                       const TangentialRest& rest, double thi, double thj,
-                                      const EndStrains& st = {}) {
+                                      EndStrains st = {}) {
   BondResponse b;
   const double nx = rest.n0x, ny = rest.n0y;
   b.nx = nx;

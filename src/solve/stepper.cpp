@@ -14,6 +14,16 @@
 
 namespace ddem {
 namespace {
+
+// Before a loop whose iterations are independent (each writes only its own slots): vectorise
+// it. GCC's ivdep rather than `omp simd`, which would put the loop body's aggregates (the bond
+// law's EndStrains, BondResponse) in per-lane arrays and keep the strain kernels scalar.
+#if defined(__clang__)
+#define DDEM_IVDEP _Pragma("clang loop vectorize(enable)")
+#else
+#define DDEM_IVDEP _Pragma("GCC ivdep")
+#endif
+
 // The equilibrated scheme's balance at every step: relative residual and evaluations allowed.
 // 1e-6: on the seed DDEM shear scene (`ddem run studies/seed-wave/ddem-shear.json` with
 // time.safety 0.1 to 0.8; finite kinematics, kt/kn 0.5, kn/Ep 5) the leapfrog
@@ -148,8 +158,37 @@ class Team {
 
 template <bool kSmall, bool kRotation, bool kStrain, bool kDamping>
 class Kernel final : public Stepper {
+  // Bond responses, one slot per bond (structure of arrays); the arrays a kernel does not use
+  // stay empty.
+  struct BondBuffers {
+    std::vector<double> fx, fy;  ///< force on i
+    std::vector<double> mi, mj;  ///< rotation: moments on i and j
+    std::vector<double> d0, d1, d2;  ///< DDEM: stress dyad (physics/bond_law.hpp)
+    std::vector<double> nx, ny;  ///< DDEM, finite kinematics: current direction
+    void resize(std::size_t n) {
+      fx.resize(n);
+      fy.resize(n);
+      if constexpr (kRotation) {
+        mi.resize(n);
+        mj.resize(n);
+      }
+      if constexpr (kStrain) {
+        d0.resize(n);
+        d1.resize(n);
+        d2.resize(n);
+        if constexpr (!kSmall) {
+          nx.resize(n);
+          ny.resize(n);
+        }
+      }
+    }
+  };
+  /// Bonds per block of the one-thread pass: its slots (9 arrays at most, 18 KiB) stay in L1.
+  static constexpr std::size_t kBondBlock = 256;
+
  public:
   Kernel(System& s, const StepperOptions& o, const Features& f) : s_(s), opt_(o), features_(f) {
+    block_.resize(kBondBlock);
     if constexpr (kStrain) {
       if (s_.strain_scheme == StrainScheme::equilibrated)
         condensation_ = std::make_unique<StrainCondensation>(s_);
@@ -253,10 +292,7 @@ class Kernel final : public Stepper {
   void build_gather() {
     const std::size_t nb = s_.n_bonds();
     build_incidence();
-    bond_f_.resize(2 * nb);
-    if constexpr (kRotation) bond_m_.resize(2 * nb);
-    if constexpr (kStrain) bond_dyad_.resize(3 * nb);
-    if constexpr (kStrain && !kSmall) bond_n_.resize(2 * nb);
+    bonds_.resize(nb);
   }
   void build_incidence() {
     const std::size_t n = s_.n_particles(), nb = s_.n_bonds();
@@ -289,7 +325,7 @@ class Kernel final : public Stepper {
   // tolerates B_i that far (1 - w) from the current one, not the rest directions' (with those,
   // damped: x = NaN within 7e3 steps on the kt/kn 0 to 100, kn/Ep 1000 strips).
   bool refresh_now() const { return current_self_ && s_.step % kRefreshEvery == 0; }
-  void current_update_matrices(std::size_t p0, std::size_t p1, const double* directions) {
+  void current_update_matrices(std::size_t p0, std::size_t p1, const BondBuffers* directions) {
     const std::int32_t* off = offset_.data();
     const std::int32_t* inc = incidence_.data();
     for (std::size_t p = p0; p < p1; ++p) {
@@ -299,8 +335,8 @@ class Kernel final : public Stepper {
         const auto b = static_cast<std::size_t>(inc[k] >> 1);
         double nx, ny;
         if (directions) {
-          nx = directions[2 * b];
-          ny = directions[2 * b + 1];
+          nx = directions->nx[b];
+          ny = directions->ny[b];
         } else {
           double dx, dy;
           s_.branch(b, dx, dy);
@@ -341,7 +377,7 @@ class Kernel final : public Stepper {
       const std::size_t p0 = part(n, c, cp), p1 = part(n, c + 1, cp);
       gather(p0, p1);
       if constexpr (kStrain) {
-        if (refresh_now()) current_update_matrices(p0, p1, bond_n_.data());
+        if (refresh_now()) current_update_matrices(p0, p1, &bonds_);
         update_strains(p0, p1);
       }
       if (fused) kick_drift(p0, p1);
@@ -362,11 +398,15 @@ class Kernel final : public Stepper {
   void gather(std::size_t p0, std::size_t p1) {
     const std::int32_t* __restrict off = offset_.data();
     const std::int32_t* __restrict inc = incidence_.data();
-    const double* __restrict bf = bond_f_.data();
+    const double* __restrict bfx = bonds_.fx.data();
+    const double* __restrict bfy = bonds_.fy.data();
     double* __restrict fx = s_.fx.data();
     double* __restrict fy = s_.fy.data();
-    [[maybe_unused]] const double* __restrict bm = bond_m_.data();
-    [[maybe_unused]] const double* __restrict bd = bond_dyad_.data();
+    [[maybe_unused]] const double* __restrict bmi = bonds_.mi.data();
+    [[maybe_unused]] const double* __restrict bmj = bonds_.mj.data();
+    [[maybe_unused]] const double* __restrict bd0 = bonds_.d0.data();
+    [[maybe_unused]] const double* __restrict bd1 = bonds_.d1.data();
+    [[maybe_unused]] const double* __restrict bd2 = bonds_.d2.data();
     [[maybe_unused]] double* __restrict tq = s_.torque.data();
     [[maybe_unused]] double* __restrict tau = s_.tau.data();
     [[maybe_unused]] const double* __restrict rad = s_.r.data();
@@ -375,16 +415,19 @@ class Kernel final : public Stepper {
       [[maybe_unused]] double m = 0.0;
       [[maybe_unused]] double t[3] = {0.0, 0.0, 0.0};
       for (std::int32_t k = off[p]; k < off[p + 1]; ++k) {
-        const std::int32_t e = inc[k], b2 = e & ~1;
+        const std::int32_t e = inc[k], b = e >> 1;
         if (e & 1) {  // end j: f_j = -f_i
-          gx -= bf[b2];
-          gy -= bf[b2 + 1];
+          gx -= bfx[b];
+          gy -= bfy[b];
         } else {
-          gx += bf[b2];
-          gy += bf[b2 + 1];
+          gx += bfx[b];
+          gy += bfy[b];
         }
-        if constexpr (kRotation) m += bm[e];
-        if constexpr (kStrain) add_stress(t, rad[p], bd + 3 * (b2 / 2));
+        if constexpr (kRotation) m += (e & 1) ? bmj[b] : bmi[b];
+        if constexpr (kStrain) {
+          const double d[3] = {bd0[b], bd1[b], bd2[b]};
+          add_stress(t, rad[p], d);
+        }
       }
       fx[p] = gx;
       fy[p] = gy;
@@ -416,6 +459,17 @@ class Kernel final : public Stepper {
         ei[2] = e2;
       }
     }
+  }
+
+  // cos and sin of the rotations in [p0, p1), for the finite law's rotated rest directions: in
+  // loops of their own, over restrict pointers, so that they vectorise.
+  static void rotate_rest_directions(std::size_t p0, std::size_t p1, const double* __restrict th,
+                                     double* __restrict c, double* __restrict sn) {
+    for (std::size_t i = p0; i < p1; ++i) rotation_cos_sin(th[i], c[i], sn[i]);
+    int outside = 0;  // an integer OR reduction keeps the loop vectorisable
+    for (std::size_t i = p0; i < p1; ++i) outside |= std::abs(th[i]) > kRotationCosSinRange;
+    if (outside)  // never in an elastic run; kept exact all the same
+      for (std::size_t i = p0; i < p1; ++i) rotation_cos_sin_any(th[i], c[i], sn[i]);
   }
 
   // v += dt f / m; x += dt v; then f = 0 ready for the bond loop (one pass over the particles
@@ -451,29 +505,28 @@ class Kernel final : public Stepper {
       double* c = s_.cos_theta.data();
       double* sn = s_.sin_theta.data();
       const double* ii = s_.inv_inertia.data();
-      int outside = 0;  // an integer OR reduction keeps the loop vectorisable
       for (std::size_t i = p0; i < p1; ++i) {
         double g = tq[i];
         if constexpr (kDamping) g = damped(g, om[i], alpha);
         om[i] += dt * g * ii[i];
         th[i] += dt * om[i];
-        if constexpr (!kSmall) {  // the finite law rotates the bond's rest direction
-          rotation_cos_sin(th[i], c[i], sn[i]);
-          outside |= std::abs(th[i]) > kRotationCosSinRange;
-        }
         tq[i] = 0.0;
       }
-      if (outside)  // never in an elastic run; kept exact all the same
-        for (std::size_t i = p0; i < p1; ++i) rotation_cos_sin_any(th[i], c[i], sn[i]);
+      if constexpr (!kSmall) rotate_rest_directions(p0, p1, th, c, sn);
     }
   }
 
-  // The bond loop over [b0, b1). Every array is read through a local restrict pointer so that
-  // the compiler need not reload the System's vectors after each scattered store. kStore: the
-  // responses go to the per-bond buffers of the threaded path (build_gather) instead of being
-  // scattered into the particles.
+  // The bond pass over [b0, b1). Finite kinematics: per block of bonds, a loop computes the
+  // responses into the block's slots (structure of arrays; an iteration writes only its own
+  // bond's slots, so the loop vectorises, the square root and division of the bond's length
+  // included), then a second loop adds them to the particles in bond order. Small strain has no
+  // square root: one fused loop, scalar, is faster there. Either way each particle receives the
+  // same additions in the same order. kStore: the responses go to the per-bond slots of the
+  // threaded path (build_gather), which gather() sums, and nothing is added here.
   template <bool kStore>
   void bond_loop(std::size_t b0, std::size_t b1) {
+    // Every array through a local restrict pointer: the compiler need not reload the System's
+    // vectors after each store.
     const std::int32_t* __restrict bi = s_.bi.data();
     const std::int32_t* __restrict bj = s_.bj.data();
     const std::int8_t* __restrict ix = s_.img_x.data();
@@ -495,68 +548,111 @@ class Kernel final : public Stepper {
     [[maybe_unused]] const double* __restrict x0 = s_.x0.data();
     [[maybe_unused]] const double* __restrict y0 = s_.y0.data();
     [[maybe_unused]] const double* __restrict th = s_.theta.data();
-    [[maybe_unused]] double* __restrict bf = bond_f_.data();
-    [[maybe_unused]] double* __restrict bm = bond_m_.data();
-    [[maybe_unused]] double* __restrict bd = bond_dyad_.data();
-    [[maybe_unused]] double* __restrict bn = bond_n_.data();
     // Image displacement of the periodic cell: (I + G) L - L.
     [[maybe_unused]] const double g1x = a1x - s_.box.lx(), g2y = a2y - s_.box.ly();
-    for (std::size_t b = b0; b < b1; ++b) {
+
+    const auto response = [&](std::size_t b) {
       const std::int32_t i = bi[b], j = bj[b];
-      EndStrains st;
-      if constexpr (kStrain) st = EndStrains{eps + 3 * i, eps + 3 * j, rad[i], rad[j]};
-      BondResponse f;
+      const EndStrains st = kStrain ? EndStrains::of(eps, rad, i, j) : EndStrains{};
       if constexpr (kSmall) {
         const double dux = x[j] - x0[j] - x[i] + x0[i] + ix[b] * g1x + iy[b] * a2x;
         const double duy = y[j] - y0[j] - y[i] + y0[i] + ix[b] * a1y + iy[b] * g2y;
-        if constexpr (kRotation) {
-          f = bond_small_strain<true, kStrain>(dux, duy, kn, kt, rest[b], th[i], th[j], st);
-        } else {
-          f = bond_small_strain<false, kStrain>(dux, duy, kn, kt, rest[b], 0.0, 0.0, st);
-        }
+        if constexpr (kRotation)
+          return bond_small_strain<true, kStrain>(dux, duy, kn, kt, rest[b], th[i], th[j], st);
+        else
+          return bond_small_strain<false, kStrain>(dux, duy, kn, kt, rest[b], 0.0, 0.0, st);
       } else {
         const double dx = x[j] - x[i] + ix[b] * a1x + iy[b] * a2x;
         const double dy = y[j] - y[i] + ix[b] * a1y + iy[b] * a2y;
-        if constexpr (kRotation) {
-          f = bond_tangential<kStrain>(dx, dy, r0[b], kn, kt, rest[b], ct[i], sn[i], ct[j], sn[j],
-                                       st);
-        } else {
-          f = bond_normal<kStrain>(dx, dy, r0[b], kn, st);
-        }
+        if constexpr (kRotation)
+          return bond_tangential<kStrain>(dx, dy, r0[b], kn, kt, rest[b], ct[i], sn[i], ct[j],
+                                          sn[j], st);
+        else
+          return bond_normal<kStrain>(dx, dy, r0[b], kn, st);
       }
-      if constexpr (kStore) {
-        bf[2 * b] = f.fx;
-        bf[2 * b + 1] = f.fy;
-        if constexpr (kRotation) {
-          bm[2 * b] = f.mi;
-          bm[2 * b + 1] = f.mj;
-        }
-        if constexpr (kStrain) {
-          bd[3 * b] = f.dyad[0];
-          bd[3 * b + 1] = f.dyad[1];
-          bd[3 * b + 2] = f.dyad[2];
-          if constexpr (!kSmall) {
-            bn[2 * b] = f.nx;
-            bn[2 * b + 1] = f.ny;
-          }
-        }
-      } else {
-        fx[i] += f.fx;
-        fy[i] += f.fy;
-        fx[j] -= f.fx;
-        fy[j] -= f.fy;
-        if constexpr (kRotation) {
-          tq[i] += f.mi;
-          tq[j] += f.mj;
-        }
-        if constexpr (kStrain) {
-          // Particle stress sums: both ends add r sym(n (x) c) (s_j = -r_j n, c_j = -c_i).
-          add_stress(tau + 3 * i, st.ri, f.dyad);
-          add_stress(tau + 3 * j, st.rj, f.dyad);
-        }
+    };
+    // Bond b's response to the particles.
+    const auto add = [&](std::size_t b, const BondResponse& f) {
+      const std::int32_t i = bi[b], j = bj[b];
+      fx[i] += f.fx;
+      fy[i] += f.fy;
+      fx[j] -= f.fx;
+      fy[j] -= f.fy;
+      if constexpr (kRotation) {
+        tq[i] += f.mi;
+        tq[j] += f.mj;
+      }
+      if constexpr (kStrain) {
+        // Particle stress sums: both ends add r sym(n (x) c) (s_j = -r_j n, c_j = -c_i).
+        add_stress(tau + 3 * i, rad[i], f.dyad);
+        add_stress(tau + 3 * j, rad[j], f.dyad);
+      }
+    };
+
+    if constexpr (kStore) {
+      BondSlots o(bonds_);
+      DDEM_IVDEP
+      for (std::size_t b = b0; b < b1; ++b) o.put(b, response(b));
+    } else if constexpr (kSmall) {
+      for (std::size_t b = b0; b < b1; ++b) add(b, response(b));
+    } else {
+      BondSlots o(block_);
+      for (std::size_t lo = b0; lo < b1; lo += kBondBlock) {
+        const std::size_t hi = std::min(lo + kBondBlock, b1);
+        DDEM_IVDEP
+        for (std::size_t b = lo; b < hi; ++b) o.put(b - lo, response(b));
+        for (std::size_t b = lo; b < hi; ++b) add(b, o.get(b - lo));
       }
     }
   }
+
+  // Restrict views of a BondBuffers' arrays.
+  struct BondSlots {
+    double* __restrict fx;
+    double* __restrict fy;
+    double* __restrict mi;
+    double* __restrict mj;
+    double* __restrict d0;
+    double* __restrict d1;
+    double* __restrict d2;
+    double* __restrict nx;
+    double* __restrict ny;
+    explicit BondSlots(BondBuffers& b)
+        : fx(b.fx.data()), fy(b.fy.data()), mi(b.mi.data()), mj(b.mj.data()), d0(b.d0.data()),
+          d1(b.d1.data()), d2(b.d2.data()), nx(b.nx.data()), ny(b.ny.data()) {}
+    void put(std::size_t k, const BondResponse& f) {
+      fx[k] = f.fx;
+      fy[k] = f.fy;
+      if constexpr (kRotation) {
+        mi[k] = f.mi;
+        mj[k] = f.mj;
+      }
+      if constexpr (kStrain) {
+        d0[k] = f.dyad[0];
+        d1[k] = f.dyad[1];
+        d2[k] = f.dyad[2];
+        if constexpr (!kSmall) {
+          nx[k] = f.nx;
+          ny[k] = f.ny;
+        }
+      }
+    }
+    BondResponse get(std::size_t k) const {  // the parts add() uses
+      BondResponse f;
+      f.fx = fx[k];
+      f.fy = fy[k];
+      if constexpr (kRotation) {
+        f.mi = mi[k];
+        f.mj = mj[k];
+      }
+      if constexpr (kStrain) {
+        f.dyad[0] = d0[k];
+        f.dyad[1] = d1[k];
+        f.dyad[2] = d2[k];
+      }
+      return f;
+    }
+  };
 
   System& s_;
   StepperOptions opt_;
@@ -566,10 +662,8 @@ class Kernel final : public Stepper {
   // buffers (threaded path: build_gather).
   std::vector<std::int32_t> offset_;     ///< particle p's bond ends: incidence_[offset_[p], offset_[p + 1])
   std::vector<std::int32_t> incidence_;  ///< 2b (end i of bond b) or 2b + 1 (end j), ascending b
-  std::vector<double> bond_f_;           ///< force on i, (fx, fy) per bond
-  std::vector<double> bond_m_;           ///< rotation: (mi, mj) per bond
-  std::vector<double> bond_dyad_;        ///< DDEM: stress dyad (3 per bond, physics/bond_law.hpp)
-  std::vector<double> bond_n_;           ///< DDEM, finite kinematics: current direction per bond
+  BondBuffers bonds_;                    ///< threaded path: every bond's response
+  BondBuffers block_;                    ///< one-thread path: a block's responses
   bool current_self_ = false;            ///< block_jacobi, finite kinematics (current_update_matrices)
   std::unique_ptr<Team> team_;
 };

@@ -127,7 +127,7 @@ BondResponse System::evaluate_bond(std::size_t b) const {
     relative_displacement(b, dux, duy);
     const double thi = has_rotation() ? theta[i] : 0.0, thj = has_rotation() ? theta[j] : 0.0;
     if (has_strain()) {
-      const EndStrains st{&strain[3 * i], &strain[3 * j], r[i], r[j]};
+      const EndStrains st = EndStrains::of(strain.data(), r.data(), i, j);
       return bond_small_strain<true, true>(dux, duy, kn, kt, rest[b], thi, thj, st);
     }
     return bond_small_strain<true>(dux, duy, kn, kt, rest[b], thi, thj);
@@ -135,7 +135,7 @@ BondResponse System::evaluate_bond(std::size_t b) const {
   double dx, dy;
   branch(b, dx, dy);
   if (has_strain()) {
-    const EndStrains st{&strain[3 * i], &strain[3 * j], r[i], r[j]};
+    const EndStrains st = EndStrains::of(strain.data(), r.data(), i, j);
     if (!has_rotation()) return bond_normal<true>(dx, dy, r0[b], kn, st);
     return bond_tangential<true>(dx, dy, r0[b], kn, kt, rest[b], cos_theta[i], sin_theta[i],
                                  cos_theta[j], sin_theta[j], st);
