@@ -18,8 +18,9 @@ namespace {
 // Before a loop whose iterations are independent (each writes only its own slots): vectorise
 // it. GCC's ivdep rather than `omp simd`, which would put the loop body's aggregates (the bond
 // law's EndStrains, BondResponse) in per-lane arrays and keep the strain kernels scalar.
+// Clang (the sanitizer builds) decides for itself.
 #if defined(__clang__)
-#define DDEM_IVDEP _Pragma("clang loop vectorize(enable)")
+#define DDEM_IVDEP
 #else
 #define DDEM_IVDEP _Pragma("GCC ivdep")
 #endif

@@ -12,8 +12,6 @@
 namespace ddem {
 namespace {
 
-bool g_started = false;
-
 bool launched_by_mpirun() {
   for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK", "MPI_LOCALNRANKS"})
     if (std::getenv(v)) return true;
@@ -25,6 +23,8 @@ bool launched_by_mpirun() {
 #ifdef DDEM_WITH_MPI
 
 namespace {
+
+bool g_started = false;  // MPI_Init was called (the one process-wide state MPI itself has)
 
 constexpr int kTagRequest = 1;  // worker -> master: ready for a unit (carries no data)
 constexpr int kTagUnit = 2;     // master -> worker: unit indices (none: stop)
