@@ -593,7 +593,7 @@ class Kernel final : public Stepper {
     if constexpr (kStore) {
       BondSlots o(bonds_);
       DDEM_IVDEP
-      for (std::size_t b = b0; b < b1; ++b) o.put(b, response(b));
+      for (std::size_t b = b0; b < b1; ++b) o.template put<true>(b, response(b));
     } else if constexpr (kSmall) {
       for (std::size_t b = b0; b < b1; ++b) add(b, response(b));
     } else {
@@ -601,7 +601,7 @@ class Kernel final : public Stepper {
       for (std::size_t lo = b0; lo < b1; lo += kBondBlock) {
         const std::size_t hi = std::min(lo + kBondBlock, b1);
         DDEM_IVDEP
-        for (std::size_t b = lo; b < hi; ++b) o.put(b - lo, response(b));
+        for (std::size_t b = lo; b < hi; ++b) o.template put<false>(b - lo, response(b));
         for (std::size_t b = lo; b < hi; ++b) add(b, o.get(b - lo));
       }
     }
@@ -621,6 +621,8 @@ class Kernel final : public Stepper {
     explicit BondSlots(BondBuffers& b)
         : fx(b.fx.data()), fy(b.fy.data()), mi(b.mi.data()), mj(b.mj.data()), d0(b.d0.data()),
           d1(b.d1.data()), d2(b.d2.data()), nx(b.nx.data()), ny(b.ny.data()) {}
+    // kDirections: the current directions too (the threaded path's refresh reads them).
+    template <bool kDirections>
     void put(std::size_t k, const BondResponse& f) {
       fx[k] = f.fx;
       fy[k] = f.fy;
@@ -632,7 +634,7 @@ class Kernel final : public Stepper {
         d0[k] = f.dyad[0];
         d1[k] = f.dyad[1];
         d2[k] = f.dyad[2];
-        if constexpr (!kSmall) {
+        if constexpr (kDirections && !kSmall) {
           nx[k] = f.nx;
           ny[k] = f.ny;
         }
