@@ -160,13 +160,13 @@ class Team {
 template <bool kSmall, bool kRotation, bool kStrain, bool kDamping>
 class Kernel final : public Stepper {
   // Bond responses, one slot per bond (structure of arrays); the arrays a kernel does not use
-  // stay empty.
+  // stay empty, the directions too unless `directions` (the threaded path's refresh reads them).
   struct BondBuffers {
     std::vector<double> fx, fy;  ///< force on i
     std::vector<double> mi, mj;  ///< rotation: moments on i and j
     std::vector<double> d0, d1, d2;  ///< DDEM: stress dyad (physics/bond_law.hpp)
     std::vector<double> nx, ny;  ///< DDEM, finite kinematics: current direction
-    void resize(std::size_t n) {
+    void resize(std::size_t n, bool directions) {
       fx.resize(n);
       fy.resize(n);
       if constexpr (kRotation) {
@@ -177,19 +177,70 @@ class Kernel final : public Stepper {
         d0.resize(n);
         d1.resize(n);
         d2.resize(n);
-        if constexpr (!kSmall) {
+        if (!kSmall && directions) {
           nx.resize(n);
           ny.resize(n);
         }
       }
     }
   };
-  /// Bonds per block of the one-thread pass: its slots (9 arrays at most, 18 KiB) stay in L1.
+  // Restrict views of a BondBuffers' arrays: a bond's response put into its slot, and got back
+  // (the parts the particles receive: add(), gather()).
+  struct BondSlots {
+    double* __restrict fx;
+    double* __restrict fy;
+    double* __restrict mi;
+    double* __restrict mj;
+    double* __restrict d0;
+    double* __restrict d1;
+    double* __restrict d2;
+    double* __restrict nx;
+    double* __restrict ny;
+    explicit BondSlots(BondBuffers& b)
+        : fx(b.fx.data()), fy(b.fy.data()), mi(b.mi.data()), mj(b.mj.data()), d0(b.d0.data()),
+          d1(b.d1.data()), d2(b.d2.data()), nx(b.nx.data()), ny(b.ny.data()) {}
+    // kDirections: the current directions too.
+    template <bool kDirections>
+    void put(std::size_t k, const BondResponse& f) {
+      fx[k] = f.fx;
+      fy[k] = f.fy;
+      if constexpr (kRotation) {
+        mi[k] = f.mi;
+        mj[k] = f.mj;
+      }
+      if constexpr (kStrain) {
+        d0[k] = f.dyad[0];
+        d1[k] = f.dyad[1];
+        d2[k] = f.dyad[2];
+        if constexpr (kDirections && !kSmall) {
+          nx[k] = f.nx;
+          ny[k] = f.ny;
+        }
+      }
+    }
+    BondResponse get(std::size_t k) const {
+      BondResponse f;
+      f.fx = fx[k];
+      f.fy = fy[k];
+      if constexpr (kRotation) {
+        f.mi = mi[k];
+        f.mj = mj[k];
+      }
+      if constexpr (kStrain) {
+        f.dyad[0] = d0[k];
+        f.dyad[1] = d1[k];
+        f.dyad[2] = d2[k];
+      }
+      return f;
+    }
+  };
+
+  /// Bonds per block of the one-thread pass: its slots (7 arrays at most, 14 KiB) stay in L1.
   static constexpr std::size_t kBondBlock = 256;
 
  public:
   Kernel(System& s, const StepperOptions& o, const Features& f) : s_(s), opt_(o), features_(f) {
-    block_.resize(kBondBlock);
+    block_.resize(kBondBlock, false);
     if constexpr (kStrain) {
       if (s_.strain_scheme == StrainScheme::equilibrated)
         condensation_ = std::make_unique<StrainCondensation>(s_);
@@ -293,7 +344,7 @@ class Kernel final : public Stepper {
   void build_gather() {
     const std::size_t nb = s_.n_bonds();
     build_incidence();
-    bonds_.resize(nb);
+    bonds_.resize(nb, true);
   }
   void build_incidence() {
     const std::size_t n = s_.n_particles(), nb = s_.n_bonds();
@@ -399,15 +450,9 @@ class Kernel final : public Stepper {
   void gather(std::size_t p0, std::size_t p1) {
     const std::int32_t* __restrict off = offset_.data();
     const std::int32_t* __restrict inc = incidence_.data();
-    const double* __restrict bfx = bonds_.fx.data();
-    const double* __restrict bfy = bonds_.fy.data();
+    const BondSlots o(bonds_);
     double* __restrict fx = s_.fx.data();
     double* __restrict fy = s_.fy.data();
-    [[maybe_unused]] const double* __restrict bmi = bonds_.mi.data();
-    [[maybe_unused]] const double* __restrict bmj = bonds_.mj.data();
-    [[maybe_unused]] const double* __restrict bd0 = bonds_.d0.data();
-    [[maybe_unused]] const double* __restrict bd1 = bonds_.d1.data();
-    [[maybe_unused]] const double* __restrict bd2 = bonds_.d2.data();
     [[maybe_unused]] double* __restrict tq = s_.torque.data();
     [[maybe_unused]] double* __restrict tau = s_.tau.data();
     [[maybe_unused]] const double* __restrict rad = s_.r.data();
@@ -416,19 +461,17 @@ class Kernel final : public Stepper {
       [[maybe_unused]] double m = 0.0;
       [[maybe_unused]] double t[3] = {0.0, 0.0, 0.0};
       for (std::int32_t k = off[p]; k < off[p + 1]; ++k) {
-        const std::int32_t e = inc[k], b = e >> 1;
+        const std::int32_t e = inc[k];
+        const BondResponse f = o.get(static_cast<std::size_t>(e >> 1));
         if (e & 1) {  // end j: f_j = -f_i
-          gx -= bfx[b];
-          gy -= bfy[b];
+          gx -= f.fx;
+          gy -= f.fy;
         } else {
-          gx += bfx[b];
-          gy += bfy[b];
+          gx += f.fx;
+          gy += f.fy;
         }
-        if constexpr (kRotation) m += (e & 1) ? bmj[b] : bmi[b];
-        if constexpr (kStrain) {
-          const double d[3] = {bd0[b], bd1[b], bd2[b]};
-          add_stress(t, rad[p], d);
-        }
+        if constexpr (kRotation) m += (e & 1) ? f.mj : f.mi;
+        if constexpr (kStrain) add_stress(t, rad[p], f.dyad);
       }
       fx[p] = gx;
       fy[p] = gy;
@@ -606,56 +649,6 @@ class Kernel final : public Stepper {
       }
     }
   }
-
-  // Restrict views of a BondBuffers' arrays.
-  struct BondSlots {
-    double* __restrict fx;
-    double* __restrict fy;
-    double* __restrict mi;
-    double* __restrict mj;
-    double* __restrict d0;
-    double* __restrict d1;
-    double* __restrict d2;
-    double* __restrict nx;
-    double* __restrict ny;
-    explicit BondSlots(BondBuffers& b)
-        : fx(b.fx.data()), fy(b.fy.data()), mi(b.mi.data()), mj(b.mj.data()), d0(b.d0.data()),
-          d1(b.d1.data()), d2(b.d2.data()), nx(b.nx.data()), ny(b.ny.data()) {}
-    // kDirections: the current directions too (the threaded path's refresh reads them).
-    template <bool kDirections>
-    void put(std::size_t k, const BondResponse& f) {
-      fx[k] = f.fx;
-      fy[k] = f.fy;
-      if constexpr (kRotation) {
-        mi[k] = f.mi;
-        mj[k] = f.mj;
-      }
-      if constexpr (kStrain) {
-        d0[k] = f.dyad[0];
-        d1[k] = f.dyad[1];
-        d2[k] = f.dyad[2];
-        if constexpr (kDirections && !kSmall) {
-          nx[k] = f.nx;
-          ny[k] = f.ny;
-        }
-      }
-    }
-    BondResponse get(std::size_t k) const {  // the parts add() uses
-      BondResponse f;
-      f.fx = fx[k];
-      f.fy = fy[k];
-      if constexpr (kRotation) {
-        f.mi = mi[k];
-        f.mj = mj[k];
-      }
-      if constexpr (kStrain) {
-        f.dyad[0] = d0[k];
-        f.dyad[1] = d1[k];
-        f.dyad[2] = d2[k];
-      }
-      return f;
-    }
-  };
 
   System& s_;
   StepperOptions opt_;
