@@ -23,10 +23,8 @@
 // equilibrated over block_jacobi judged against issue 11's 2x (the condition for equilibrated
 // to become the default scheme).
 //
-// Not measured here: a comparison with LAMMPS on the same sample. Once the LAMMPS export exists,
-// bench could write the 5e4 case with it, time `lmp -in` for the same number of steps (run as
-// an external command, outside the timed loop of ddem) and add its particle-steps/s beside
-// ddem's rows.
+// Not measured here: the comparison with LAMMPS on the same scene, which is
+// studies/bench/run.sh (the two programs run alternately; results/bench/lammps.json).
 #include <chrono>
 #include <cstdio>
 #include <ctime>
