@@ -235,6 +235,13 @@ class Kernel final : public Stepper {
     }
   };
 
+  /// The sums of the particle at end i of a run of bonds (bond_loop's add).
+  struct Run {
+    std::int32_t i = -1;
+    double fx = 0, fy = 0, m = 0;
+    double t[3] = {0, 0, 0};
+  };
+
   /// Bonds per block of the one-thread pass: its slots (7 arrays at most, 14 KiB) stay in L1.
   static constexpr std::size_t kBondBlock = 256;
 
@@ -615,22 +622,53 @@ class Kernel final : public Stepper {
           return bond_normal<kStrain>(dx, dy, r0[b], kn, st);
       }
     };
-    // Bond b's response to the particles.
+    // Bond b's response to the particles. End i's sums are held in registers while consecutive
+    // bonds share their i (bonds are sorted by i): loaded when the run starts, stored when it
+    // ends. The additions and their order are those of adding to memory, so the bits are too;
+    // what goes is the store-to-load chain through fx[i] from one bond to the next.
+    Run run;
+    const auto flush = [&] {
+      if (run.i < 0) return;
+      const auto i = static_cast<std::size_t>(run.i);
+      fx[i] = run.fx;
+      fy[i] = run.fy;
+      if constexpr (kRotation) tq[i] = run.m;
+      if constexpr (kStrain) {
+        tau[3 * i] = run.t[0];
+        tau[3 * i + 1] = run.t[1];
+        tau[3 * i + 2] = run.t[2];
+      }
+    };
     const auto add = [&](std::size_t b, const BondResponse& f) {
       const std::int32_t i = bi[b], j = bj[b];
-      fx[i] += f.fx;
-      fy[i] += f.fy;
+      if (i != run.i) {
+        flush();
+        run.i = i;
+        run.fx = fx[i];
+        run.fy = fy[i];
+        if constexpr (kRotation) run.m = tq[i];
+        if constexpr (kStrain) {
+          run.t[0] = tau[3 * i];
+          run.t[1] = tau[3 * i + 1];
+          run.t[2] = tau[3 * i + 2];
+        }
+      }
+      run.fx += f.fx;
+      run.fy += f.fy;
+      if constexpr (kRotation) run.m += f.mi;
+      if constexpr (kStrain) add_stress(run.t, rad[i], f.dyad);
+      if (j == i) {  // a disc bonded to its own periodic image: both ends are the run's
+        run.fx -= f.fx;
+        run.fy -= f.fy;
+        if constexpr (kRotation) run.m += f.mj;
+        if constexpr (kStrain) add_stress(run.t, rad[j], f.dyad);
+        return;
+      }
       fx[j] -= f.fx;
       fy[j] -= f.fy;
-      if constexpr (kRotation) {
-        tq[i] += f.mi;
-        tq[j] += f.mj;
-      }
-      if constexpr (kStrain) {
-        // Particle stress sums: both ends add r sym(n (x) c) (s_j = -r_j n, c_j = -c_i).
-        add_stress(tau + 3 * i, rad[i], f.dyad);
-        add_stress(tau + 3 * j, rad[j], f.dyad);
-      }
+      if constexpr (kRotation) tq[j] += f.mj;
+      // Particle stress sums: both ends add r sym(n (x) c) (s_j = -r_j n, c_j = -c_i).
+      if constexpr (kStrain) add_stress(tau + 3 * j, rad[j], f.dyad);
     };
 
     if constexpr (kStore) {
@@ -639,6 +677,7 @@ class Kernel final : public Stepper {
       for (std::size_t b = b0; b < b1; ++b) o.template put<true>(b, response(b));
     } else if constexpr (kSmall) {
       for (std::size_t b = b0; b < b1; ++b) add(b, response(b));
+      flush();
     } else {
       BondSlots o(block_);
       for (std::size_t lo = b0; lo < b1; lo += kBondBlock) {
@@ -647,6 +686,7 @@ class Kernel final : public Stepper {
         for (std::size_t b = lo; b < hi; ++b) o.template put<false>(b - lo, response(b));
         for (std::size_t b = lo; b < hi; ++b) add(b, o.get(b - lo));
       }
+      flush();
     }
   }
 
