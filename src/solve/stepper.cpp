@@ -48,13 +48,13 @@ constexpr std::int64_t kRefreshEvery = 16;
 // the caller carries on alone instead of waiting a whole time slice at a barrier. Which thread
 // runs a chunk never changes a result: a chunk's work is the same whoever does it. Helpers
 // spin (yielding) while advance() runs and sleep between calls.
-// Affinity: the chunks are split into one contiguous block per thread, and thread t claims from
-// its own block first (then takes what is left of the others'). Particles and bonds are in
-// space-filling-curve order, so a thread's bond chunks touch mostly the particles of its own
-// particle chunks: their positions and forces stay in its cache instead of moving between cores
-// every step. With one shared ticket, 2 threads gave 1.11x on 5e4 discs (DEM, small strain,
-// kt = 0; perf put a third of the time on the stores of the kick that the other core then
-// read); with the blocks 1.55x, and 1.55 to 2.13x over the eight kernels (`ddem bench`).
+// Affinity: the chunks are split into one contiguous range per thread, and thread t claims from
+// its own range first (then takes what is left of the others'). A chunk is a block of particles
+// and the bonds of their end i (Kernel::build_blocks), so a thread's chunks in one pass touch
+// mostly the particles of its chunks in the others: their positions and forces stay in its
+// cache instead of moving between cores every step. With one shared ticket, 2 threads gave
+// 1.11x on 5e4 discs (DEM, small strain, kt = 0; perf put a third of the time on the stores of
+// the kick that the other core then read); with the ranges 1.55x.
 class Team {
  public:
   explicit Team(int threads)
@@ -159,48 +159,26 @@ class Team {
 
 template <bool kSmall, bool kRotation, bool kStrain, bool kDamping>
 class Kernel final : public Stepper {
-  // Bond responses, one slot per bond (structure of arrays); the arrays a kernel does not use
-  // stay empty, the directions too unless `directions` (the threaded path's refresh reads them).
-  struct BondBuffers {
-    std::vector<double> fx, fy;  ///< force on i
-    std::vector<double> mi, mj;  ///< rotation: moments on i and j
-    std::vector<double> d0, d1, d2;  ///< DDEM: stress dyad (physics/bond_law.hpp)
-    std::vector<double> nx, ny;  ///< DDEM, finite kinematics: current direction
-    void resize(std::size_t n, bool directions) {
-      fx.resize(n);
-      fy.resize(n);
-      if constexpr (kRotation) {
-        mi.resize(n);
-        mj.resize(n);
-      }
-      if constexpr (kStrain) {
-        d0.resize(n);
-        d1.resize(n);
-        d2.resize(n);
-        if (!kSmall && directions) {
-          nx.resize(n);
-          ny.resize(n);
-        }
-      }
-    }
+  /// Bonds per block of the finite-kinematics pass: its slots (7 arrays, 14 KiB) stay in L1.
+  static constexpr std::size_t kBondBlock = 256;
+  // The bond responses of a block of bonds, one slot per bond and quantity (structure of
+  // arrays), on the stack of the pass that fills them (each thread has its own); the arrays a
+  // kernel does not use stay untouched.
+  struct alignas(64) BlockBuffer {
+    double v[7][kBondBlock];
   };
-  // Restrict views of a BondBuffers' arrays: a bond's response put into its slot, and got back
-  // (the parts the particles receive: add(), gather()).
+  // Restrict views of a BlockBuffer's arrays: a bond's response put into its slot, and got back
+  // (the parts the particles receive).
   struct BondSlots {
-    double* __restrict fx;
+    double* __restrict fx;  ///< force on i
     double* __restrict fy;
-    double* __restrict mi;
+    double* __restrict mi;  ///< rotation: moments on i and j
     double* __restrict mj;
-    double* __restrict d0;
+    double* __restrict d0;  ///< DDEM: stress dyad (physics/bond_law.hpp)
     double* __restrict d1;
     double* __restrict d2;
-    double* __restrict nx;
-    double* __restrict ny;
-    explicit BondSlots(BondBuffers& b)
-        : fx(b.fx.data()), fy(b.fy.data()), mi(b.mi.data()), mj(b.mj.data()), d0(b.d0.data()),
-          d1(b.d1.data()), d2(b.d2.data()), nx(b.nx.data()), ny(b.ny.data()) {}
-    // kDirections: the current directions too.
-    template <bool kDirections>
+    explicit BondSlots(BlockBuffer& b)
+        : fx(b.v[0]), fy(b.v[1]), mi(b.v[2]), mj(b.v[3]), d0(b.v[4]), d1(b.v[5]), d2(b.v[6]) {}
     void put(std::size_t k, const BondResponse& f) {
       fx[k] = f.fx;
       fy[k] = f.fy;
@@ -212,10 +190,6 @@ class Kernel final : public Stepper {
         d0[k] = f.dyad[0];
         d1[k] = f.dyad[1];
         d2[k] = f.dyad[2];
-        if constexpr (kDirections && !kSmall) {
-          nx[k] = f.nx;
-          ny[k] = f.ny;
-        }
       }
     }
     BondResponse get(std::size_t k) const {
@@ -242,23 +216,18 @@ class Kernel final : public Stepper {
     double t[3] = {0, 0, 0};
   };
 
-  /// Bonds per block of the one-thread pass: its slots (7 arrays at most, 14 KiB) stay in L1.
-  static constexpr std::size_t kBondBlock = 256;
-
  public:
   Kernel(System& s, const StepperOptions& o, const Features& f) : s_(s), opt_(o), features_(f) {
-    block_.resize(kBondBlock, false);
     if constexpr (kStrain) {
       if (s_.strain_scheme == StrainScheme::equilibrated)
         condensation_ = std::make_unique<StrainCondensation>(s_);
       if constexpr (!kSmall) current_self_ = s_.strain_scheme == StrainScheme::block_jacobi;
     }
+    if (current_self_) build_incidence();
     // The equilibrated scheme's solve is serial: it keeps the one-thread path.
     if (opt_.threads > 1 && !condensation_) {
-      build_gather();
+      build_blocks();
       team_ = std::make_unique<Team>(opt_.threads);
-    } else if (current_self_) {
-      build_incidence();
     }
   }
 
@@ -280,7 +249,7 @@ class Kernel final : public Stepper {
     if constexpr (kRotation)
       for (std::size_t i = 0; i < n; ++i) s_.torque[i] = 0.0;
     if constexpr (kStrain) std::fill(s_.tau.begin(), s_.tau.end(), 0.0);
-    bond_loop<false>(0, s_.n_bonds());
+    bond_loop<false>(0, s_.n_bonds(), 0, n);
   }
 
   void update_strains() override {
@@ -299,7 +268,7 @@ class Kernel final : public Stepper {
       if (opt_.drive) opt_.drive(s_, s_.time + 0.5 * s_.dt);
       kick_drift(0, s_.n_particles());
       next_clock();
-      bond_loop<false>(0, s_.n_bonds());
+      bond_loop<false>(0, s_.n_bonds(), 0, s_.n_particles());
       if constexpr (kStrain) {
         if (condensation_) {
           // Balance the strains at x_{n+1}, with the forces of the balanced state: the step
@@ -307,7 +276,7 @@ class Kernel final : public Stepper {
           condensation_->balance(s_, [this] { compute_forces(); }, kBalanceTolerance,
                                  kBalanceEvaluations);
         } else {
-          if (refresh_now()) current_update_matrices(0, s_.n_particles(), nullptr);
+          if (refresh_now()) current_update_matrices(0, s_.n_particles());
           update_strains();  // from the forces of the previous strains: lagged by a step
         }
       }
@@ -342,16 +311,51 @@ class Kernel final : public Stepper {
     if (opt_.cell_motion) s_.set_cell(opt_.cell_motion(s_.time));
   }
 
-  // Threads (StepperOptions::threads > 1): every bond's response goes to a per-bond buffer
-  // (bond_loop<true>, bonds split between the threads), then every particle gathers its bonds
-  // from its incidence list (particles split between the threads). The list holds a particle's
-  // bonds in ascending bond order, the order in which the one-thread loop scatters into it, and
-  // each sum starts from 0 as there: the same additions in the same order, so the result is
-  // bit-identical to one thread's for any thread count (no atomics, no reduction order).
-  void build_gather() {
-    const std::size_t nb = s_.n_bonds();
-    build_incidence();
-    bonds_.resize(nb, true);
+  // Threads (StepperOptions::threads > 1): the particles are split into blocks of consecutive
+  // indices, and block c's bond pass (one job, whichever thread runs it) takes the bonds whose
+  // end i lies in it, a range of bonds as they are sorted by i. Each block writes the sums of
+  // its own particles only. A bond whose end j lies in a later block (a crossing bond) is
+  // evaluated by both blocks: by its own for end i, and by j's, which starts its particles' sums
+  // from these incoming bonds before its own pass. With i <= j, the bonds a particle receives
+  // from earlier blocks precede its own block's in bond order, so every particle gets the same
+  // additions in the same order as in the one-thread pass: bit-identical for any thread count,
+  // with no atomics and no reduction order. Positions, rotations and strains are only read
+  // during the pass; the kick and the strain update run in a pass of their own.
+  // The blocks are ~2048 particles, at least one per thread and at most 64 (the results do not
+  // depend on their number). If the bonds are not sorted by i with i <= j (System accepts any
+  // order; a checked sample has it), one block takes everything.
+  void build_blocks() {
+    const std::size_t n = s_.n_particles(), nb = s_.n_bonds();
+    const std::int32_t* bi = s_.bi.data();
+    const std::int32_t* bj = s_.bj.data();
+    bool sorted = true;
+    for (std::size_t b = 0; b < nb; ++b)
+      sorted = sorted && bi[b] <= bj[b] && (b == 0 || bi[b - 1] <= bi[b]);
+    const std::size_t blocks = std::min<std::size_t>(std::max<std::size_t>(n / 2048, static_cast<std::size_t>(opt_.threads)), 64);
+    const auto count = sorted ? static_cast<std::uint32_t>(blocks) : 1u;
+    first_particle_.resize(count + 1);
+    first_bond_.resize(count + 1);
+    for (std::uint32_t c = 0; c <= count; ++c) {
+      first_particle_[c] = part(n, c, count);
+      first_bond_[c] = static_cast<std::size_t>(
+          std::lower_bound(bi, bi + nb, static_cast<std::int32_t>(first_particle_[c])) - bi);
+    }
+    first_bond_[count] = nb;
+    // Incoming bonds of every particle, in ascending bond order.
+    incoming_offset_.assign(n + 1, 0);
+    const auto crossing = [&](std::uint32_t c, std::size_t b) {
+      return static_cast<std::size_t>(bj[b]) >= first_particle_[c + 1];
+    };
+    for (std::uint32_t c = 0; c < count; ++c)
+      for (std::size_t b = first_bond_[c]; b < first_bond_[c + 1]; ++b)
+        if (crossing(c, b)) ++incoming_offset_[static_cast<std::size_t>(bj[b]) + 1];
+    for (std::size_t p = 0; p < n; ++p) incoming_offset_[p + 1] += incoming_offset_[p];
+    incoming_.resize(static_cast<std::size_t>(incoming_offset_[n]));
+    std::vector<std::int32_t> next(incoming_offset_.begin(), incoming_offset_.end() - 1);
+    for (std::uint32_t c = 0; c < count; ++c)
+      for (std::size_t b = first_bond_[c]; b < first_bond_[c + 1]; ++b)
+        if (crossing(c, b))
+          incoming_[static_cast<std::size_t>(next[static_cast<std::size_t>(bj[b])]++)] = static_cast<std::int32_t>(b);
   }
   void build_incidence() {
     const std::size_t n = s_.n_particles(), nb = s_.n_bonds();
@@ -374,8 +378,8 @@ class Kernel final : public Stepper {
   // self-stiffness B_i at the current bond directions, for the particles in [p0, p1), before
   // their update. With B_i of the rest directions the lagged map lost its stability at large
   // amplitudes and stiff coupling (1.3 % shear pulses on random strips at kn/Ep 1000, or kt/kn
-  // 100: results/stability/extreme-cases.csv, study ddem-strip-waves). Directions from the
-  // threaded bond pass's buffer, or computed here as the bond law does (the same bits).
+  // 100: results/stability/extreme-cases.csv, study ddem-strip-waves). Directions computed here
+  // as the bond law does (the same bits).
   // Every kRefreshEvery steps, as the bonds turn little within them: `ddem bench
   // --strain-schemes` measured +10 % on block_jacobi's step this way and 2.7x with a refresh
   // at every step; on the kt/kn 0, kn/Ep 1000 strip both are bounded (tests/solve/
@@ -384,7 +388,7 @@ class Kernel final : public Stepper {
   // tolerates B_i that far (1 - w) from the current one, not the rest directions' (with those,
   // damped: x = NaN within 7e3 steps on the kt/kn 0 to 100, kn/Ep 1000 strips).
   bool refresh_now() const { return current_self_ && s_.step % kRefreshEvery == 0; }
-  void current_update_matrices(std::size_t p0, std::size_t p1, const BondBuffers* directions) {
+  void current_update_matrices(std::size_t p0, std::size_t p1) {
     const std::int32_t* off = offset_.data();
     const std::int32_t* inc = incidence_.data();
     for (std::size_t p = p0; p < p1; ++p) {
@@ -392,17 +396,10 @@ class Kernel final : public Stepper {
       const double w = s_.r[p] * s_.r[p] / s_.particle_area(p);
       for (std::int32_t k = off[p]; k < off[p + 1]; ++k) {
         const auto b = static_cast<std::size_t>(inc[k] >> 1);
-        double nx, ny;
-        if (directions) {
-          nx = directions->nx[b];
-          ny = directions->ny[b];
-        } else {
-          double dx, dy;
-          s_.branch(b, dx, dy);
-          const double inv_len = 1.0 / std::sqrt(dx * dx + dy * dy);
-          nx = dx * inv_len;
-          ny = dy * inv_len;
-        }
+        double dx, dy;
+        s_.branch(b, dx, dy);
+        const double inv_len = 1.0 / std::sqrt(dx * dx + dy * dy);
+        const double nx = dx * inv_len, ny = dy * inv_len;
         add_self_stiffness(self, w, nx, ny, s_.kn, s_.kt);
       }
       strain_update_matrices(StrainScheme::block_jacobi, s_.compliance, self, s_.particle_area(p),
@@ -415,80 +412,37 @@ class Kernel final : public Stepper {
     return count * t / parts;
   }
 
-  // Per step: the bond pass, then the particle pass, which also does the next step's kick and
-  // drift (its particles' forces are final) unless a drive must run between. The clock and the
-  // drive run on the calling thread between passes.
+  // Per step: the bond pass of every block (build_blocks), then the particle pass, which
+  // updates the strains and does the next step's kick and drift (its particles' forces are
+  // final) unless a drive must run between. The clock and the drive run on the calling thread
+  // between passes.
   void advance_threads(std::int64_t steps) {
-    const std::size_t n = s_.n_particles(), nb = s_.n_bonds();
-    // Chunks of about 2048 items, at most 64 per pass.
-    const auto chunks = [](std::size_t items) {
-      return static_cast<std::uint32_t>(std::clamp<std::size_t>(items / 2048, 1, 64));
-    };
-    const std::uint32_t cp = chunks(n), cb = chunks(nb);
+    const auto blocks = static_cast<std::uint32_t>(first_particle_.size() - 1);
     bool fused = false;
     const std::function<void(std::uint32_t)> kick = [&](std::uint32_t c) {
-      kick_drift(part(n, c, cp), part(n, c + 1, cp));
+      kick_drift(first_particle_[c], first_particle_[c + 1]);
     };
     const std::function<void(std::uint32_t)> bonds = [&](std::uint32_t c) {
-      bond_loop<true>(part(nb, c, cb), part(nb, c + 1, cb));
+      const std::size_t p0 = first_particle_[c], p1 = first_particle_[c + 1];
+      bond_loop<true>(first_bond_[c], first_bond_[c + 1], p0, p1);
+      if constexpr (kStrain)
+        if (refresh_now()) current_update_matrices(p0, p1);
     };
     const std::function<void(std::uint32_t)> particles = [&](std::uint32_t c) {
-      const std::size_t p0 = part(n, c, cp), p1 = part(n, c + 1, cp);
-      gather(p0, p1);
-      if constexpr (kStrain) {
-        if (refresh_now()) current_update_matrices(p0, p1, &bonds_);
-        update_strains(p0, p1);
-      }
+      const std::size_t p0 = first_particle_[c], p1 = first_particle_[c + 1];
+      if constexpr (kStrain) update_strains(p0, p1);
       if (fused) kick_drift(p0, p1);
     };
     team_->start();
     for (std::int64_t k = 0; k < steps; ++k) {
       if (opt_.drive) opt_.drive(s_, s_.time + 0.5 * s_.dt);
-      if (k == 0 || opt_.drive) team_->run(cp, kick);
+      if (k == 0 || opt_.drive) team_->run(blocks, kick);
       next_clock();
-      team_->run(cb, bonds);
+      team_->run(blocks, bonds);
       fused = !opt_.drive && k + 1 < steps;
-      team_->run(cp, particles);
+      if (kStrain || fused) team_->run(blocks, particles);
     }
     team_->stop();
-  }
-
-  // Sums the buffered responses of every particle in [p0, p1) (see build_gather).
-  void gather(std::size_t p0, std::size_t p1) {
-    const std::int32_t* __restrict off = offset_.data();
-    const std::int32_t* __restrict inc = incidence_.data();
-    const BondSlots o(bonds_);
-    double* __restrict fx = s_.fx.data();
-    double* __restrict fy = s_.fy.data();
-    [[maybe_unused]] double* __restrict tq = s_.torque.data();
-    [[maybe_unused]] double* __restrict tau = s_.tau.data();
-    [[maybe_unused]] const double* __restrict rad = s_.r.data();
-    for (std::size_t p = p0; p < p1; ++p) {
-      double gx = 0.0, gy = 0.0;
-      [[maybe_unused]] double m = 0.0;
-      [[maybe_unused]] double t[3] = {0.0, 0.0, 0.0};
-      for (std::int32_t k = off[p]; k < off[p + 1]; ++k) {
-        const std::int32_t e = inc[k];
-        const BondResponse f = o.get(static_cast<std::size_t>(e >> 1));
-        if (e & 1) {  // end j: f_j = -f_i
-          gx -= f.fx;
-          gy -= f.fy;
-        } else {
-          gx += f.fx;
-          gy += f.fy;
-        }
-        if constexpr (kRotation) m += (e & 1) ? f.mj : f.mi;
-        if constexpr (kStrain) add_stress(t, rad[p], f.dyad);
-      }
-      fx[p] = gx;
-      fy[p] = gy;
-      if constexpr (kRotation) tq[p] = m;
-      if constexpr (kStrain) {
-        tau[3 * p] = t[0];
-        tau[3 * p + 1] = t[1];
-        tau[3 * p + 2] = t[2];
-      }
-    }
   }
 
   void update_strains(std::size_t p0, std::size_t p1) {
@@ -572,10 +526,11 @@ class Kernel final : public Stepper {
   // bond's slots, so the loop vectorises, the square root and division of the bond's length
   // included), then a second loop adds them to the particles in bond order. Small strain has no
   // square root: one fused loop, scalar, is faster there. Either way each particle receives the
-  // same additions in the same order. kStore: the responses go to the per-bond slots of the
-  // threaded path (build_gather), which gather() sums, and nothing is added here.
-  template <bool kStore>
-  void bond_loop(std::size_t b0, std::size_t b1) {
+  // same additions in the same order. The bonds [b0, b1) are those of the particles [p0, p1)
+  // at end i; the pass adds to no other particle's sums. Threads (build_blocks): first the
+  // particles' sums are set from their incoming bonds.
+  template <bool kBlock>
+  void bond_loop(std::size_t b0, std::size_t b1, std::size_t p0, std::size_t p1) {
     // Every array through a local restrict pointer: the compiler need not reload the System's
     // vectors after each store.
     const std::int32_t* __restrict bi = s_.bi.data();
@@ -664,6 +619,7 @@ class Kernel final : public Stepper {
         if constexpr (kStrain) add_stress(run.t, rad[j], f.dyad);
         return;
       }
+      if (kBlock && static_cast<std::size_t>(j) >= p1) return;  // crossing: j's block adds it
       fx[j] -= f.fx;
       fy[j] -= f.fy;
       if constexpr (kRotation) tq[j] += f.mj;
@@ -671,19 +627,38 @@ class Kernel final : public Stepper {
       if constexpr (kStrain) add_stress(tau + 3 * j, rad[j], f.dyad);
     };
 
-    if constexpr (kStore) {
-      BondSlots o(bonds_);
-      DDEM_IVDEP
-      for (std::size_t b = b0; b < b1; ++b) o.template put<true>(b, response(b));
-    } else if constexpr (kSmall) {
+    if constexpr (kBlock) {
+      const std::int32_t* __restrict off = incoming_offset_.data();
+      const std::int32_t* __restrict in = incoming_.data();
+      for (std::size_t p = p0; p < p1; ++p) {
+        Run sum;
+        for (std::int32_t k = off[p]; k < off[p + 1]; ++k) {  // end j: f_j = -f_i
+          const BondResponse f = response(static_cast<std::size_t>(in[k]));
+          sum.fx -= f.fx;
+          sum.fy -= f.fy;
+          if constexpr (kRotation) sum.m += f.mj;
+          if constexpr (kStrain) add_stress(sum.t, rad[p], f.dyad);
+        }
+        fx[p] = sum.fx;
+        fy[p] = sum.fy;
+        if constexpr (kRotation) tq[p] = sum.m;
+        if constexpr (kStrain) {
+          tau[3 * p] = sum.t[0];
+          tau[3 * p + 1] = sum.t[1];
+          tau[3 * p + 2] = sum.t[2];
+        }
+      }
+    }
+    if constexpr (kSmall) {
       for (std::size_t b = b0; b < b1; ++b) add(b, response(b));
       flush();
     } else {
-      BondSlots o(block_);
+      BlockBuffer buffer;
+      BondSlots o(buffer);
       for (std::size_t lo = b0; lo < b1; lo += kBondBlock) {
         const std::size_t hi = std::min(lo + kBondBlock, b1);
         DDEM_IVDEP
-        for (std::size_t b = lo; b < hi; ++b) o.template put<false>(b - lo, response(b));
+        for (std::size_t b = lo; b < hi; ++b) o.put(b - lo, response(b));
         for (std::size_t b = lo; b < hi; ++b) add(b, o.get(b - lo));
       }
       flush();
@@ -694,12 +669,14 @@ class Kernel final : public Stepper {
   StepperOptions opt_;
   Features features_;
   std::unique_ptr<StrainCondensation> condensation_;  ///< equilibrated scheme only
-  // Incidence lists (threaded path, and block_jacobi under finite kinematics) and per-bond
-  // buffers (threaded path: build_gather).
+  // Incidence lists (block_jacobi under finite kinematics).
   std::vector<std::int32_t> offset_;     ///< particle p's bond ends: incidence_[offset_[p], offset_[p + 1])
   std::vector<std::int32_t> incidence_;  ///< 2b (end i of bond b) or 2b + 1 (end j), ascending b
-  BondBuffers bonds_;                    ///< threaded path: every bond's response
-  BondBuffers block_;                    ///< one-thread path: a block's responses
+  // Threads (build_blocks): block c holds particles [first_particle_[c], first_particle_[c + 1])
+  // and bonds [first_bond_[c], first_bond_[c + 1]); particle p's incoming bonds are
+  // incoming_[incoming_offset_[p], incoming_offset_[p + 1]).
+  std::vector<std::size_t> first_particle_, first_bond_;
+  std::vector<std::int32_t> incoming_offset_, incoming_;
   bool current_self_ = false;            ///< block_jacobi, finite kinematics (current_update_matrices)
   std::unique_ptr<Team> team_;
 };

@@ -40,9 +40,9 @@ struct StepperOptions {
   /// drift, to set the velocities of driven particles (which must have inv_mass = 0, like fixed
   /// ones, so that no force changes them). Empty: none.
   std::function<void(System&, double)> drive;
-  /// Threads of advance(), >= 1. Above 1: the bond loop writes per-bond responses and every
-  /// particle gathers its own in the one-thread loop's order, so the results are bit-identical
-  /// to one thread's (tests/solve/test_stepper.cpp). Default 1: the study runner already runs
+  /// Threads of advance(), >= 1. Above 1: blocks of particles, each summing its own
+  /// particles' bond responses in the one-thread loop's order, so the results are bit-identical
+  /// to one thread's (stepper.cpp, build_blocks; tests/solve/test_stepper.cpp). Default 1: the study runner already runs
   /// one point per core, so a point must not start threads of its own. The equilibrated DDEM
   /// scheme always runs on one thread (its strain solve is serial).
   int threads = 1;

@@ -1,5 +1,6 @@
 // Dispatch: what a scene needs picks one compiled kernel (design.md §7).
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <vector>
@@ -79,19 +80,34 @@ TEST_CASE("two and three threads give bit-identical histories to one thread") {
   // Every compiled kernel but the equilibrated scheme's (serial by design), on a random
   // periodic packing with a shear and a longitudinal pulse, so that every bond is stretched,
   // sheared and rotated; plus local damping, a moving cell and a drive on one combination.
+  // The threads split the particles into blocks, one per thread at this size, so that many
+  // bonds cross from one block to another (the periodic ones from the last to the first).
+  // Last, bonds in an order System accepts but a checked sample does not have (reversed, each
+  // written j -> i): the threads then take one block, and the one-thread pass's sums along runs
+  // of bonds that share end i meet every order.
   const RandomPackingParams rp = periodic_cell(1.003e-4, 1.449e-4, 0.1013, 400, 7);
   const Sample sample = make_random_packing(rp);
+  Sample reordered = sample;
+  std::reverse(reordered.bonds.begin(), reordered.bonds.end());
+  for (Bond& b : reordered.bonds) {
+    std::swap(b.i, b.j);
+    b.img_x = static_cast<std::int8_t>(-b.img_x);
+    b.img_y = static_cast<std::int8_t>(-b.img_y);
+  }
   struct Combination {
     Kinematics kinematics;
     double kt_over_kn;
     bool ddem;
     bool damped_moving_cell;
+    bool reordered = false;
   };
   std::vector<Combination> combinations;
   for (const Kinematics kin : {Kinematics::finite, Kinematics::small_strain})
     for (const double a : {0.0, 0.5})
       for (const bool ddem : {false, true}) combinations.push_back({kin, a, ddem, false});
   combinations.push_back({Kinematics::finite, 0.5, true, true});
+  combinations.push_back({Kinematics::finite, 0.5, true, false, true});
+  combinations.push_back({Kinematics::small_strain, 0.5, true, false, true});
   for (const Combination& c : combinations) {
     Material m;
     m.kn = 1e10;
@@ -104,7 +120,7 @@ TEST_CASE("two and three threads give bit-identical histories to one thread") {
       m.nu_p = 0.3;
     }
     auto run = [&](int threads) {
-      auto s = std::make_unique<System>(sample, m);
+      auto s = std::make_unique<System>(c.reordered ? reordered : sample, m);
       const double lx = s->box.lx();
       apply_initial_fields(*s,
                            {CosinePulse{Axis::y, 1e-3 * rp.rmin, 0.6 * lx, s->box.xlo},
@@ -123,7 +139,8 @@ TEST_CASE("two and three threads give bit-identical histories to one thread") {
     };
     const auto one = run(1);
     INFO(to_string(c.kinematics) << " kt/kn " << c.kt_over_kn << (c.ddem ? " ddem" : " dem")
-                                 << (c.damped_moving_cell ? " damped, moving cell, drive" : ""));
+                                 << (c.damped_moving_cell ? " damped, moving cell, drive" : "")
+                                 << (c.reordered ? " reordered bonds" : ""));
     for (const int threads : {2, 3}) {
       const auto many = run(threads);
       REQUIRE(many->step == one->step);
