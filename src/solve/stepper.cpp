@@ -209,9 +209,8 @@ class Kernel final : public Stepper {
     }
   };
 
-  /// The sums of the particle at end i of a run of bonds (bond_loop's add).
-  struct Run {
-    std::int32_t i = -1;
+  /// A particle's sums: force, moment, stress (bond_loop's incoming bonds).
+  struct Sums {
     double fx = 0, fy = 0, m = 0;
     double t[3] = {0, 0, 0};
   };
@@ -577,53 +576,18 @@ class Kernel final : public Stepper {
           return bond_normal<kStrain>(dx, dy, r0[b], kn, st);
       }
     };
-    // Bond b's response to the particles. End i's sums are held in registers while consecutive
-    // bonds share their i (bonds are sorted by i): loaded when the run starts, stored when it
-    // ends. The additions and their order are those of adding to memory, so the bits are too;
-    // what goes is the store-to-load chain through fx[i] from one bond to the next.
-    Run run;
-    const auto flush = [&] {
-      if (run.i < 0) return;
-      const auto i = static_cast<std::size_t>(run.i);
-      fx[i] = run.fx;
-      fy[i] = run.fy;
-      if constexpr (kRotation) tq[i] = run.m;
-      if constexpr (kStrain) {
-        tau[3 * i] = run.t[0];
-        tau[3 * i + 1] = run.t[1];
-        tau[3 * i + 2] = run.t[2];
-      }
-    };
+    // Bond b's response to the particles (end j only if it lies in [p0, p1)).
     const auto add = [&](std::size_t b, const BondResponse& f) {
       const std::int32_t i = bi[b], j = bj[b];
-      if (i != run.i) {
-        flush();
-        run.i = i;
-        run.fx = fx[i];
-        run.fy = fy[i];
-        if constexpr (kRotation) run.m = tq[i];
-        if constexpr (kStrain) {
-          run.t[0] = tau[3 * i];
-          run.t[1] = tau[3 * i + 1];
-          run.t[2] = tau[3 * i + 2];
-        }
-      }
-      run.fx += f.fx;
-      run.fy += f.fy;
-      if constexpr (kRotation) run.m += f.mi;
-      if constexpr (kStrain) add_stress(run.t, rad[i], f.dyad);
-      if (j == i) {  // a disc bonded to its own periodic image: both ends are the run's
-        run.fx -= f.fx;
-        run.fy -= f.fy;
-        if constexpr (kRotation) run.m += f.mj;
-        if constexpr (kStrain) add_stress(run.t, rad[j], f.dyad);
-        return;
-      }
+      fx[i] += f.fx;
+      fy[i] += f.fy;
+      if constexpr (kRotation) tq[i] += f.mi;
+      // Particle stress sums: both ends add r sym(n (x) c) (s_j = -r_j n, c_j = -c_i).
+      if constexpr (kStrain) add_stress(tau + 3 * i, rad[i], f.dyad);
       if (kBlock && static_cast<std::size_t>(j) >= p1) return;  // crossing: j's block adds it
       fx[j] -= f.fx;
       fy[j] -= f.fy;
       if constexpr (kRotation) tq[j] += f.mj;
-      // Particle stress sums: both ends add r sym(n (x) c) (s_j = -r_j n, c_j = -c_i).
       if constexpr (kStrain) add_stress(tau + 3 * j, rad[j], f.dyad);
     };
 
@@ -631,7 +595,7 @@ class Kernel final : public Stepper {
       const std::int32_t* __restrict off = incoming_offset_.data();
       const std::int32_t* __restrict in = incoming_.data();
       for (std::size_t p = p0; p < p1; ++p) {
-        Run sum;
+        Sums sum;
         for (std::int32_t k = off[p]; k < off[p + 1]; ++k) {  // end j: f_j = -f_i
           const BondResponse f = response(static_cast<std::size_t>(in[k]));
           sum.fx -= f.fx;
@@ -651,7 +615,6 @@ class Kernel final : public Stepper {
     }
     if constexpr (kSmall) {
       for (std::size_t b = b0; b < b1; ++b) add(b, response(b));
-      flush();
     } else {
       BlockBuffer buffer;
       BondSlots o(buffer);
@@ -661,7 +624,6 @@ class Kernel final : public Stepper {
         for (std::size_t b = lo; b < hi; ++b) o.put(b - lo, response(b));
         for (std::size_t b = lo; b < hi; ++b) add(b, o.get(b - lo));
       }
-      flush();
     }
   }
 
