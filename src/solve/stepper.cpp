@@ -330,7 +330,8 @@ class Kernel final : public Stepper {
     bool sorted = true;
     for (std::size_t b = 0; b < nb; ++b)
       sorted = sorted && bi[b] <= bj[b] && (b == 0 || bi[b - 1] <= bi[b]);
-    const std::size_t blocks = std::min<std::size_t>(std::max<std::size_t>(n / 2048, static_cast<std::size_t>(opt_.threads)), 64);
+    const std::size_t blocks =
+        std::min<std::size_t>(std::max<std::size_t>(n / 2048, static_cast<std::size_t>(opt_.threads)), 64);
     const auto count = sorted ? static_cast<std::uint32_t>(blocks) : 1u;
     first_particle_.resize(count + 1);
     first_bond_.resize(count + 1);
@@ -338,8 +339,7 @@ class Kernel final : public Stepper {
       first_particle_[c] = part(n, c, count);
       first_bond_[c] = static_cast<std::size_t>(
           std::lower_bound(bi, bi + nb, static_cast<std::int32_t>(first_particle_[c])) - bi);
-    }
-    first_bond_[count] = nb;
+    }  // first_bond_[count] = nb: every bi < n
     // Incoming bonds of every particle, in ascending bond order.
     incoming_offset_.assign(n + 1, 0);
     const auto crossing = [&](std::uint32_t c, std::size_t b) {
@@ -353,8 +353,10 @@ class Kernel final : public Stepper {
     std::vector<std::int32_t> next(incoming_offset_.begin(), incoming_offset_.end() - 1);
     for (std::uint32_t c = 0; c < count; ++c)
       for (std::size_t b = first_bond_[c]; b < first_bond_[c + 1]; ++b)
-        if (crossing(c, b))
-          incoming_[static_cast<std::size_t>(next[static_cast<std::size_t>(bj[b])]++)] = static_cast<std::int32_t>(b);
+        if (crossing(c, b)) {
+          const auto j = static_cast<std::size_t>(bj[b]);
+          incoming_[static_cast<std::size_t>(next[j]++)] = static_cast<std::int32_t>(b);
+        }
   }
   void build_incidence() {
     const std::size_t n = s_.n_particles(), nb = s_.n_bonds();

@@ -42,9 +42,9 @@ struct StepperOptions {
   std::function<void(System&, double)> drive;
   /// Threads of advance(), >= 1. Above 1: blocks of particles, each summing its own
   /// particles' bond responses in the one-thread loop's order, so the results are bit-identical
-  /// to one thread's (stepper.cpp, build_blocks; tests/solve/test_stepper.cpp). Default 1: the study runner already runs
-  /// one point per core, so a point must not start threads of its own. The equilibrated DDEM
-  /// scheme always runs on one thread (its strain solve is serial).
+  /// to one thread's (stepper.cpp, build_blocks; tests/solve/test_stepper.cpp). Default 1: the
+  /// study runner already runs one point per core, so a point must not start threads of its
+  /// own. The equilibrated DDEM scheme always runs on one thread (its strain solve is serial).
   int threads = 1;
 };
 

@@ -83,8 +83,7 @@ TEST_CASE("two and three threads give bit-identical histories to one thread") {
   // The threads split the particles into blocks, one per thread at this size, so that many
   // bonds cross from one block to another (the periodic ones from the last to the first).
   // Last, bonds in an order System accepts but a checked sample does not have (reversed, each
-  // written j -> i): the threads then take one block, and the one-thread pass's sums along runs
-  // of bonds that share end i meet every order.
+  // written j -> i): the threads then fall back to one block.
   const RandomPackingParams rp = periodic_cell(1.003e-4, 1.449e-4, 0.1013, 400, 7);
   const Sample sample = make_random_packing(rp);
   Sample reordered = sample;
