@@ -13,10 +13,17 @@
 namespace ddem {
 namespace {
 
-// Degrees of freedom: (ux, uy[, theta]) per particle, scaled by M^{-1/2}.
+// Degrees of freedom: (ux, uy[, theta]) per particle, scaled by M^{-1/2}; and the bonds' rest
+// directions, which the operator reads at every application (computed once here where the
+// System keeps none: finite kinematics at kt = 0; from its square roots at every application
+// they took a third of a 1671-iteration Lanczos run on 5e4 discs).
 struct Dofs {
   int per_particle;
   std::vector<double> inv_sqrt_mass;  // per dof; 0 for fixed particles
+  std::vector<TangentialRest> own_rest;  // empty where the System's serve
+  const TangentialRest& rest(const System& s, std::size_t b) const {
+    return own_rest.empty() ? s.rest[b] : own_rest[b];
+  }
 };
 
 Dofs make_dofs(const System& s) {
@@ -29,6 +36,14 @@ Dofs make_dofs(const System& s) {
     d.inv_sqrt_mass[i * d.per_particle] = im;
     d.inv_sqrt_mass[i * d.per_particle + 1] = im;
     if (d.per_particle == 3) d.inv_sqrt_mass[i * 3 + 2] = std::sqrt(s.inv_inertia[i]);
+  }
+  if (!s.has_rotation()) {  // arms 0: no rotation dofs (also where small strain keeps System::rest)
+    d.own_rest.resize(s.n_bonds());
+    for (std::size_t b = 0; b < s.n_bonds(); ++b) {
+      double nx, ny;
+      s.rest_direction(b, nx, ny);
+      d.own_rest[b] = TangentialRest{nx, ny, 0.0, 0.0};
+    }
   }
   return d;
 }
@@ -56,7 +71,7 @@ void bond_dofs(const System& s, std::size_t b, int per, long idx[6]) {
 void apply(const System& s, const Dofs& d, const std::vector<double>& v, std::vector<double>& w) {
   std::fill(w.begin(), w.end(), 0.0);
   for (std::size_t b = 0; b < s.n_bonds(); ++b) {
-    const LinearBond lb = reference_linear_bond(s, b);
+    const LinearBond lb = linear_bond(d.rest(s, b));
     long idx[6];
     bond_dofs(s, b, d.per_particle, idx);
     double q[6];
@@ -90,7 +105,7 @@ double omega_max_squared_bound(const System& s) {
   const Dofs d = make_dofs(s);
   std::vector<double> row(d.inv_sqrt_mass.size(), 0.0);
   for (std::size_t b = 0; b < s.n_bonds(); ++b) {
-    const LinearBond lb = reference_linear_bond(s, b);
+    const LinearBond lb = linear_bond(d.rest(s, b));
     long idx[6];
     bond_dofs(s, b, d.per_particle, idx);
     for (int r = 0; r < 6; ++r) {
@@ -111,15 +126,69 @@ double omega_max_squared_bound(const System& s) {
 
 namespace {
 
+// The largest Ritz value theta of the Lanczos tridiagonal T_k (diagonal alpha, off-diagonal
+// beta, next off-diagonal b) and the residual norm |A x - theta x| of its Ritz vector x = V y:
+// sqrt(|T y - theta y|^2 + (b y_k)^2), as A V = V T + b v_{k+1} e_k^T. In O(k^2): eigenvalues
+// only, then y by inverse iteration on sigma I - T with sigma just above theta, which is
+// positive definite, so that elimination needs no pivoting. The full eigenvector matrix
+// (O(k^3)) took 10 of 23 s of `ddem run studies/bench/scene-5e4-kt0.json` with 20000 steps
+// (1671 iterations on the tiled strip, whose top modes come in near-degenerate clusters).
+struct RitzPair {
+  double theta = 0, residual = 0;
+};
+RitzPair top_ritz_pair(const std::vector<double>& alpha, const std::vector<double>& beta, double b) {
+  const std::size_t m = alpha.size();
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es;
+  es.computeFromTridiagonal(Eigen::Map<const Eigen::VectorXd>(alpha.data(), static_cast<Eigen::Index>(m)),
+                            Eigen::Map<const Eigen::VectorXd>(beta.data(), static_cast<Eigen::Index>(m - 1)),
+                            Eigen::EigenvaluesOnly);
+  RitzPair out;
+  out.theta = es.eigenvalues()(static_cast<Eigen::Index>(m) - 1);
+  double scale = 0;  // |T| (row sums)
+  for (std::size_t k = 0; k < m; ++k)
+    scale = std::max(scale, std::abs(alpha[k]) + (k > 0 ? beta[k - 1] : 0.0) + (k + 1 < m ? beta[k] : 0.0));
+  // sigma - theta = 1e-10 |T|, far above theta's round-off: each iteration damps the other
+  // components by 1e-10 |T| / gap (a cluster narrower than that stays mixed, and its width
+  // then shows in |T y - theta y|, so the residual stays an honest one).
+  const double sigma = out.theta + 1e-10 * scale;
+  std::vector<double> y(m, 0.0), c(m), z(m);
+  y[0] = 1;  // an unreduced T's eigenvectors all have y_1 != 0
+  for (int sweep = 0; sweep < 4; ++sweep) {
+    // Thomas elimination on (sigma I - T) z = y: diagonal sigma - alpha, off-diagonal -beta.
+    double pivot = sigma - alpha[0];
+    c[0] = -(m > 1 ? beta[0] : 0.0) / pivot;
+    z[0] = y[0] / pivot;
+    for (std::size_t k = 1; k < m; ++k) {
+      pivot = sigma - alpha[k] + beta[k - 1] * c[k - 1];
+      c[k] = k + 1 < m ? -beta[k] / pivot : 0.0;
+      z[k] = (y[k] + beta[k - 1] * z[k - 1]) / pivot;
+    }
+    for (std::size_t k = m - 1; k-- > 0;) z[k] -= c[k] * z[k + 1];
+    double norm = 0;
+    for (double e : z) norm += e * e;
+    norm = std::sqrt(norm);
+    for (std::size_t k = 0; k < m; ++k) y[k] = z[k] / norm;
+  }
+  double r2 = 0;  // |T y - theta y|^2
+  for (std::size_t k = 0; k < m; ++k) {
+    double t = (alpha[k] - out.theta) * y[k];
+    if (k > 0) t += beta[k - 1] * y[k - 1];
+    if (k + 1 < m) t += beta[k] * y[k + 1];
+    r2 += t * t;
+  }
+  out.residual = std::sqrt(r2 + b * b * y[m - 1] * y[m - 1]);
+  return out;
+}
+
 // Largest eigenvalue of a symmetric PSD operator on the dofs (v already M^{-1/2} scaled), by
 // the Lanczos iteration from a seeded start: the largest Ritz value theta of the tridiagonal T_k
 // rises to lambda_max from below, far faster than a power iteration's Rayleigh quotient (the
 // 1e6-disc tiled cell at kt/kn 0.5: 2.7 s against 13.6 s, `ddem bench`). Returned:
-// theta + beta_k |s_k|, with s the Ritz vector in T_k's basis: beta_k |s_k| is the residual norm |A y - theta y| of the Ritz pair, so
-// an eigenvalue lies within it, and the estimate errs upward (a smaller, safe dt_cr). Converged
-// when that residual is below tolerance x theta. No reorthogonalisation: in floating point the
-// Ritz values stay within the spectrum up to O(eps |A|) (Paige), so the largest one cannot
-// overshoot; lost orthogonality only adds copies of converged values.
+// theta + |A x - theta x| for the Ritz vector x (top_ritz_pair): an eigenvalue lies within that
+// residual of theta, and the estimate errs upward (a smaller, safe dt_cr). Converged when the
+// residual is below tolerance x theta. No reorthogonalisation: in floating point the Ritz values
+// stay within the spectrum up to O(eps |A|) (Paige), so the largest one cannot overshoot; lost
+// orthogonality only adds copies of converged values.
 template <class Apply>
 double largest_eigenvalue(const Dofs& d, const CriticalStepOptions& o, Apply apply_op,
                           int& iterations, bool& converged) {
@@ -145,16 +214,10 @@ double largest_eigenvalue(const Dofs& d, const CriticalStepOptions& o, Apply app
     iterations = it;
     const bool exhausted = !(b > 1e-14 * std::abs(a));  // an invariant subspace: T_k is exact
     if (it >= next_check || exhausted || it == o.max_iterations) {
-      next_check = it + std::max(8, it / 8);  // O(k^3) per check: about 10 % of the iterations
-      const int m = static_cast<int>(alpha.size());
-      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es;
-      es.computeFromTridiagonal(Eigen::Map<const Eigen::VectorXd>(alpha.data(), m),
-                                Eigen::Map<const Eigen::VectorXd>(beta.data(), m - 1),
-                                Eigen::ComputeEigenvectors);
-      const double theta = es.eigenvalues()(m - 1);
-      const double residual = b * std::abs(es.eigenvectors()(m - 1, m - 1));
-      lambda = theta + (exhausted ? 0.0 : residual);
-      if (exhausted || residual <= o.tolerance * theta) {
+      next_check = it + std::max(8, it / 8);  // O(k^2) per check: little beside the iterations
+      const RitzPair top = top_ritz_pair(alpha, beta, exhausted ? 0.0 : b);
+      lambda = top.theta + top.residual;
+      if (exhausted || top.residual <= o.tolerance * top.theta) {
         converged = true;
         break;
       }
