@@ -331,7 +331,7 @@ void linear_forces(const System& s, const std::vector<double>& q, const std::vec
   }
 }
 
-bool step_map_unstable(const System& system, double dt, int steps, std::uint64_t seed) {
+bool step_map_unstable(const System& system, double dt, int steps, std::uint64_t seed, int threads) {
   System s = system;
   s.kinematics = Kinematics::small_strain;
   if (s.rest.size() != s.n_bonds()) {
@@ -363,7 +363,9 @@ bool step_map_unstable(const System& system, double dt, int steps, std::uint64_t
     }
   }
   std::fill(s.strain.begin(), s.strain.end(), 0.0);
-  auto stepper = make_stepper(s, StepperOptions{dt});
+  StepperOptions options{dt};
+  options.threads = threads;
+  auto stepper = make_stepper(s, options);
   for (double& e : s.strain) e += 1e-6 * unit_random(state);
   auto norm = [&]() {
     double v2 = 0, e2 = 0;
@@ -424,7 +426,7 @@ CriticalStep critical_time_step(const System& s, const CriticalStepOptions& o) {
   const double dt_dem = 2.0 / out.omega_max;
   auto unstable = [&](double safety) {
     ++out.probe_runs;
-    return step_map_unstable(s, safety * dt_dem, o.probe_steps, o.seed);
+    return step_map_unstable(s, safety * dt_dem, o.probe_steps, o.seed, o.threads);
   };
   double lo = 1.0 / 64, hi = 0.99;
   if (!unstable(hi)) {

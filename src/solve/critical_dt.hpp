@@ -47,6 +47,10 @@ struct CriticalStepOptions {
   /// strain stability study measures against it).
   bool coupled = true;
   int probe_steps = 8000;   ///< steps of one step-map probe (lagged schemes)
+  /// Stepper threads of the probes (StepperOptions::threads: the same result for any count).
+  /// The probes cost most of a large lagged-scheme scene: 11 of 8000 steps each, 105 of 116 s
+  /// for 5000 steps of block_jacobi on 5e4 discs.
+  int threads = 1;
 };
 
 struct CriticalStep {
@@ -69,7 +73,8 @@ CriticalStep critical_time_step(const System& system, const CriticalStepOptions&
 
 /// Whether the stepper's one-step map at dt = safety * dem_dt_cr grows on the linearised copy of
 /// `system` (above; exposed for tests).
-bool step_map_unstable(const System& system, double dt, int steps, std::uint64_t seed = 1);
+bool step_map_unstable(const System& system, double dt, int steps, std::uint64_t seed = 1,
+                       int threads = 1);
 
 /// Linear DDEM operator at the rest geometry (physics/bond_law.hpp linear_bond with the strain
 /// terms of physics/ddem.hpp): generalised forces f = -dU/dq (per dof of q, M-unscaled) and

@@ -120,6 +120,12 @@ TEST_CASE("seed strip, DDEM kt/kn 0, kn/Ep 5, nu_p 0.45, block_jacobi: bounded a
                                          << " of DEM's " << cs.dt_cr_dem << " (" << cs.method
                                          << ", " << cs.probe_runs << " probes)");
   REQUIRE(cs.dt_cr < cs.dt_cr_dem);
+  // The probes on two stepper threads (a scene's time.threads): the same probes, the same step.
+  CriticalStepOptions two;
+  two.threads = 2;
+  const CriticalStep c2 = critical_time_step(s, two);
+  REQUIRE(c2.probe_runs == cs.probe_runs);
+  REQUIRE(c2.dt_cr == cs.dt_cr);
   REQUIRE(step_map_unstable(s, 0.95 * cs.dt_cr_dem, 8000));
   REQUIRE(growth(s, 0.8 * cs.dt_cr, 3000) < 50);
   // The equilibrated scheme runs the same case at 0.8 of DEM's step.
