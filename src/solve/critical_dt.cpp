@@ -152,9 +152,8 @@ namespace {
 // positive definite, so that elimination needs no pivoting. The full eigenvector matrix
 // (O(k^3)) took 10 of 23 s of `ddem run studies/bench/scene-5e4-kt0.json` with 20000 steps
 // (1671 iterations on the tiled strip, whose top modes come in near-degenerate clusters).
-struct RitzPair {
-  double theta = 0, residual = 0;
-};
+}  // namespace
+
 RitzPair top_ritz_pair(const std::vector<double>& alpha, const std::vector<double>& beta, double b) {
   const std::size_t m = alpha.size();
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es;
@@ -166,6 +165,10 @@ RitzPair top_ritz_pair(const std::vector<double>& alpha, const std::vector<doubl
   double scale = 0;  // |T| (row sums)
   for (std::size_t k = 0; k < m; ++k)
     scale = std::max(scale, std::abs(alpha[k]) + (k > 0 ? beta[k - 1] : 0.0) + (k + 1 < m ? beta[k] : 0.0));
+  if (!(scale > 0)) {  // T = 0 (one step, v in the null space): y = e_1
+    out.residual = b;
+    return out;
+  }
   // sigma - theta = 1e-10 |T|, far above theta's round-off: each iteration damps the other
   // components by 1e-10 |T| / gap (a cluster narrower than that stays mixed, and its width
   // then shows in |T y - theta y|, so the residual stays an honest one).
@@ -198,6 +201,8 @@ RitzPair top_ritz_pair(const std::vector<double>& alpha, const std::vector<doubl
   out.residual = std::sqrt(r2 + b * b * y[m - 1] * y[m - 1]);
   return out;
 }
+
+namespace {
 
 // Largest eigenvalue of a symmetric PSD operator on the dofs (v already M^{-1/2} scaled), by
 // the Lanczos iteration from a seeded start: the largest Ritz value theta of the tridiagonal T_k

@@ -76,6 +76,14 @@ CriticalStep critical_time_step(const System& system, const CriticalStepOptions&
 bool step_map_unstable(const System& system, double dt, int steps, std::uint64_t seed = 1,
                        int threads = 1);
 
+/// The Lanczos check (critical_dt.cpp; exposed for tests): the largest eigenvalue theta of the
+/// tridiagonal T (diagonal alpha, off-diagonal beta, one shorter) and the residual norm of its
+/// Ritz pair when the next off-diagonal is b.
+struct RitzPair {
+  double theta = 0, residual = 0;
+};
+RitzPair top_ritz_pair(const std::vector<double>& alpha, const std::vector<double>& beta, double b);
+
 /// Linear DDEM operator at the rest geometry (physics/bond_law.hpp linear_bond with the strain
 /// terms of physics/ddem.hpp): generalised forces f = -dU/dq (per dof of q, M-unscaled) and
 /// stress sums tau = -dU/deps for dofs q (ux, uy[, theta] per particle) and strains eps.

@@ -1,8 +1,10 @@
 // Critical time step of a periodic hexagonal packing (design.md §2, derived):
 //   omega_max^2 m / kn = max(6 + 2 kt/kn, 24 kt/kn),
 // and the step it gives is sharp: 0.98 dt_cr stays bounded, 1.05 dt_cr blows up.
+#include <Eigen/Dense>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <vector>
 
 #include "approx.hpp"
 #include "fixtures.hpp"
@@ -39,6 +41,43 @@ double energy_growth(double a, double factor, int steps) {
   return worst;
 }
 }  // namespace
+
+TEST_CASE("the Lanczos check: top eigenvalue and Ritz residual of a tridiagonal") {
+  // Against a dense eigen solve of the same T: theta is its largest eigenvalue, and for a top
+  // eigenvalue apart from the rest the residual is b |s_m| with s its unit eigenvector (the
+  // formula the O(k^3) check used). A cluster of two top eigenvalues 1e-13 apart (closer than
+  // the inverse iteration's shift) leaves y a mix of the two: any unit vector's residual bounds
+  // theta's distance to an eigenvalue, so the mix is as good a Ritz vector; its residual is
+  // finite and at most b times the largest last component a unit vector of the cluster has.
+  for (const bool cluster : {false, true}) {
+    const int m = 60;
+    std::vector<double> alpha(m), beta(m - 1);
+    for (int k = 0; k < m; ++k) alpha[static_cast<std::size_t>(k)] = 2 + std::sin(1.3 * k);
+    for (int k = 0; k + 1 < m; ++k) beta[static_cast<std::size_t>(k)] = 0.5 + 0.3 * std::cos(0.7 * k);
+    if (cluster) {  // two copies of T1 = tridiag(1, 2, 1), whose top eigenvector reaches its
+      // ends, joined by a weak link
+      std::fill(alpha.begin(), alpha.end(), 2.0);
+      std::fill(beta.begin(), beta.end(), 1.0);
+      beta[static_cast<std::size_t>(m / 2 - 1)] = 1e-13;
+    }
+    const double b = 0.37;
+    Eigen::MatrixXd t = Eigen::MatrixXd::Zero(m, m);
+    for (int k = 0; k < m; ++k) t(k, k) = alpha[static_cast<std::size_t>(k)];
+    for (int k = 0; k + 1 < m; ++k) t(k, k + 1) = t(k + 1, k) = beta[static_cast<std::size_t>(k)];
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(t);
+    const RitzPair top = top_ritz_pair(alpha, beta, b);
+    INFO((cluster ? "cluster" : "separated") << ": theta " << top.theta << ", residual " << top.residual);
+    REQUIRE(top.theta == Approx(es.eigenvalues()(m - 1)).epsilon(1e-13));
+    const double dense = b * std::abs(es.eigenvectors()(m - 1, m - 1));
+    if (!cluster) {
+      REQUIRE(top.residual == Approx(dense).epsilon(1e-8));
+    } else {
+      const double other = b * std::abs(es.eigenvectors()(m - 1, m - 2));
+      REQUIRE(std::isfinite(top.residual));
+      REQUIRE(top.residual <= std::hypot(dense, other) * (1 + 1e-8) + 1e-12);
+    }
+  }
+}
 
 TEST_CASE("critical time step of a periodic hexagonal packing") {
   for (const double a : {0.0, 0.25, 0.5, 1.0}) {
