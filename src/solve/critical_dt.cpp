@@ -15,8 +15,8 @@ namespace {
 
 // Degrees of freedom: (ux, uy[, theta]) per particle, scaled by M^{-1/2}; and the bonds' rest
 // directions, which the operator reads at every application (computed once here where the
-// System keeps none: finite kinematics at kt = 0; from its square roots at every application
-// they took a third of a 1671-iteration Lanczos run on 5e4 discs).
+// System keeps none: finite kinematics at kt = 0; from their square roots at every application
+// they took a quarter of a 1671-iteration Lanczos run on 5e4 discs).
 struct Dofs {
   int per_particle;
   std::vector<double> inv_sqrt_mass;  // per dof; 0 for fixed particles
@@ -143,17 +143,13 @@ double omega_max_squared_bound(const System& s) {
   return bound;
 }
 
-namespace {
-
 // The largest Ritz value theta of the Lanczos tridiagonal T_k (diagonal alpha, off-diagonal
 // beta, next off-diagonal b) and the residual norm |A x - theta x| of its Ritz vector x = V y:
 // sqrt(|T y - theta y|^2 + (b y_k)^2), as A V = V T + b v_{k+1} e_k^T. In O(k^2): eigenvalues
 // only, then y by inverse iteration on sigma I - T with sigma just above theta, which is
 // positive definite, so that elimination needs no pivoting. The full eigenvector matrix
-// (O(k^3)) took 10 of 23 s of `ddem run studies/bench/scene-5e4-kt0.json` with 20000 steps
+// (O(k^3)) took 5.6 of the 9.1 s of a 10-step `ddem run studies/bench/scene-5e4-kt0.json`
 // (1671 iterations on the tiled strip, whose top modes come in near-degenerate clusters).
-}  // namespace
-
 RitzPair top_ritz_pair(const std::vector<double>& alpha, const std::vector<double>& beta, double b) {
   const std::size_t m = alpha.size();
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es;
