@@ -10,7 +10,9 @@
 // rows alone), and the critical step (solve/critical_dt.hpp) of 1e6 discs.
 //
 // The measured loop is Stepper::advance alone (no probes, energies or snapshots); dt is 0.8 of
-// the Gershgorin bound's step so that building the 1e6 case stays cheap. Every figure with a
+// the Gershgorin bound's step so that building the 1e6 case stays cheap. The kernels of one
+// case, kinematics and kt/kn (DEM and DDEM, one and two threads) step in interleaved rounds
+// (measure_together), so that the ratios between them see the same load. Every figure with a
 // target carries "target" and "meets" (judged on wall-clock time, as the targets are stated); the
 // targets live in one place (the constants below). On a shared machine the wall-clock figures
 // are only as good as the load lets them be, so the load average at the start and the end goes
@@ -19,7 +21,7 @@
 // more threads it counts the time spent waiting at barriers too).
 //
 // `--strain-schemes` measures only the DDEM step cost by strain scheme: DEM, DDEM block_jacobi
-// and DDEM equilibrated back to back (the same load) on the seed sample and the 5e4 case, with
+// and DDEM equilibrated in interleaved rounds (the same load) on the seed sample and the 5e4 case, with
 // equilibrated over block_jacobi judged against issue 11's 2x (the condition for equilibrated
 // to become the default scheme).
 //
@@ -121,44 +123,90 @@ Material bench_material(double kt_over_kn, bool ddem, Kinematics kin,
   return m;
 }
 
-nlohmann::json measure(const Case& c, double kt_over_kn, bool ddem, Kinematics kin, int threads,
-                       double seconds, StrainScheme scheme = StrainScheme::block_jacobi) {
-  System s(c.sample, bench_material(kt_over_kn, ddem, kin, scheme));
-  const double lx = s.box.lx();
-  apply_initial_fields(s, {CosinePulse{Axis::y, 1e-5, 0.6 * lx, s.box.xlo}}, {});
-  const double dt = 0.8 * 2 / std::sqrt(omega_max_squared_bound(s));
-  StepperOptions options{dt, 0, {}};
-  options.threads = threads;
-  auto stepper = make_stepper(s, options);
-  stepper->advance(5);  // warm up
-  std::int64_t steps = 0, chunk = std::max<std::int64_t>(1, 2000000 / static_cast<std::int64_t>(s.n_particles()));
-  const auto start = Clock::now();
-  const double cpu_start = process_cpu_seconds();
-  double elapsed = 0;
-  while (elapsed < seconds) {
-    stepper->advance(chunk);
-    steps += chunk;
-    elapsed = seconds_since(start);
+// One kernel under measurement (a model, thread count and strain scheme of a case, kinematics
+// and kt/kn): its System and stepper live across the rounds of measure_together.
+struct Variant {
+  bool ddem = false;
+  int threads = 1;
+  StrainScheme scheme = StrainScheme::block_jacobi;
+  std::unique_ptr<System> system;
+  std::unique_ptr<Stepper> stepper;
+  std::int64_t steps = 0, chunk = 1;
+  double seconds = 0, cpu = 0;
+};
+
+// The variants of one case, kinematics and kt/kn measured together: kRounds rounds, in each of
+// which every variant steps for its share of `seconds` in turn, so that their ratios (DDEM over
+// DEM, two threads over one) see the same load even where it drifts during the run (measured
+// one after the other for the whole `seconds` each, a neighbour's load on this 2-core machine
+// gave two-thread speed-ups of 2.7 against a slowed one-thread row). A variant's rate is its
+// particle-steps over its own stepping seconds.
+constexpr int kRounds = 10;
+nlohmann::json measure_together(const Case& c, double kt_over_kn, Kinematics kin,
+                                std::vector<Variant> variants, double seconds) {
+  for (Variant& v : variants) {
+    v.system = std::make_unique<System>(c.sample, bench_material(kt_over_kn, v.ddem, kin, v.scheme));
+    System& s = *v.system;
+    const double lx = s.box.lx();
+    apply_initial_fields(s, {CosinePulse{Axis::y, 1e-5, 0.6 * lx, s.box.xlo}}, {});
+    const double dt = 0.8 * 2 / std::sqrt(omega_max_squared_bound(s));
+    StepperOptions options{dt, 0, {}};
+    options.threads = v.threads;
+    v.stepper = make_stepper(s, options);
+    v.stepper->advance(5);  // warm up
+    v.chunk = std::max<std::int64_t>(1, 2000000 / static_cast<std::int64_t>(s.n_particles()));
   }
-  const double cpu = process_cpu_seconds() - cpu_start;
-  const double work = static_cast<double>(s.n_particles()) * static_cast<double>(steps);
-  const double rate = work / elapsed;
-  const std::string scheme_name = ddem ? std::string(to_string(scheme)) : "";
-  std::printf("%-17s %8zu %8zu %5s %5.2f %-36s %2d %11.3e %11.3e %8.1f %s\n", c.name.c_str(),
-              s.n_particles(), s.n_bonds(), ddem ? "ddem" : "dem", kt_over_kn,
-              stepper->kernel().c_str(), threads, rate, work / cpu, s.bytes_per_particle(),
-              scheme_name.c_str());
+  for (int round = 0; round < kRounds; ++round)
+    for (Variant& v : variants) {
+      const auto start = Clock::now();
+      const double cpu_start = process_cpu_seconds();
+      double elapsed = 0;
+      while (elapsed < seconds / kRounds) {
+        v.stepper->advance(v.chunk);
+        v.steps += v.chunk;
+        elapsed = seconds_since(start);
+      }
+      v.seconds += elapsed;
+      v.cpu += process_cpu_seconds() - cpu_start;
+    }
+  nlohmann::json rows = nlohmann::json::array();
+  for (const Variant& v : variants) {
+    const System& s = *v.system;
+    const double work = static_cast<double>(s.n_particles()) * static_cast<double>(v.steps);
+    const double rate = work / v.seconds;
+    const std::string scheme_name = v.ddem ? std::string(to_string(v.scheme)) : "";
+    std::printf("%-17s %8zu %8zu %5s %5.2f %-36s %2d %11.3e %11.3e %8.1f %s\n", c.name.c_str(),
+                s.n_particles(), s.n_bonds(), v.ddem ? "ddem" : "dem", kt_over_kn,
+                v.stepper->kernel().c_str(), v.threads, rate, work / v.cpu, s.bytes_per_particle(),
+                scheme_name.c_str());
+    nlohmann::json row = {{"case", c.name},
+                          {"particles", s.n_particles()},
+                          {"bonds", s.n_bonds()},
+                          {"kt_over_kn", kt_over_kn},
+                          {"model", v.ddem ? "ddem" : "dem"},
+                          {"kinematics", to_string(kin)},
+                          {"kernel", v.stepper->kernel()},
+                          {"threads", v.threads},
+                          {"steps", v.steps},
+                          {"rounds", kRounds},
+                          {"seconds", v.seconds},
+                          {"cpu_seconds", v.cpu},
+                          {"particle_steps_per_second", rate},
+                          {"particle_steps_per_cpu_second", work / v.cpu},
+                          {"bytes_per_particle", s.bytes_per_particle()}};
+    if (v.ddem) row["strain_scheme"] = scheme_name;
+    rows.push_back(std::move(row));
+  }
   std::fflush(stdout);
-  nlohmann::json row = {{"case", c.name},           {"particles", s.n_particles()},
-          {"bonds", s.n_bonds()},     {"kt_over_kn", kt_over_kn},
-          {"model", ddem ? "ddem" : "dem"},  {"kinematics", to_string(kin)},
-          {"kernel", stepper->kernel()}, {"threads", threads},
-          {"steps", steps},           {"seconds", elapsed},
-          {"cpu_seconds", cpu},       {"particle_steps_per_second", rate},
-          {"particle_steps_per_cpu_second", work / cpu},
-          {"bytes_per_particle", s.bytes_per_particle()}};
-  if (ddem) row["strain_scheme"] = scheme_name;
-  return row;
+  return rows;
+}
+
+Variant variant(bool ddem, int threads, StrainScheme scheme = StrainScheme::block_jacobi) {
+  Variant v;
+  v.ddem = ddem;
+  v.threads = threads;
+  v.scheme = scheme;
+  return v;
 }
 
 // A figure beside its target: at least (higher is better) or at most.
@@ -331,7 +379,7 @@ int bench(const BenchArgs& a) {
   const std::string medium = "random-tiled-5e4", large = "random-tiled-1e6";
   if (a.strain_schemes) {
     // The DDEM step cost by strain scheme: DEM, DDEM block_jacobi and DDEM equilibrated
-    // measured back to back (same load) on the seed sample and the 5e4 case, one thread, for
+    // measured in interleaved rounds (same load) on the seed sample and the 5e4 case, one thread, for
     // each kinematics and kt; the ratios against issue 11's 2x (equilibrated over block_jacobi;
     // the 5e4 rows decide whether equilibrated can be the default) and issue 12's 1.6x.
     cases.push_back({medium, tile(cell, 20, 1)});
@@ -340,11 +388,12 @@ int bench(const BenchArgs& a) {
     for (const Case& c : cases)
       for (const Kinematics kin : {Kinematics::finite, Kinematics::small_strain})
         for (const double a_t : {0.0, kKtOverKn}) {
-          const nlohmann::json dem = measure(c, a_t, false, kin, 1, a.seconds);
-          const nlohmann::json bj =
-              measure(c, a_t, true, kin, 1, a.seconds, StrainScheme::block_jacobi);
-          const nlohmann::json eq =
-              measure(c, a_t, true, kin, 1, a.seconds, StrainScheme::equilibrated);
+          std::vector<Variant> v;
+          v.push_back(variant(false, 1));
+          v.push_back(variant(true, 1, StrainScheme::block_jacobi));
+          v.push_back(variant(true, 1, StrainScheme::equilibrated));
+          const nlohmann::json three = measure_together(c, a_t, kin, std::move(v), a.seconds);
+          const nlohmann::json &dem = three[0], &bj = three[1], &eq = three[2];
           const auto rate = [](const nlohmann::json& r) {
             return r["particle_steps_per_second"].get<double>();
           };
@@ -376,13 +425,14 @@ int bench(const BenchArgs& a) {
   print_header();
   nlohmann::json rows = nlohmann::json::array();
   for (const auto& c : cases)
-    for (const int threads : {1, 2}) {
-      if (threads > 1 && c.sample.size() < 50000) continue;
-      for (const Kinematics kin : {Kinematics::finite, Kinematics::small_strain})
-        for (const bool ddem : {false, true})
-          for (const double a_t : {0.0, kKtOverKn})
-            rows.push_back(measure(c, a_t, ddem, kin, threads, a.seconds));
-    }
+    for (const Kinematics kin : {Kinematics::finite, Kinematics::small_strain})
+      for (const double a_t : {0.0, kKtOverKn}) {
+        std::vector<Variant> v;  // DEM and DDEM, on two threads too from 5e4 discs
+        for (const int threads : {1, 2})
+          if (threads == 1 || c.sample.size() >= 50000)
+            for (const bool ddem : {false, true}) v.push_back(variant(ddem, threads));
+        for (auto& r : measure_together(c, a_t, kin, std::move(v), a.seconds)) rows.push_back(std::move(r));
+      }
   nlohmann::json derived = judge_rates(rows, medium, large);
   for (auto& r : static_rows()) derived.push_back(std::move(r));
   derived.push_back(time_critical_step(cases.back()));
@@ -398,7 +448,7 @@ CLI::App* add_bench(CLI::App& app, BenchArgs& args) {
   sub->add_flag("--quick", args.quick, "Skip the 1e6-disc case (dt_cr is then timed at 5e4)");
   sub->add_flag("--strain-schemes", args.strain_schemes,
                 "Only the DDEM step cost by strain scheme (5e4 discs: DEM, block_jacobi, "
-                "equilibrated back to back)");
+                "equilibrated in interleaved rounds)");
   sub->add_flag("--static-only", args.static_only,
                 "Only the static path rows (DEM 1e5 and DDEM 1e4 discs, kt > 0 and kt = 0)");
   return sub;
