@@ -48,14 +48,6 @@ Dofs make_dofs(const System& s) {
   return d;
 }
 
-// Linearised bond in the reference configuration.
-LinearBond reference_linear_bond(const System& s, std::size_t b) {
-  if (s.has_rotation()) return linear_bond(s.rest[b]);
-  double nx, ny;
-  s.rest_direction(b, nx, ny);
-  return linear_bond(TangentialRest{nx, ny, 0.0, 0.0});
-}
-
 // Indices of the 6 dofs of bond b; -1 for a dof that does not exist (no rotation).
 void bond_dofs(const System& s, std::size_t b, int per, long idx[6]) {
   const long i = s.bi[b], j = s.bj[b];
@@ -271,37 +263,17 @@ CriticalStep dem_critical_step(const System& s, const CriticalStepOptions& o) {
   return out;
 }
 
-// omega*_max of the condensed system M^{-1/2} K* M^{-1/2}.
-double condensed_omega(const System& s, const CriticalStepOptions& o) {
-  const Dofs d = make_dofs(s);
-  const StrainCondensation cond(s);
-  std::vector<double> q(d.inv_sqrt_mass.size()), f, tau, eps(s.strain.size(), 0.0);
-  int iterations = 0;
-  bool converged = false;
-  const double lambda = largest_eigenvalue(
-      d, o,
-      [&](const std::vector<double>& v, std::vector<double>& w) {
-        for (std::size_t k = 0; k < q.size(); ++k) q[k] = v[k] * d.inv_sqrt_mass[k];
-        std::fill(eps.begin(), eps.end(), 0.0);
-        linear_forces(s, q, eps, f, tau);
-        cond.balanced_strains(tau, eps);
-        linear_forces(s, q, eps, f, tau);
-        for (std::size_t k = 0; k < q.size(); ++k) w[k] = -f[k] * d.inv_sqrt_mass[k];
-      },
-      iterations, converged);
-  return std::sqrt(std::max(lambda, 0.0));
-}
-
-}  // namespace
-
-void linear_forces(const System& s, const std::vector<double>& q, const std::vector<double>& eps,
-                   std::vector<double>& f, std::vector<double>& tau) {
-  const int per = s.has_rotation() ? 3 : 2;
+// linear_forces (critical_dt.hpp) with the rest directions of d (Dofs::rest, the same bits as
+// System::rest_direction): condensed_omega calls it twice per Lanczos iteration.
+void linear_forces(const System& s, const Dofs& d, const std::vector<double>& q,
+                   const std::vector<double>& eps, std::vector<double>& f, std::vector<double>& tau) {
+  const int per = d.per_particle;
   f.assign(q.size(), 0.0);
   tau.assign(3 * s.n_particles(), 0.0);
   const bool strain = !eps.empty();
   for (std::size_t b = 0; b < s.n_bonds(); ++b) {
-    const LinearBond lb = reference_linear_bond(s, b);
+    const TangentialRest& rest = d.rest(s, b);
+    const LinearBond lb = linear_bond(rest);
     long idx[6];
     bond_dofs(s, b, per, idx);
     double sn = 0, st = 0;
@@ -311,8 +283,7 @@ void linear_forces(const System& s, const std::vector<double>& q, const std::vec
       sn += lb.gn[k] * qk;
       st += lb.gt[k] * qk;
     }
-    double nx, ny;
-    s.rest_direction(b, nx, ny);
+    const double nx = rest.n0x, ny = rest.n0y;
     const double gnn[3] = {nx * nx, ny * ny, nx * ny};
     const double gtn[3] = {-nx * ny, nx * ny, 0.5 * (nx * nx - ny * ny)};
     const std::size_t i = static_cast<std::size_t>(s.bi[b]), j = static_cast<std::size_t>(s.bj[b]);
@@ -330,6 +301,34 @@ void linear_forces(const System& s, const std::vector<double>& q, const std::vec
       tau[3 * j + k] += s.r[j] * t;
     }
   }
+}
+
+// omega*_max of the condensed system M^{-1/2} K* M^{-1/2}.
+double condensed_omega(const System& s, const CriticalStepOptions& o) {
+  const Dofs d = make_dofs(s);
+  const StrainCondensation cond(s);
+  std::vector<double> q(d.inv_sqrt_mass.size()), f, tau, eps(s.strain.size(), 0.0);
+  int iterations = 0;
+  bool converged = false;
+  const double lambda = largest_eigenvalue(
+      d, o,
+      [&](const std::vector<double>& v, std::vector<double>& w) {
+        for (std::size_t k = 0; k < q.size(); ++k) q[k] = v[k] * d.inv_sqrt_mass[k];
+        std::fill(eps.begin(), eps.end(), 0.0);
+        linear_forces(s, d, q, eps, f, tau);
+        cond.balanced_strains(tau, eps);
+        linear_forces(s, d, q, eps, f, tau);
+        for (std::size_t k = 0; k < q.size(); ++k) w[k] = -f[k] * d.inv_sqrt_mass[k];
+      },
+      iterations, converged);
+  return std::sqrt(std::max(lambda, 0.0));
+}
+
+}  // namespace
+
+void linear_forces(const System& s, const std::vector<double>& q, const std::vector<double>& eps,
+                   std::vector<double>& f, std::vector<double>& tau) {
+  linear_forces(s, make_dofs(s), q, eps, f, tau);
 }
 
 bool step_map_unstable(const System& system, double dt, int steps, std::uint64_t seed, int threads) {
