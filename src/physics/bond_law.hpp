@@ -130,16 +130,26 @@ struct EndStrains {
   }
 };
 
-/// Normal-only bond (kt = 0: no tangential force, no moments, no rotation state).
-/// dx, dy: current branch vector; kn: stiffness times thickness. kStrain: DDEM, the particle
-/// strains move the contact (h_eff of physics/ddem.hpp).
-template <bool kStrain = false>
-inline BondResponse bond_normal(double dx, double dy, double r0, double kn,
-                                EndStrains st = {}) {
-  BondResponse b;
+/// A bond's current geometry from its branch vector (dx, dy): length, its inverse and the unit
+/// direction i -> j, as every finite law takes them (the stepper computes them in a pass of
+/// their own: solve/stepper.cpp bond_loop).
+struct BondGeometry {
+  double len, inv_len, nx, ny;
+};
+inline BondGeometry bond_geometry(double dx, double dy) {
   const double len = std::sqrt(dx * dx + dy * dy);
   const double inv_len = 1.0 / len;
-  const double nx = dx * inv_len, ny = dy * inv_len;  // same operations as bond_tangential
+  return BondGeometry{len, inv_len, dx * inv_len, dy * inv_len};
+}
+
+/// Normal-only bond (kt = 0: no tangential force, no moments, no rotation state), from its
+/// geometry g; kn: stiffness times thickness. kStrain: DDEM, the particle strains move the
+/// contact (h_eff of physics/ddem.hpp). bond_normal: from the branch vector dx, dy.
+template <bool kStrain = false>
+inline BondResponse bond_normal_at(const BondGeometry& g, double r0, double kn,
+                                   EndStrains st = {}) {
+  const double len = g.len, inv_len = g.inv_len, nx = g.nx, ny = g.ny;
+  BondResponse b;
   b.nx = nx;
   b.ny = ny;
   b.h = r0 - len;
@@ -159,17 +169,21 @@ inline BondResponse bond_normal(double dx, double dy, double r0, double kn,
   }
   return b;
 }
-
-/// Bond with tangential stiffness. (ci, si) and (cj, sj) are cos/sin of the disc rotations.
-/// kStrain: DDEM (h_eff, ut_eff of physics/ddem.hpp).
 template <bool kStrain = false>
-inline BondResponse bond_tangential(double dx, double dy, double r0, double kn, double kt,
-                                    const TangentialRest& rest, double ci, double si, double cj,
-                                    double sj, EndStrains st = {}) {
+inline BondResponse bond_normal(double dx, double dy, double r0, double kn,
+                                EndStrains st = {}) {
+  return bond_normal_at<kStrain>(bond_geometry(dx, dy), r0, kn, st);
+}
+
+/// Bond with tangential stiffness, from its geometry g. (ci, si) and (cj, sj) are cos/sin of
+/// the disc rotations. kStrain: DDEM (h_eff, ut_eff of physics/ddem.hpp). bond_tangential:
+/// from the branch vector dx, dy.
+template <bool kStrain = false>
+inline BondResponse bond_tangential_at(const BondGeometry& g, double r0, double kn, double kt,
+                                       const TangentialRest& rest, double ci, double si, double cj,
+                                       double sj, EndStrains st = {}) {
+  const double len = g.len, inv_len = g.inv_len, nx = g.nx, ny = g.ny;
   BondResponse b;
-  const double len = std::sqrt(dx * dx + dy * dy);
-  const double inv_len = 1.0 / len;
-  const double nx = dx * inv_len, ny = dy * inv_len;
   b.nx = nx;
   b.ny = ny;
   // e = R(theta) n0
@@ -205,6 +219,12 @@ inline BondResponse bond_tangential(double dx, double dy, double r0, double kn, 
   b.mj = ft * arm_j;
   if constexpr (kStrain) set_stress_dyad(b, fn, ft);
   return b;
+}
+template <bool kStrain = false>
+inline BondResponse bond_tangential(double dx, double dy, double r0, double kn, double kt,
+                                    const TangentialRest& rest, double ci, double si, double cj,
+                                    double sj, EndStrains st = {}) {
+  return bond_tangential_at<kStrain>(bond_geometry(dx, dy), r0, kn, kt, rest, ci, si, cj, sj, st);
 }
 
 /// Small-strain (geometrically linear) bond: the kinematics linearised about the rest state,

@@ -399,9 +399,8 @@ class Kernel final : public Stepper {
         const auto b = static_cast<std::size_t>(inc[k] >> 1);
         double dx, dy;
         s_.branch(b, dx, dy);
-        const double inv_len = 1.0 / std::sqrt(dx * dx + dy * dy);
-        const double nx = dx * inv_len, ny = dy * inv_len;
-        add_self_stiffness(self, w, nx, ny, s_.kn, s_.kt);
+        const BondGeometry g = bond_geometry(dx, dy);
+        add_self_stiffness(self, w, g.nx, g.ny, s_.kn, s_.kt);
       }
       strain_update_matrices(StrainScheme::block_jacobi, s_.compliance, self, s_.particle_area(p),
                              0.0, s_.strain_m[p], s_.strain_n[p]);
@@ -525,7 +524,8 @@ class Kernel final : public Stepper {
   // The bond pass over [b0, b1). Finite kinematics: per block of bonds, a loop computes the
   // responses into the block's slots (structure of arrays; an iteration writes only its own
   // bond's slots, so the loop vectorises, the square root and division of the bond's length
-  // included), then a second loop adds them to the particles in bond order. Small strain has no
+  // included; with rotations or strains the geometry has a loop of its own before the law's),
+  // then a last loop adds them to the particles in bond order. Small strain has no
   // square root: one fused loop, scalar, is faster there. Either way each particle receives the
   // same additions in the same order. The bonds [b0, b1) are those of the particles [p0, p1)
   // at end i; the pass adds to no other particle's sums. Threads (build_blocks): first the
@@ -558,6 +558,20 @@ class Kernel final : public Stepper {
     // Image displacement of the periodic cell: (I + G) L - L.
     [[maybe_unused]] const double g1x = a1x - s_.box.lx(), g2y = a2y - s_.box.ly();
 
+    // Finite kinematics: bond b's current geometry, and its law from it.
+    [[maybe_unused]] const auto geometry = [&](std::size_t b) {
+      const std::int32_t i = bi[b], j = bj[b];
+      return bond_geometry(x[j] - x[i] + ix[b] * a1x + iy[b] * a2x,
+                           y[j] - y[i] + ix[b] * a1y + iy[b] * a2y);
+    };
+    [[maybe_unused]] const auto response_at = [&](std::size_t b, const BondGeometry& g,
+                                                  const EndStrains& st) {
+      const std::int32_t i = bi[b], j = bj[b];
+      if constexpr (kRotation)
+        return bond_tangential_at<kStrain>(g, r0[b], kn, kt, rest[b], ct[i], sn[i], ct[j], sn[j], st);
+      else
+        return bond_normal_at<kStrain>(g, r0[b], kn, st);
+    };
     const auto response = [&](std::size_t b) {
       const std::int32_t i = bi[b], j = bj[b];
       const EndStrains st = kStrain ? EndStrains::of(eps, rad, i, j) : EndStrains{};
@@ -569,13 +583,7 @@ class Kernel final : public Stepper {
         else
           return bond_small_strain<false, kStrain>(dux, duy, kn, kt, rest[b], 0.0, 0.0, st);
       } else {
-        const double dx = x[j] - x[i] + ix[b] * a1x + iy[b] * a2x;
-        const double dy = y[j] - y[i] + ix[b] * a1y + iy[b] * a2y;
-        if constexpr (kRotation)
-          return bond_tangential<kStrain>(dx, dy, r0[b], kn, kt, rest[b], ct[i], sn[i], ct[j],
-                                          sn[j], st);
-        else
-          return bond_normal<kStrain>(dx, dy, r0[b], kn, st);
+        return response_at(b, geometry(b), st);
       }
     };
     // Bond b's response to the particles (end j only if it lies in [p0, p1)).
@@ -622,8 +630,30 @@ class Kernel final : public Stepper {
       BondSlots o(buffer);
       for (std::size_t lo = b0; lo < b1; lo += kBondBlock) {
         const std::size_t hi = std::min(lo + kBondBlock, b1);
-        DDEM_IVDEP
-        for (std::size_t b = lo; b < hi; ++b) o.put(b - lo, response(b));
+        if constexpr (kRotation || kStrain) {
+          // The geometry first, into slots that the bond law's pass then overwrites: in one
+          // loop the law spilled most of its registers (SSE2 has 16); the two passes gave +22 %
+          // (DEM, kt > 0), +20 % (DDEM, kt = 0) and +40 % (DDEM, kt > 0) at 5e4 discs, the
+          // same bits. DEM at kt = 0 keeps one loop (within noise, not faster).
+          DDEM_IVDEP
+          for (std::size_t b = lo; b < hi; ++b) {
+            const BondGeometry g = geometry(b);
+            o.mi[b - lo] = g.len;
+            o.mj[b - lo] = g.inv_len;
+            o.fx[b - lo] = g.nx;
+            o.fy[b - lo] = g.ny;
+          }
+          DDEM_IVDEP
+          for (std::size_t b = lo; b < hi; ++b) {
+            const std::size_t k = b - lo;
+            const std::int32_t i = bi[b], j = bj[b];
+            const EndStrains st = kStrain ? EndStrains::of(eps, rad, i, j) : EndStrains{};
+            o.put(k, response_at(b, BondGeometry{o.mi[k], o.mj[k], o.fx[k], o.fy[k]}, st));
+          }
+        } else {
+          DDEM_IVDEP
+          for (std::size_t b = lo; b < hi; ++b) o.put(b - lo, response(b));
+        }
         for (std::size_t b = lo; b < hi; ++b) add(b, o.get(b - lo));
       }
     }
