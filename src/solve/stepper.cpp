@@ -558,6 +558,9 @@ class Kernel final : public Stepper {
     // Image displacement of the periodic cell: (I + G) L - L.
     [[maybe_unused]] const double g1x = a1x - s_.box.lx(), g2y = a2y - s_.box.ly();
 
+    [[maybe_unused]] const auto end_strains = [&](std::size_t b) {
+      return kStrain ? EndStrains::of(eps, rad, bi[b], bj[b]) : EndStrains{};
+    };
     // Finite kinematics: bond b's current geometry, and its law from it.
     [[maybe_unused]] const auto geometry = [&](std::size_t b) {
       const std::int32_t i = bi[b], j = bj[b];
@@ -574,7 +577,7 @@ class Kernel final : public Stepper {
     };
     const auto response = [&](std::size_t b) {
       const std::int32_t i = bi[b], j = bj[b];
-      const EndStrains st = kStrain ? EndStrains::of(eps, rad, i, j) : EndStrains{};
+      const EndStrains st = end_strains(b);
       if constexpr (kSmall) {
         const double dux = x[j] - x0[j] - x[i] + x0[i] + ix[b] * g1x + iy[b] * a2x;
         const double duy = y[j] - y0[j] - y[i] + y0[i] + ix[b] * a1y + iy[b] * g2y;
@@ -633,8 +636,9 @@ class Kernel final : public Stepper {
         if constexpr (kRotation || kStrain) {
           // The geometry first, into slots that the bond law's pass then overwrites: in one
           // loop the law spilled most of its registers (SSE2 has 16); the two passes gave +22 %
-          // (DEM, kt > 0), +20 % (DDEM, kt = 0) and +40 % (DDEM, kt > 0) at 5e4 discs, the
-          // same bits. DEM at kt = 0 keeps one loop (within noise, not faster).
+          // (DEM, kt > 0), +20 % (DDEM, kt = 0) and +40 % (DDEM, kt > 0) at 5e4 discs on one
+          // thread (`ddem bench --quick`, alternate runs), the same bits. DEM at kt = 0 keeps
+          // one loop (within noise there, not faster).
           DDEM_IVDEP
           for (std::size_t b = lo; b < hi; ++b) {
             const BondGeometry g = geometry(b);
@@ -646,9 +650,7 @@ class Kernel final : public Stepper {
           DDEM_IVDEP
           for (std::size_t b = lo; b < hi; ++b) {
             const std::size_t k = b - lo;
-            const std::int32_t i = bi[b], j = bj[b];
-            const EndStrains st = kStrain ? EndStrains::of(eps, rad, i, j) : EndStrains{};
-            o.put(k, response_at(b, BondGeometry{o.mi[k], o.mj[k], o.fx[k], o.fy[k]}, st));
+            o.put(k, response_at(b, BondGeometry{o.mi[k], o.mj[k], o.fx[k], o.fy[k]}, end_strains(b)));
           }
         } else {
           DDEM_IVDEP
