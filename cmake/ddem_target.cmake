@@ -3,8 +3,10 @@ function(ddem_settings target)
   target_compile_features(${target} PUBLIC cxx_std_17)
   set_target_properties(${target} PROPERTIES CXX_EXTENSIONS OFF)
   # -fno-math-errno: std::sqrt without the errno branch (nothing reads errno), so that loops
-  # over bonds vectorise (solve/stepper.cpp); the results are the same.
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -fno-math-errno)
+  # over bonds vectorise (solve/stepper.cpp); the results are the same. -ffp-contract=off: no
+  # fused multiply-adds where the target has them (the stepper's AVX-512 clones, or a build
+  # with -march flags), so that every build does the same IEEE operations: the same bits.
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -fno-math-errno -ffp-contract=off)
   if(DDEM_SANITIZE)
     # float-cast-overflow is not part of GCC's -fsanitize=undefined: a double too large for its
     # integer (a step count, an index) must be caught too.

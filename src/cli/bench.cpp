@@ -355,6 +355,8 @@ int bench(const BenchArgs& a) {
   };
   const std::string blas = blas_name();
   std::printf("BLAS: %s\n", blas.c_str());
+  const std::string isa = stepper_isa();
+  std::printf("finite-kinematics passes: %s\n", isa.c_str());
   // Every mode ends alike: the rows and figures printed, the load, and the JSON document.
   auto finish = [&](const std::string& command, const nlohmann::json& rows, const nlohmann::json& derived,
                     const nlohmann::json& inputs) {
@@ -365,6 +367,7 @@ int bench(const BenchArgs& a) {
       nlohmann::json doc = {{"benchmark", rows},
                             {"derived", derived},
                             {"blas", blas},
+                            {"stepper_isa", isa},
                             {"load_average", {{"start", load_start}, {"end", load_end}}},
                             {"provenance", provenance(command, inputs)}};
       write_text_file(a.out, doc.dump(2) + "\n");

@@ -25,6 +25,25 @@ namespace {
 #define DDEM_IVDEP _Pragma("GCC ivdep")
 #endif
 
+// Finite kinematics' passes (bond_pass_wide, kick_drift_wide: the loops over blocks of bonds
+// and the rotations' cos and sin, which vectorise) are compiled twice by GCC on x86-64: for the
+// baseline and for x86-64-v4 (AVX-512), the clone picked once at load time where the CPU and
+// the OS support it (target_clones; stepper_isa() says which). Without contraction
+// (-ffp-contract=off, cmake/ddem_target.cmake) both do the same IEEE operations in the same
+// order: the same bits (17-digit snapshots of DEM kt/kn 0 and 0.5 on the 5e4 strip of
+// studies/bench/, DDEM block_jacobi kt/kn 0 and 0.5 and equilibrated on the seed strip, one and
+// two threads). `ddem bench --quick`, 5e4 discs, one thread, alternate runs on an AVX-512 EPYC:
+// +15 to +21 % on the four finite kernels (DEM and DDEM, kt = 0 and kt > 0). Small strain keeps
+// the baseline: its fused scalar loop ran up to 17 % slower as a v4 clone.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define DDEM_WIDE __attribute__((target_clones("arch=x86-64-v4", "default")))
+#define DDEM_WIDE_ISA "x86-64-v4"
+#else
+#define DDEM_WIDE
+#endif
+// A pass's body, inlined into each clone of its caller.
+#define DDEM_INLINE inline __attribute__((always_inline))
+
 // The equilibrated scheme's balance at every step: relative residual and evaluations allowed.
 // 1e-6: on the seed DDEM shear scene (`ddem run studies/seed-wave/ddem-shear.json` with
 // time.safety 0.1 to 0.8; finite kinematics, kt/kn 0.5, kn/Ep 5) the leapfrog
@@ -480,6 +499,13 @@ class Kernel final : public Stepper {
   // v += dt f / m; x += dt v; then f = 0 ready for the bond loop (one pass over the particles
   // [p0, p1)).
   void kick_drift(std::size_t p0, std::size_t p1) {
+    if constexpr (kSmall)
+      kick_drift_pass(p0, p1);
+    else
+      kick_drift_wide(p0, p1);
+  }
+  DDEM_WIDE void kick_drift_wide(std::size_t p0, std::size_t p1) { kick_drift_pass(p0, p1); }
+  DDEM_INLINE void kick_drift_pass(std::size_t p0, std::size_t p1) {
     const double dt = s_.dt;
     double* x = s_.x.data();
     double* y = s_.y.data();
@@ -532,6 +558,17 @@ class Kernel final : public Stepper {
   // particles' sums are set from their incoming bonds.
   template <bool kBlock>
   void bond_loop(std::size_t b0, std::size_t b1, std::size_t p0, std::size_t p1) {
+    if constexpr (kSmall)
+      bond_pass<kBlock>(b0, b1, p0, p1);
+    else
+      bond_pass_wide<kBlock>(b0, b1, p0, p1);
+  }
+  template <bool kBlock>
+  DDEM_WIDE void bond_pass_wide(std::size_t b0, std::size_t b1, std::size_t p0, std::size_t p1) {
+    bond_pass<kBlock>(b0, b1, p0, p1);
+  }
+  template <bool kBlock>
+  DDEM_INLINE void bond_pass(std::size_t b0, std::size_t b1, std::size_t p0, std::size_t p1) {
     // Every array through a local restrict pointer: the compiler need not reload the System's
     // vectors after each store.
     const std::int32_t* __restrict bi = s_.bi.data();
@@ -703,6 +740,14 @@ Features required_features(const System& system, const StepperOptions& options) 
   f.strain = system.has_strain();
   f.local_damping = options.local_damping > 0;
   return f;
+}
+
+std::string stepper_isa() {
+#ifdef DDEM_WIDE_ISA
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports(DDEM_WIDE_ISA)) return DDEM_WIDE_ISA;
+#endif
+  return "default";
 }
 
 std::unique_ptr<Stepper> make_stepper(System& system, const StepperOptions& options) {
