@@ -431,14 +431,23 @@ CriticalStep critical_time_step(const System& s, const CriticalStepOptions& o) {
   double lo = 1.0 / 64, hi = 0.99;
   if (!unstable(hi)) {
     out.probe_safety = hi;  // the largest safety probed; the limit may lie between it and 1
-  } else if (unstable(lo)) {
-    out.probe_safety = lo;  // unstable at every step tried (the lagged scheme above its limit)
-    out.stable_step_exists = false;
   } else {
+    // Bisection between lo and hi; lo itself is probed only if no larger step proved stable
+    // (the bisection takes the stability as monotone in the step, so a stable mid implies it):
+    // one full-length probe fewer, of the 8 in 11 that run all their steps on the strips of
+    // studies/bench/ (the unstable ones stop early), the same result.
+    bool stable_found = false;
     while (hi / lo > 1.01) {
       const double mid = std::sqrt(lo * hi);
-      (unstable(mid) ? hi : lo) = mid;
+      if (unstable(mid)) {
+        hi = mid;
+      } else {
+        lo = mid;
+        stable_found = true;
+      }
     }
+    // Unstable at every step tried: the lagged scheme above its limit.
+    if (!stable_found && unstable(lo)) out.stable_step_exists = false;
     out.probe_safety = lo;
   }
   if (out.probe_safety < 1) {

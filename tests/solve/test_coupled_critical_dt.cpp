@@ -1,7 +1,8 @@
 // DDEM critical step from the coupled system (solve/critical_dt.hpp): the condensed stiffness
 // of the equilibrated scheme against a dense eigen solve, and for every scheme a run at the
 // reported dt_cr that stays bounded; the seed strip that blew up at DEM's step with
-// block_jacobi is bounded at the default safety.
+// block_jacobi is bounded at the default safety; a lagged scheme above its kn/Ep limit has no
+// stable step.
 #include <catch2/catch.hpp>
 #include <Eigen/Dense>
 #include <cmath>
@@ -133,4 +134,23 @@ TEST_CASE("seed strip, DDEM kt/kn 0, kn/Ep 5, nu_p 0.45, block_jacobi: bounded a
   const CriticalStep ce = critical_time_step(e);
   REQUIRE(ce.dt_cr == ce.dt_cr_dem);
   REQUIRE(growth(e, 0.8 * ce.dt_cr, 3000) < 50);
+}
+
+TEST_CASE("a lagged scheme above its kn/Ep limit: no stable time step; below it, one") {
+  // The plain lagged update diverges at any step once kn/Ep exceeds its limit (~0.5 at kt/kn 0:
+  // results/stability/ddem-coupling; between 0.8 and 1 on this hex cell at nu_p 0.3): every
+  // probe down to 1/64 of DEM's step grows, and callers refuse the system
+  // (experiment/scene.hpp require_stable_step). Below the limit the same cell runs at 0.99 of
+  // DEM's step. (The seed-strip test above exercises a limit inside the bisection.)
+  System above(test::hex_cell(8), dd_material(0.0, 5.0, 0.3, StrainScheme::lagged));
+  const CriticalStep ca = critical_time_step(above);
+  INFO("kn/Ep 5: probe_safety " << ca.probe_safety << ", " << ca.probe_runs << " probes");
+  REQUIRE_FALSE(ca.stable_step_exists);
+  REQUIRE(ca.probe_safety == 1.0 / 64);
+  REQUIRE(step_map_unstable(above, ca.dt_cr_dem / 64, 8000));
+  System below(test::hex_cell(8), dd_material(0.0, 0.5, 0.3, StrainScheme::lagged));
+  const CriticalStep cb = critical_time_step(below);
+  REQUIRE(cb.stable_step_exists);
+  REQUIRE(cb.probe_safety == 0.99);
+  REQUIRE_FALSE(step_map_unstable(below, cb.dt_cr, 8000));
 }
