@@ -42,35 +42,13 @@ double wrap(double v, double lo, double hi) {
   return w;
 }
 
-/// Renumbers particles for locality: bands across the longer side, snake order (header step 6).
+/// Renumbers particles for locality (band_order, sample.hpp; header step 6).
 void spatial_sort(const Box& box, double band, std::vector<double>& x, std::vector<double>& y,
                   std::vector<double>& r) {
-  const bool along_x = box.lx() >= box.ly();
-  const std::vector<double>& cl = along_x ? x : y;  // along the bands' sequence
-  const std::vector<double>& cs = along_x ? y : x;  // along one band
-  const double lo = along_x ? box.xlo : box.ylo;
-  const double len = along_x ? box.lx() : box.ly();
-  const long nb = std::max(1L, static_cast<long>(std::floor(len / band)));
-  const double w = len / static_cast<double>(nb);
-  const std::size_t n = x.size();
-  std::vector<long> key(n);
-  for (std::size_t i = 0; i < n; ++i)
-    key[i] = std::clamp(static_cast<long>(std::floor((cl[i] - lo) / w)), 0L, nb - 1);
-  std::vector<std::size_t> order(n);
-  std::iota(order.begin(), order.end(), std::size_t{0});
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    if (key[a] != key[b]) return key[a] < key[b];
-    if (cs[a] != cs[b]) return (key[a] % 2 == 0) ? cs[a] < cs[b] : cs[a] > cs[b];
-    return a < b;
-  });
-  auto permute = [&](std::vector<double>& v) {
-    std::vector<double> t(n);
-    for (std::size_t k = 0; k < n; ++k) t[k] = v[order[k]];
-    v.swap(t);
-  };
-  permute(x);
-  permute(y);
-  permute(r);
+  const std::vector<std::size_t> order = band_order(box, band, x, y);
+  permute(x, order);
+  permute(y, order);
+  permute(r, order);
 }
 
 /// Harmonic overlap energy minimiser (unit stiffness and masses; lengths in metres).

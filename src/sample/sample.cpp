@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <sstream>
 #include <tuple>
 
@@ -152,6 +153,51 @@ std::vector<Problem> check_sample(const Sample& s) {
                      "list must be sorted and unique (" + std::to_string(s.fixed[k - 1]) + " before)"});
   }
   return out;
+}
+
+std::vector<std::size_t> band_order(const Box& box, double band, const std::vector<double>& x,
+                                    const std::vector<double>& y) {
+  const bool along_x = box.lx() >= box.ly();
+  const std::vector<double>& cl = along_x ? x : y;  // along the bands' sequence
+  const std::vector<double>& cs = along_x ? y : x;  // along one band
+  const double lo = along_x ? box.xlo : box.ylo;
+  const double len = along_x ? box.lx() : box.ly();
+  const long nb = std::max(1L, static_cast<long>(std::floor(len / band)));
+  const double w = len / static_cast<double>(nb);
+  const std::size_t n = x.size();
+  std::vector<long> key(n);
+  for (std::size_t i = 0; i < n; ++i)
+    key[i] = std::clamp(static_cast<long>(std::floor((cl[i] - lo) / w)), 0L, nb - 1);
+  std::vector<std::size_t> order(n);
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    if (key[a] != key[b]) return key[a] < key[b];
+    if (cs[a] != cs[b]) return (key[a] % 2 == 0) ? cs[a] < cs[b] : cs[a] > cs[b];
+    return a < b;
+  });
+  return order;
+}
+
+void permute(std::vector<double>& v, const std::vector<std::size_t>& order) {
+  std::vector<double> t(order.size());
+  for (std::size_t k = 0; k < order.size(); ++k) t[k] = v[order[k]];
+  v.swap(t);
+}
+
+void renumber(Sample& s, const std::vector<std::size_t>& order) {
+  const std::size_t n = order.size();
+  std::vector<std::int32_t> index(n);  // old particle -> new
+  for (std::size_t k = 0; k < n; ++k) index[order[k]] = static_cast<std::int32_t>(k);
+  permute(s.x, order);
+  permute(s.y, order);
+  permute(s.r, order);
+  for (Bond& b : s.bonds) {
+    b.i = index[static_cast<std::size_t>(b.i)];
+    b.j = index[static_cast<std::size_t>(b.j)];
+  }
+  normalise_bonds(s);
+  for (std::int32_t& f : s.fixed) f = index[static_cast<std::size_t>(f)];
+  std::sort(s.fixed.begin(), s.fixed.end());
 }
 
 void normalise_bonds(Sample& s) {

@@ -90,4 +90,17 @@ std::vector<Problem> check_sample(const Sample& s);
 /// Sorts bonds by (i, j) with i < j, flipping the image sign where a bond is reversed.
 void normalise_bonds(Sample& s);
 
+/// An order of the particles for locality: bands `band` wide across the box's longer side, in
+/// sequence, each walked in snake order (ties by index). Particles bonded across a band are
+/// then at most about two bands' populations apart in the order. Returns order[k] = the
+/// particle to number k.
+std::vector<std::size_t> band_order(const Box& box, double band, const std::vector<double>& x,
+                                    const std::vector<double>& y);
+
+/// Renumbers the particles of `s` so that new particle k is old particle order[k] (a
+/// permutation): centres, radii, bonds (normalised) and fixed particles follow.
+void renumber(Sample& s, const std::vector<std::size_t>& order);
+/// v[k] <- v[order[k]]: one per-particle array renumbered as renumber() does.
+void permute(std::vector<double>& v, const std::vector<std::size_t>& order);
+
 }  // namespace ddem

@@ -90,7 +90,16 @@ Sample tile(const Sample& cell, int nx, int ny) {
       for (std::int32_t f : cell.fixed) out.fixed.push_back(base + f);
     }
   }
-  normalise_bonds(out);
+  // A grid of tiles: a tile's neighbour above is nx tiles further in the tile-major order, so
+  // the stepper would fetch its particles from far out of cache (at 20 x 20 tiles of 2500 discs
+  // the loads of end j's forces took a quarter of the bond pass). Bands across the whole box
+  // instead (as a random packing is numbered): bonded particles at most ~2 bands apart.
+  if (nx > 1 && ny > 1 && n > 0) {
+    const double rmax = *std::max_element(out.r.begin(), out.r.end());
+    renumber(out, band_order(out.box, 2 * rmax, out.x, out.y));  // normalises the bonds
+  } else {
+    normalise_bonds(out);
+  }
   out.origin = cell.origin + " | tile " + std::to_string(nx) + "x" + std::to_string(ny);
   return out;
 }

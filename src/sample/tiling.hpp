@@ -5,10 +5,13 @@
 
 namespace ddem {
 
-/// Returns nx * ny copies of `cell`: copy (tx, ty) is shifted by (tx Lx, ty Ly) and its particles
-/// are numbered ((ty nx + tx) N + k), i.e. tile-major, each tile keeping the cell's own (spatially
-/// sorted) order. The box grows to [xlo, xlo + nx Lx) x [ylo, ylo + ny Ly) and stays periodic on
-/// the cell's periodic axes.
+/// Returns nx * ny copies of `cell`: copy (tx, ty) is shifted by (tx Lx, ty Ly). A chain of
+/// tiles (nx or ny is 1) numbers its particles ((ty nx + tx) N + k), i.e. tile-major, each tile
+/// keeping the cell's own (spatially sorted) order; a grid (nx, ny > 1) is numbered for locality
+/// over the whole box instead (band_order with bands 2 r_max wide, sample.hpp: bonded particles
+/// within ~2 bands' populations, where tile-major puts a tile's upper neighbour nx N further).
+/// The box grows to [xlo, xlo + nx Lx) x [ylo, ylo + ny Ly) and stays periodic on the cell's
+/// periodic axes.
 ///
 /// Bonds: every cell bond is copied into every tile. A bond whose image points into another tile
 /// becomes an internal bond (img 0) to that tile's copy of j; one that crosses the new outer

@@ -88,6 +88,14 @@ TEST_CASE("tiling preserves Z, porosity and the bond r0 multiset", "[tiling]") {
   // 3 Lx ~ 120 r, so |d| carries ~ eps * 120 r / r0 ~ 1e-14 relative error; 1e-12 is a bound.
   CHECK(max_stress_free_error(big) < 1e-12);
 
+  // A grid of tiles is numbered in bands across the whole box (band_order): bonded particles
+  // lie within ~2 bands' populations in the order (~45 discs a band here), where tile-major
+  // numbering puts a tile's neighbour above nx N = 900 further.
+  std::int32_t reach = 0;
+  for (const Bond& bd : big.bonds)
+    if (bd.img_x == 0 && bd.img_y == 0) reach = std::max(reach, bd.j - bd.i);
+  CHECK(reach < static_cast<std::int32_t>(cell.size()) / 2);
+
   // The tiled bonds are exactly what bonding the tiled sample finds (same gap rule).
   Sample rebonded = big;
   make_bonds(rebonded, 0.05 * 1.003e-4);
@@ -114,6 +122,22 @@ TEST_CASE("tiling 1x1 is the identity and walled axes refuse copies", "[tiling]"
     const Bond &a = cell.bonds[k], &b = same.bonds[k];
     REQUIRE(std::tie(a.i, a.j, a.img_x, a.img_y, a.r0) ==
             std::tie(b.i, b.j, b.img_x, b.img_y, b.r0));
+  }
+
+  // A grid renumbered: its fixed particles are the copies of the cell's.
+  {
+    Sample periodic = make_random_packing(periodic_cell(200, 4));
+    periodic.fixed = {0, 5};
+    const Sample grid = tile(periodic, 2, 2);
+    REQUIRE(check_sample(grid).empty());
+    std::vector<std::pair<double, double>> want, got;
+    for (const std::int32_t f : periodic.fixed)
+      for (int t = 0; t < 4; ++t)
+        want.emplace_back(periodic.x[f] + (t % 2) * periodic.box.lx(), periodic.y[f] + (t / 2) * periodic.box.ly());
+    for (const std::int32_t f : grid.fixed) got.emplace_back(grid.x[f], grid.y[f]);
+    std::sort(want.begin(), want.end());
+    std::sort(got.begin(), got.end());
+    CHECK(got == want);  // the same sums as tile() forms: exact
   }
 
   const Sample tall = tile(cell, 1, 3);
