@@ -34,8 +34,11 @@ namespace {
 // studies/bench/, DDEM block_jacobi kt/kn 0 and 0.5 and equilibrated on the seed strip, one and
 // two threads). `ddem bench --quick`, 5e4 discs, one thread, alternate runs on an AVX-512 EPYC:
 // +15 to +21 % on the four finite kernels (DEM and DDEM, kt = 0 and kt > 0). Small strain keeps
-// the baseline: its fused scalar loop ran up to 17 % slower as a v4 clone.
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+// the baseline: its fused scalar loop ran up to 17 % slower as a v4 clone. Sanitizer builds
+// have one build: the loader runs the clones' resolver before the sanitizer's runtime is up
+// (GCC with -fsanitize=thread: a crash at start).
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && \
+    !defined(__SANITIZE_THREAD__) && !defined(__SANITIZE_ADDRESS__)
 #define DDEM_WIDE __attribute__((target_clones("arch=x86-64-v4", "default")))
 #define DDEM_WIDE_ISA "x86-64-v4"
 #else
