@@ -245,6 +245,14 @@ class Kernel final : public Stepper {
       if constexpr (!kSmall) current_self_ = s_.strain_scheme == StrainScheme::block_jacobi;
     }
     if (current_self_) build_incidence();
+    if constexpr (kRotation && !kSmall) {
+      rest_x_.resize(s_.n_bonds());
+      rest_y_.resize(s_.n_bonds());
+      for (std::size_t b = 0; b < s_.n_bonds(); ++b) {
+        rest_x_[b] = s_.rest[b].n0x;
+        rest_y_[b] = s_.rest[b].n0y;
+      }
+    }
     // The equilibrated scheme's solve is serial: it keeps the one-thread path.
     if (opt_.threads > 1 && !condensation_) {
       build_blocks();
@@ -607,11 +615,21 @@ class Kernel final : public Stepper {
       return bond_geometry(x[j] - x[i] + ix[b] * a1x + iy[b] * a2x,
                            y[j] - y[i] + ix[b] * a1y + iy[b] * a2y);
     };
+    // Finite kinematics with rotation: the rest directions from the kernel's own two streams
+    // and the contact arms formed again from the radii as System forms them (the same values):
+    // 16 bytes per bond instead of TangentialRest's 32.
+    [[maybe_unused]] const double* __restrict n0x = rest_x_.data();
+    [[maybe_unused]] const double* __restrict n0y = rest_y_.data();
+    [[maybe_unused]] const auto finite_rest = [&](std::size_t b, std::int32_t i, std::int32_t j) {
+      return TangentialRest{n0x[b], n0y[b], contact_arm_i(rad[i], rad[j], r0[b]),
+                            contact_arm_j(rad[i], rad[j], r0[b])};
+    };
     [[maybe_unused]] const auto response_at = [&](std::size_t b, const BondGeometry& g,
                                                   const EndStrains& st) {
       const std::int32_t i = bi[b], j = bj[b];
       if constexpr (kRotation)
-        return bond_tangential_at<kStrain>(g, r0[b], kn, kt, rest[b], ct[i], sn[i], ct[j], sn[j], st);
+        return bond_tangential_at<kStrain>(g, r0[b], kn, kt, finite_rest(b, i, j), ct[i], sn[i],
+                                           ct[j], sn[j], st);
       else
         return bond_normal_at<kStrain>(g, r0[b], kn, st);
     };
@@ -714,6 +732,7 @@ class Kernel final : public Stepper {
   std::vector<std::size_t> first_particle_, first_bond_;
   std::vector<std::int32_t> incoming_offset_, incoming_;
   bool current_self_ = false;            ///< block_jacobi, finite kinematics (current_update_matrices)
+  std::vector<double> rest_x_, rest_y_;  ///< finite kinematics with rotation: System::rest's n0
   std::unique_ptr<Team> team_;
 };
 
