@@ -498,8 +498,9 @@ class Kernel final : public Stepper {
 
   // cos and sin of the rotations in [p0, p1), for the finite law's rotated rest directions: in
   // loops of their own, over restrict pointers, so that they vectorise.
-  DDEM_INLINE static void rotate_rest_directions(std::size_t p0, std::size_t p1, const double* __restrict th,
-                                     double* __restrict c, double* __restrict sn) {
+  DDEM_INLINE static void rotate_rest_directions(std::size_t p0, std::size_t p1,
+                                                 const double* __restrict th, double* __restrict c,
+                                                 double* __restrict sn) {
     for (std::size_t i = p0; i < p1; ++i) rotation_cos_sin(th[i], c[i], sn[i]);
     int outside = 0;  // an integer OR reduction keeps the loop vectorisable
     for (std::size_t i = p0; i < p1; ++i) outside |= std::abs(th[i]) > kRotationCosSinRange;

@@ -106,14 +106,14 @@ class Stepper {
 ///    kn/Ep 1000, or kt/kn 100 (extreme-case sweep, study ddem-strip-waves), while small strain
 ///    or a 1e-3 smaller amplitude stayed bounded; undamped it still diverged there for
 ///    kt/Ep >= 9e3 (kBlockJacobiDamping, physics/ddem.hpp, says why and what the damping costs).
-/// The instruction set of the finite-kinematics passes on this machine: "x86-64-v4" (their
-/// AVX-512 clone, stepper.cpp) or "default". Either gives the same bits; only the speed differs.
-std::string stepper_isa();
-
 /// `features` overrides required_features (tests use it to force a kernel); it must include
 /// everything required.
 std::unique_ptr<Stepper> make_stepper(System& system, const StepperOptions& options);
 std::unique_ptr<Stepper> make_stepper(System& system, const StepperOptions& options,
                                       const Features& features);
+
+/// The instruction set of the finite-kinematics passes on this machine: "x86-64-v4" (their
+/// AVX-512 clone, stepper.cpp) or "default". Either gives the same bits; only the speed differs.
+std::string stepper_isa();
 
 }  // namespace ddem
