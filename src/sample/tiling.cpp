@@ -91,9 +91,11 @@ Sample tile(const Sample& cell, int nx, int ny) {
     }
   }
   // A grid of tiles: a tile's neighbour above is nx tiles further in the tile-major order, so
-  // the stepper would fetch its particles from far out of cache (at 20 x 20 tiles of 2500 discs
-  // the loads of end j's forces took a quarter of the bond pass). Bands across the whole box
-  // instead (as a random packing is numbered): bonded particles at most ~2 bands apart.
+  // the stepper would fetch its particles from far out of cache (perf on the 20 x 20 tiles of
+  // 2500 discs of `ddem bench`'s 1e6 case: a quarter of the DEM bond pass on the loads of end
+  // j's forces). Bands across the whole box instead (as a random packing is numbered): bonded
+  // particles at most ~2 bands apart. That case's DEM finite kt = 0 row went from 5.0e7 to
+  // 9.6e7 particle-steps/s (results/bench/solver.json at 482b1ee and at 4ab26ba).
   if (nx > 1 && ny > 1 && n > 0) {
     const double rmax = *std::max_element(out.r.begin(), out.r.end());
     renumber(out, band_order(out.box, 2 * rmax, out.x, out.y));  // normalises the bonds

@@ -434,8 +434,9 @@ CriticalStep critical_time_step(const System& s, const CriticalStepOptions& o) {
   } else {
     // Bisection between lo and hi; lo itself is probed only if no larger step proved stable
     // (the bisection takes the stability as monotone in the step, so a stable mid implies it):
-    // one full-length probe fewer, of the 8 in 11 that run all their steps on the strips of
-    // studies/bench/ (the unstable ones stop early), the same result.
+    // one full-length probe fewer, of the 8 in 11 that ran all their steps on the seed strip
+    // tiled 10 times as DDEM (block_jacobi, kt/kn 0, kn/Ep 5; the unstable ones stopped early),
+    // the same dt_cr.
     bool stable_found = false;
     while (hi / lo > 1.01) {
       const double mid = std::sqrt(lo * hi);

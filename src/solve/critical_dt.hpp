@@ -48,9 +48,9 @@ struct CriticalStepOptions {
   bool coupled = true;
   int probe_steps = 8000;   ///< steps of one step-map probe (lagged schemes)
   /// Stepper threads of the probes (StepperOptions::threads: the same result for any count).
-  /// The probes cost most of a large lagged-scheme scene: 10 of up to 8000 steps each (11
-  /// before the bisection skipped 1/64), 105 of 116 s of `ddem run` for 5000 steps of
-  /// studies/bench/scene-5e4-kt0.json's strip as DDEM (block_jacobi, kn/Ep 5, nu_p 0.3).
+  /// The probes cost most of a large lagged-scheme scene: 11 probes of up to 8000 steps took
+  /// 105 of 116 s of `ddem run` for 5000 steps of studies/bench/scene-5e4-kt0.json's strip as
+  /// DDEM (block_jacobi, kn/Ep 5, nu_p 0.3); the bisection now runs 10 there.
   int threads = 1;
 };
 
