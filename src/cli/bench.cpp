@@ -177,7 +177,7 @@ nlohmann::json measure_together(const Case& c, double kt_over_kn, Kinematics kin
     const std::string scheme_name = v.ddem ? std::string(to_string(v.scheme)) : "";
     std::printf("%-17s %8zu %8zu %5s %5.2f %-36s %2d %11.3e %11.3e %8.1f %s\n", c.name.c_str(),
                 s.n_particles(), s.n_bonds(), v.ddem ? "ddem" : "dem", kt_over_kn,
-                v.stepper->kernel().c_str(), v.threads, rate, work / v.cpu, s.bytes_per_particle(),
+                v.stepper->kernel().c_str(), v.threads, rate, work / v.cpu, bytes_per_particle(s, *v.stepper),
                 scheme_name.c_str());
     nlohmann::json row = {{"case", c.name},
                           {"particles", s.n_particles()},
@@ -193,7 +193,7 @@ nlohmann::json measure_together(const Case& c, double kt_over_kn, Kinematics kin
                           {"cpu_seconds", v.cpu},
                           {"particle_steps_per_second", rate},
                           {"particle_steps_per_cpu_second", work / v.cpu},
-                          {"bytes_per_particle", s.bytes_per_particle()}};
+                          {"bytes_per_particle", bytes_per_particle(s, *v.stepper)}};
     if (v.ddem) row["strain_scheme"] = scheme_name;
     rows.push_back(std::move(row));
   }

@@ -51,7 +51,7 @@ double force_ratio(const System& s) {
   for (std::size_t i = 0; i < s.n_particles(); ++i) {
     if (s.inv_mass[i] == 0) continue;
     ++n_free;
-    unbalanced += std::hypot(s.fx[i], s.fy[i]);
+    unbalanced += std::hypot(s.fx(i), s.fy(i));
     if (s.has_rotation()) unbalanced += std::abs(s.torque[i]) / s.r[i];
   }
   double bond = 0;
@@ -65,8 +65,8 @@ double force_ratio(const System& s) {
 
 bool finite_state(const System& s) {
   for (std::size_t i = 0; i < s.n_particles(); ++i)
-    if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]) || !std::isfinite(s.fx[i]) ||
-        !std::isfinite(s.fy[i]))
+    if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]) || !std::isfinite(s.fx(i)) ||
+        !std::isfinite(s.fy(i)))
       return false;
   return true;
 }
@@ -289,8 +289,8 @@ QuasiStaticResult quasi_static_platens(const Sample& sample, const Material& mat
     const double ul = mean(left, s.x) - mean(left, s.x0), ur = mean(right, s.x) - mean(right, s.x0);
     q.lateral_strain = (ur - ul) / w0;
     double ftop = 0, fbot = 0;
-    for (const auto p : top) ftop += s.fy[static_cast<std::size_t>(p)];
-    for (const auto p : bottom) fbot += s.fy[static_cast<std::size_t>(p)];
+    for (const auto p : top) ftop += s.fy(static_cast<std::size_t>(p));
+    for (const auto p : bottom) fbot += s.fy(static_cast<std::size_t>(p));
     q.axial_stress = 0.5 * (fbot - ftop) * scale;
     q.lateral_stress = average_stress(s).xx;
     q.step = s.step;

@@ -235,7 +235,7 @@ SceneResult run_scene(PreparedScene& p, SceneObserver* observer) {
   }
   auto stepper = make_stepper(s, options);
   r.kernel = stepper->kernel();
-  r.bytes_per_particle = s.bytes_per_particle();
+  r.bytes_per_particle = bytes_per_particle(s, *stepper);
   r.probes = make_probe_history(s, p.probe_particles);
   r.probes.values.reserve(static_cast<std::size_t>(
       (p.steps / std::max<std::int64_t>(1, scene.probe_every) + 1) *

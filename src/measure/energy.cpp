@@ -36,7 +36,7 @@ Energies energies(const System& s) {
 double leapfrog_invariant(const System& s) {
   double f2 = 0;
   for (std::size_t i = 0; i < s.n_particles(); ++i) {
-    f2 += (s.fx[i] * s.fx[i] + s.fy[i] * s.fy[i]) * s.inv_mass[i];
+    f2 += (s.fx(i) * s.fx(i) + s.fy(i) * s.fy(i)) * s.inv_mass[i];
     if (s.has_rotation()) f2 += s.torque[i] * s.torque[i] * s.inv_inertia[i];
   }
   return energies(s).total() - 0.125 * s.dt * s.dt * f2;

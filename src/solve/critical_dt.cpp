@@ -382,8 +382,6 @@ bool step_map_unstable(const System& system, double dt, int steps, std::uint64_t
       s.y[i] = s.y0[i] + c * (s.y[i] - s.y0[i]);
       s.vx[i] *= c;
       s.vy[i] *= c;
-      s.fx[i] *= c;
-      s.fy[i] *= c;
       if (s.has_rotation()) {
         s.theta[i] *= c;
         s.omega[i] *= c;
@@ -392,6 +390,7 @@ bool step_map_unstable(const System& system, double dt, int steps, std::uint64_t
     }
     for (double& e : s.strain) e *= c;
     for (double& t : s.tau) t *= c;
+    for (double& f : s.f) f *= c;
   };
   const int window = 200;
   const int windows = std::max(4, steps / window);

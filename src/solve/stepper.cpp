@@ -47,6 +47,21 @@ namespace {
 // A pass's body, inlined into each clone of its caller.
 #define DDEM_INLINE inline __attribute__((always_inline))
 
+// Two doubles in one register (the vector extension of GCC and clang): a particle's (x, y) in an
+// interleaved array, loaded or stored with one instruction. Its arithmetic is per lane, the
+// bits those of the two scalar operations. `ddem bench --quick`-style runs of the 5e4 strip
+// (`ddem run`, one thread, alternate runs against SoA forces and positions): interleaved forces
+// +3 % (small strain, kt = 0) to +13 % (finite, kt = 0), and with small strain's positions
+// interleaved too +24 % (kt = 0) and +13 % (kt > 0); finite kinematics kept its positions in
+// System's arrays (interleaved, 4 % slower there: its vectorised gathers gain nothing).
+using Pair = double __attribute__((vector_size(16)));
+inline Pair load_pair(const double* p) {
+  Pair v;
+  __builtin_memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void store_pair(double* p, Pair v) { __builtin_memcpy(p, &v, sizeof v); }
+
 // The equilibrated scheme's balance at every step: relative residual and evaluations allowed.
 // 1e-6: on the seed DDEM shear scene (`ddem run studies/seed-wave/ddem-shear.json` with
 // time.safety 0.1 to 0.8; finite kinematics, kt/kn 0.5, kn/Ep 5) the leapfrog
@@ -253,6 +268,10 @@ class Kernel final : public Stepper {
         rest_y_[b] = s_.rest[b].n0y;
       }
     }
+    if constexpr (kSmall) {
+      xy_.resize(2 * s_.n_particles());
+      interleave(s_.x0, s_.y0, xy0_);
+    }
     // The equilibrated scheme's solve is serial: it keeps the one-thread path.
     if (opt_.threads > 1 && !condensation_) {
       build_blocks();
@@ -268,16 +287,21 @@ class Kernel final : public Stepper {
     return name;
   }
   const Features& features() const override { return features_; }
+  std::size_t own_bytes() const override {
+    const auto b = [](const auto& v) { return v.size() * sizeof(v[0]); };
+    return b(offset_) + b(incidence_) + b(first_particle_) + b(first_bond_) + b(incoming_offset_) +
+           b(incoming_) + b(rest_x_) + b(rest_y_) + b(xy_) + b(xy0_) +
+           (condensation_ ? condensation_->bytes() : 0);
+  }
 
   void compute_forces() override {
     if (opt_.cell_motion) s_.set_cell(opt_.cell_motion(s_.time));
-    double* fx = s_.fx.data();
-    double* fy = s_.fy.data();
     const std::size_t n = s_.n_particles();
-    for (std::size_t i = 0; i < n; ++i) fx[i] = fy[i] = 0.0;
+    std::fill(s_.f.begin(), s_.f.end(), 0.0);
     if constexpr (kRotation)
       for (std::size_t i = 0; i < n; ++i) s_.torque[i] = 0.0;
     if constexpr (kStrain) std::fill(s_.tau.begin(), s_.tau.end(), 0.0);
+    if constexpr (kSmall) interleave(s_.x, s_.y, xy_);  // else written by the kick
     bond_loop<false>(0, s_.n_bonds(), 0, n);
   }
 
@@ -329,6 +353,14 @@ class Kernel final : public Stepper {
   }
 
  private:
+  static void interleave(const std::vector<double>& x, const std::vector<double>& y,
+                         std::vector<double>& xy) {
+    xy.resize(2 * x.size());
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      xy[2 * i] = x[i];
+      xy[2 * i + 1] = y[i];
+    }
+  }
   static double damped(double f, double v, double alpha) {
     // Cundall local damping: a force of magnitude alpha |f| opposing the velocity.
     return f - alpha * std::abs(f) * ((v > 0) - (v < 0));
@@ -523,12 +555,12 @@ class Kernel final : public Stepper {
     double* y = s_.y.data();
     double* vx = s_.vx.data();
     double* vy = s_.vy.data();
-    double* fx = s_.fx.data();
-    double* fy = s_.fy.data();
+    double* __restrict force = s_.f.data();
     const double* im = s_.inv_mass.data();
     const double alpha = opt_.local_damping;
+    [[maybe_unused]] double* __restrict q = xy_.data();
     for (std::size_t i = p0; i < p1; ++i) {
-      double gx = fx[i], gy = fy[i];
+      double gx = force[2 * i], gy = force[2 * i + 1];
       if constexpr (kDamping) {
         gx = damped(gx, vx[i], alpha);
         gy = damped(gy, vy[i], alpha);
@@ -537,8 +569,12 @@ class Kernel final : public Stepper {
       vy[i] += dt * gy * im[i];
       x[i] += dt * vx[i];
       y[i] += dt * vy[i];
-      fx[i] = 0.0;
-      fy[i] = 0.0;
+      force[2 * i] = 0.0;
+      force[2 * i + 1] = 0.0;
+      if constexpr (kSmall) {  // the bond loop's copy
+        q[2 * i] = x[i];
+        q[2 * i + 1] = y[i];
+      }
     }
     if constexpr (kStrain) std::fill(s_.tau.begin() + 3 * p0, s_.tau.begin() + 3 * p1, 0.0);
     if constexpr (kRotation) {
@@ -590,8 +626,7 @@ class Kernel final : public Stepper {
     const double* __restrict r0 = s_.r0.data();
     const double* __restrict x = s_.x.data();
     const double* __restrict y = s_.y.data();
-    double* __restrict fx = s_.fx.data();
-    double* __restrict fy = s_.fy.data();
+    double* __restrict force = s_.f.data();  // (fx, fy) pairs
     const double a1x = s_.a1x, a1y = s_.a1y, a2x = s_.a2x, a2y = s_.a2y;
     const double kn = s_.kn, kt = s_.kt;
     [[maybe_unused]] const TangentialRest* __restrict rest = s_.rest.data();
@@ -601,8 +636,8 @@ class Kernel final : public Stepper {
     [[maybe_unused]] const double* __restrict eps = s_.strain.data();
     [[maybe_unused]] double* __restrict tau = s_.tau.data();
     [[maybe_unused]] const double* __restrict rad = s_.r.data();
-    [[maybe_unused]] const double* __restrict x0 = s_.x0.data();
-    [[maybe_unused]] const double* __restrict y0 = s_.y0.data();
+    [[maybe_unused]] const double* __restrict q = xy_.data();
+    [[maybe_unused]] const double* __restrict q0 = xy0_.data();
     [[maybe_unused]] const double* __restrict th = s_.theta.data();
     // Image displacement of the periodic cell: (I + G) L - L.
     [[maybe_unused]] const double g1x = a1x - s_.box.lx(), g2y = a2y - s_.box.ly();
@@ -638,8 +673,11 @@ class Kernel final : public Stepper {
       const std::int32_t i = bi[b], j = bj[b];
       const EndStrains st = end_strains(b);
       if constexpr (kSmall) {
-        const double dux = x[j] - x0[j] - x[i] + x0[i] + ix[b] * g1x + iy[b] * a2x;
-        const double duy = y[j] - y0[j] - y[i] + y0[i] + ix[b] * a1y + iy[b] * g2y;
+        // System::relative_displacement's operations, on (x, y) pairs.
+        const double ib = ix[b], jb = iy[b];
+        const Pair d = load_pair(q + 2 * j) - load_pair(q0 + 2 * j) - load_pair(q + 2 * i) +
+                       load_pair(q0 + 2 * i) + ib * Pair{g1x, a1y} + jb * Pair{a2x, g2y};
+        const double dux = d[0], duy = d[1];
         if constexpr (kRotation)
           return bond_small_strain<true, kStrain>(dux, duy, kn, kt, rest[b], th[i], th[j], st);
         else
@@ -651,14 +689,12 @@ class Kernel final : public Stepper {
     // Bond b's response to the particles (end j only if it lies in [p0, p1)).
     const auto add = [&](std::size_t b, const BondResponse& f) {
       const std::int32_t i = bi[b], j = bj[b];
-      fx[i] += f.fx;
-      fy[i] += f.fy;
+      store_pair(force + 2 * i, load_pair(force + 2 * i) + Pair{f.fx, f.fy});
       if constexpr (kRotation) tq[i] += f.mi;
       // Particle stress sums: both ends add r sym(n (x) c) (s_j = -r_j n, c_j = -c_i).
       if constexpr (kStrain) add_stress(tau + 3 * i, rad[i], f.dyad);
       if (kBlock && static_cast<std::size_t>(j) >= p1) return;  // crossing: j's block adds it
-      fx[j] -= f.fx;
-      fy[j] -= f.fy;
+      store_pair(force + 2 * j, load_pair(force + 2 * j) - Pair{f.fx, f.fy});
       if constexpr (kRotation) tq[j] += f.mj;
       if constexpr (kStrain) add_stress(tau + 3 * j, rad[j], f.dyad);
     };
@@ -675,8 +711,8 @@ class Kernel final : public Stepper {
           if constexpr (kRotation) sum.m += f.mj;
           if constexpr (kStrain) add_stress(sum.t, rad[p], f.dyad);
         }
-        fx[p] = sum.fx;
-        fy[p] = sum.fy;
+        force[2 * p] = sum.fx;
+        force[2 * p + 1] = sum.fy;
         if constexpr (kRotation) tq[p] = sum.m;
         if constexpr (kStrain) {
           tau[3 * p] = sum.t[0];
@@ -734,6 +770,10 @@ class Kernel final : public Stepper {
   std::vector<std::int32_t> incoming_offset_, incoming_;
   bool current_self_ = false;            ///< block_jacobi, finite kinematics (current_update_matrices)
   std::vector<double> rest_x_, rest_y_;  ///< finite kinematics with rotation: System::rest's n0
+  // Small strain: positions and reference positions interleaved, (x, y) of particle i at 2i,
+  // the bond loop's gathers (one load per end for each). xy_ is written by the kick beside
+  // System::x, y (and by compute_forces from them); xy0_ once (x0 is the reference).
+  std::vector<double> xy_, xy0_;
   std::unique_ptr<Team> team_;
 };
 
@@ -773,6 +813,11 @@ std::string stepper_isa() {
   return "default";
 }
 
+double bytes_per_particle(const System& system, const Stepper& stepper) {
+  const auto n = static_cast<double>(system.n_particles());
+  return n > 0 ? system.bytes_per_particle() + static_cast<double>(stepper.own_bytes()) / n : 0.0;
+}
+
 std::unique_ptr<Stepper> make_stepper(System& system, const StepperOptions& options) {
   return make_stepper(system, options, required_features(system, options));
 }
@@ -803,8 +848,8 @@ std::unique_ptr<Stepper> make_stepper(System& system, const StepperOptions& opti
   stepper->compute_forces();
   const double h = 0.5 * options.dt;
   for (std::size_t i = 0; i < system.n_particles(); ++i) {
-    system.vx[i] -= h * system.fx[i] * system.inv_mass[i];
-    system.vy[i] -= h * system.fy[i] * system.inv_mass[i];
+    system.vx[i] -= h * system.fx(i) * system.inv_mass[i];
+    system.vy[i] -= h * system.fy(i) * system.inv_mass[i];
   }
   if (system.has_rotation())
     for (std::size_t i = 0; i < system.n_particles(); ++i)

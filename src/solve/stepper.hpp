@@ -67,7 +67,13 @@ class Stepper {
   /// Name of the compiled combination, e.g. "translation+rotation" or "translation".
   virtual std::string kernel() const = 0;
   virtual const Features& features() const = 0;
+  /// Bytes of the arrays the stepper holds besides the System's: stream copies of System data
+  /// in its kernel's layout, thread blocks, incidence lists, the equilibrated scheme's factor.
+  virtual std::size_t own_bytes() const = 0;
 };
+
+/// Memory of a run per particle: the System's arrays and the stepper's own.
+double bytes_per_particle(const System& system, const Stepper& stepper);
 
 /// Builds the stepper for `system` (which it references; the system must outlive it).
 /// Takes the system's velocities as the full-step velocities at t = system.time, computes the

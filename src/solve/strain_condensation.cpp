@@ -433,4 +433,10 @@ void StrainCondensation::balanced_strains(const std::vector<double>& tau0,
 
 long StrainCondensation::factor_nonzeros() const { return factor_nonzeros_; }
 
+std::size_t StrainCondensation::bytes() const {
+  const auto b = [](const auto& v) { return v.size() * sizeof(v[0]); };
+  return b(root_) + b(pinv_root_) + b(slot_) + b(diag_) + b(col_) + b(row_) + b(off_) + b(z_) +
+         b(w_) + b(r_) + b(p_) + b(q_);
+}
+
 }  // namespace ddem

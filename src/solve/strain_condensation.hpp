@@ -93,6 +93,8 @@ class StrainCondensation {
   std::size_t n_particles() const { return root_.size(); }
   /// Non-zeros of the Cholesky factor (cost of a solve ~ 4 nnz flops).
   long factor_nonzeros() const;
+  /// Bytes of its arrays (the factor, the blocks of D^{1/2} and the solve's work vectors).
+  std::size_t bytes() const;
 
  private:
   void load(const System& s);

@@ -22,8 +22,7 @@ System::System(const Sample& sample, const Material& material)
   y = y0;
   vx.assign(n, 0.0);
   vy.assign(n, 0.0);
-  fx.assign(n, 0.0);
-  fy.assign(n, 0.0);
+  f.assign(2 * n, 0.0);
 
   const std::size_t nb = sample.bonds.size();
   bi.resize(nb);
@@ -149,7 +148,7 @@ double System::bytes_per_particle() const {
   auto bytes = [](const auto& v) { return v.size() * sizeof(v[0]); };
   const double total =
       bytes(x0) + bytes(y0) + bytes(r) + bytes(mass) + bytes(inv_mass) + bytes(fixed) + bytes(x) +
-      bytes(y) + bytes(vx) + bytes(vy) + bytes(fx) + bytes(fy) + bytes(theta) + bytes(omega) +
+      bytes(y) + bytes(vx) + bytes(vy) + bytes(f) + bytes(theta) + bytes(omega) +
       bytes(torque) + bytes(inv_inertia) + bytes(cos_theta) + bytes(sin_theta) + bytes(bi) +
       bytes(bj) + bytes(img_x) + bytes(img_y) + bytes(r0) + bytes(rest) + bytes(strain) +
       bytes(tau) + bytes(strain_m) + bytes(strain_n);

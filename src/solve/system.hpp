@@ -1,10 +1,11 @@
 #pragma once
 // The state the explicit stepper advances: a Sample and a Material laid out for speed.
 //
-// Layout: structure of arrays. Particles keep the sample's order (generators emit a spatial
+// Layout: structure of arrays, but for the forces, (fx, fy) pairs. Particles keep the sample's order (generators emit a spatial
 // order, so bonds touch nearby memory); bonds are sorted by (i, j) so the force loop walks i
 // monotonically. Arrays a scene does not need stay empty: no rotation arrays when kt = 0
-// (design.md §7). bytes_per_particle() reports the footprint.
+// (design.md §7). bytes_per_particle() reports their footprint (a run's, with the stepper's own
+// arrays: bytes_per_particle of solve/stepper.hpp).
 //
 // Time levels (leapfrog): after construction and after every Stepper::advance, positions x and
 // forces f are at step n, velocities v at n - 1/2. The full-step velocity
@@ -47,7 +48,12 @@ struct System {
   Kinematics kinematics = Kinematics::finite;
 
   // Particle state (translation)
-  std::vector<double> x, y, vx, vy, fx, fy;
+  std::vector<double> x, y, vx, vy;
+  /// Forces, interleaved: (fx, fy) of particle i at f[2i], f[2i + 1]. The bond loops add a
+  /// bond's pair with one load and one store per end (solve/stepper.cpp, Pair).
+  std::vector<double> f;
+  double fx(std::size_t i) const { return f[2 * i]; }
+  double fy(std::size_t i) const { return f[2 * i + 1]; }
   // Rotation state: only when kt > 0
   std::vector<double> theta, omega, torque, inv_inertia, cos_theta, sin_theta;
 
@@ -109,8 +115,8 @@ struct System {
   BondResponse evaluate_bond(std::size_t b) const;
 
   /// Full-step velocity of particle i at the current step (valid after forces are computed).
-  double full_vx(std::size_t i) const { return vx[i] + 0.5 * dt * fx[i] * inv_mass[i]; }
-  double full_vy(std::size_t i) const { return vy[i] + 0.5 * dt * fy[i] * inv_mass[i]; }
+  double full_vx(std::size_t i) const { return vx[i] + 0.5 * dt * fx(i) * inv_mass[i]; }
+  double full_vy(std::size_t i) const { return vy[i] + 0.5 * dt * fy(i) * inv_mass[i]; }
   double full_omega(std::size_t i) const {
     return omega[i] + 0.5 * dt * torque[i] * inv_inertia[i];
   }

@@ -147,8 +147,7 @@ TEST_CASE("two and three threads give bit-identical histories to one thread") {
       REQUIRE(many->y == one->y);
       REQUIRE(many->vx == one->vx);
       REQUIRE(many->vy == one->vy);
-      REQUIRE(many->fx == one->fx);
-      REQUIRE(many->fy == one->fy);
+      REQUIRE(many->f == one->f);
       REQUIRE(many->theta == one->theta);
       REQUIRE(many->omega == one->omega);
       REQUIRE(many->torque == one->torque);
