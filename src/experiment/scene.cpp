@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -138,6 +139,18 @@ PreparedScene prepare_scene(Scene scene, std::unique_ptr<System> system) {
       p.probe_particles.push_back(nearest_particle(sample, probe.near->first, probe.near->second));
     }
   }
+  // Masses are formed in double: scales (rho_p, thickness, radii) that make one 0 or infinite
+  // leave no dynamics to integrate (a zero mass reads as "no stiffness", an infinite one as none).
+  if (n > 0) {
+    double m_lo = INFINITY, m_hi = 0;
+    for (const double r : sample.r) {
+      const double m = scene.material.mass(r);
+      m_lo = std::min(m_lo, m);
+      m_hi = std::max(m_hi, m);
+    }
+    if (!(m_lo >= std::numeric_limits<double>::min() && m_hi <= std::numeric_limits<double>::max()))
+      problems.push_back({"/material/rho_p", format_number(scene.material.rho_p), "the discs' masses rho_p pi r^2 thickness span [" + format_number(m_lo) + ", " + format_number(m_hi) + "] kg per disc: not a finite, normal double; choose units that keep them between about 1e-308 and 1e308"});
+  }
   throw_if_any(problems);
   p.driven = driven;
 
@@ -155,6 +168,9 @@ PreparedScene prepare_scene(Scene scene, std::unique_ptr<System> system) {
   cso.threads = scene.threads;
   p.critical = critical_time_step(s, cso);
   require_stable_step(p.critical, scene.material);
+  // dt_cr = 2 / omega_max: stiffness over mass beyond double precision leaves no step (0 s).
+  if (!(p.critical.dt_cr > 0))
+    throw InputError(Problem{"/material/kn", format_number(scene.material.kn), "the critical time step dt_cr = " + format_number(p.critical.dt_cr) + " s (omega_max = " + format_number(p.critical.omega_max) + " rad/s): the bonds' stiffness over the discs' masses overflows double precision; choose units that keep kn / (rho_p r^2) below 1e300"});
   if (scene.dt) {
     if (*scene.dt > p.critical.dt_cr)
       throw InputError(Problem{"/time/dt", format_number(*scene.dt), std::string("above the critical time step dt_cr = ") + format_number(p.critical.dt_cr) + " s (" + p.critical.method + "); use dt <= dt_cr, e.g. 0.8 dt_cr = " + format_number(0.8 * p.critical.dt_cr) + " s"});

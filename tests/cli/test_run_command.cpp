@@ -81,6 +81,8 @@ TEST_CASE("bad scenes: one line per problem, exit code 2, no output folder") {
       {"bad-unknown-key.json", {"/material/knn = 3: unknown key; expected one of: "}},
       {"bad-missing-field.json", {"/material/kn: missing required key"}},
       {"bad-dt-above-critical.json", {"/time/dt = 1e-06: above the critical time step dt_cr ="}},
+      {"bad-stiffness-overflow.json", {"/material/kn = 1e+308: the critical time step dt_cr = 0 s"}},
+      {"bad-mass-underflow.json", {"/material/rho_p = 1e-320: the discs' masses rho_p pi r^2 thickness span [0, 0] kg"}},
       {"bad-several.json",
        {"/material/kn = -1: must be > 0",
         "/material/model = \"ddme\": unknown; expected one of: dem, ddem",

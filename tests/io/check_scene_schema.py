@@ -18,7 +18,7 @@ import subprocess
 import sys
 import tempfile
 
-SEMANTIC = {"bad-dt-above-critical.json"}
+SEMANTIC = {"bad-dt-above-critical.json", "bad-stiffness-overflow.json", "bad-mass-underflow.json"}
 
 
 def main():
