@@ -453,6 +453,12 @@ void StaticSolver::Impl::build(const System& sys, const StaticBoundary& boundary
   remove_dangling(adjacency);
   remove_isolated();
   number_dofs();
+  // Nothing left to carry a load (no bonds, or every disc dangling): the stiffness is zero and
+  // the moduli would be 0/0, never a measurement.
+  if (modes.active_bonds == 0)
+    throw NumericalError("static solver: no load-bearing network: none of the " + std::to_string(sys.n_bonds()) +
+                         " bonds is left once the " + std::to_string(modes.dangling_particles.size()) +
+                         " dangling discs (fewer than two bonds, iteratively) are removed; the sample has no stiffness");
   assembly_s = seconds_since(t0);
   assemble_and_factorise(options);
 }

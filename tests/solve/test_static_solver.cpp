@@ -304,6 +304,26 @@ TEST_CASE("static solver: a floppy network (too many mechanisms) is a NumericalE
   CHECK(StaticSolver(s, material(0.5)).modes().mechanisms == 1);
 }
 
+TEST_CASE("static solver: a sample without a load-bearing bond is a NumericalError, never zero moduli") {
+  // No bonds: a periodic cell, and a strip with prescribed end layers; the moduli would be 0/0.
+  Sample none = hex();
+  none.bonds.clear();
+  Sample strip = hex(8, 8, HexPeriodicity::y_only);
+  strip.bonds.clear();
+  for (const Sample* s : {&none, &strip}) {
+    try {
+      StaticBoundary b;
+      if (!s->box.periodic_x)
+        for (std::size_t i = 0; i < s->size(); ++i)
+          if (s->x[i] < s->box.xlo + 1.5e-4 || s->x[i] > s->box.xhi - 1.5e-4) b.prescribed.push_back(static_cast<std::int32_t>(i));
+      const StaticSolver solver(*s, material(0.5), b);
+      FAIL("a network without bonds was solved");
+    } catch (const NumericalError& e) {
+      CHECK(std::string(e.what()).find("no load-bearing network") != std::string::npos);
+    }
+  }
+}
+
 TEST_CASE("static solver: prescribed affine end layers of a hexagonal strip give the affine field") {
   // Walled in x, periodic in y; the two end zigzag columns prescribed u = G X (rotation: spin).
   // The lattice is centro-symmetric, so the affine field is the exact equilibrium everywhere.
