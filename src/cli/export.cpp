@@ -14,6 +14,7 @@
 #include "core/error.hpp"
 #include "core/format.hpp"
 #include "io/json_file.hpp"
+#include "io/json_schema.hpp"
 #include "io/lammps_export.hpp"
 #include "io/output_dir.hpp"
 #include "io/provenance.hpp"
@@ -159,6 +160,7 @@ int wave_compare(const WaveCompareArgs& args) {
   const nlohmann::json m = read_json_file(manifest_path);
   if (!m.is_object() || !m.contains("ddem_lammps_export") || !m.contains("scene"))
     throw InputError(file_problem(manifest_path, "not a ddem LAMMPS export (ddem export lammps writes it)"));
+  check_schema(m, "lammps_export", manifest_path);  // the keys read below, typed and bounded
   // The scene relative to the folder, else as given to the export (a folder moved alone).
   std::string scene = (dir / m["scene"].get<std::string>()).lexically_normal().string();
   if (!fs::is_regular_file(scene) && m.contains("scene_as_given"))
