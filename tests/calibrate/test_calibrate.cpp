@@ -394,6 +394,9 @@ TEST_CASE("calibrate: bad targets give one line per problem and exit 2") {
       {R"({"model": "dem", "E": 2e10, "nu": 0.2, "density": {"bulk": 2000}, "porosity": 0.1,
            "known": {"kt_over_kn": 5}})",
        {"/known/kt_over_kn = 5: outside the table's [0, 1]"}},
+      // a porosity no packing has: refused in the target, not in a table study it would start
+      {R"({"E": 2e10, "nu": 0.2, "density": {"bulk": 2000}, "porosity": 0})",
+       {"/porosity = 0: must be > 0"}},
   };
   for (std::size_t k = 0; k < cases.size(); ++k) {
     const std::string f = d + "/bad" + std::to_string(k) + ".json";
