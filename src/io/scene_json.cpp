@@ -62,6 +62,15 @@ SceneInput read_scene(const std::string& path) {
         problems.push_back({"/boundary/cell_motion/times/" + std::to_string(k), format_number(cm["times"][k]),
                             "times must increase"});
   }
+  // A DDEM particle modulus given as ep: its ratio kn / ep is bounded as kn_over_ep is.
+  if (j["material"].contains("ep")) {
+    const double limit = schema("scene")["$defs"]["material"]["properties"]["kn_over_ep"]["maximum"];
+    const double ratio = j["material"]["kn"].get<double>() / j["material"]["ep"].get<double>();
+    if (!(ratio <= limit))
+      problems.push_back({"/material/ep", format_number(j["material"]["ep"].get<double>()),
+                          "kn / ep = " + format_number(ratio) + ": must be <= " + format_number(limit) +
+                              ", the limit of material.kn_over_ep"});
+  }
   if (!problems.empty()) throw InputError(problems).in_file(path);
 
   const std::string dir = std::filesystem::path(path).parent_path().string();

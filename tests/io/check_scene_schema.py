@@ -18,7 +18,8 @@ import subprocess
 import sys
 import tempfile
 
-SEMANTIC = {"bad-dt-above-critical.json", "bad-stiffness-overflow.json", "bad-mass-underflow.json"}
+SEMANTIC = {"bad-dt-above-critical.json", "bad-stiffness-overflow.json", "bad-mass-underflow.json",
+            "bad-ddem-ep-tiny.json"}
 
 
 def main():
