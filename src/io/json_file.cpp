@@ -6,12 +6,15 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <functional>
 #include <memory>
+#include <set>
 #include <utility>
 
 #include <sys/stat.h>
 
 #include "core/error.hpp"
+#include "io/json_schema.hpp"
 
 namespace ddem {
 
@@ -107,6 +110,59 @@ class ErrorLocator : public nlohmann::json_sax<json> {
   bool failed_ = false;
   std::size_t offset_ = 0;
   std::string message_;
+};
+
+// Duplicate keys: JSON leaves open which one holds (nlohmann keeps the last, silently), so an
+// input that says two things at one place is refused at the key's pointer. The parser callback
+// sees every event once; a frame per open object (its keys so far) or array (the index of the
+// element being read) gives the pointer.
+class DuplicateKeys {
+ public:
+  bool operator()(int /*depth*/, json::parse_event_t event, json& parsed) {
+    switch (event) {
+      case json::parse_event_t::object_start:
+        frames_.push_back({false, 0, {}, {}});
+        break;
+      case json::parse_event_t::array_start:
+        frames_.push_back({true, 0, {}, {}});
+        break;
+      case json::parse_event_t::object_end:
+      case json::parse_event_t::array_end:
+        frames_.pop_back();
+        element_read();
+        break;
+      case json::parse_event_t::key: {
+        Frame& f = frames_.back();
+        f.key = parsed.get_ref<const std::string&>();
+        if (!f.keys.insert(f.key).second) found_.push_back(pointer());
+        break;
+      }
+      case json::parse_event_t::value:
+        element_read();
+        break;
+    }
+    return true;
+  }
+  /// Pointers of the second and later occurrences of a key, in document order.
+  const std::vector<std::string>& found() const { return found_; }
+
+ private:
+  struct Frame {
+    bool array;
+    std::size_t index;           // array: the element being read
+    std::set<std::string> keys;  // object: the keys so far
+    std::string key;             // object: the key being read
+  };
+  void element_read() {
+    if (!frames_.empty() && frames_.back().array) ++frames_.back().index;
+  }
+  std::string pointer() const {
+    std::string out;
+    for (const Frame& f : frames_) out += "/" + (f.array ? std::to_string(f.index) : escape_token(f.key));
+    return out;
+  }
+  std::vector<Frame> frames_;
+  std::vector<std::string> found_;
 };
 
 bool is_utf8_continuation(char c) { return (static_cast<unsigned char>(c) & 0xC0) == 0x80; }
@@ -243,7 +299,15 @@ void append_compact(const json& v, std::string& out, std::size_t limit) {
 nlohmann::json read_json_file(const std::string& path) {
   const std::string text = read_input_text(path, "a JSON file");
   try {
-    return json::parse(text);
+    DuplicateKeys duplicates;
+    json doc = json::parse(text, std::ref(duplicates));
+    if (!duplicates.found().empty()) {
+      std::vector<Problem> problems;
+      for (const auto& where : duplicates.found())
+        problems.push_back({where, "", "duplicate key: given more than once in its object (which one holds would be arbitrary)"});
+      throw capped(std::move(problems), path);
+    }
+    return doc;
   } catch (const json::exception& first) {
     ErrorLocator locator;
     json::sax_parse(text, &locator);

@@ -98,6 +98,25 @@ TEST_CASE("read_json_file refuses a file above the input size limit", "[io][json
                                 std::to_string(ddem::kMaxInputBytes) + " bytes for an input file");
 }
 
+TEST_CASE("read_json_file refuses duplicate keys, one line each at the key's pointer", "[io][json_file]") {
+  TempDir dir;
+  // nlohmann keeps the last of two values silently: kn -5 then 1e10 would read as valid.
+  const auto path = dir.write("scene.json",
+                              "{\"material\": {\"kn\": -5, \"kn\": 1e10},\n"
+                              " \"probes\": {\"near\": [[0, 0], {\"a/b\": 1, \"a/b\": 2}]},\n"
+                              " \"time\": 1, \"time\": 2, \"time\": 3}\n");
+  const auto lines = read_problems(path);
+  REQUIRE(lines.size() == 4);
+  const std::string rule = ": duplicate key: given more than once in its object";
+  CHECK_THAT(lines[0], Catch::StartsWith(path + ": /material/kn" + rule));
+  CHECK_THAT(lines[1], Catch::StartsWith(path + ": /probes/near/1/a~1b" + rule));
+  CHECK_THAT(lines[2], Catch::StartsWith(path + ": /time" + rule));
+  CHECK_THAT(lines[3], Catch::StartsWith(path + ": /time" + rule));
+  // The same key in different objects, or an array of objects, is no duplicate.
+  const auto fine = dir.write("fine.json", "[{\"a\": 1}, {\"a\": 2}, {\"b\": {\"a\": 3}, \"a\": [4]}]");
+  CHECK(read_json_file(fine).size() == 3);
+}
+
 TEST_CASE("read_json_file reports a syntax error with line and column", "[io][json_file]") {
   TempDir dir;
   SECTION("a trailing comma on line 4") {
