@@ -19,7 +19,7 @@ import sys
 import tempfile
 
 SEMANTIC = {"bad-dt-above-critical.json", "bad-stiffness-overflow.json", "bad-mass-underflow.json",
-            "bad-ddem-ep-tiny.json"}
+            "bad-ddem-ep-tiny.json", "bad-cell-motion-inverts.json"}
 
 
 def main():
