@@ -1,6 +1,7 @@
 #include "io/lammps_export.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -222,13 +223,27 @@ ProbeHistory read_lammps_dump(const std::string& path, const System& reference,
     ++line_no;
     return true;
   };
+  // A line holding one integer in [0, hi] (surrounding blanks allowed), else a problem naming it.
+  auto integer_line = [&](const char* what, long long hi) {
+    const auto first = line.find_first_not_of(" \t\r");
+    const auto last = line.find_last_not_of(" \t\r");
+    long long v = -1;
+    const char* b = line.data() + (first == std::string::npos ? line.size() : first);
+    const char* e = line.data() + (last == std::string::npos ? line.size() : last + 1);
+    const auto [end, ec] = std::from_chars(b, e, v);
+    if (ec != std::errc() || end != e || v < 0 || v > hi)
+      throw InputError(Problem{std::to_string(line_no), display_value(nlohmann::json(line)),
+                               std::string("expected ") + what + ", an integer in [0, " + std::to_string(hi) + "]", path});
+    return v;
+  };
   while (next()) {
     if (line.rfind("ITEM: TIMESTEP", 0) != 0) fail("expected ITEM: TIMESTEP");
     if (!next()) fail("truncated");
-    const long long step = std::stoll(line);
+    const long long step = integer_line("the timestep", kMaxSteps);
     if (!next() || line.rfind("ITEM: NUMBER OF ATOMS", 0) != 0) fail("expected ITEM: NUMBER OF ATOMS");
     if (!next()) fail("truncated");
-    const std::size_t count = std::stoull(line);
+    const auto count = static_cast<std::size_t>(
+        integer_line("the number of atoms (at most the export's)", static_cast<long long>(reference.n_particles())));
     if (!next() || line.rfind("ITEM: BOX BOUNDS", 0) != 0) fail("expected ITEM: BOX BOUNDS");
     for (int k = 0; k < 3; ++k)
       if (!next()) fail("truncated");

@@ -136,6 +136,23 @@ TEST_CASE("lammps export: a dump read back as displacements of the probes; bad d
   CHECK_THROWS_AS(read_lammps_dump(path, sys, {3, 6}, 1e-8), InputError);  // particle 7 absent
   { std::ofstream o(path); o << "garbage\n"; }
   CHECK_THROWS_AS(read_lammps_dump(path, sys, {3}, 1e-8), InputError);
+  // A timestep or atom count that is no integer in range: an InputError naming the line, never
+  // std::stoll's invalid_argument / out_of_range (an internal error).
+  const std::string header = "ITEM: TIMESTEP\n";
+  for (const std::string& bad :
+       {header + "not a number\n", header + "99999999999999999999999\n", header + "-3\n",
+        header + "0\nITEM: NUMBER OF ATOMS\nmany\n", header + "0\nITEM: NUMBER OF ATOMS\n-1\n",
+        header + "0\nITEM: NUMBER OF ATOMS\n18446744073709551615\n", header + "0 1\n"}) {
+    INFO(bad);
+    { std::ofstream o(path); o << bad; }
+    try {
+      read_lammps_dump(path, sys, {3}, 1e-8);
+      FAIL("a bad dump was read");
+    } catch (const InputError& e) {
+      REQUIRE(e.lines().size() == 1);
+      CHECK_THAT(e.lines()[0], Catch::StartsWith(path + ":") && Catch::Contains("expected the"));
+    }
+  }
   std::filesystem::remove(path);
   CHECK_THROWS_WITH(read_lammps_dump(path, sys, {3}, 1e-8), Catch::Contains("run LAMMPS"));
   // A pipe in the dump's place is refused, not opened (which would wait for a writer forever).
