@@ -96,17 +96,21 @@ std::vector<double> query_point(const GridInterpolator& grid, const std::string&
                                 const std::vector<std::pair<std::string, double>>& at,
                                 std::vector<Problem>& problems) {
   std::vector<double> x(grid.axes().size(), NAN);
+  std::vector<char> given(x.size(), 0);  // a NaN value is given, not missing
   for (const auto& [name, value] : at) {
     const int a = grid.axis(name);
+    if (std::isnan(value))
+      problems.push_back(file_problem(where, (in_file ? name : option(name)) + " = nan: must be a number"));
     if (a >= 0) {
       x[static_cast<std::size_t>(a)] = value;
+      given[static_cast<std::size_t>(a)] = 1;
       continue;
     }
     bool fixed = false;
     for (const auto& [fname, fvalue] : grid.fixed())
       if (fname == name) {
         fixed = true;
-        if (value != fvalue)
+        if (value != fvalue && !std::isnan(value))
           problems.push_back(file_problem(where, name + " has the single value " + format_number(fvalue) + " in this table; asked for " + format_number(value)));
       }
     if (!fixed) problems.push_back(file_problem(where, name + " is not an axis of this table"));
@@ -115,7 +119,7 @@ std::vector<double> query_point(const GridInterpolator& grid, const std::string&
   for (std::size_t a = 0; a < x.size(); ++a)
     if (std::isnan(x[a])) {
       complete = false;
-      problems.push_back(file_problem(where, "give " + (in_file ? grid.axes()[a].name : option(grid.axes()[a].name)) + " (the table covers [" + format_number(grid.axes()[a].nodes.front()) + ", " + format_number(grid.axes()[a].nodes.back()) + "])"));
+      if (!given[a]) problems.push_back(file_problem(where, "give " + (in_file ? grid.axes()[a].name : option(grid.axes()[a].name)) + " (the table covers [" + format_number(grid.axes()[a].nodes.front()) + ", " + format_number(grid.axes()[a].nodes.back()) + "])"));
     }
   Problem outside;
   if (complete && !grid.inside(x, &outside)) problems.push_back(file_problem(where, outside.line()));

@@ -229,6 +229,10 @@ TEST_CASE("ddem study: killed with SIGKILL at random moments and resumed, the ta
   const Outcome out_of = run_ddem("table query " + (ref / "table.json").string() + " --kt-over-kn 1.5 --porosity 0.1");
   CHECK(out_of.code == 2);
   CHECK_THAT(out_of.err, Catch::Contains("kt_over_kn = 1.5: outside the table, which covers [0, 1]"));
+  // A NaN option is named as given, not as missing ("give --kt-over-kn"): one line.
+  const Outcome nan = run_ddem("table query " + (ref / "table.json").string() + " --kt-over-kn nan --porosity 0.1");
+  CHECK(nan.code == 2);
+  CHECK(nan.err == (ref / "table.json").string() + ": --kt-over-kn = nan: must be a number\n");
 
   // The leave-one-out report: per axis with >= 3 nodes (kt_over_kn here; porosity has 2), and
   // the same errors as table.json's.
