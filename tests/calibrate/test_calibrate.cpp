@@ -381,7 +381,7 @@ TEST_CASE("calibrate: bad targets give one line per problem and exit 2") {
   };
   const std::vector<Case> cases = {
       {R"({"E": -3e9, "model": "ddme", "porosity": 0.1})",
-       {"/E = -3e9: must be > 0", "/density: missing required key",
+       {"/E = -3e9: must be >= 1e-30", "/density: missing required key",
         "/model = \"ddme\": unknown; expected one of: dem, ddem, auto"}},
       {R"({"E": 2e10, "nu": 0.5, "density": {"bulk": 2000}, "porosity": 0.1,
            "known": {"kt_over_kn": {"value": 0.5, "min": 0.1}}})",
@@ -394,6 +394,11 @@ TEST_CASE("calibrate: bad targets give one line per problem and exit 2") {
       {R"({"model": "dem", "E": 2e10, "nu": 0.2, "density": {"bulk": 2000}, "porosity": 0.1,
            "known": {"kt_over_kn": 5}})",
        {"/known/kt_over_kn = 5: outside the table's [0, 1]"}},
+      // scales whose kn, rho_p or wave speeds would overflow (calibrated.json held c_l = null,
+      // scene.json a kn no scene accepts): refused up front
+      {R"({"E": 1e308, "nu": 0.2, "density": {"bulk": 1e-308}, "porosity": 0.1})",
+       {"/E = 1e308: must be <= 1e28", "/density/bulk = 1e-308: must be >= 1e-30"}},
+      {R"({"c_l": 1e300, "density": {"particle": 2000}, "porosity": 0.1})", {"/c_l = 1e300: must be <= 1e14"}},
       // a porosity no packing has: refused in the target, not in a table study it would start
       {R"({"E": 2e10, "nu": 0.2, "density": {"bulk": 2000}, "porosity": 0})",
        {"/porosity = 0: must be > 0"}},
