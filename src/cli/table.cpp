@@ -18,6 +18,16 @@
 namespace ddem::cli {
 
 namespace {
+
+// The table's interpolator; its problems (not a grid, no rows, ...) are the table file's.
+GridInterpolator interpolator(const Table& t, const std::string& file) {
+  try {
+    return GridInterpolator(t);
+  } catch (const InputError& e) {
+    throw e.in_file(file);
+  }
+}
+
 // printf onto the end of `out`, however long the result (column names come from the table file).
 template <class... Args>
 void appendf(std::string& out, const char* format, Args... args) {
@@ -53,7 +63,7 @@ std::vector<int> chosen_columns(const Table& t, const TableArgs& args) {
 
 int table_loo(const TableArgs& args) {
   const Table t = read_table(args.table);
-  const GridInterpolator grid(t);
+  const GridInterpolator grid = interpolator(t, args.table);
   const std::vector<int> columns = chosen_columns(t, args);
   std::printf("# leave-one-out errors (absolute, and rms relative to the values), the median "
               "standard error of the mean (loo/se = rms_abs / median_se), and each node's error "
@@ -180,7 +190,7 @@ std::vector<PointLine> read_points(const std::string& path, std::vector<Problem>
 
 int table_query(const TableArgs& args) {
   const Table t = read_table(args.table);
-  const GridInterpolator grid(t);
+  const GridInterpolator grid = interpolator(t, args.table);
   std::vector<Problem> problems;
   if (!args.points.empty() && !args.at.empty())
     problems.push_back(file_problem(args.points, "give the points either in this file or as axis options, not both"));

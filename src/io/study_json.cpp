@@ -572,9 +572,11 @@ Table read_table(const std::string& path) {
       row.mean = values_of(r.at("mean"));
       row.sd = values_of(r.at("sd"));
       row.se = values_of(r.at("se"));
-      if (row.mean.size() != t.columns.size())
-        throw InputError(file_problem(path, "a row's mean has " + std::to_string(row.mean.size()) + " values for " +
-                                                std::to_string(t.columns.size()) + " columns"));
+      for (const auto& [what, v] : {std::pair<const char*, const std::vector<double>*>{"mean", &row.mean},
+                                    {"sd", &row.sd}, {"se", &row.se}})
+        if (v->size() != t.columns.size())
+          throw InputError(file_problem(path, std::string("a row's ") + what + " has " + std::to_string(v->size()) +
+                                                  " values for " + std::to_string(t.columns.size()) + " columns"));
       t.rows.push_back(std::move(row));
     }
     const json& secs = j.at("timing").at("points_seconds");

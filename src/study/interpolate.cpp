@@ -56,6 +56,7 @@ double pchip(const std::vector<double>& x, const std::vector<double>& y, double 
 
 GridInterpolator::GridInterpolator(const Table& table) : table_(table) {
   std::vector<Problem> problems;
+  if (table.rows.empty()) throw InputError(Problem{"rows", "", "the table has no rows: nothing to interpolate"});
   // Distinct values of every varied axis.
   std::map<std::string, std::vector<double>> values;
   for (const auto& row : table.rows)
@@ -70,6 +71,10 @@ GridInterpolator::GridInterpolator(const Table& table) : table_(table) {
     auto v = values[name];
     std::sort(v.begin(), v.end());
     v.erase(std::unique(v.begin(), v.end()), v.end());
+    if (v.empty()) {
+      problems.push_back({"axes/" + name, "", "no row has a value of this axis"});
+      continue;
+    }
     if (v.size() == 1) {
       fixed_.emplace_back(name, v.front());
       continue;
@@ -90,15 +95,18 @@ GridInterpolator::GridInterpolator(const Table& table) : table_(table) {
   }
   row_of_.assign(total, table.rows.size());
   for (std::size_t r = 0; r < table.rows.size(); ++r) {
-    std::size_t flat = 0;
+    std::size_t flat = 0, placed = 0;
     for (const auto& c : table.rows[r].coords) {
       const int a = axis(c.axis);
       if (a < 0) continue;
+      ++placed;
       const auto& nodes = axes_[static_cast<std::size_t>(a)].nodes;
       const auto k = static_cast<std::size_t>(
           std::lower_bound(nodes.begin(), nodes.end(), std::get<double>(c.value)) - nodes.begin());
       flat += k * stride_[static_cast<std::size_t>(a)];
     }
+    if (placed != axes_.size())
+      throw InputError(Problem{"rows/" + std::to_string(r), "", "has " + std::to_string(placed) + " of the grid's " + std::to_string(axes_.size()) + " axis values: not a grid table"});
     if (row_of_[flat] != table.rows.size())
       throw InputError(Problem{"rows/" + std::to_string(r), "", "sits at the grid point of row " + std::to_string(row_of_[flat]) + ": not a grid table"});
     row_of_[flat] = r;

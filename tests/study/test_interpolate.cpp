@@ -266,3 +266,19 @@ TEST_CASE("interpolation: a derived column is its function of its inputs' interp
   CHECK(g.leave_one_out(2).max_abs < 1e-12);
   CHECK(g.leave_one_out(3).max_abs > 1e-3);
 }
+
+TEST_CASE("interpolation: a table without rows, an axis without values or a row without a coordinate is refused") {
+  // Each once read a grid axis with no nodes (nodes.front() of an empty vector: a segfault of
+  // ddem table query / loo) or placed a row at the first node of an axis it does not give.
+  const auto f = [](double a, double, double) { return 1 + a; };
+  Table empty = grid_table({0.1, 0.5}, {1}, {0.1, 0.2}, f);
+  empty.rows.clear();
+  CHECK_THROWS_WITH(GridInterpolator(empty), Catch::Contains("no rows"));
+  Table extra = grid_table({0.1, 0.5}, {1}, {0.1, 0.2}, f);
+  extra.axes.push_back("nu_p");
+  CHECK_THROWS_WITH(GridInterpolator(extra), Catch::Contains("axes/nu_p") && Catch::Contains("no row has a value"));
+  Table partial = grid_table({0.1, 0.5}, {1}, {0.1, 0.2}, f);
+  partial.rows[3].coords.erase(partial.rows[3].coords.begin());  // its porosity
+  CHECK_THROWS_WITH(GridInterpolator(partial), Catch::Contains("rows/3") && Catch::Contains("not a grid table"));
+  CHECK_NOTHROW(GridInterpolator(grid_table({0.1, 0.5}, {1}, {0.1, 0.2}, f)));
+}
