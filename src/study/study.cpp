@@ -155,13 +155,15 @@ std::vector<Point> expand(const StudySpec& spec) {
     for (std::size_t k = 0; k < spec.design->ranges.size(); ++k) {
       const auto& r = spec.design->ranges[k];
       const std::string at = "/design/latin_hypercube/ranges/" + r.name;
-      if (!is_axis(r.name) || is_string_axis(r.name) || r.name == "realisation")
-        problems.push_back({at, "", "not a numeric axis"});
-      else if (std::any_of(spec.axes.begin(), spec.axes.end(),
-                           [&](const StudyAxis& a) { return a.name == r.name; }))
+      if (!is_axis(r.name) || is_string_axis(r.name) || r.name == "realisation") {
+        problems.push_back({at, "", "not a numeric axis"});  // its ends are no values of it
+        continue;
+      }
+      if (std::any_of(spec.axes.begin(), spec.axes.end(),
+                      [&](const StudyAxis& a) { return a.name == r.name; }))
         problems.push_back({at, "", "also a grid axis; give it in one place"});
       for (const double v : {r.lo, r.hi})
-        if (const std::string rule = check_axis_value(r.name, v); !rule.empty() && is_axis(r.name))
+        if (const std::string rule = check_axis_value(r.name, v); !rule.empty())
           problems.push_back({at, format_number(v), rule});
       if (!(r.hi > r.lo)) problems.push_back({at, "", "must have hi > lo"});
       if (r.log && !(r.lo > 0)) problems.push_back({at, "", "a log range needs lo > 0"});

@@ -284,6 +284,9 @@ TEST_CASE("ddem study: bad study files give one line per problem, exit 2, nothin
        {": /axes/porosity: needs a generated (random) sample", ": /realisations = 2: a fixed sample has one realisation"}},
       {R"({"sample": {"random_cell": {"rmin": 1e-4, "rmax": 2e-4}}, "axes": {"kt": [0.1]}})",
        {": /axes/kt = [0.1]: unknown key; expected one of: kn_over_ep, kt_over_kn, n_particles, nu_p, plane, porosity, refinement, safety, strain_scheme, wavelength_over_diameter"}},
+      // a Latin-hypercube range over a string axis: one line, not also "must be a string" per end
+      {R"({"sample": {"random_cell": {"rmin": 1e-4, "rmax": 2e-4}}, "design": {"latin_hypercube": {"samples": 2, "ranges": {"plane": {"range": [0, 1]}}}}})",
+       {": /design/latin_hypercube/ranges/plane: not a numeric axis"}},
   };
   int k = 0;
   for (const Case& c : cases) {
