@@ -156,7 +156,7 @@ PreparedScene prepare_scene(Scene scene, std::unique_ptr<System> system) {
     }
   }
   // Masses are formed in double: scales (rho_p, thickness, radii) that make one 0 or infinite
-  // leave no dynamics to integrate (a zero mass reads as "no stiffness", an infinite one as none).
+  // leave no dynamics to integrate (a zero mass reads as no critical step, an infinite one too).
   if (n > 0) {
     double m_lo = INFINITY, m_hi = 0;
     for (const double r : sample.r) {
@@ -195,7 +195,7 @@ PreparedScene prepare_scene(Scene scene, std::unique_ptr<System> system) {
     p.dt = scene.safety * p.critical.dt_cr;
   }
   if (!std::isfinite(p.dt))
-    throw InputError(Problem{"/time", "", "the sample has no stiffness to set a time step; give time.dt"});
+    throw InputError(Problem{"/time", "", "no free particle is held by a bond (every particle fixed, or no bonds), so there is no critical time step to set dt; give time.dt"});
   // Counts are formed in double and range-checked before any conversion to an integer.
   const double steps = scene.steps ? static_cast<double>(*scene.steps)
                                    : std::ceil(*scene.duration / p.dt - 1e-9);

@@ -89,6 +89,7 @@ TEST_CASE("bad scenes: one line per problem, exit code 2, no output folder") {
       {"bad-cell-motion-inverts.json",
        {"/boundary/cell_motion/gradients/1 = [-2, 0, 0, 0]: inverts the cell (det(I + G) = -1 <= 0)",
         "/boundary/cell_motion/gradients/2 = [0, 0, 0, 0.6]: strains the bonds by up to 0.6"}},
+      {"bad-all-fixed.json", {"/time: no free particle is held by a bond (every particle fixed, or no bonds)"}},
       {"bad-mass-underflow.json", {"/material/rho_p = 1e-320: the discs' masses rho_p pi r^2 thickness span [0, 0] kg"}},
       {"bad-several.json",
        {"/material/kn = -1: must be > 0",

@@ -19,7 +19,8 @@ import sys
 import tempfile
 
 SEMANTIC = {"bad-dt-above-critical.json", "bad-stiffness-overflow.json", "bad-mass-underflow.json",
-            "bad-ddem-ep-tiny.json", "bad-cell-motion-inverts.json"}
+            "bad-ddem-ep-tiny.json", "bad-cell-motion-inverts.json",
+            "bad-all-fixed.json"}
 
 
 def main():
