@@ -18,6 +18,16 @@
 namespace ddem::cli {
 
 namespace {
+
+// The table's interpolator; its problems (not a grid, no rows, ...) are the table file's.
+GridInterpolator interpolator(const Table& t, const std::string& file) {
+  try {
+    return GridInterpolator(t);
+  } catch (const InputError& e) {
+    throw e.in_file(file);
+  }
+}
+
 // printf onto the end of `out`, however long the result (column names come from the table file).
 template <class... Args>
 void appendf(std::string& out, const char* format, Args... args) {
@@ -53,7 +63,7 @@ std::vector<int> chosen_columns(const Table& t, const TableArgs& args) {
 
 int table_loo(const TableArgs& args) {
   const Table t = read_table(args.table);
-  const GridInterpolator grid(t);
+  const GridInterpolator grid = interpolator(t, args.table);
   const std::vector<int> columns = chosen_columns(t, args);
   std::printf("# leave-one-out errors (absolute, and rms relative to the values), the median "
               "standard error of the mean (loo/se = rms_abs / median_se), and each node's error "
@@ -96,17 +106,21 @@ std::vector<double> query_point(const GridInterpolator& grid, const std::string&
                                 const std::vector<std::pair<std::string, double>>& at,
                                 std::vector<Problem>& problems) {
   std::vector<double> x(grid.axes().size(), NAN);
+  std::vector<char> given(x.size(), 0);  // a NaN value is given, not missing
   for (const auto& [name, value] : at) {
     const int a = grid.axis(name);
+    if (std::isnan(value))
+      problems.push_back(file_problem(where, (in_file ? name : option(name)) + " = nan: must be a number"));
     if (a >= 0) {
       x[static_cast<std::size_t>(a)] = value;
+      given[static_cast<std::size_t>(a)] = 1;
       continue;
     }
     bool fixed = false;
     for (const auto& [fname, fvalue] : grid.fixed())
       if (fname == name) {
         fixed = true;
-        if (value != fvalue)
+        if (value != fvalue && !std::isnan(value))
           problems.push_back(file_problem(where, name + " has the single value " + format_number(fvalue) + " in this table; asked for " + format_number(value)));
       }
     if (!fixed) problems.push_back(file_problem(where, name + " is not an axis of this table"));
@@ -115,7 +129,7 @@ std::vector<double> query_point(const GridInterpolator& grid, const std::string&
   for (std::size_t a = 0; a < x.size(); ++a)
     if (std::isnan(x[a])) {
       complete = false;
-      problems.push_back(file_problem(where, "give " + (in_file ? grid.axes()[a].name : option(grid.axes()[a].name)) + " (the table covers [" + format_number(grid.axes()[a].nodes.front()) + ", " + format_number(grid.axes()[a].nodes.back()) + "])"));
+      if (!given[a]) problems.push_back(file_problem(where, "give " + (in_file ? grid.axes()[a].name : option(grid.axes()[a].name)) + " (the table covers [" + format_number(grid.axes()[a].nodes.front()) + ", " + format_number(grid.axes()[a].nodes.back()) + "])"));
     }
   Problem outside;
   if (complete && !grid.inside(x, &outside)) problems.push_back(file_problem(where, outside.line()));
@@ -176,7 +190,7 @@ std::vector<PointLine> read_points(const std::string& path, std::vector<Problem>
 
 int table_query(const TableArgs& args) {
   const Table t = read_table(args.table);
-  const GridInterpolator grid(t);
+  const GridInterpolator grid = interpolator(t, args.table);
   std::vector<Problem> problems;
   if (!args.points.empty() && !args.at.empty())
     problems.push_back(file_problem(args.points, "give the points either in this file or as axis options, not both"));

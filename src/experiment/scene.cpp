@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -121,6 +122,22 @@ PreparedScene prepare_scene(Scene scene, std::unique_ptr<System> system) {
 
   if (!scene.cell_motion.empty() && !(sample.box.periodic_x || sample.box.periodic_y))
     problems.push_back({"/boundary/cell_motion", "", "needs a sample periodic in x or y"});
+  // Imposed cell motion under finite kinematics: the initial fields' 50 % limit on every bond's
+  // strain, here the principal stretches of F = I + G (an inverted cell, det F <= 0, is beyond it).
+  if (scene.material.kinematics == Kinematics::finite) {
+    for (std::size_t k = 0; k < scene.cell_motion.gradients.size(); ++k) {
+      const CellGradient& g = scene.cell_motion.gradients[k];
+      const double a = 1 + g.xx, b = g.xy, c = g.yx, d = 1 + g.yy;
+      const double sum = a * a + b * b + c * c + d * d, det = a * d - b * c;
+      const double s_max = std::sqrt(0.5 * (sum + std::sqrt(std::max(0.0, sum * sum - 4 * det * det))));
+      const double strain = det > 0 ? std::max(s_max - 1, 1 - det / s_max) : INFINITY;
+      if (!(strain <= kInitialStrainLimit))
+        problems.push_back({"/boundary/cell_motion/gradients/" + std::to_string(k),
+                            "[" + format_number(g.xx) + ", " + format_number(g.xy) + ", " + format_number(g.yx) + ", " + format_number(g.yy) + "]",
+                            det > 0 ? "strains the bonds by up to " + format_number(strain) + " (principal stretches of I + G): more than " + format_number(kInitialStrainLimit) + ", beyond any elastic regime of a bonded contact"
+                                    : "inverts the cell (det(I + G) = " + format_number(det) + " <= 0)"});
+    }
+  }
 
   PreparedScene p;
   const auto n = static_cast<std::int64_t>(sample.size());
@@ -137,6 +154,18 @@ PreparedScene prepare_scene(Scene scene, std::unique_ptr<System> system) {
     } else if (probe.near && n > 0) {
       p.probe_particles.push_back(nearest_particle(sample, probe.near->first, probe.near->second));
     }
+  }
+  // Masses are formed in double: scales (rho_p, thickness, radii) that make one 0 or infinite
+  // leave no dynamics to integrate (a zero mass reads as no critical step, an infinite one too).
+  if (n > 0) {
+    double m_lo = INFINITY, m_hi = 0;
+    for (const double r : sample.r) {
+      const double m = scene.material.mass(r);
+      m_lo = std::min(m_lo, m);
+      m_hi = std::max(m_hi, m);
+    }
+    if (!(m_lo >= std::numeric_limits<double>::min() && m_hi <= std::numeric_limits<double>::max()))
+      problems.push_back({"/material/rho_p", format_number(scene.material.rho_p), "the discs' masses rho_p pi r^2 thickness span [" + format_number(m_lo) + ", " + format_number(m_hi) + "] kg per disc: not a finite, normal double; choose units that keep them between about 1e-308 and 1e308"});
   }
   throw_if_any(problems);
   p.driven = driven;
@@ -155,6 +184,9 @@ PreparedScene prepare_scene(Scene scene, std::unique_ptr<System> system) {
   cso.threads = scene.threads;
   p.critical = critical_time_step(s, cso);
   require_stable_step(p.critical, scene.material);
+  // dt_cr = 2 / omega_max: stiffness over mass beyond double precision leaves no step (0 s).
+  if (!(p.critical.dt_cr > 0))
+    throw InputError(Problem{"/material/kn", format_number(scene.material.kn), "the critical time step dt_cr = " + format_number(p.critical.dt_cr) + " s (omega_max = " + format_number(p.critical.omega_max) + " rad/s): the bonds' stiffness over the discs' masses overflows double precision; choose units that keep kn / (rho_p r^2) below 1e300"});
   if (scene.dt) {
     if (*scene.dt > p.critical.dt_cr)
       throw InputError(Problem{"/time/dt", format_number(*scene.dt), std::string("above the critical time step dt_cr = ") + format_number(p.critical.dt_cr) + " s (" + p.critical.method + "); use dt <= dt_cr, e.g. 0.8 dt_cr = " + format_number(0.8 * p.critical.dt_cr) + " s"});
@@ -163,7 +195,7 @@ PreparedScene prepare_scene(Scene scene, std::unique_ptr<System> system) {
     p.dt = scene.safety * p.critical.dt_cr;
   }
   if (!std::isfinite(p.dt))
-    throw InputError(Problem{"/time", "", "the sample has no stiffness to set a time step; give time.dt"});
+    throw InputError(Problem{"/time", "", "no free particle is held by a bond (every particle fixed, or no bonds), so there is no critical time step to set dt; give time.dt"});
   // Counts are formed in double and range-checked before any conversion to an integer.
   const double steps = scene.steps ? static_cast<double>(*scene.steps)
                                    : std::ceil(*scene.duration / p.dt - 1e-9);

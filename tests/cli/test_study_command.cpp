@@ -229,6 +229,10 @@ TEST_CASE("ddem study: killed with SIGKILL at random moments and resumed, the ta
   const Outcome out_of = run_ddem("table query " + (ref / "table.json").string() + " --kt-over-kn 1.5 --porosity 0.1");
   CHECK(out_of.code == 2);
   CHECK_THAT(out_of.err, Catch::Contains("kt_over_kn = 1.5: outside the table, which covers [0, 1]"));
+  // A NaN option is named as given, not as missing ("give --kt-over-kn"): one line.
+  const Outcome nan = run_ddem("table query " + (ref / "table.json").string() + " --kt-over-kn nan --porosity 0.1");
+  CHECK(nan.code == 2);
+  CHECK(nan.err == (ref / "table.json").string() + ": --kt-over-kn = nan: must be a number\n");
 
   // The leave-one-out report: per axis with >= 3 nodes (kt_over_kn here; porosity has 2), and
   // the same errors as table.json's.
@@ -280,6 +284,9 @@ TEST_CASE("ddem study: bad study files give one line per problem, exit 2, nothin
        {": /axes/porosity: needs a generated (random) sample", ": /realisations = 2: a fixed sample has one realisation"}},
       {R"({"sample": {"random_cell": {"rmin": 1e-4, "rmax": 2e-4}}, "axes": {"kt": [0.1]}})",
        {": /axes/kt = [0.1]: unknown key; expected one of: kn_over_ep, kt_over_kn, n_particles, nu_p, plane, porosity, refinement, safety, strain_scheme, wavelength_over_diameter"}},
+      // a Latin-hypercube range over a string axis: one line, not also "must be a string" per end
+      {R"({"sample": {"random_cell": {"rmin": 1e-4, "rmax": 2e-4}}, "design": {"latin_hypercube": {"samples": 2, "ranges": {"plane": {"range": [0, 1]}}}}})",
+       {": /design/latin_hypercube/ranges/plane: not a numeric axis"}},
   };
   int k = 0;
   for (const Case& c : cases) {

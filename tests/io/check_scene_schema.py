@@ -18,7 +18,9 @@ import subprocess
 import sys
 import tempfile
 
-SEMANTIC = {"bad-dt-above-critical.json"}
+SEMANTIC = {"bad-dt-above-critical.json", "bad-stiffness-overflow.json", "bad-mass-underflow.json",
+            "bad-ddem-ep-tiny.json", "bad-cell-motion-inverts.json",
+            "bad-all-fixed.json"}
 
 
 def main():
