@@ -1,17 +1,23 @@
 // `ddem run` end to end: a good scene writes its outputs; each bad scene gives one line per
-// problem (file, JSON path, value, rule), exit code 2, and leaves no output folder behind.
+// problem (file, JSON path, value, rule), exit code 2, and leaves no output folder behind. And
+// `ddem wave-compare DIR`, which reads back the export.json that `ddem export lammps` wrote: an
+// edited or damaged manifest is an input error (one line naming the file and key, exit 2).
 #include <catch2/catch.hpp>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 namespace fs = std::filesystem;
+using nlohmann::json;
 
 namespace {
 struct Outcome {
@@ -33,15 +39,19 @@ fs::path scratch() {
   return d;
 }
 
-Outcome run(const std::string& scene, const fs::path& out_dir) {
+// `ddem ARGS`, its exit code, stderr lines and stdout.
+Outcome ddem(const std::string& args) {
   const fs::path err = scratch() / "stderr.txt", out = scratch() / "stdout.txt";
-  const std::string cmd = std::string(DDEM_BINARY) + " run -q " + scene + " -o " +
-                          out_dir.string() + " >" + out.string() + " 2>" + err.string();
+  const std::string cmd = std::string(DDEM_BINARY) + " " + args + " >" + out.string() + " 2>" + err.string();
   const int status = std::system(cmd.c_str());
   Outcome o{WIFEXITED(status) ? WEXITSTATUS(status) : -1, {}, read(out)};
   std::istringstream lines(read(err));
   for (std::string l; std::getline(lines, l);) o.err_lines.push_back(l);
   return o;
+}
+
+Outcome run(const std::string& scene, const fs::path& out_dir) {
+  return ddem("run -q " + scene + " -o " + out_dir.string());
 }
 
 std::string scene(const std::string& name) {
@@ -117,4 +127,50 @@ TEST_CASE("bad scenes: one line per problem, exit code 2, no output folder") {
       for (const char* key : {" kn,", " kt_over_kn,", " rho_p,", " thickness"})
         REQUIRE(o.err_lines[0].find(key) != std::string::npos);
   }
+}
+
+TEST_CASE("wave-compare: a damaged export.json is one input-error line naming it, exit 2") {
+  const fs::path work = scratch() / "wave-compare";
+  fs::remove_all(work);
+  fs::create_directories(work);
+  const fs::path scene = work / "scene.json", exported = work / "export";
+  fs::copy_file(fs::path(DDEM_SOURCE_DIR) / "tests/data/bad/export/ok.json", scene);
+  REQUIRE(ddem("export lammps " + scene.string() + " -o " + exported.string()).exit_code == 0);
+  const json manifest = json::parse(read(exported / "export.json"));
+
+  struct Case {
+    const char* what;
+    std::function<void(json&)> edit;
+    const char* expected;
+  };
+  const std::vector<Case> cases = {
+      {"scene a number", [](json& m) { m["scene"] = 5; }, "/scene = 5: must be a string"},
+      {"probes missing", [](json& m) { m.erase("probes"); }, "/probes: missing required key"},
+      {"probes a string", [](json& m) { m["probes"] = "x"; }, "/probes = \"x\": must be an array"},
+      {"steps missing", [](json& m) { m.erase("steps"); }, "/steps: missing required key"},
+      {"dt a string", [](json& m) { m["dt"] = "fast"; }, "/dt = \"fast\": must be a number"},
+      {"wave a string", [](json& m) { m["wave"] = "yes"; }, "/wave = \"yes\": must be a boolean"},
+      {"scene_as_given a list", [](json& m) { m["scene_as_given"] = json::array(); }, "/scene_as_given = []: must be a string"},
+  };
+  for (const Case& c : cases) {
+    INFO(c.what);
+    const fs::path dir = work / "edited";
+    fs::remove_all(dir);
+    fs::copy(exported, dir);
+    json m = manifest;
+    c.edit(m);
+    std::ofstream(dir / "export.json") << m.dump(2);
+    const Outcome o = ddem("wave-compare " + dir.string());
+    INFO([&] {
+      std::string all;
+      for (const auto& l : o.err_lines) all += l + "\n";
+      return all;
+    }());
+    CHECK(o.exit_code == 2);
+    REQUIRE(o.err_lines.size() == 1);
+    CHECK(o.err_lines[0].find((dir / "export.json").string()) != std::string::npos);
+    CHECK(o.err_lines[0].find(c.expected) != std::string::npos);
+    CHECK_FALSE(fs::exists(dir / "wave-compare.json"));
+  }
+  fs::remove_all(work);
 }
