@@ -49,11 +49,11 @@ namespace {
 
 // Two doubles in one register (the vector extension of GCC and clang): a particle's (x, y) in an
 // interleaved array, loaded or stored with one instruction. Its arithmetic is per lane, the
-// bits those of the two scalar operations. `ddem bench --quick`-style runs of the 5e4 strip
-// (`ddem run`, one thread, alternate runs against SoA forces and positions): interleaved forces
-// +3 % (small strain, kt = 0) to +13 % (finite, kt = 0), and with small strain's positions
-// interleaved too +24 % (kt = 0) and +13 % (kt > 0); finite kinematics kept its positions in
-// System's arrays (interleaved, 4 % slower there: its vectorised gathers gain nothing).
+// bits those of the two scalar operations. `ddem run` of the 5e4 strip (studies/bench/
+// scene-5e4-kt0.json, its material varied; 6000 steps, one thread, alternate runs against
+// separate x and y arrays): forces as pairs +3 % (small strain, kt = 0) to +13 % (finite,
+// kt = 0); with small strain's positions as pairs too +24 % (kt = 0) and +13 % (kt > 0). Finite
+// kinematics keeps System's x and y (as pairs 4 % slower: its vectorised gathers gain nothing).
 using Pair = double __attribute__((vector_size(16)));
 inline Pair load_pair(const double* p) {
   Pair v;
@@ -674,9 +674,9 @@ class Kernel final : public Stepper {
       const EndStrains st = end_strains(b);
       if constexpr (kSmall) {
         // System::relative_displacement's operations, on (x, y) pairs.
-        const double ib = ix[b], jb = iy[b];
+        const double kx = ix[b], ky = iy[b];  // image counts
         const Pair d = load_pair(q + 2 * j) - load_pair(q0 + 2 * j) - load_pair(q + 2 * i) +
-                       load_pair(q0 + 2 * i) + ib * Pair{g1x, a1y} + jb * Pair{a2x, g2y};
+                       load_pair(q0 + 2 * i) + kx * Pair{g1x, a1y} + ky * Pair{a2x, g2y};
         const double dux = d[0], duy = d[1];
         if constexpr (kRotation)
           return bond_small_strain<true, kStrain>(dux, duy, kn, kt, rest[b], th[i], th[j], st);
