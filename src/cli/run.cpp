@@ -1,4 +1,5 @@
 // ddem run SCENE.json [-o DIR]: one explicit dynamic run, outputs written whole or not at all.
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -60,6 +61,11 @@ int run(const RunArgs& args) {
     in.scene.threads = args.threads;
     in.resolved["time"]["threads"] = args.threads;  // the echoed input says what ran
   }
+  if (!args.quiet)  // after 2 s: a short estimate (or one that ends in an input error) is silent
+    in.scene.critical_step.progress = [start = std::chrono::steady_clock::now()](const std::string& line) {
+      if (std::chrono::steady_clock::now() - start > std::chrono::seconds(2))
+        std::cerr << "ddem run: critical time step: " << line << "\n";
+    };
   // The output folder is checked (and its partial folder made) before any computation; --check
   // writes nothing.
   std::optional<OutputDir> out;

@@ -3,9 +3,11 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <vector>
 
+#include "core/format.hpp"
 #include "core/random.hpp"
 #include "solve/stepper.hpp"
 #include "solve/strain_condensation.hpp"
@@ -229,6 +231,12 @@ double largest_eigenvalue(const Dofs& d, const CriticalStepOptions& o, Apply app
       next_check = it + std::max(8, it / 8);  // O(k^2) per check: little beside the iterations
       const RitzPair top = top_ritz_pair(alpha, beta, exhausted ? 0.0 : b);
       lambda = top.theta + top.residual;
+      if (o.progress && it >= 256) {
+        char line[128];
+        std::snprintf(line, sizeof line, "Lanczos iteration %d: relative residual %.2g, converged below %.2g",
+                      it, top.residual / top.theta, o.tolerance);
+        o.progress(line);
+      }
       if (exhausted || top.residual <= o.tolerance * top.theta) {
         converged = true;
         break;
@@ -425,6 +433,10 @@ CriticalStep critical_time_step(const System& s, const CriticalStepOptions& o) {
   const double dt_dem = 2.0 / out.omega_max;
   auto unstable = [&](double safety) {
     ++out.probe_runs;
+    if (o.progress)
+      o.progress("step-map probe " + std::to_string(out.probe_runs) + " (" +
+                 std::to_string(o.probe_steps) + " steps at " + format_number(safety) +
+                 " of DEM's step)");
     return step_map_unstable(s, safety * dt_dem, o.probe_steps, o.seed, o.threads);
   };
   double lo = 1.0 / 64, hi = 0.99;

@@ -31,6 +31,7 @@
 //    sweep (studies/extreme-cases/) measured limits down to 0.991 of DEM's step on random
 //    packings where the probe found 0.99 stable, so DEM's own step is not claimed.
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -52,6 +53,11 @@ struct CriticalStepOptions {
   /// 105 of 116 s of `ddem run` for 5000 steps of studies/bench/scene-5e4-kt0.json's strip as
   /// DDEM (block_jacobi, kn/Ep 5, nu_p 0.3); the bisection now runs 10 there.
   int threads = 1;
+  /// Where a long estimate stands, one line at a time: at the Lanczos checks from iteration 256
+  /// on (its residual against the tolerance) and before every step-map probe (which safety);
+  /// empty: silent. `ddem run` prints them (a lagged DDEM scheme's probes take ~100 s at 5e4
+  /// discs, Lanczos on a chain of 400 seed tiles 20 s).
+  std::function<void(const std::string&)> progress;
 };
 
 struct CriticalStep {

@@ -6,6 +6,8 @@
 #include <catch2/catch.hpp>
 #include <Eigen/Dense>
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "approx.hpp"
 #include "fixtures.hpp"
@@ -143,10 +145,17 @@ TEST_CASE("a lagged scheme above its kn/Ep limit: no stable time step; below it,
   // (experiment/scene.hpp require_stable_step). Below the limit the same cell runs at 0.99 of
   // DEM's step. (The seed-strip test above exercises a limit inside the bisection.)
   System above(test::hex_cell(8), dd_material(0.0, 5.0, 0.3, StrainScheme::lagged));
-  const CriticalStep ca = critical_time_step(above);
+  CriticalStepOptions with_progress;
+  std::vector<std::string> lines;
+  with_progress.progress = [&](const std::string& line) { lines.push_back(line); };
+  const CriticalStep ca = critical_time_step(above, with_progress);
   INFO("kn/Ep 5: probe_safety " << ca.probe_safety << ", " << ca.probe_runs << " probes");
   REQUIRE_FALSE(ca.stable_step_exists);
   REQUIRE(ca.probe_safety == 1.0 / 64);
+  // Progress: one line before every probe, the last at the smallest safety.
+  REQUIRE(lines.size() == static_cast<std::size_t>(ca.probe_runs));
+  CHECK(lines.front().find("step-map probe 1 (8000 steps at 0.99 of DEM's step)") != std::string::npos);
+  CHECK(lines.back().find("at 0.015625 of DEM's step") != std::string::npos);
   REQUIRE(step_map_unstable(above, ca.dt_cr_dem / 64, 8000));
   System below(test::hex_cell(8), dd_material(0.0, 0.5, 0.3, StrainScheme::lagged));
   const CriticalStep cb = critical_time_step(below);
