@@ -32,6 +32,25 @@ std::int32_t nearest_particle(const Sample& s, double px, double py) {
   return best;
 }
 
+// A prescribed cell motion under finite kinematics gets the initial fields' 50 % limit on every
+// bond's strain, here the principal stretches of F = I + G (an inverted cell, det F <= 0, is
+// beyond it). Small strain: linear at any amplitude.
+void check_cell_motion_strain(const Scene& scene, std::vector<Problem>& problems) {
+  if (scene.material.kinematics != Kinematics::finite) return;
+  for (std::size_t k = 0; k < scene.cell_motion.gradients.size(); ++k) {
+    const CellGradient& g = scene.cell_motion.gradients[k];
+    const double a = 1 + g.xx, b = g.xy, c = g.yx, d = 1 + g.yy;
+    const double sum = a * a + b * b + c * c + d * d, det = a * d - b * c;
+    const double s_max = std::sqrt(0.5 * (sum + std::sqrt(std::max(0.0, sum * sum - 4 * det * det))));
+    const double strain = det > 0 ? std::max(s_max - 1, 1 - det / s_max) : INFINITY;
+    if (!(strain <= kInitialStrainLimit))
+      problems.push_back({"/boundary/cell_motion/gradients/" + std::to_string(k),
+                          "[" + format_number(g.xx) + ", " + format_number(g.xy) + ", " + format_number(g.yx) + ", " + format_number(g.yy) + "]",
+                          det > 0 ? "strains the bonds by up to " + format_number(strain) + " (principal stretches of I + G): more than " + format_number(kInitialStrainLimit) + ", beyond any elastic regime of a bonded contact"
+                                  : "inverts the cell (det(I + G) = " + format_number(det) + " <= 0)"});
+  }
+}
+
 }  // namespace
 
 CellGradient CellMotion::at(double t) const {
@@ -122,22 +141,7 @@ PreparedScene prepare_scene(Scene scene, std::unique_ptr<System> system) {
 
   if (!scene.cell_motion.empty() && !(sample.box.periodic_x || sample.box.periodic_y))
     problems.push_back({"/boundary/cell_motion", "", "needs a sample periodic in x or y"});
-  // Imposed cell motion under finite kinematics: the initial fields' 50 % limit on every bond's
-  // strain, here the principal stretches of F = I + G (an inverted cell, det F <= 0, is beyond it).
-  if (scene.material.kinematics == Kinematics::finite) {
-    for (std::size_t k = 0; k < scene.cell_motion.gradients.size(); ++k) {
-      const CellGradient& g = scene.cell_motion.gradients[k];
-      const double a = 1 + g.xx, b = g.xy, c = g.yx, d = 1 + g.yy;
-      const double sum = a * a + b * b + c * c + d * d, det = a * d - b * c;
-      const double s_max = std::sqrt(0.5 * (sum + std::sqrt(std::max(0.0, sum * sum - 4 * det * det))));
-      const double strain = det > 0 ? std::max(s_max - 1, 1 - det / s_max) : INFINITY;
-      if (!(strain <= kInitialStrainLimit))
-        problems.push_back({"/boundary/cell_motion/gradients/" + std::to_string(k),
-                            "[" + format_number(g.xx) + ", " + format_number(g.xy) + ", " + format_number(g.yx) + ", " + format_number(g.yy) + "]",
-                            det > 0 ? "strains the bonds by up to " + format_number(strain) + " (principal stretches of I + G): more than " + format_number(kInitialStrainLimit) + ", beyond any elastic regime of a bonded contact"
-                                    : "inverts the cell (det(I + G) = " + format_number(det) + " <= 0)"});
-    }
-  }
+  check_cell_motion_strain(scene, problems);
 
   PreparedScene p;
   const auto n = static_cast<std::int64_t>(sample.size());
