@@ -41,7 +41,15 @@ namespace ddem {
 
 struct CriticalStepOptions {
   int max_iterations = 3000;
-  double tolerance = 1e-7;  ///< stop when the Ritz pair's residual is below this (relative)
+  /// Stop when the Ritz pair's residual is below this (relative). The estimate theta + residual
+  /// is then at most (1 + tolerance) theta, so dt_cr is at most tolerance / 2 below the limit:
+  /// 5e-6 at 1e-5, far inside the default safety 0.8 and the probes' 1 % bisection. A tighter
+  /// tolerance resolves the clustered top of long periodic chains for nothing: the seed strip
+  /// tiled 1000 times (682 000 discs, kt = 0) took 2377 iterations (23 s) at 1e-7, 229 (1.2 s)
+  /// at 1e-5; tiled 73 times 1671 against 102. On the strip tiled 1 to 73 times (both
+  /// kinematics, kt/kn 0 and 0.5, 6 start vectors) omega_max at 1e-5 was 1.4e-7 to 3.4e-6 above
+  /// its value at 1e-9, never below (test_critical_dt.cpp checks a subset).
+  double tolerance = 1e-5;
   std::uint64_t seed = 1;   ///< start vector (deterministic)
   double local_damping = 0; ///< Cundall alpha of the run: dt_cr is divided by sqrt(1 + alpha)
   /// DDEM: account for the strain update (above). false: DEM's step of the same network (the

@@ -81,10 +81,10 @@ TEST_CASE("equilibrated DDEM: condensed omega_max against a dense eigen solve, b
     const double lam_dem = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(scale(kxx)).eigenvalues().maxCoeff();
     INFO("kt/kn " << a << ": omega* " << cs.omega_condensed << " dense " << std::sqrt(lam_star)
                   << ", DEM " << cs.omega_max << " dense " << std::sqrt(lam_dem));
-    // Lanczos: the largest Ritz value plus its residual (< 1e-7 of lambda), so omega* lies at or
-    // above the dense value, by at most half that in relative terms.
+    // Lanczos: the largest Ritz value plus its residual (below the tolerance times lambda), so
+    // omega* lies at or above the dense value, by at most half the tolerance in relative terms.
     REQUIRE(cs.omega_condensed >= std::sqrt(lam_star) * (1 - 1e-12));
-    REQUIRE(cs.omega_condensed <= std::sqrt(lam_star) * (1 + 1e-7));
+    REQUIRE(cs.omega_condensed <= std::sqrt(lam_star * (1 + CriticalStepOptions{}.tolerance)));
     REQUIRE(lam_star <= lam_dem * (1 + 1e-12));  // the Schur complement is below DEM's K
     REQUIRE(cs.dt_cr == cs.dt_cr_dem);           // DEM's step stands for equilibrated
     REQUIRE(cs.dt_cr <= 2 / std::sqrt(lam_star));

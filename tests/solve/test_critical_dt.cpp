@@ -11,6 +11,7 @@
 #include "experiment/initial_fields.hpp"
 #include "measure/energy.hpp"
 #include "sample/hex_lattice.hpp"
+#include "sample/tiling.hpp"
 #include "solve/critical_dt.hpp"
 #include "solve/stepper.hpp"
 
@@ -87,14 +88,42 @@ TEST_CASE("critical time step of a periodic hexagonal packing") {
     const double got = cs.omega_max * cs.omega_max * s.mass[0] / s.kn;
     INFO("kt/kn = " << a << ": method " << cs.method << ", " << cs.iterations << " iterations");
     REQUIRE(cs.method == "lanczos");
-    // Lanczos returns the largest Ritz value plus its residual (< 1e-7 of it): never below the
-    // closed form (so dt_cr is never above the limit), and above it by at most the residual.
+    // Lanczos returns the largest Ritz value plus its residual (below the tolerance times it):
+    // never below the closed form (so dt_cr is never above the limit), and above it by at most
+    // the residual.
     REQUIRE(got >= expected * (1 - 1e-12));
-    REQUIRE(got <= expected * (1 + 2e-7));
+    REQUIRE(got <= expected * (1 + CriticalStepOptions{}.tolerance));
     // Gershgorin's bound holds and is not absurdly loose.
     const double bound = cs.omega_bound * cs.omega_bound * s.mass[0] / s.kn;
     REQUIRE(bound >= expected * (1 - 1e-12));
     REQUIRE(bound <= 4 * expected);
+  }
+}
+
+TEST_CASE("on a long periodic chain the estimate is never below a tightly converged one") {
+  // The seed strip tiled 20 times along its period: the top modes come in near-degenerate
+  // clusters, where the top Ritz value creeps up for hundreds of iterations after the default
+  // tolerance stops the iteration; the residual added to it must cover that creep.
+  const Sample strip = tile(test::seed_sample(), 1, 20);
+  for (const double a : {0.0, 0.5}) {
+    const System s(strip, material(a));
+    CriticalStepOptions tight;
+    tight.tolerance = 1e-9;
+    tight.max_iterations = 8000;
+    const CriticalStep ref = critical_time_step(s, tight);
+    REQUIRE(ref.method == "lanczos");
+    const double lambda_ref = ref.omega_max * ref.omega_max;  // >= lambda_max (1 - 1e-9)
+    for (const std::uint64_t seed : {1, 2, 3}) {
+      CriticalStepOptions o;
+      o.seed = seed;
+      const CriticalStep cs = critical_time_step(s, o);
+      INFO("kt/kn " << a << ", start " << seed << ": " << cs.iterations << " iterations against "
+                    << ref.iterations);
+      REQUIRE(cs.method == "lanczos");
+      const double lambda = cs.omega_max * cs.omega_max;
+      REQUIRE(lambda >= lambda_ref * (1 - 2 * tight.tolerance));
+      REQUIRE(lambda <= lambda_ref * (1 + o.tolerance));
+    }
   }
 }
 
