@@ -8,6 +8,7 @@
 #include "experiment/elastic_constants.hpp"
 #include "io/output_dir.hpp"
 #include "io/provenance.hpp"
+#include "io/progress.hpp"
 #include "io/scene_json.hpp"
 
 namespace ddem::cli {
@@ -34,7 +35,7 @@ void print_readings(const char* what, const PlaneReadings& r, double kn) {
 }  // namespace
 
 int elastic(const ElasticArgs& args) {
-  const SceneInput in = read_scene(args.scene);
+  const SceneInput in = read_scene(args.scene, late_progress("ddem elastic: sample"));
   if (!args.out.empty()) check_output_file(args.out, in.input_files);
   const Sample& s = in.scene.sample;
   const Material& m = in.scene.material;

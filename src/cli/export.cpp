@@ -18,6 +18,7 @@
 #include "io/lammps_export.hpp"
 #include "io/output_dir.hpp"
 #include "io/provenance.hpp"
+#include "io/progress.hpp"
 #include "io/scene_json.hpp"
 
 namespace ddem::cli {
@@ -33,7 +34,8 @@ struct Planned {
 };
 
 Planned plan(const std::string& scene) {
-  Planned p{read_scene(scene), {}, {}};
+  Planned p{read_scene(scene, late_progress("ddem export: sample")), {}, {}};
+  p.in.scene.critical_step.progress = late_progress("ddem export: critical time step");
   try {
     if (p.in.wave)
       p.wave.emplace(plan_wave(WaveTest{p.in.scene, *p.in.wave}));  // prepares the scene

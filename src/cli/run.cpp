@@ -1,5 +1,4 @@
 // ddem run SCENE.json [-o DIR]: one explicit dynamic run, outputs written whole or not at all.
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -10,6 +9,7 @@
 #include "core/error.hpp"
 #include "io/output_dir.hpp"
 #include "io/provenance.hpp"
+#include "io/progress.hpp"
 #include "io/scene_json.hpp"
 #include "io/vtk.hpp"
 
@@ -56,16 +56,12 @@ std::string default_out(const std::string& scene) {
 }  // namespace
 
 int run(const RunArgs& args) {
-  SceneInput in = read_scene(args.scene);
+  SceneInput in = read_scene(args.scene, args.quiet ? ProgressLine{} : late_progress("ddem run: sample"));
   if (args.threads > 0) {
     in.scene.threads = args.threads;
     in.resolved["time"]["threads"] = args.threads;  // the echoed input says what ran
   }
-  if (!args.quiet)  // after 2 s: a short estimate (or one that ends in an input error) is silent
-    in.scene.critical_step.progress = [start = std::chrono::steady_clock::now()](const std::string& line) {
-      if (std::chrono::steady_clock::now() - start > std::chrono::seconds(2))
-        std::cerr << "ddem run: critical time step: " << line << "\n";
-    };
+  if (!args.quiet) in.scene.critical_step.progress = late_progress("ddem run: critical time step");
   // The output folder is checked (and its partial folder made) before any computation; --check
   // writes nothing.
   std::optional<OutputDir> out;

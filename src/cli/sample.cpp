@@ -7,13 +7,14 @@
 #include "io/output_dir.hpp"
 #include "io/provenance.hpp"
 #include "io/sample_json.hpp"
+#include "io/progress.hpp"
 #include "io/scene_json.hpp"
 
 namespace ddem::cli {
 
 int sample(const SampleArgs& args) {
   const auto start = std::chrono::steady_clock::now();
-  const SceneInput in = read_scene(args.scene);
+  const SceneInput in = read_scene(args.scene, late_progress("ddem sample"));
   if (!args.out.empty()) check_output_file(args.out, in.input_files);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

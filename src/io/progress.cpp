@@ -2,10 +2,18 @@
 
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 
 namespace ddem {
+
+ProgressLine late_progress(std::string what) {
+  return [what = std::move(what), start = std::chrono::steady_clock::now()](const std::string& line) {
+    if (std::chrono::steady_clock::now() - start > std::chrono::seconds(2))
+      std::fprintf(stderr, "%s: %s\n", what.c_str(), line.c_str());
+  };
+}
 
 std::string format_duration(double s) {
   if (!(s >= 0) || !std::isfinite(s)) return "?";

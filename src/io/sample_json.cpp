@@ -431,9 +431,10 @@ SampleSpec read_sample_spec(const json& js, const std::string& base_dir,
   return spec;
 }
 
-Sample build_sample(const SampleSpec& spec, const std::string& file, const std::string& pointer) {
+Sample build_sample(const SampleSpec& spec, const std::string& file, const std::string& pointer,
+                    const ProgressLine& progress) {
   try {
-    return make_sample(spec);
+    return make_sample(spec, progress);
   } catch (const InputError& e) {
     throw e.within(pointer).in_file(file);
   }

@@ -58,7 +58,8 @@ SampleSpec read_sample_spec(const nlohmann::json& js, const std::string& base_di
 
 /// make_sample(spec) with its problems placed under `pointer` in `file` (a file sample's own
 /// problems already name the sample file).
-Sample build_sample(const SampleSpec& spec, const std::string& file, const std::string& pointer);
+Sample build_sample(const SampleSpec& spec, const std::string& file, const std::string& pointer,
+                    const ProgressLine& progress = {});
 
 /// Keys `extra` may carry: description, units, rho_particle, rmin, rmax, bond_tolerance_gap_m,
 /// bond_rule, fixed_rule, provenance.

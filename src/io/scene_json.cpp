@@ -42,7 +42,7 @@ Field field_of(const json& f, const Sample& sample) {
 
 }  // namespace
 
-SceneInput read_scene(const std::string& path) {
+SceneInput read_scene(const std::string& path, const ProgressLine& progress) {
   const json raw = read_json_file(path);
   SceneInput in;
   in.path = path;
@@ -77,7 +77,7 @@ SceneInput read_scene(const std::string& path) {
   Scene& sc = in.scene;
   in.input_files.push_back(path);
   in.sample_spec = read_sample_spec(j["sample"], dir.empty() ? "." : dir, in.input_files);
-  sc.sample = build_sample(in.sample_spec, path, "/sample");
+  sc.sample = build_sample(in.sample_spec, path, "/sample", progress);
 
   const json& m = j["material"];
   {

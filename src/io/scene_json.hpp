@@ -26,7 +26,8 @@ struct SceneInput {
   std::vector<std::string> input_files;  ///< files read: the scene, then its sample file if any
 };
 
-SceneInput read_scene(const std::string& path);
+/// progress: the sample's build (make_sample), the one long part of reading a scene.
+SceneInput read_scene(const std::string& path, const ProgressLine& progress = {});
 
 /// Summary of a run (steps, dt, dt_cr, energies, wall time, particle-steps per second, ...).
 nlohmann::json summary_json(const SceneResult& result);

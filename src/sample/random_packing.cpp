@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 #include <sstream>
@@ -63,7 +64,7 @@ class OverlapRelaxation {
         skin_(kSkinRel * rmin),
         rmax_(*std::max_element(r.begin(), r.end())) {}
 
-  RandomPackingReport run(double tolerance, std::size_t max_iterations) {
+  RandomPackingReport run(double tolerance, std::size_t max_iterations, const ProgressLine& progress) {
     const std::size_t n = r_.size();
     // Members, not locals: GCC 12 -O3 warns falsely (-Wfree-nonheap-object) on local vectors.
     vx_.assign(n, 0.0);
@@ -84,6 +85,12 @@ class OverlapRelaxation {
     std::size_t it = 0;
     while (!(residual < tolerance || energy == 0) && it < max_iterations) {
       ++it;
+      if (progress && it % kProgressIterations == 0) {
+        char line[160];
+        std::snprintf(line, sizeof line, "FIRE iteration %zu: force residual %.2g, converged below %.2g",
+                      it, residual, tolerance);
+        progress(line);
+      }
       double p = 0;
       for (std::size_t i = 0; i < n; ++i) p += fx[i] * vx[i] + fy[i] * vy[i];
       if (p > 0) {
@@ -245,7 +252,8 @@ std::array<std::string_view, 3> porosity_fit_names() {
   return out;
 }
 
-Sample make_random_packing(const RandomPackingParams& p, RandomPackingReport* report) {
+Sample make_random_packing(const RandomPackingParams& p, RandomPackingReport* report,
+                           const ProgressLine& progress) {
   std::vector<Problem> problems;
   if (!(p.rmin > 0 && std::isfinite(p.rmin)))
     problems.push_back({"rmin", fmt(p.rmin), "must be > 0"});
@@ -348,7 +356,8 @@ Sample make_random_packing(const RandomPackingParams& p, RandomPackingReport* re
 
   // Step 5: relax the overlaps.
   OverlapRelaxation relax(box, x, y, r, rmin);
-  const RandomPackingReport rep = relax.run(p.fire_tolerance, p.max_iterations);
+  if (progress) progress("relaxing the overlaps of " + std::to_string(n) + " discs (FIRE)");
+  const RandomPackingReport rep = relax.run(p.fire_tolerance, p.max_iterations, progress);
   if (report) *report = rep;
 
   // Step 6: wrap, check, renumber.

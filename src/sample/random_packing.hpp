@@ -66,6 +66,7 @@
 #include <optional>
 #include <string_view>
 
+#include "core/progress_line.hpp"
 #include "sample/sample.hpp"
 
 namespace ddem {
@@ -105,6 +106,10 @@ struct RandomPackingReport {
 /// Builds the packing (see the algorithm above). Same params => bit-identical sample.
 /// Throws InputError (one line per problem) for invalid parameters, including a final periodic
 /// length not exceeding 2 (2 rmax + max(bond gap, Verlet skin)) or a walled length <= 2 rmax.
-Sample make_random_packing(const RandomPackingParams& p, RandomPackingReport* report = nullptr);
+/// progress: one line as the relaxation starts, then one every kProgressIterations FIRE
+/// iterations (its force residual against fire_tolerance): 1e5 discs take ~60 s.
+Sample make_random_packing(const RandomPackingParams& p, RandomPackingReport* report = nullptr,
+                           const ProgressLine& progress = {});
+constexpr std::size_t kProgressIterations = 2000;
 
 }  // namespace ddem

@@ -28,7 +28,7 @@ struct Canonical {
 
 }  // namespace
 
-Sample make_sample(const SampleSpec& spec) {
+Sample make_sample(const SampleSpec& spec, const ProgressLine& progress) {
   Sample s;
   if (const auto* g = std::get_if<GivenSample>(&spec.source)) {
     if (!g->sample) throw std::logic_error("make_sample: a file spec without its sample");
@@ -41,7 +41,7 @@ Sample make_sample(const SampleSpec& spec) {
     }
   } else {
     try {
-      s = make_random_packing(std::get<RandomPackingParams>(spec.source));
+      s = make_random_packing(std::get<RandomPackingParams>(spec.source), nullptr, progress);
     } catch (const InputError& e) {
       throw e.within("random");
     }

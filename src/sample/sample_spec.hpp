@@ -37,7 +37,8 @@ struct SampleSpec {
 /// Builds the sample. Throws InputError whose problems sit at the part of the spec they concern
 /// ("hex/nx", "random/rmin", "tile/0"), so a reader places them under the spec's JSON pointer
 /// (InputError::within) and names its file.
-Sample make_sample(const SampleSpec& spec);
+/// progress: the random packing's (make_random_packing).
+Sample make_sample(const SampleSpec& spec, const ProgressLine& progress = {});
 
 /// The canonical text of the spec (see the header).
 std::string canonical(const SampleSpec& spec);

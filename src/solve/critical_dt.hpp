@@ -31,10 +31,10 @@
 //    sweep (studies/extreme-cases/) measured limits down to 0.991 of DEM's step on random
 //    packings where the probe found 0.99 stable, so DEM's own step is not claimed.
 #include <cstdint>
-#include <functional>
 #include <string>
 #include <vector>
 
+#include "core/progress_line.hpp"
 #include "solve/system.hpp"
 
 namespace ddem {
@@ -65,7 +65,7 @@ struct CriticalStepOptions {
   /// on (its residual against the tolerance) and before every step-map probe (which safety);
   /// empty: silent. `ddem run` prints them after its first 2 s (a lagged DDEM scheme's probes take ~100 s at 5e4
   /// discs, Lanczos on a chain of 400 seed tiles 20 s).
-  std::function<void(const std::string&)> progress;
+  ProgressLine progress;
 };
 
 struct CriticalStep {

@@ -2,7 +2,9 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdlib>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include "approx.hpp"
 #include "core/error.hpp"
@@ -130,6 +132,20 @@ TEST_CASE("random packing: same seed gives the same sample, another seed another
   th2.join();
   CHECK(identical(t1, a));
   CHECK(identical(t2, c));
+}
+
+TEST_CASE("random packing: progress lines as it relaxes, the same sample", "[random_packing]") {
+  std::vector<std::string> lines;
+  RandomPackingReport rep;
+  const Sample s = make_random_packing(seed_like(5), &rep,
+                                       [&](const std::string& line) { lines.push_back(line); });
+  INFO(rep.iterations << " FIRE iterations");
+  REQUIRE(rep.iterations >= kProgressIterations);  // the seed strip: ~2500
+  // One line as it starts, then one per kProgressIterations iterations.
+  REQUIRE(lines.size() == 1 + rep.iterations / kProgressIterations);
+  CHECK(lines.front() == "relaxing the overlaps of 682 discs (FIRE)");
+  CHECK(lines[1].rfind("FIRE iteration 2000: force residual ", 0) == 0);
+  CHECK(identical(s, make_random_packing(seed_like(5))));
 }
 
 TEST_CASE("random packing: fully periodic cell with N from the box", "[random_packing]") {
