@@ -54,6 +54,10 @@ namespace {
 // separate x and y arrays): forces as pairs +3 % (small strain, kt = 0) to +13 % (finite,
 // kt = 0); with small strain's positions as pairs too +24 % (kt = 0) and +13 % (kt > 0). Finite
 // kinematics keeps System's x and y (as pairs 4 % slower: its vectorised gathers gain nothing).
+// Small strain then gathers the displacements x - x0 as one pair per end instead of x and x0
+// (two): on the seed strip tiled 1000 times (682 000 discs, 300 steps) 5.9-6.2e7 -> 7.0-7.7e7
+// (kt = 0) and 5.0-5.2e7 -> 5.4-5.8e7 (kt > 0), 5e4 discs within noise; (ux, uy, theta) records
+// for kt > 0 were slower (4.0-4.2e7), as were the contact arms formed from the radii.
 using Pair = double __attribute__((vector_size(16)));
 inline Pair load_pair(const double* p) {
   Pair v;
@@ -260,7 +264,7 @@ class Kernel final : public Stepper {
       if constexpr (!kSmall) current_self_ = s_.strain_scheme == StrainScheme::block_jacobi;
     }
     if (current_self_) build_incidence();
-    if constexpr (kRotation && !kSmall) {
+    if constexpr (kRotation || kSmall) {
       rest_x_.resize(s_.n_bonds());
       rest_y_.resize(s_.n_bonds());
       for (std::size_t b = 0; b < s_.n_bonds(); ++b) {
@@ -268,10 +272,7 @@ class Kernel final : public Stepper {
         rest_y_[b] = s_.rest[b].n0y;
       }
     }
-    if constexpr (kSmall) {
-      xy_.resize(2 * s_.n_particles());
-      interleave(s_.x0, s_.y0, xy0_);
-    }
+    if constexpr (kSmall) u_.resize(2 * s_.n_particles());
     // The equilibrated scheme's solve is serial: it keeps the one-thread path.
     if (opt_.threads > 1 && !condensation_) {
       build_blocks();
@@ -290,7 +291,7 @@ class Kernel final : public Stepper {
   std::size_t own_bytes() const override {
     const auto b = [](const auto& v) { return v.size() * sizeof(v[0]); };
     return b(offset_) + b(incidence_) + b(first_particle_) + b(first_bond_) + b(incoming_offset_) +
-           b(incoming_) + b(rest_x_) + b(rest_y_) + b(xy_) + b(xy0_) +
+           b(incoming_) + b(rest_x_) + b(rest_y_) + b(u_) +
            (condensation_ ? condensation_->bytes() : 0);
   }
 
@@ -301,7 +302,7 @@ class Kernel final : public Stepper {
     if constexpr (kRotation)
       for (std::size_t i = 0; i < n; ++i) s_.torque[i] = 0.0;
     if constexpr (kStrain) std::fill(s_.tau.begin(), s_.tau.end(), 0.0);
-    if constexpr (kSmall) interleave(s_.x, s_.y, xy_);  // else written by the kick
+    if constexpr (kSmall) displacements(0, n);  // else written by the kick
     bond_loop<false>(0, s_.n_bonds(), 0, n);
   }
 
@@ -353,12 +354,11 @@ class Kernel final : public Stepper {
   }
 
  private:
-  static void interleave(const std::vector<double>& x, const std::vector<double>& y,
-                         std::vector<double>& xy) {
-    xy.resize(2 * x.size());
-    for (std::size_t i = 0; i < x.size(); ++i) {
-      xy[2 * i] = x[i];
-      xy[2 * i + 1] = y[i];
+  // Small strain: u_ = x - x0 of the particles [p0, p1).
+  void displacements(std::size_t p0, std::size_t p1) {
+    for (std::size_t i = p0; i < p1; ++i) {
+      u_[2 * i] = s_.x[i] - s_.x0[i];
+      u_[2 * i + 1] = s_.y[i] - s_.y0[i];
     }
   }
   static double damped(double f, double v, double alpha) {
@@ -558,7 +558,9 @@ class Kernel final : public Stepper {
     double* __restrict force = s_.f.data();
     const double* im = s_.inv_mass.data();
     const double alpha = opt_.local_damping;
-    [[maybe_unused]] double* __restrict q = xy_.data();
+    [[maybe_unused]] const double* x0 = s_.x0.data();
+    [[maybe_unused]] const double* y0 = s_.y0.data();
+    [[maybe_unused]] double* __restrict u = u_.data();
     for (std::size_t i = p0; i < p1; ++i) {
       double gx = force[2 * i], gy = force[2 * i + 1];
       if constexpr (kDamping) {
@@ -571,9 +573,9 @@ class Kernel final : public Stepper {
       y[i] += dt * vy[i];
       force[2 * i] = 0.0;
       force[2 * i + 1] = 0.0;
-      if constexpr (kSmall) {  // the bond loop's copy
-        q[2 * i] = x[i];
-        q[2 * i + 1] = y[i];
+      if constexpr (kSmall) {  // the bond loop's displacements
+        u[2 * i] = x[i] - x0[i];
+        u[2 * i + 1] = y[i] - y0[i];
       }
     }
     if constexpr (kStrain) std::fill(s_.tau.begin() + 3 * p0, s_.tau.begin() + 3 * p1, 0.0);
@@ -636,8 +638,7 @@ class Kernel final : public Stepper {
     [[maybe_unused]] const double* __restrict eps = s_.strain.data();
     [[maybe_unused]] double* __restrict tau = s_.tau.data();
     [[maybe_unused]] const double* __restrict rad = s_.r.data();
-    [[maybe_unused]] const double* __restrict q = xy_.data();
-    [[maybe_unused]] const double* __restrict q0 = xy0_.data();
+    [[maybe_unused]] const double* __restrict u = u_.data();
     [[maybe_unused]] const double* __restrict th = s_.theta.data();
     // Image displacement of the periodic cell: (I + G) L - L.
     [[maybe_unused]] const double g1x = a1x - s_.box.lx(), g2y = a2y - s_.box.ly();
@@ -675,13 +676,15 @@ class Kernel final : public Stepper {
       if constexpr (kSmall) {
         // System::relative_displacement's operations, on (x, y) pairs.
         const double kx = ix[b], ky = iy[b];  // image counts
-        const Pair d = load_pair(q + 2 * j) - load_pair(q0 + 2 * j) - load_pair(q + 2 * i) +
-                       load_pair(q0 + 2 * i) + kx * Pair{g1x, a1y} + ky * Pair{a2x, g2y};
+        const Pair d = load_pair(u + 2 * j) - load_pair(u + 2 * i) + kx * Pair{g1x, a1y} +
+                       ky * Pair{a2x, g2y};
         const double dux = d[0], duy = d[1];
         if constexpr (kRotation)
           return bond_small_strain<true, kStrain>(dux, duy, kn, kt, rest[b], th[i], th[j], st);
         else
-          return bond_small_strain<false, kStrain>(dux, duy, kn, kt, rest[b], 0.0, 0.0, st);
+          return bond_small_strain<false, kStrain>(dux, duy, kn, kt,
+                                                   TangentialRest{n0x[b], n0y[b], 0.0, 0.0}, 0.0,
+                                                   0.0, st);
       } else {
         return response_at(b, geometry(b), st);
       }
@@ -769,11 +772,11 @@ class Kernel final : public Stepper {
   std::vector<std::size_t> first_particle_, first_bond_;
   std::vector<std::int32_t> incoming_offset_, incoming_;
   bool current_self_ = false;            ///< block_jacobi, finite kinematics (current_update_matrices)
-  std::vector<double> rest_x_, rest_y_;  ///< finite kinematics with rotation: System::rest's n0
-  // Small strain: positions and reference positions interleaved, (x, y) of particle i at 2i,
-  // the bond loop's gathers (one load per end for each). xy_ is written by the kick beside
-  // System::x, y (and by compute_forces from them); xy0_ once (x0 is the reference).
-  std::vector<double> xy_, xy0_;
+  std::vector<double> rest_x_, rest_y_;  ///< with rotation or small strain: System::rest's n0
+  // Small strain: the displacements x - x0 interleaved, (ux, uy) of particle i at 2i, the bond
+  // loop's gathers (one load per end). Written by the kick beside System::x, y (and by
+  // compute_forces from them).
+  std::vector<double> u_;
   std::unique_ptr<Team> team_;
 };
 

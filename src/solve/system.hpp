@@ -89,8 +89,8 @@ struct System {
   /// Displacement of the image of j minus that of i (small-strain kinematics).
   void relative_displacement(std::size_t b, double& dux, double& duy) const {
     const auto i = bi[b], j = bj[b];
-    dux = x[j] - x0[j] - x[i] + x0[i] + img_x[b] * (a1x - box.lx()) + img_y[b] * a2x;
-    duy = y[j] - y0[j] - y[i] + y0[i] + img_x[b] * a1y + img_y[b] * (a2y - box.ly());
+    dux = (x[j] - x0[j]) - (x[i] - x0[i]) + img_x[b] * (a1x - box.lx()) + img_y[b] * a2x;
+    duy = (y[j] - y0[j]) - (y[i] - y0[i]) + img_x[b] * a1y + img_y[b] * (a2y - box.ly());
   }
 
   // Periodic cell: image vectors a1 = (I + G)(Lx, 0), a2 = (I + G)(0, Ly)
