@@ -38,7 +38,7 @@ ProgressPrinter::~ProgressPrinter() {
 void ProgressPrinter::operator()(const Progress& p) {
   if (quiet_) return;
   const bool last = p.done == p.total;
-  const std::string eta = last ? "done" : "ETA " + format_duration(p.eta);
+  const std::string eta = last ? "done" : p.done ? "ETA " + format_duration(p.eta) : "ETA unknown";
   if (terminal_) {
     constexpr int kWidth = 30;
     const int filled = p.total ? static_cast<int>(kWidth * p.done / p.total) : kWidth;

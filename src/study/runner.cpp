@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <condition_variable>
 #include <future>
 #include <memory>
 #include <map>
@@ -140,6 +141,13 @@ RunnerReport run_points(const std::vector<Point>& points, const std::set<std::st
   std::atomic<std::size_t> next{0};
   std::mutex mutex;
   std::exception_ptr error;
+  auto report_progress = [&] {  // under the mutex
+    prog.elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+    prog.eta = prog.done ? prog.elapsed / static_cast<double>(prog.done) *
+                               static_cast<double>(prog.total - prog.done)
+                         : 0;
+    if (progress) progress(prog);
+  };
   auto finish = [&](const Point& p, const PointOutcome& o) {
     std::lock_guard<std::mutex> lock(mutex);
     if (error) return;
@@ -151,13 +159,9 @@ RunnerReport run_points(const std::vector<Point>& points, const std::set<std::st
     }
     ++prog.done;
     if (!o.ok) ++prog.failed;
-    prog.elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-    prog.eta = prog.done ? prog.elapsed / static_cast<double>(prog.done) *
-                               static_cast<double>(prog.total - prog.done)
-                         : 0;
-    if (progress) progress(prog);
+    report_progress();
   };
-  auto worker = [&]() {
+  auto work = [&]() {
     for (;;) {
       {
         std::lock_guard<std::mutex> lock(mutex);
@@ -178,13 +182,29 @@ RunnerReport run_points(const std::vector<Point>& points, const std::set<std::st
       cache.release(first.sample);
     }
   };
-  if (jobs == 1) {
-    worker();
-  } else {
-    std::vector<std::thread> threads;
-    for (unsigned t = 0; t < jobs; ++t) threads.emplace_back(worker);
-    for (auto& t : threads) t.join();
+  // The workers run on threads of their own (one included) while this one reports the elapsed
+  // time every options.heartbeat; an exception of a worker stops the study as the sink's does.
+  std::condition_variable ended;
+  unsigned running = jobs;
+  auto worker = [&]() {
+    try {
+      work();
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (!error) error = std::current_exception();
+    }
+    std::lock_guard<std::mutex> lock(mutex);
+    --running;
+    ended.notify_all();
+  };
+  std::vector<std::thread> threads;
+  for (unsigned t = 0; t < jobs; ++t) threads.emplace_back(worker);
+  {
+    std::unique_lock<std::mutex> lock(mutex);
+    while (!ended.wait_for(lock, options.heartbeat, [&] { return running == 0; }))
+      if (!error) report_progress();
   }
+  for (auto& t : threads) t.join();
   if (error) std::rethrow_exception(error);
   report.run = prog.done;
   report.failed = prog.failed;

@@ -23,7 +23,6 @@
 #include "study/experiments.hpp"
 #include "study/study.hpp"
 #include "study/table.hpp"
-#include "study/table.hpp"
 
 namespace ddem {
 
@@ -42,12 +41,15 @@ struct Progress {
   double eta = 0;          ///< s, estimated from the mean time per finished point; 0 unknown
 };
 
-/// Receives progress (from one thread at a time) after each point.
+/// Receives progress (from one thread at a time) after each point, and every
+/// RunnerOptions::heartbeat while points run, so that a long point (a 1e6-disc sample takes
+/// minutes) is not silence.
 using ProgressFn = std::function<void(const Progress&)>;
 
 struct RunnerOptions {
   unsigned jobs = 0;  ///< threads; 0: all cores (std::thread::hardware_concurrency)
   std::size_t shard = 0, shards = 1;
+  std::chrono::milliseconds heartbeat{10000};  ///< progress at least this often while points run
 };
 
 struct RunnerReport {

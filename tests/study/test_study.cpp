@@ -4,6 +4,8 @@
 #include <cmath>
 #include <mutex>
 #include <set>
+#include <string>
+#include <vector>
 
 #include "approx.hpp"
 #include "core/error.hpp"
@@ -115,6 +117,30 @@ TEST_CASE("study: results do not depend on the job count") {
     REQUIRE(two[k].ok);
     CHECK(one[k].values == two[k].values);  // bit for bit
   }
+}
+
+TEST_CASE("study: progress comes at every heartbeat while a long point runs, then per point") {
+  StudySpec s = small_cells();
+  s.sample.n_particles = 5000;  // its packing alone takes ~0.3 s
+  s.axes = {{"kt_over_kn", {0.5}}};
+  s.realisations = 1;
+  const auto pts = expand(s);
+  struct Discard final : PointSink {
+    void record(const Point&, const std::string&, const PointOutcome&) override {}
+  } sink;
+  RunnerOptions o;
+  o.jobs = 1;
+  o.heartbeat = std::chrono::milliseconds(20);
+  std::vector<Progress> seen;
+  const RunnerReport rep = run_points(pts, {}, sink, o, [&](const Progress& p) { seen.push_back(p); });
+  REQUIRE(rep.run == 1);
+  REQUIRE(seen.size() >= 3);  // heartbeats while the point ran, then its end
+  for (std::size_t k = 0; k + 1 < seen.size(); ++k) {
+    CHECK(seen[k].done == 0);
+    CHECK(seen[k].total == 1);
+    if (k > 0) CHECK(seen[k].elapsed > seen[k - 1].elapsed);
+  }
+  CHECK(seen.back().done == 1);
 }
 
 TEST_CASE("study: a failing point is recorded with its reason, the others complete") {
