@@ -52,9 +52,12 @@ std::string scene_of(const std::string& input) {
   const nlohmann::json j = read_json_file(input);
   if (!j.is_object() || !j.contains("ddem_calibration")) return input;
   const fs::path scene = fs::path(input).parent_path() / "scene.json";
-  if (!fs::is_regular_file(scene))
+  std::error_code ec;
+  const fs::file_status st = fs::status(scene, ec);
+  if (!fs::is_regular_file(st))
     throw InputError(file_problem(input, std::string("a calibrated.json, but its scene ") + scene.string() +
-                     " (written by ddem calibrate beside it) is missing"));
+                     " (written by ddem calibrate beside it) " +
+                     (fs::exists(st) ? "is not a regular file" : "is missing")));
   return scene.string();
 }
 

@@ -147,7 +147,7 @@ PreparedScene prepare_scene(Scene scene, std::unique_ptr<System> system) {
   const auto n = static_cast<std::int64_t>(sample.size());
   if (n == 0) problems.push_back({"/sample", "", "has no particles"});
   // Probe k by index is /probes/particles/k of a scene file (listed before those by position).
-  std::size_t by_index = 0;
+  std::size_t by_index = 0, by_position = 0;
   for (const Probe& probe : scene.probes) {
     if (probe.particle) {
       if (*probe.particle < 0 || *probe.particle >= n)
@@ -156,7 +156,18 @@ PreparedScene prepare_scene(Scene scene, std::unique_ptr<System> system) {
         p.probe_particles.push_back(*probe.particle);
       ++by_index;
     } else if (probe.near && n > 0) {
-      p.probe_particles.push_back(nearest_particle(sample, probe.near->first, probe.near->second));
+      // A point outside the box (by more than a disc) has no particle near it: far enough
+      // away, every distance overflows and the pick would be particle 0.
+      const auto [px, py] = *probe.near;
+      const double reach = *std::max_element(sample.r.begin(), sample.r.end());
+      const Box& b = sample.box;
+      if (!(px >= b.xlo - reach && px <= b.xhi + reach && py >= b.ylo - reach && py <= b.yhi + reach))
+        problems.push_back({"/probes/near/" + std::to_string(by_position), "[" + format_number(px) + ", " + format_number(py) + "]",
+                            "outside the sample's box [" + format_number(b.xlo) + ", " + format_number(b.xhi) + "] x [" +
+                                format_number(b.ylo) + ", " + format_number(b.yhi) + "] m (by more than its largest radius)"});
+      else
+        p.probe_particles.push_back(nearest_particle(sample, px, py));
+      ++by_position;
     }
   }
   // Masses are formed in double: scales (rho_p, thickness, radii) that make one 0 or infinite

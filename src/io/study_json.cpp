@@ -545,9 +545,10 @@ std::string points_csv(const Table& t, const json& provenance) {
 
 Table read_table(const std::string& path) {
   const json j = read_json_file(path);
+  if (!j.is_object() || j.value("table", "") != "ddem study table")
+    throw InputError(file_problem(path, "not a ddem table (written by ddem study)"));
+  check_schema(j, "table", path);  // the keys read below, typed and bounded: one line each
   try {
-    if (j.value("table", "") != "ddem study table")
-      throw InputError(file_problem(path, "not a ddem table (written by ddem study)"));
     Table t;
     const auto kind = parse_experiment(j.at("experiment").get<std::string>());
     if (!kind) throw InputError(Problem{"/experiment", display_value(j.at("experiment")), "unknown", path});

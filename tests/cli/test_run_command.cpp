@@ -174,3 +174,20 @@ TEST_CASE("wave-compare: a damaged export.json is one input-error line naming it
   }
   fs::remove_all(work);
 }
+
+TEST_CASE("export of a calibrated.json whose scene.json is missing or a folder: one line, exit 2") {
+  const fs::path work = scratch() / "calibrated";
+  fs::remove_all(work);
+  fs::create_directories(work);
+  const fs::path calibrated = work / "calibrated.json";
+  std::ofstream(calibrated) << R"({"ddem_calibration": {}})";
+  for (const bool folder : {false, true}) {
+    if (folder) fs::create_directories(work / "scene.json");
+    const Outcome o = ddem("export lammps " + calibrated.string() + " -o " + (work / "out").string());
+    INFO((o.err_lines.empty() ? std::string() : o.err_lines.front()));
+    CHECK(o.exit_code == 2);
+    REQUIRE(o.err_lines.size() == 1);
+    CHECK(o.err_lines[0].find(folder ? "is not a regular file" : "is missing") != std::string::npos);
+    CHECK_FALSE(fs::exists(work / "out"));
+  }
+}

@@ -147,6 +147,7 @@ add("scene", "duration-too-long.json", patch(patch(GOOD, "time/steps", DELETE), 
 add("scene", "negative-duration.json", patch(patch(GOOD, "time/steps", DELETE), "time/duration", -1), RUN, 2, r"{case}: /time/duration")
 add("scene", "probe-id-2p32.json", patch(GOOD, "probes/particles", [2**32]), RUN, 2, r"{case}: /probes/particles/0 = 4294967296")
 add("scene", "probe-id-out-of-range.json", patch(GOOD, "probes/particles", [64]), RUN, 2, r"{case}: /probes/particles/0 = 64")
+add("scene", "probe-near-1e308.json", patch(GOOD, "probes", {"near": [[1e-4, 1e-4], [1e308, -1e308]]}), RUN, 2, r"{case}: /probes/near/1 = \[1e\+308, -1e\+308\]: outside the sample's box")
 add("scene", "probe-id-negative.json", patch(GOOD, "probes/particles", [-1]), RUN, 2, r"{case}: /probes/particles/0 = -1")
 add("scene", "probe-every-zero.json", patch(GOOD, "probes/every", 0), RUN, 2, r"{case}: /probes/every = 0")
 add("scene", "probe-every-1e30.json", patch(GOOD, "probes/every", 1e30), RUN, 2, r"{case}: /probes/every")
@@ -257,6 +258,12 @@ add("cli", "table-loo-not-a-table", None, ["table", "loo", "{dir}/study/ok.json"
 # Batch queries (ddem table query --points) on the shipped DEM table: one line per bad point.
 DEM_TABLE = "{dir}/../../../../results/tables/phi-dem.json"
 QUERY_POINTS = ["table", "query", DEM_TABLE, "--points", "{case}"]
+DAMAGED_TABLE = {"table": "ddem study table", "experiment": "elastic", "family": {}, "realisations": 1,
+                 "axes": [{"name": "kt_over_kn"}], "columns": [{"name": "phi_e", "description": "E / kn"}],
+                 "rows": [{"coords": {"kt_over_kn": 0.5}, "n": "two", "failed": 0, "failures": [],
+                           "mean": [0.5], "sd": [0], "se": [0]}],
+                 "points": [], "timing": {"points_seconds": []}}
+add("table", "damaged-row.json", DAMAGED_TABLE, ["table", "loo", "{case}"], 2, r'{case}: /rows/0/n = "two": must be an integer')
 add("table", "loo-worst-zero", None, ["table", "loo", DEM_TABLE, "--worst", "0"], 2, r"--worst")
 add("table", "loo-worst-text", None, ["table", "loo", DEM_TABLE, "--worst", "many"], 2, r"--worst")
 add("table", "points-missing.csv", None, ["table", "query", DEM_TABLE, "--points", "{dir}/no-points.csv"], 2, r"no-points.csv: cannot open")
