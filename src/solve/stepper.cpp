@@ -674,7 +674,7 @@ class Kernel final : public Stepper {
       const std::int32_t i = bi[b], j = bj[b];
       const EndStrains st = end_strains(b);
       if constexpr (kSmall) {
-        // System::relative_displacement's operations, on (x, y) pairs.
+        // System::relative_displacement's operations, on (ux, uy) pairs.
         const double kx = ix[b], ky = iy[b];  // image counts
         const Pair d = load_pair(u + 2 * j) - load_pair(u + 2 * i) + kx * Pair{g1x, a1y} +
                        ky * Pair{a2x, g2y};
