@@ -34,8 +34,9 @@ struct Planned {
 };
 
 Planned plan(const std::string& scene) {
+  const ProgressLine step_progress = late_progress("ddem export: critical time step");  // from here
   Planned p{read_scene(scene, late_progress("ddem export: sample")), {}, {}};
-  p.in.scene.critical_step.progress = late_progress("ddem export: critical time step");
+  p.in.scene.critical_step.progress = step_progress;
   try {
     if (p.in.wave)
       p.wave.emplace(plan_wave(WaveTest{p.in.scene, *p.in.wave}));  // prepares the scene

@@ -56,12 +56,15 @@ std::string default_out(const std::string& scene) {
 }  // namespace
 
 int run(const RunArgs& args) {
-  SceneInput in = read_scene(args.scene, args.quiet ? ProgressLine{} : late_progress("ddem run: sample"));
+  // Both count their 2 s from here, the command's start.
+  const ProgressLine sample_progress = args.quiet ? ProgressLine{} : late_progress("ddem run: sample");
+  const ProgressLine step_progress = args.quiet ? ProgressLine{} : late_progress("ddem run: critical time step");
+  SceneInput in = read_scene(args.scene, sample_progress);
   if (args.threads > 0) {
     in.scene.threads = args.threads;
     in.resolved["time"]["threads"] = args.threads;  // the echoed input says what ran
   }
-  if (!args.quiet) in.scene.critical_step.progress = late_progress("ddem run: critical time step");
+  in.scene.critical_step.progress = step_progress;
   // The output folder is checked (and its partial folder made) before any computation; --check
   // writes nothing.
   std::optional<OutputDir> out;

@@ -63,8 +63,8 @@ struct CriticalStepOptions {
   int threads = 1;
   /// Where a long estimate stands, one line at a time: at the Lanczos checks from iteration 256
   /// on (its residual against the tolerance) and before every step-map probe (which safety);
-  /// empty: silent. `ddem run` prints them after its first 2 s (a lagged DDEM scheme's probes take ~100 s at 5e4
-  /// discs, Lanczos on a chain of 400 seed tiles 20 s).
+  /// empty: silent. `ddem run` prints them after its first 2 s (a lagged DDEM scheme's probes
+  /// take ~100 s at 5e4 discs).
   ProgressLine progress;
 };
 

@@ -264,7 +264,7 @@ class Kernel final : public Stepper {
       if constexpr (!kSmall) current_self_ = s_.strain_scheme == StrainScheme::block_jacobi;
     }
     if (current_self_) build_incidence();
-    if constexpr (kRotation || kSmall) {
+    if constexpr (kRotation != kSmall) {  // small strain with rotation reads System::rest
       rest_x_.resize(s_.n_bonds());
       rest_y_.resize(s_.n_bonds());
       for (std::size_t b = 0; b < s_.n_bonds(); ++b) {
@@ -772,7 +772,7 @@ class Kernel final : public Stepper {
   std::vector<std::size_t> first_particle_, first_bond_;
   std::vector<std::int32_t> incoming_offset_, incoming_;
   bool current_self_ = false;            ///< block_jacobi, finite kinematics (current_update_matrices)
-  std::vector<double> rest_x_, rest_y_;  ///< with rotation or small strain: System::rest's n0
+  std::vector<double> rest_x_, rest_y_;  ///< System::rest's n0: finite with rotation, small strain without
   // Small strain: the displacements x - x0 interleaved, (ux, uy) of particle i at 2i, the bond
   // loop's gathers (one load per end). Written by the kick beside System::x, y (and by
   // compute_forces from them).

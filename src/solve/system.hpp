@@ -1,9 +1,9 @@
 #pragma once
 // The state the explicit stepper advances: a Sample and a Material laid out for speed.
 //
-// Layout: structure of arrays, but for the forces, (fx, fy) pairs. Particles keep the sample's order (generators emit a spatial
-// order, so bonds touch nearby memory); bonds are sorted by (i, j) so the force loop walks i
-// monotonically. Arrays a scene does not need stay empty: no rotation arrays when kt = 0
+// Layout: structure of arrays, but for the forces, (fx, fy) pairs. Particles keep the sample's
+// order (generators emit a spatial order, so bonds touch nearby memory); bonds are sorted by
+// (i, j) so the force loop walks i monotonically. Arrays a scene does not need stay empty: no rotation arrays when kt = 0
 // (design.md §7). bytes_per_particle() reports their footprint (a run's, with the stepper's own
 // arrays: bytes_per_particle of solve/stepper.hpp).
 //
