@@ -339,7 +339,8 @@ void linear_forces(const System& s, const std::vector<double>& q, const std::vec
   linear_forces(s, make_dofs(s), q, eps, f, tau);
 }
 
-bool step_map_unstable(const System& system, double dt, int steps, std::uint64_t seed, int threads) {
+StepMapProbe step_map_probe(const System& system, double dt, int steps, std::uint64_t seed,
+                            int threads) {
   System s = system;
   s.kinematics = Kinematics::small_strain;
   if (s.rest.size() != s.n_bonds()) {
@@ -404,21 +405,30 @@ bool step_map_unstable(const System& system, double dt, int steps, std::uint64_t
   const int windows = std::max(4, steps / window);
   std::vector<double> log_max;
   double log_scale = 0;
+  // Growth per step from the window halfway through those run to the last.
+  const auto rate = [&] {
+    const std::size_t b = log_max.size() - 1, a = b / 2;
+    return b > a ? (log_max[b] - log_max[a]) / (static_cast<double>(b - a) * window) : 0.0;
+  };
   for (int w = 0; w < windows; ++w) {
     double top = 0;
     for (int k = 0; k < window; ++k) {
       stepper->advance(1);
       top = std::max(top, norm());
     }
-    if (!std::isfinite(top)) return true;
+    if (!std::isfinite(top)) return {true, INFINITY};
     log_max.push_back(log_scale + std::log(top));
-    if (log_max.back() - log_max.front() > std::log(1e6)) return true;  // plainly growing
+    if (log_max.back() - log_max.front() > std::log(1e6)) return {true, rate()};  // plainly growing
     if (top > 0) {
       rescale(1 / top);
       log_scale += std::log(top);
     }
   }
-  return log_max.back() - log_max[log_max.size() / 2] > std::log(1.05);
+  return {log_max.back() - log_max[log_max.size() / 2] > std::log(1.05), rate()};
+}
+
+bool step_map_unstable(const System& system, double dt, int steps, std::uint64_t seed, int threads) {
+  return step_map_probe(system, dt, steps, seed, threads).unstable;
 }
 
 CriticalStep critical_time_step(const System& s, const CriticalStepOptions& o) {
@@ -429,37 +439,74 @@ CriticalStep critical_time_step(const System& s, const CriticalStepOptions& o) {
     out.omega_condensed = condensed_omega(s, o);
     return out;
   }
-  // Lagged schemes: bisection on the safety of DEM's (undamped) step with the step-map probe.
+  // Lagged schemes: the largest stable safety of DEM's (undamped) step, bracketed by probes.
   const double dt_dem = 2.0 / out.omega_max;
-  auto unstable = [&](double safety) {
+  auto probe = [&](double safety) {
     ++out.probe_runs;
     if (o.progress)
       o.progress("step-map probe " + std::to_string(out.probe_runs) + " (" +
                  std::to_string(o.probe_steps) + " steps at " + format_number(safety) +
                  " of DEM's step)");
-    return step_map_unstable(s, safety * dt_dem, o.probe_steps, o.seed, o.threads);
+    return step_map_probe(s, safety * dt_dem, o.probe_steps, o.seed, o.threads);
   };
-  double lo = 1.0 / 64, hi = 0.99;
-  if (!unstable(hi)) {
-    out.probe_safety = hi;  // the largest safety probed; the limit may lie between it and 1
+  constexpr double kLowest = 1.0 / 64, kHighest = 0.99, kResolution = 1.01;
+  // A stable probe runs all its steps; one above the limit stops once it has grown, the sooner
+  // the further above it (the 5e4-disc strip below: 1 to 2 s against a stable probe's 17 to
+  // 24). So the search starts at the top and brackets the limit with as few stable probes as it
+  // can. The next safety probed:
+  //  - the root of the line through the growth rates of the two lowest unstable safeties. The
+  //    rate grows concavely with the step above the limit (as the square root of the excess
+  //    where two eigenvalues meet on the unit circle, linearly where one crosses it), so the
+  //    root lies at or below the limit: mostly a stable probe just below it. A root above
+  //    hi / 1.01 is probed there (then done if stable), but not twice in a row;
+  //  - without such a root (two rates rising with the step, above lo x 1.01): 1 % below the
+  //    lowest unstable safety, then steps that square each time, until a probe is stable, and
+  //    the geometric middle of the bracket once one is.
+  // Every probe keeps the bracket [lo stable, hi unstable] and the search ends at the 1 %
+  // of a bisection (with the stability taken as monotone in the step, as by any bisection),
+  // found with fewer stable probes. `ddem run --check` of studies/bench/scene-5e4-kt0.json's
+  // strip as DDEM (block_jacobi, kn/Ep 5, nu_p 0.25): 10 probes, 6 of them stable, 113 s,
+  // against bisection of [1/64, 0.99]; now 7 probes, 1 stable, 35 s. The seed strip tiled 10
+  // times at (kt/kn, kn/Ep, nu_p) (0, 5, 0.3), (0, 5, 0.45), (0.5, 50, 0.3): 3 to 3.4x faster.
+  const StepMapProbe top = probe(kHighest);
+  if (!top.unstable) {
+    out.probe_safety = kHighest;  // the largest safety probed; the limit may lie between it and 1
   } else {
-    // Bisection between lo and hi; lo itself is probed only if no larger step proved stable
-    // (the bisection takes the stability as monotone in the step, so a stable mid implies it):
-    // one full-length probe fewer, of the 8 in 11 that ran all their steps on the seed strip
-    // tiled 10 times as DDEM (block_jacobi, kt/kn 0, kn/Ep 5; the unstable ones stopped early),
-    // the same dt_cr.
-    bool stable_found = false;
-    while (hi / lo > 1.01) {
-      const double mid = std::sqrt(lo * hi);
-      if (unstable(mid)) {
-        hi = mid;
+    double hi = kHighest, lo = 0, ratio = kResolution;
+    double hi_rate = top.rate, above = 0, above_rate = 0;  // u1, its rate; u2, its rate
+    bool moved = false;  // the last probe was a root above hi / 1.01, moved down to it
+    while (lo == 0 ? hi > kLowest : hi / lo > kResolution * (1 + 1e-12)) {
+      double s = 0;
+      if (above > 0 && std::isfinite(above_rate) && hi_rate > 0 && above_rate > hi_rate)
+        s = hi - hi_rate * (above - hi) / (above_rate - hi_rate);
+      // A root above hi / 1.01 is probed there, but not twice in a row (no descent by 1 %
+      // steps); one at or below lo (or 1/64) x 1.01 tells nothing new.
+      const bool move = s >= hi / kResolution;
+      if (move) s = moved ? 0 : hi / kResolution;
+      moved = move && s > 0;
+      if (!(s > (lo > 0 ? lo : kLowest) * kResolution)) {
+        moved = false;
+        if (lo > 0) {
+          s = std::sqrt(lo * hi);
+        } else {
+          s = std::max(hi / ratio, kLowest);
+          ratio *= ratio;
+        }
+      }
+      const StepMapProbe p = probe(s);
+      if (p.unstable) {
+        above = hi;
+        above_rate = hi_rate;
+        hi = s;
+        hi_rate = p.rate;
       } else {
-        lo = mid;
-        stable_found = true;
+        lo = s;
       }
     }
-    // Unstable at every step tried: the lagged scheme above its limit.
-    if (!stable_found && unstable(lo)) out.stable_step_exists = false;
+    if (lo == 0) {
+      out.stable_step_exists = false;  // unstable at every step tried: above the scheme's limit
+      lo = kLowest;
+    }
     out.probe_safety = lo;
   }
   if (out.probe_safety < 1) {

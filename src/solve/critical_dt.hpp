@@ -26,7 +26,8 @@
 //    advanced by the stepper itself from a seeded random state, renormalised every window (the
 //    map is linear), and a safety s of DEM's step is unstable when the velocity norm's window
 //    maximum grows by more than 5 % over the second half of the probe (a per-step growth of
-//    ~1e-5: far below any blow-up within a run). Bisection on s in [1/64, 0.99] to 1 %; dt_cr is
+//    ~1e-5: far below any blow-up within a run). A search on s in [1/64, 0.99] from the top,
+//    guided by the probes' growth rates, brackets the limit to 1 % (critical_dt.cpp); dt_cr is
 //    the stable end (method "step_map_probe"), 0.99 of DEM's step at most: the extreme-case
 //    sweep (studies/extreme-cases/) measured limits down to 0.991 of DEM's step on random
 //    packings where the probe found 0.99 stable, so DEM's own step is not claimed.
@@ -43,7 +44,7 @@ struct CriticalStepOptions {
   int max_iterations = 3000;
   /// Stop when the Ritz pair's residual is below this (relative). The estimate theta + residual
   /// is then at most (1 + tolerance) theta, so dt_cr is at most tolerance / 2 below the limit:
-  /// 5e-6 at 1e-5, far inside the default safety 0.8 and the probes' 1 % bisection. A tighter
+  /// 5e-6 at 1e-5, far inside the default safety 0.8 and the probes' 1 % bracket. A tighter
   /// tolerance resolves the clustered top of long periodic chains for nothing: the seed strip
   /// tiled 1000 times (682 000 discs, kt = 0) took 2377 iterations (23 s) at 1e-7, 229 (1.2 s)
   /// at 1e-5; tiled 73 times 1671 against 102. On the strip tiled 1 to 73 times (both
@@ -57,14 +58,14 @@ struct CriticalStepOptions {
   bool coupled = true;
   int probe_steps = 8000;   ///< steps of one step-map probe (lagged schemes)
   /// Stepper threads of the probes (StepperOptions::threads: the same result for any count).
-  /// The probes cost most of a large lagged-scheme scene: 11 probes of up to 8000 steps took
-  /// 105 of 116 s of `ddem run` for 5000 steps of studies/bench/scene-5e4-kt0.json's strip as
-  /// DDEM (block_jacobi, kn/Ep 5, nu_p 0.3); the bisection now runs 10 there.
+  /// The probes cost most of a large lagged-scheme scene: 7 probes of up to 8000 steps, one of
+  /// them stable (the costly kind), took 35 s for studies/bench/scene-5e4-kt0.json's strip as
+  /// DDEM (block_jacobi, kn/Ep 5; critical_dt.cpp).
   int threads = 1;
   /// Where a long estimate stands, one line at a time: at the Lanczos checks from iteration 256
   /// on (its residual against the tolerance) and before every step-map probe (which safety);
   /// empty: silent. `ddem run` prints them after its first 2 s (a lagged DDEM scheme's probes
-  /// take ~100 s at 5e4 discs).
+  /// take ~35 s at 5e4 discs).
   ProgressLine progress;
 };
 
@@ -78,7 +79,7 @@ struct CriticalStep {
   double dt_cr_dem = 0;           ///< DEM's step of the same bonded network (s)
   double omega_condensed = 0;     ///< equilibrated DDEM: omega*_max of the condensed system
   double probe_safety = 1;        ///< lagged DDEM schemes: dt_cr / dt_cr_dem from the probe
-  int probe_runs = 0;             ///< lagged DDEM schemes: probes run by the bisection
+  int probe_runs = 0;             ///< lagged DDEM schemes: probes run by the search
   /// false: unstable even at 1/64 of DEM's step (a lagged scheme above its kn/Ep limit): no
   /// time step runs this system; callers refuse it (experiment/scene.hpp require_stable_step).
   bool stable_step_exists = true;
@@ -90,6 +91,14 @@ CriticalStep critical_time_step(const System& system, const CriticalStepOptions&
 /// `system` (above; exposed for tests).
 bool step_map_unstable(const System& system, double dt, int steps, std::uint64_t seed = 1,
                        int threads = 1);
+/// The same probe with its growth per step (natural log of the norm's window maximum, over the
+/// second half of the windows it ran; +inf if the state overflowed).
+struct StepMapProbe {
+  bool unstable = false;
+  double rate = 0;
+};
+StepMapProbe step_map_probe(const System& system, double dt, int steps, std::uint64_t seed = 1,
+                            int threads = 1);
 
 /// The Lanczos check (critical_dt.cpp; exposed for tests): the largest eigenvalue theta of the
 /// tridiagonal T (diagonal alpha, off-diagonal beta, one shorter) and the residual norm of its

@@ -130,6 +130,12 @@ TEST_CASE("seed strip, DDEM kt/kn 0, kn/Ep 5, nu_p 0.45, block_jacobi: bounded a
   REQUIRE(c2.probe_runs == cs.probe_runs);
   REQUIRE(c2.dt_cr == cs.dt_cr);
   REQUIRE(step_map_unstable(s, 0.95 * cs.dt_cr_dem, 8000));
+  // The search's bracket (critical_dt.cpp): stable at dt_cr, unstable 1 % above it, and an
+  // unstable probe's growth rate is positive (the search's secant reads it).
+  REQUIRE_FALSE(step_map_unstable(s, cs.dt_cr, 8000));
+  const StepMapProbe above = step_map_probe(s, 1.01 * (1 + 1e-9) * cs.dt_cr, 8000);
+  REQUIRE(above.unstable);
+  REQUIRE(above.rate > 0);
   REQUIRE(growth(s, 0.8 * cs.dt_cr, 3000) < 50);
   // The equilibrated scheme runs the same case at 0.8 of DEM's step.
   System e(test::seed_sample(), dd_material(0.0, 5.0, 0.45, StrainScheme::equilibrated));
