@@ -114,7 +114,7 @@ TEST_CASE("DDEM: every scheme bounded at its reported dt_cr on hex and random sa
 TEST_CASE("seed strip, DDEM kt/kn 0, kn/Ep 5, nu_p 0.45, block_jacobi: bounded at 0.8 dt_cr",
           "[slow]") {
   // The case that blew up at step 560 at 0.8 of DEM's dt_cr (issue 11). The coupled dt_cr is
-  // below DEM's (0.863 of it with block_jacobi's damping, 0.770 without: physics/ddem.hpp);
+  // below DEM's (0.86 of it with block_jacobi's damping, 0.770 without: physics/ddem.hpp);
   // at 0.8 of it the run stays bounded over 3000 steps; at 0.95 of DEM's step the step map
   // grows (so the coupled step is needed, and the check can fail).
   System s(test::seed_sample(), dd_material(0.0, 5.0, 0.45, StrainScheme::block_jacobi));
