@@ -431,60 +431,52 @@ bool step_map_unstable(const System& system, double dt, int steps, std::uint64_t
   return step_map_probe(system, dt, steps, seed, threads).unstable;
 }
 
-CriticalStep critical_time_step(const System& s, const CriticalStepOptions& o) {
-  CriticalStep out = dem_critical_step(s, o);
-  out.dt_cr_dem = out.dt_cr;
-  if (!s.has_strain() || !o.coupled || !std::isfinite(out.dt_cr)) return out;
-  if (s.strain_scheme == StrainScheme::equilibrated) {
-    out.omega_condensed = condensed_omega(s, o);
-    return out;
-  }
-  // Lagged schemes: the largest stable safety of DEM's (undamped) step, bracketed by probes.
-  const double dt_dem = 2.0 / out.omega_max;
-  auto probe = [&](double safety) {
-    ++out.probe_runs;
-    if (o.progress)
-      o.progress("step-map probe " + std::to_string(out.probe_runs) + " (" +
-                 std::to_string(o.probe_steps) + " steps at " + format_number(safety) +
-                 " of DEM's step)");
-    return step_map_probe(s, safety * dt_dem, o.probe_steps, o.seed, o.threads);
-  };
+SafetySearch search_stable_safety(const std::function<StepMapProbe(double)>& probe) {
   constexpr double kLowest = 1.0 / 64, kHighest = 0.99, kResolution = 1.01;
   // A stable probe runs all its steps; one above the limit stops once it has grown, the sooner
   // the further above it (the 5e4-disc strip below: 1 to 2 s against a stable probe's 17 to
   // 24). So the search starts at the top and brackets the limit with as few stable probes as it
   // can. The next safety probed:
   //  - the root of the line through the growth rates of the two lowest unstable safeties. The
-  //    rate grows concavely with the step above the limit (as the square root of the excess
-  //    where two eigenvalues meet on the unit circle, linearly where one crosses it), so the
-  //    root lies at or below the limit: mostly a stable probe just below it. A root above
-  //    hi / 1.01 is probed there (then done if stable), but not twice in a row;
+  //    rate grows with the step above the limit as the square root of the excess (where two
+  //    eigenvalues meet on the unit circle) or linearly (where one crosses it), concavely, so
+  //    the root lies at or below the limit: mostly a stable probe just below it. Where that
+  //    root tells nothing new (at or below lo x 1.01), the root of the line through the squared
+  //    rates, at or above the limit for rates between the two laws (exact for the square root).
+  //    A root above hi / 1.01 is probed there (then done if stable), but not twice in a row;
   //  - without such a root (two rates rising with the step, above lo x 1.01): 1 % below the
   //    lowest unstable safety, then steps that square each time, until a probe is stable, and
   //    the geometric middle of the bracket once one is.
+  // On synthetic probes (tests/solve/test_coupled_critical_dt.cpp) with square-root or linear
+  // rates this takes at most 2 stable probes for any limit in [0.02, 0.99], where bisection of
+  // [1/64, 0.99] takes 4.7 on average and up to 9.
   // Every probe keeps the bracket [lo stable, hi unstable] and the search ends at the 1 %
   // of a bisection (with the stability taken as monotone in the step, as by any bisection),
   // found with fewer stable probes. `ddem run --check` of studies/bench/scene-5e4-kt0.json's
   // strip as DDEM (block_jacobi, kn/Ep 5, nu_p 0.25): 10 probes, 6 of them stable, 113 s,
   // against bisection of [1/64, 0.99]; now 7 probes, 1 stable, 35 s. The seed strip tiled 10
   // times at (kt/kn, kn/Ep, nu_p) (0, 5, 0.3), (0, 5, 0.45), (0.5, 50, 0.3): 3 to 3.4x faster.
+  SafetySearch out;
   const StepMapProbe top = probe(kHighest);
   if (!top.unstable) {
-    out.probe_safety = kHighest;  // the largest safety probed; the limit may lie between it and 1
+    out.safety = kHighest;  // the largest safety probed; the limit may lie between it and 1
   } else {
     double hi = kHighest, lo = 0, ratio = kResolution;
     double hi_rate = top.rate, above = 0, above_rate = 0;  // u1, its rate; u2, its rate
     bool moved = false;  // the last probe was a root above hi / 1.01, moved down to it
     while (lo == 0 ? hi > kLowest : hi / lo > kResolution * (1 + 1e-12)) {
+      const double floor = (lo > 0 ? lo : kLowest) * kResolution;  // a root at or below it tells nothing new
       double s = 0;
-      if (above > 0 && std::isfinite(above_rate) && hi_rate > 0 && above_rate > hi_rate)
+      if (above > 0 && std::isfinite(above_rate) && hi_rate > 0 && above_rate > hi_rate) {
         s = hi - hi_rate * (above - hi) / (above_rate - hi_rate);
-      // A root above hi / 1.01 is probed there, but not twice in a row (no descent by 1 %
-      // steps); one at or below lo (or 1/64) x 1.01 tells nothing new.
+        if (!(s > floor))
+          s = hi - hi_rate * hi_rate * (above - hi) / (above_rate * above_rate - hi_rate * hi_rate);
+      }
+      // A root above hi / 1.01 is probed there, but not twice in a row (no descent by 1 % steps).
       const bool move = s >= hi / kResolution;
       if (move) s = moved ? 0 : hi / kResolution;
       moved = move && s > 0;
-      if (!(s > (lo > 0 ? lo : kLowest) * kResolution)) {
+      if (!(s > floor)) {
         moved = false;
         if (lo > 0) {
           s = std::sqrt(lo * hi);
@@ -504,11 +496,35 @@ CriticalStep critical_time_step(const System& s, const CriticalStepOptions& o) {
       }
     }
     if (lo == 0) {
-      out.stable_step_exists = false;  // unstable at every step tried: above the scheme's limit
+      out.stable_exists = false;  // unstable at every step tried: above the scheme's limit
       lo = kLowest;
     }
-    out.probe_safety = lo;
+    out.safety = lo;
   }
+  return out;
+}
+
+CriticalStep critical_time_step(const System& s, const CriticalStepOptions& o) {
+  CriticalStep out = dem_critical_step(s, o);
+  out.dt_cr_dem = out.dt_cr;
+  if (!s.has_strain() || !o.coupled || !std::isfinite(out.dt_cr)) return out;
+  if (s.strain_scheme == StrainScheme::equilibrated) {
+    out.omega_condensed = condensed_omega(s, o);
+    return out;
+  }
+  // Lagged schemes: the largest stable safety of DEM's (undamped) step, bracketed by probes.
+  const double dt_dem = 2.0 / out.omega_max;
+  auto probe = [&](double safety) {
+    ++out.probe_runs;
+    if (o.progress)
+      o.progress("step-map probe " + std::to_string(out.probe_runs) + " (" +
+                 std::to_string(o.probe_steps) + " steps at " + format_number(safety) +
+                 " of DEM's step)");
+    return step_map_probe(s, safety * dt_dem, o.probe_steps, o.seed, o.threads);
+  };
+  const SafetySearch found = search_stable_safety(probe);
+  out.probe_safety = found.safety;
+  out.stable_step_exists = found.stable_exists;
   if (out.probe_safety < 1) {
     out.method = "step_map_probe";
     out.dt_cr *= out.probe_safety;

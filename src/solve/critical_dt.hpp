@@ -32,6 +32,7 @@
 //    sweep (studies/extreme-cases/) measured limits down to 0.991 of DEM's step on random
 //    packings where the probe found 0.99 stable, so DEM's own step is not claimed.
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -99,6 +100,16 @@ struct StepMapProbe {
 };
 StepMapProbe step_map_probe(const System& system, double dt, int steps, std::uint64_t seed = 1,
                             int threads = 1);
+
+/// The lagged schemes' search (critical_dt.cpp; exposed for tests): the largest safety in
+/// [1/64, 0.99] at which `probe` (of a safety) is stable, to 1 %: `safety` was probed stable and
+/// one at most 1 % above it unstable (unless safety = 0.99). stable_exists = false: unstable at
+/// every safety tried down to 1/64 (safety is then 1/64).
+struct SafetySearch {
+  double safety = 0;
+  bool stable_exists = true;
+};
+SafetySearch search_stable_safety(const std::function<StepMapProbe(double)>& probe);
 
 /// The Lanczos check (critical_dt.cpp; exposed for tests): the largest eigenvalue theta of the
 /// tridiagonal T (diagonal alpha, off-diagonal beta, one shorter) and the residual norm of its

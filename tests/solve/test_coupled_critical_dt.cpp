@@ -169,3 +169,56 @@ TEST_CASE("a lagged scheme above its kn/Ep limit: no stable time step; below it,
   REQUIRE(cb.probe_safety == 0.99);
   REQUIRE_FALSE(step_map_unstable(below, cb.dt_cr, 8000));
 }
+
+TEST_CASE("the lagged schemes' search: a 1 % bracket of the limit for any growth law") {
+  // A synthetic probe: unstable above the limit L, its growth rate one of the shapes the search
+  // may read (the square root and the line it is built for, a convex law, none, an overflow, a
+  // NaN, one that falls as the step grows). The bracket must hold for every one: the safety
+  // found is at or below L and within 1 % of it. Stable probes run all their steps, so their
+  // number is the search's cost: with a root to follow (square root, line) at most 2, where
+  // bisection of [1/64, 0.99] takes 4.7 on average and up to 9 over these limits; without
+  // (no usable rate), at most 9 as by bisection.
+  struct Law {
+    const char* name;
+    double (*rate)(double s, double limit);
+    int most_stable;  ///< stable probes allowed
+  };
+  const Law laws[] = {
+      {"square root", [](double s, double l) { return 0.5 * std::sqrt(s - l); }, 2},
+      {"linear", [](double s, double l) { return 2 * (s - l); }, 2},
+      {"convex", [](double s, double l) { return 3 * (s - l) * (s - l); }, 9},
+      {"no rate", [](double, double) { return 0.0; }, 9},
+      {"overflow", [](double, double) { return static_cast<double>(INFINITY); }, 9},
+      {"nan", [](double, double) { return static_cast<double>(NAN); }, 9},
+      {"falling", [](double s, double l) { return 1 / (s - l); }, 9},
+  };
+  for (const Law& law : laws) {
+    int most = 0, most_probes = 0;
+    for (double limit = 0.02; limit < 0.99; limit *= 1.013) {
+      int probes = 0, stable = 0;
+      const SafetySearch r = search_stable_safety([&](double s) {
+        ++probes;
+        const bool unstable = s > limit;
+        stable += unstable ? 0 : 1;
+        return StepMapProbe{unstable, unstable ? law.rate(s, limit) : 0.0};
+      });
+      INFO(law.name << ", limit " << limit << ": safety " << r.safety << ", " << probes
+                    << " probes, " << stable << " stable");
+      REQUIRE(r.stable_exists);
+      REQUIRE(r.safety <= limit);
+      REQUIRE(r.safety * 1.01 * (1 + 1e-12) >= limit);
+      most = std::max(most, stable);
+      most_probes = std::max(most_probes, probes);
+    }
+    WARN(law.name << ": at most " << most << " stable probes of " << most_probes);
+    CHECK(most <= law.most_stable);
+  }
+  // Stable at 0.99: one probe. Unstable down to 1/64: no stable step.
+  int probes = 0;
+  SafetySearch r = search_stable_safety([&](double) { return ++probes, StepMapProbe{false, 0.0}; });
+  REQUIRE(r.safety == 0.99);
+  REQUIRE(probes == 1);
+  r = search_stable_safety([&](double s) { return StepMapProbe{true, 2 * s}; });
+  REQUIRE_FALSE(r.stable_exists);
+  REQUIRE(r.safety == 1.0 / 64);
+}
