@@ -92,8 +92,8 @@ CriticalStep critical_time_step(const System& system, const CriticalStepOptions&
 /// `system` (above; exposed for tests).
 bool step_map_unstable(const System& system, double dt, int steps, std::uint64_t seed = 1,
                        int threads = 1);
-/// The same probe with its growth per step (natural log of the norm's window maximum, over the
-/// second half of the windows it ran; +inf if the state overflowed).
+/// The same probe with its growth rate: per step, of the natural log of the norm's window
+/// maximum, from the middle window of those it ran to the last (+inf if the state overflowed).
 struct StepMapProbe {
   bool unstable = false;
   double rate = 0;
