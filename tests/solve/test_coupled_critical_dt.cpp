@@ -210,7 +210,7 @@ TEST_CASE("the lagged schemes' search: a 1 % bracket of the limit for any growth
       most = std::max(most, stable);
       most_probes = std::max(most_probes, probes);
     }
-    WARN(law.name << ": at most " << most << " stable probes of " << most_probes);
+    INFO(law.name << ": at most " << most << " stable probes of " << most_probes);
     CHECK(most <= law.most_stable);
   }
   // Stable at 0.99: one probe. Unstable down to 1/64: no stable step.
