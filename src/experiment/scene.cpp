@@ -148,6 +148,8 @@ PreparedScene prepare_scene(Scene scene, std::unique_ptr<System> system) {
   if (n == 0) problems.push_back({"/sample", "", "has no particles"});
   // Probe k by index is /probes/particles/k of a scene file (listed before those by position).
   std::size_t by_index = 0, by_position = 0;
+  // A probe `near` a point must lie within the box grown by the largest radius.
+  const double reach = n > 0 ? *std::max_element(sample.r.begin(), sample.r.end()) : 0.0;
   for (const Probe& probe : scene.probes) {
     if (probe.particle) {
       if (*probe.particle < 0 || *probe.particle >= n)
@@ -159,7 +161,6 @@ PreparedScene prepare_scene(Scene scene, std::unique_ptr<System> system) {
       // A point outside the box (by more than a disc) has no particle near it: far enough
       // away, every distance overflows and the pick would be particle 0.
       const auto [px, py] = *probe.near;
-      const double reach = *std::max_element(sample.r.begin(), sample.r.end());
       const Box& b = sample.box;
       if (!(px >= b.xlo - reach && px <= b.xhi + reach && py >= b.ylo - reach && py <= b.yhi + reach))
         problems.push_back({"/probes/near/" + std::to_string(by_position), "[" + format_number(px) + ", " + format_number(py) + "]",

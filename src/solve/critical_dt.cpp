@@ -465,18 +465,18 @@ SafetySearch search_stable_safety(const std::function<StepMapProbe(double)>& pro
     double hi_rate = top.rate, above = 0, above_rate = 0;  // u1, its rate; u2, its rate
     bool moved = false;  // the last probe was a root above hi / 1.01, moved down to it
     while (lo == 0 ? hi > kLowest : hi / lo > kResolution * (1 + 1e-12)) {
-      const double floor = (lo > 0 ? lo : kLowest) * kResolution;  // a root at or below it tells nothing new
+      const double least = (lo > 0 ? lo : kLowest) * kResolution;  // a root at or below it tells nothing new
       double s = 0;
       if (above > 0 && std::isfinite(above_rate) && hi_rate > 0 && above_rate > hi_rate) {
         s = hi - hi_rate * (above - hi) / (above_rate - hi_rate);
-        if (!(s > floor))
+        if (!(s > least))
           s = hi - hi_rate * hi_rate * (above - hi) / (above_rate * above_rate - hi_rate * hi_rate);
       }
       // A root above hi / 1.01 is probed there, but not twice in a row (no descent by 1 % steps).
       const bool move = s >= hi / kResolution;
       if (move) s = moved ? 0 : hi / kResolution;
       moved = move && s > 0;
-      if (!(s > floor)) {
+      if (!(s > least)) {
         moved = false;
         if (lo > 0) {
           s = std::sqrt(lo * hi);
