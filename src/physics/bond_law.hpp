@@ -115,18 +115,24 @@ inline void set_stress_dyad(BondResponse& b, double fn, double ft) {
   b.dyad[2] = 0.5 * (b.nx * cy + b.ny * cx);
 }
 
-/// DDEM particle strains at the two ends of a bond (physics/ddem.hpp): Voigt strains and radii.
-/// Held by value (not pointers into the strain array), so that a loop over bonds vectorises.
+/// DDEM particle strains at the two ends of a bond (physics/ddem.hpp), as the bond law takes
+/// them: every strain term of h_eff and ut_eff, and of their derivatives by the bond direction,
+/// is linear in r_i e_i and r_j e_j alike (r_i n.e_i.n + r_j n.e_j.n = n.S.n), so the law needs
+/// only their sum S = r_i e_i + r_j e_j (Voigt), not the two strains and radii. Held by value
+/// (not pointers into the strain array), so that a loop over bonds vectorises.
 struct EndStrains {
-  double ei[3] = {0, 0, 0};
-  double ej[3] = {0, 0, 0};
-  double ri = 0, rj = 0;
+  double s[3] = {0, 0, 0};  ///< S = r_i e_i + r_j e_j
   /// The ends i, j of a bond, from every particle's Voigt strain (3 per particle) and radius.
   static EndStrains of(const double* strain, const double* radius, std::size_t i, std::size_t j) {
-    return EndStrains{{strain[3 * i], strain[3 * i + 1], strain[3 * i + 2]},
-                      {strain[3 * j], strain[3 * j + 1], strain[3 * j + 2]},
-                      radius[i],
-                      radius[j]};
+    const double ri = radius[i], rj = radius[j];
+    return EndStrains{{ri * strain[3 * i] + rj * strain[3 * j],
+                       ri * strain[3 * i + 1] + rj * strain[3 * j + 1],
+                       ri * strain[3 * i + 2] + rj * strain[3 * j + 2]}};
+  }
+  /// The same from every particle's strain times its radius, r e (3 per particle).
+  static EndStrains of_scaled(const double* scaled, std::size_t i, std::size_t j) {
+    return EndStrains{{scaled[3 * i] + scaled[3 * j], scaled[3 * i + 1] + scaled[3 * j + 1],
+                       scaled[3 * i + 2] + scaled[3 * j + 2]}};
   }
 };
 
@@ -153,7 +159,7 @@ inline BondResponse bond_normal_at(const BondGeometry& g, double r0, double kn,
   b.nx = nx;
   b.ny = ny;
   b.h = r0 - len;
-  if constexpr (kStrain) b.h += st.ri * strain_nn(nx, ny, st.ei) + st.rj * strain_nn(nx, ny, st.ej);
+  if constexpr (kStrain) b.h += strain_nn(nx, ny, st.s);
   const double fn = kn * b.h;
   b.fx = -fn * nx;
   b.fy = -fn * ny;
@@ -162,7 +168,7 @@ inline BondResponse bond_normal_at(const BondGeometry& g, double r0, double kn,
     // that is the gradient of kn h_eff^2 / 2 has a tangential part. Without it the DDEM force
     // is not conservative (a circulatory term of relative size r eps / L), and a kt = 0 network
     // of soft particles flutters: its energy grows at any time step.
-    const double ftt = 2 * fn * (st.ri * strain_tn(nx, ny, st.ei) + st.rj * strain_tn(nx, ny, st.ej)) * inv_len;
+    const double ftt = 2 * fn * strain_tn(nx, ny, st.s) * inv_len;
     b.fx -= ftt * ny;  // t = (-ny, nx)
     b.fy += ftt * nx;
     set_stress_dyad(b, fn, 0.0);
@@ -194,8 +200,8 @@ inline BondResponse bond_tangential_at(const BondGeometry& g, double r0, double 
   b.h = r0 - len;
   b.ut = rest.ai * sin_i + rest.aj * sin_j;
   if constexpr (kStrain) {
-    b.h += st.ri * strain_nn(nx, ny, st.ei) + st.rj * strain_nn(nx, ny, st.ej);
-    b.ut -= st.ri * strain_tn(nx, ny, st.ei) + st.rj * strain_tn(nx, ny, st.ej);
+    b.h += strain_nn(nx, ny, st.s);
+    b.ut -= strain_tn(nx, ny, st.s);
   }
   const double fn = kn * b.h;
   const double ft = kt * b.ut;
@@ -208,9 +214,7 @@ inline BondResponse bond_tangential_at(const BondGeometry& g, double r0, double 
     auto tt_minus_nn = [&](const double* e) {
       return e[0] * (ny * ny - nx * nx) + e[1] * (nx * nx - ny * ny) - 2 * e[2] * nx * ny;
     };
-    ftt += (2 * fn * (st.ri * strain_tn(nx, ny, st.ei) + st.rj * strain_tn(nx, ny, st.ej)) -
-            ft * (st.ri * tt_minus_nn(st.ei) + st.rj * tt_minus_nn(st.ej))) *
-           inv_len;
+    ftt += (2 * fn * strain_tn(nx, ny, st.s) - ft * tt_minus_nn(st.s)) * inv_len;
   }
   // t = (-ny, nx)
   b.fx = -fn * nx - ftt * ny;
@@ -241,14 +245,14 @@ inline BondResponse bond_small_strain(double dux, double duy, double kn, double 
   b.nx = nx;
   b.ny = ny;
   b.h = -(dux * nx + duy * ny);
-  if constexpr (kStrain) b.h += st.ri * strain_nn(nx, ny, st.ei) + st.rj * strain_nn(nx, ny, st.ej);
+  if constexpr (kStrain) b.h += strain_nn(nx, ny, st.s);
   const double fn = kn * b.h;
   b.fx = -fn * nx;
   b.fy = -fn * ny;
   if constexpr (kTangential) {
     b.ut = -dux * ny + duy * nx - rest.ai * thi - rest.aj * thj;  // t0 = (-ny, nx)
     if constexpr (kStrain)
-      b.ut -= st.ri * strain_tn(nx, ny, st.ei) + st.rj * strain_tn(nx, ny, st.ej);
+      b.ut -= strain_tn(nx, ny, st.s);
     const double ft = kt * b.ut;
     b.fx -= ft * ny;
     b.fy += ft * nx;

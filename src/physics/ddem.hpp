@@ -75,12 +75,12 @@ inline double strain_tn(double nx, double ny, const double* e) {
   return nx * ny * (e[1] - e[0]) + 0.5 * e[2] * (nx * nx - ny * ny);
 }
 
-/// Adds a bond's contribution s sym(n (x) c) to a stress sum tau, from its dyad sym(n (x) c)
-/// (physics/bond_law.hpp) and the arm length s.
-inline void add_stress(double* tau, double s, const double* dyad) {
-  tau[0] += s * dyad[0];
-  tau[1] += s * dyad[1];
-  tau[2] += s * dyad[2];
+/// Adds a bond's dyad sym(n (x) c) (physics/bond_law.hpp) to a particle's sum of them: its
+/// stress sum tau over its radius, as both ends of a bond add r sym(n (x) c).
+inline void add_dyad(double* sum, const double* dyad) {
+  sum[0] += dyad[0];
+  sum[1] += dyad[1];
+  sum[2] += dyad[2];
 }
 
 /// B_i's contribution of one bond (rest direction n, stiffnesses kn, kt times thickness):

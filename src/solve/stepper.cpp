@@ -273,6 +273,7 @@ class Kernel final : public Stepper {
       }
     }
     if constexpr (kSmall) u_.resize(2 * s_.n_particles());
+    if constexpr (kStrain) re_.resize(3 * s_.n_particles());
     // The equilibrated scheme's solve is serial: it keeps the one-thread path.
     if (opt_.threads > 1 && !condensation_) {
       build_blocks();
@@ -291,7 +292,7 @@ class Kernel final : public Stepper {
   std::size_t own_bytes() const override {
     const auto b = [](const auto& v) { return v.size() * sizeof(v[0]); };
     return b(offset_) + b(incidence_) + b(first_particle_) + b(first_bond_) + b(incoming_offset_) +
-           b(incoming_) + b(rest_x_) + b(rest_y_) + b(u_) +
+           b(incoming_) + b(rest_x_) + b(rest_y_) + b(u_) + b(re_) +
            (condensation_ ? condensation_->bytes() : 0);
   }
 
@@ -303,7 +304,9 @@ class Kernel final : public Stepper {
       for (std::size_t i = 0; i < n; ++i) s_.torque[i] = 0.0;
     if constexpr (kStrain) std::fill(s_.tau.begin(), s_.tau.end(), 0.0);
     if constexpr (kSmall) displacements(0, n);  // else written by the kick
+    if constexpr (kStrain) scaled_strains(0, n);
     bond_loop<false>(0, s_.n_bonds(), 0, n);
+    if constexpr (kStrain) scale_stress_sums(0, n);
   }
 
   void update_strains() override {
@@ -327,11 +330,13 @@ class Kernel final : public Stepper {
         if (condensation_) {
           // Balance the strains at x_{n+1}, with the forces of the balanced state: the step
           // integrates the condensed conservative system (solve/strain_condensation.hpp).
+          scale_stress_sums(0, s_.n_particles());
           condensation_->balance(s_, [this] { compute_forces(); }, kBalanceTolerance,
                                  kBalanceEvaluations);
         } else {
           if (refresh_now()) current_update_matrices(0, s_.n_particles());
-          update_strains();  // from the forces of the previous strains: lagged by a step
+          // From the forces of the previous strains: lagged by a step.
+          update_strains<true>(0, s_.n_particles());
         }
       }
     }
@@ -492,7 +497,7 @@ class Kernel final : public Stepper {
     };
     const std::function<void(std::uint32_t)> particles = [&](std::uint32_t c) {
       const std::size_t p0 = first_particle_[c], p1 = first_particle_[c + 1];
-      if constexpr (kStrain) update_strains(p0, p1);
+      if constexpr (kStrain) update_strains<true>(p0, p1);
       if (fused) kick_drift(p0, p1);
     };
     team_->start();
@@ -507,15 +512,53 @@ class Kernel final : public Stepper {
     team_->stop();
   }
 
+  // DDEM: the bond pass adds each bond's dyad at both ends (tau is then the sum of dyads), and
+  // each particle's sum is multiplied by its radius once after the pass (System::tau: r sym(n (x)
+  // c) per bond): one product per particle instead of three per bond end and no radius gather.
+  // After a bond pass, before anything reads tau: compute_forces() here, advance() in
+  // update_strains<true> or here. With re_ (scaled_strains) and the law on S = r_i e_i + r_j e_j
+  // (EndStrains): DEM step over block_jacobi step at 5e4 discs, `ddem bench --strain-schemes
+  // --seconds 1` (ratios within one run, a loaded VM), before -> after: 4.92 -> 3.94 (finite,
+  // kt = 0), 2.83 -> 3.16 (finite, kt/kn 0.5), 4.89 -> 3.97 (small strain, kt = 0), 3.66 -> 2.70
+  // (small strain, kt/kn 0.5); seven alternate runs each of a driver with the same interleaving,
+  // medians: 4.4 -> 4.15, 2.9 -> 2.9, 3.74 -> 3.43, 2.97 -> 2.81. The rounding of the strain
+  // terms and the stress sums changes (round-off), not the model.
+  static void scale_stress_sum(double* tau, double r) {
+    tau[0] *= r;
+    tau[1] *= r;
+    tau[2] *= r;
+  }
+  void scale_stress_sums(std::size_t p0, std::size_t p1) {
+    for (std::size_t i = p0; i < p1; ++i) scale_stress_sum(s_.tau.data() + 3 * i, s_.r[i]);
+  }
+  // DDEM: re_ = r e of the particles [p0, p1), what the bond law takes (EndStrains::of_scaled),
+  // from System::strain before every bond pass (by the kick, or by compute_forces), so that
+  // strains set between calls (the equilibrated scheme's balance, a probe's rescaling) are
+  // always the ones the pass sees.
+  void scaled_strains(std::size_t p0, std::size_t p1) {
+    const double* e = s_.strain.data();
+    const double* rad = s_.r.data();
+    double* a = re_.data();
+    for (std::size_t i = p0; i < p1; ++i) {
+      a[3 * i] = rad[i] * e[3 * i];
+      a[3 * i + 1] = rad[i] * e[3 * i + 1];
+      a[3 * i + 2] = rad[i] * e[3 * i + 2];
+    }
+  }
+  // eps <- M tau + N eps for the particles [p0, p1). kFromDyads: right after a bond pass, whose
+  // sums of dyads become the stress sums first (scale_stress_sums).
+  template <bool kFromDyads = false>
   void update_strains(std::size_t p0, std::size_t p1) {
     if constexpr (kStrain) {
       double* e = s_.strain.data();
       double* tau = s_.tau.data();
+      const double* rad = s_.r.data();
       const Mat3* m = s_.strain_m.data();
       const Mat3* nn = s_.strain_n.data();
       for (std::size_t i = p0; i < p1; ++i) {
         double* ei = e + 3 * i;
         double* ti = tau + 3 * i;
+        if constexpr (kFromDyads) scale_stress_sum(ti, rad[i]);
         const Mat3& a = m[i];
         const Mat3& b = nn[i];
         const double e0 = a[0] * ti[0] + a[1] * ti[1] + a[2] * ti[2] + b[0] * ei[0] + b[1] * ei[1] + b[2] * ei[2];
@@ -578,7 +621,10 @@ class Kernel final : public Stepper {
         u[2 * i + 1] = y[i] - y0[i];
       }
     }
-    if constexpr (kStrain) std::fill(s_.tau.begin() + 3 * p0, s_.tau.begin() + 3 * p1, 0.0);
+    if constexpr (kStrain) {
+      std::fill(s_.tau.begin() + 3 * p0, s_.tau.begin() + 3 * p1, 0.0);
+      scaled_strains(p0, p1);
+    }
     if constexpr (kRotation) {
       double* th = s_.theta.data();
       double* om = s_.omega.data();
@@ -635,7 +681,7 @@ class Kernel final : public Stepper {
     [[maybe_unused]] const double* __restrict ct = s_.cos_theta.data();
     [[maybe_unused]] const double* __restrict sn = s_.sin_theta.data();
     [[maybe_unused]] double* __restrict tq = s_.torque.data();
-    [[maybe_unused]] const double* __restrict eps = s_.strain.data();
+    [[maybe_unused]] const double* __restrict re = re_.data();
     [[maybe_unused]] double* __restrict tau = s_.tau.data();
     [[maybe_unused]] const double* __restrict rad = s_.r.data();
     [[maybe_unused]] const double* __restrict u = u_.data();
@@ -644,7 +690,7 @@ class Kernel final : public Stepper {
     [[maybe_unused]] const double g1x = a1x - s_.box.lx(), g2y = a2y - s_.box.ly();
 
     [[maybe_unused]] const auto end_strains = [&](std::size_t b) {
-      return kStrain ? EndStrains::of(eps, rad, bi[b], bj[b]) : EndStrains{};
+      return kStrain ? EndStrains::of_scaled(re, bi[b], bj[b]) : EndStrains{};
     };
     // Finite kinematics: bond b's current geometry, and its law from it.
     [[maybe_unused]] const auto geometry = [&](std::size_t b) {
@@ -694,12 +740,13 @@ class Kernel final : public Stepper {
       const std::int32_t i = bi[b], j = bj[b];
       store_pair(force + 2 * i, load_pair(force + 2 * i) + Pair{f.fx, f.fy});
       if constexpr (kRotation) tq[i] += f.mi;
-      // Particle stress sums: both ends add r sym(n (x) c) (s_j = -r_j n, c_j = -c_i).
-      if constexpr (kStrain) add_stress(tau + 3 * i, rad[i], f.dyad);
+      // Particle stress sums: both ends add r sym(n (x) c) (s_j = -r_j n, c_j = -c_i), the
+      // factor r after the pass (scale_stress_sums).
+      if constexpr (kStrain) add_dyad(tau + 3 * i, f.dyad);
       if (kBlock && static_cast<std::size_t>(j) >= p1) return;  // crossing: j's block adds it
       store_pair(force + 2 * j, load_pair(force + 2 * j) - Pair{f.fx, f.fy});
       if constexpr (kRotation) tq[j] += f.mj;
-      if constexpr (kStrain) add_stress(tau + 3 * j, rad[j], f.dyad);
+      if constexpr (kStrain) add_dyad(tau + 3 * j, f.dyad);
     };
 
     if constexpr (kBlock) {
@@ -712,7 +759,7 @@ class Kernel final : public Stepper {
           sum.fx -= f.fx;
           sum.fy -= f.fy;
           if constexpr (kRotation) sum.m += f.mj;
-          if constexpr (kStrain) add_stress(sum.t, rad[p], f.dyad);
+          if constexpr (kStrain) add_dyad(sum.t, f.dyad);
         }
         force[2 * p] = sum.fx;
         force[2 * p + 1] = sum.fy;
@@ -777,6 +824,7 @@ class Kernel final : public Stepper {
   // loop's gathers (one load per end). Written by the kick beside System::x, y (and by
   // compute_forces from them).
   std::vector<double> u_;
+  std::vector<double> re_;  ///< DDEM: r e, 3 per particle (scaled_strains)
   std::unique_ptr<Team> team_;
 };
 

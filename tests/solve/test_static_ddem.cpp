@@ -86,8 +86,10 @@ Residuals residuals(const System& sys) {
     fy[j] -= f.fy;
     tq[i] += f.mi;
     tq[j] += f.mj;
-    add_stress(&tau[3 * i], sys.r[i], f.dyad);
-    add_stress(&tau[3 * j], sys.r[j], f.dyad);
+    for (std::size_t k = 0; k < 3; ++k) {  // tau = sum_c r sym(n (x) c) at both ends
+      tau[3 * i + k] += sys.r[i] * f.dyad[k];
+      tau[3 * j + k] += sys.r[j] * f.dyad[k];
+    }
     fmax = std::max(fmax, std::hypot(f.fx, f.fy));
   }
   Residuals res;

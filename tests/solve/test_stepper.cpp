@@ -161,3 +161,67 @@ TEST_CASE("two and three threads give bit-identical histories to one thread") {
     REQUIRE(moved > 1e-4 * rp.rmin);
   }
 }
+
+TEST_CASE("DDEM kernels: forces, moments and stress sums are System::evaluate_bond's") {
+  // The kernels feed the bond law their own copy of r e per particle and sum the bonds' dyads
+  // before the factor r; System::evaluate_bond takes the strains and radii as they are. After
+  // steps that changed the strains (block_jacobi updates them after every bond pass, so the
+  // kernel's copy is stale until the next pass derives it again) and a strain set from outside
+  // (as a probe's rescaling does), compute_forces() must give the forces, moments and
+  // tau = sum r sym(n (x) c) of the bonds of the current state. Tolerance: the two sums differ
+  // in the order of their products (r once per particle against once per bond end), a few ulps
+  // of the largest term; 1e-12 of it is 4500 ulps, and a stale or unscaled sum is off by order 1.
+  const Sample sample = make_random_packing(periodic_cell(1.003e-4, 1.449e-4, 0.1013, 400, 7));
+  for (const Kinematics kin : {Kinematics::finite, Kinematics::small_strain})
+    for (const double a : {0.0, 0.5}) {
+      Material m;
+      m.kn = 1e10;
+      m.kt = a * m.kn;
+      m.rho_p = 2000;
+      m.kinematics = kin;
+      m.model = Model::ddem;
+      m.ep = m.kn;
+      m.nu_p = 0.3;
+      System s(sample, m);
+      apply_initial_fields(s, {CosinePulse{Axis::y, 1e-3 * 1.003e-4, 0.6 * s.box.lx(), s.box.xlo}}, {});
+      auto stepper = make_stepper(s, StepperOptions{0.5 * 2 / std::sqrt(omega_max_squared_bound(s)), 0, {}});
+      stepper->advance(40);
+      for (const bool rescaled : {false, true}) {
+        if (rescaled)
+          for (double& e : s.strain) e *= 1.5;
+        stepper->compute_forces();
+        const std::size_t n = s.n_particles();
+        std::vector<double> f(2 * n, 0.0), tq(n, 0.0), tau(3 * n, 0.0);
+        double fmax = 0, tmax = 0, emax = 0;
+        for (std::size_t b = 0; b < s.n_bonds(); ++b) {
+          const BondResponse r = s.evaluate_bond(b);
+          const auto i = static_cast<std::size_t>(s.bi[b]), j = static_cast<std::size_t>(s.bj[b]);
+          f[2 * i] += r.fx;
+          f[2 * i + 1] += r.fy;
+          f[2 * j] -= r.fx;
+          f[2 * j + 1] -= r.fy;
+          tq[i] += r.mi;
+          tq[j] += r.mj;
+          for (std::size_t k = 0; k < 3; ++k) {
+            tau[3 * i + k] += s.r[i] * r.dyad[k];
+            tau[3 * j + k] += s.r[j] * r.dyad[k];
+            tmax = std::max({tmax, std::abs(s.r[i] * r.dyad[k]), std::abs(s.r[j] * r.dyad[k])});
+          }
+          fmax = std::max(fmax, std::hypot(r.fx, r.fy));
+        }
+        for (double e : s.strain) emax = std::max(emax, std::abs(e));
+        double df = 0, dm = 0, dt = 0;
+        for (std::size_t i = 0; i < n; ++i) {
+          df = std::max({df, std::abs(s.f[2 * i] - f[2 * i]), std::abs(s.f[2 * i + 1] - f[2 * i + 1])});
+          dm = std::max(dm, std::abs(s.torque.empty() ? 0.0 : s.torque[i] - tq[i]));
+          for (std::size_t k = 0; k < 3; ++k) dt = std::max(dt, std::abs(s.tau[3 * i + k] - tau[3 * i + k]));
+        }
+        INFO(to_string(kin) << " kt/kn " << a << (rescaled ? ", strains rescaled" : "") << ": |df| " << df
+                            << " of " << fmax << ", |dM| " << dm << ", |dtau| " << dt << " of " << tmax);
+        REQUIRE(emax > 1e-9);  // the strains are not zero, so the strain terms are tested
+        REQUIRE(df <= 1e-12 * fmax);
+        REQUIRE(dm <= 1e-12 * fmax * 1.449e-4);
+        REQUIRE(dt <= 1e-12 * tmax);
+      }
+    }
+}
