@@ -30,19 +30,6 @@ Mat3 particle_stiffness(const Mat3& compliance) {
   return from_eigen(eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose());
 }
 
-void add_self_stiffness(Mat3& b, double r2_over_area, double nx, double ny, double kn, double kt) {
-  // s = (r^2/A) [kn (n.e.n) n(x)n + kt (t.e.n) sym(n(x)t)]: columns are the images of the unit
-  // Voigt strains. n.e.n = (nx^2, ny^2, nx ny).e ; t.e.n = (-nx ny, nx ny, (nx^2 - ny^2)/2).e
-  const double pn[3] = {nx * nx, ny * ny, nx * ny};          // n(x)n in Voigt stress form
-  const double tx = -ny, ty = nx;
-  const double pt[3] = {nx * tx, ny * ty, 0.5 * (nx * ty + ny * tx)};  // sym(n(x)t)
-  const double gn[3] = {nx * nx, ny * ny, nx * ny};          // e -> n.e.n
-  const double gt[3] = {-nx * ny, nx * ny, 0.5 * (nx * nx - ny * ny)};  // e -> t.e.n
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c)
-      b[3 * r + c] += r2_over_area * (kn * pn[r] * gn[c] + kt * pt[r] * gt[c]);
-}
-
 void strain_update_matrices(StrainScheme scheme, const Mat3& compliance, const Mat3& self,
                             double area, double beta, Mat3& m, Mat3& n) {
   const M3 s = to_eigen(compliance);

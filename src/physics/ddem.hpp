@@ -83,9 +83,27 @@ inline void add_dyad(double* sum, const double* dyad) {
   sum[2] += dyad[2];
 }
 
-/// B_i's contribution of one bond (rest direction n, stiffnesses kn, kt times thickness):
-/// B += (r^2 / A) [kn (n n)(n n) + kt sym(n t) sym(n t)] as a Voigt map e -> s.
-void add_self_stiffness(Mat3& b, double r2_over_area, double nx, double ny, double kn, double kt);
+/// One bond's part of B_i over r^2 / A (bond direction n, stiffnesses kn, kt times
+/// thickness), the same at both ends: kn g_n g_n^T + kt g_t g_t^T as a Voigt map e -> s, with
+/// g_n = (nx^2, ny^2, nx ny) (n.e.n = g_n.e, and n (x) n in Voigt stress form) and
+/// g_t = (-nx ny, nx ny, (nx^2 - ny^2) / 2) (t.e.n = g_t.e, and sym(n (x) t)). Symmetric: k gets
+/// its upper triangle, (00, 01, 02, 11, 12, 22).
+inline void bond_self_stiffness(double nx, double ny, double kn, double kt, double* k) {
+  const double n0 = nx * nx, n1 = ny * ny, n2 = nx * ny;
+  const double t0 = -n2, t1 = n2, t2 = 0.5 * (n0 - n1);
+  k[0] = kn * n0 * n0 + kt * t0 * t0;
+  k[1] = kn * n0 * n1 + kt * t0 * t1;
+  k[2] = kn * n0 * n2 + kt * t0 * t2;
+  k[3] = kn * n1 * n1 + kt * t1 * t1;
+  k[4] = kn * n1 * n2 + kt * t1 * t2;
+  k[5] = kn * n2 * n2 + kt * t2 * t2;
+}
+
+/// B_i = (r^2 / A) times the sum of its bonds' bond_self_stiffness (upper triangles), as a Mat3.
+inline Mat3 self_stiffness_matrix(double r2_over_area, const double* k) {
+  const double w = r2_over_area;
+  return {w * k[0], w * k[1], w * k[2], w * k[1], w * k[3], w * k[4], w * k[2], w * k[4], w * k[5]};
+}
 
 /// The update matrices (M, N) of a scheme for one particle (see above).
 void strain_update_matrices(StrainScheme scheme, const Mat3& compliance, const Mat3& self,

@@ -263,7 +263,10 @@ class Kernel final : public Stepper {
         condensation_ = std::make_unique<StrainCondensation>(s_);
       if constexpr (!kSmall) current_self_ = s_.strain_scheme == StrainScheme::block_jacobi;
     }
-    if (current_self_) build_incidence();
+    if (current_self_) {
+      build_incidence();
+      bond_self_.resize(6 * s_.n_bonds());
+    }
     if constexpr (kRotation != kSmall) {  // small strain with rotation reads System::rest
       rest_x_.resize(s_.n_bonds());
       rest_y_.resize(s_.n_bonds());
@@ -291,7 +294,7 @@ class Kernel final : public Stepper {
   const Features& features() const override { return features_; }
   std::size_t own_bytes() const override {
     const auto b = [](const auto& v) { return v.size() * sizeof(v[0]); };
-    return b(offset_) + b(incidence_) + b(first_particle_) + b(first_bond_) + b(incoming_offset_) +
+    return b(offset_) + b(incidence_) + b(bond_self_) + b(first_particle_) + b(first_bond_) + b(incoming_offset_) +
            b(incoming_) + b(rest_x_) + b(rest_y_) + b(u_) + b(re_) +
            (condensation_ ? condensation_->bytes() : 0);
   }
@@ -455,20 +458,29 @@ class Kernel final : public Stepper {
   // undamped update bounded; the damping (kBlockJacobiDamping, physics/ddem.hpp) does, and it
   // tolerates B_i that far (1 - w) from the current one, not the rest directions' (with those,
   // damped: x = NaN within 7e3 steps on the kt/kn 0 to 100, kn/Ep 1000 strips).
+  // The bond pass of a refresh step stores every bond's bond_self_stiffness at its current
+  // direction (bond_self_, from the pass's own geometry: once per bond, not once per end), and
+  // current_update_matrices sums them per particle in ascending bond order after the pass (the
+  // same sums whichever thread runs which particles).
+  // perf had put 17 % of the DDEM step (finite, kt = 0, 5e4 discs) into the refresh when each
+  // end computed its bond's geometry and part; callgrind: 45 % fewer instructions in it.
+  // DEM / DDEM step, block_jacobi at 5e4 discs, finite kinematics, on a loaded VM: `ddem bench
+  // --strain-schemes --seconds 1`, one run each, 3.94 -> 3.26 (kt = 0) and 3.16 -> 2.91 (kt/kn
+  // 0.5) (its small-strain rows, whose step this does not change, moved 3.97 -> 3.19 and 2.70
+  // -> 2.56 in the same runs: the noise); four alternate runs each of a driver with the same
+  // interleaving, medians 3.84 -> 3.48 and 2.93 -> 2.79.
   bool refresh_now() const { return current_self_ && s_.step % kRefreshEvery == 0; }
   void current_update_matrices(std::size_t p0, std::size_t p1) {
     const std::int32_t* off = offset_.data();
     const std::int32_t* inc = incidence_.data();
+    const double* k = bond_self_.data();
     for (std::size_t p = p0; p < p1; ++p) {
-      Mat3 self{};
-      const double w = s_.r[p] * s_.r[p] / s_.particle_area(p);
-      for (std::int32_t k = off[p]; k < off[p + 1]; ++k) {
-        const auto b = static_cast<std::size_t>(inc[k] >> 1);
-        double dx, dy;
-        s_.branch(b, dx, dy);
-        const BondGeometry g = bond_geometry(dx, dy);
-        add_self_stiffness(self, w, g.nx, g.ny, s_.kn, s_.kt);
+      double sum[6] = {0, 0, 0, 0, 0, 0};
+      for (std::int32_t e = off[p]; e < off[p + 1]; ++e) {
+        const double* kb = k + 6 * static_cast<std::size_t>(inc[e] >> 1);
+        for (int c = 0; c < 6; ++c) sum[c] += kb[c];
       }
+      const Mat3 self = self_stiffness_matrix(s_.r[p] * s_.r[p] / s_.particle_area(p), sum);
       strain_update_matrices(StrainScheme::block_jacobi, s_.compliance, self, s_.particle_area(p),
                              0.0, s_.strain_m[p], s_.strain_n[p]);
     }
@@ -492,12 +504,13 @@ class Kernel final : public Stepper {
     const std::function<void(std::uint32_t)> bonds = [&](std::uint32_t c) {
       const std::size_t p0 = first_particle_[c], p1 = first_particle_[c + 1];
       bond_loop<true>(first_bond_[c], first_bond_[c + 1], p0, p1);
-      if constexpr (kStrain)
-        if (refresh_now()) current_update_matrices(p0, p1);
     };
     const std::function<void(std::uint32_t)> particles = [&](std::uint32_t c) {
       const std::size_t p0 = first_particle_[c], p1 = first_particle_[c + 1];
-      if constexpr (kStrain) update_strains<true>(p0, p1);
+      if constexpr (kStrain) {
+        if (refresh_now()) current_update_matrices(p0, p1);  // every bond's part is stored
+        update_strains<true>(p0, p1);
+      }
       if (fused) kick_drift(p0, p1);
     };
     team_->start();
@@ -682,6 +695,9 @@ class Kernel final : public Stepper {
     [[maybe_unused]] const double* __restrict sn = s_.sin_theta.data();
     [[maybe_unused]] double* __restrict tq = s_.torque.data();
     [[maybe_unused]] const double* __restrict re = re_.data();
+    // block_jacobi, finite kinematics: a refresh step stores the bonds' parts of B_i.
+    [[maybe_unused]] const bool store_self = refresh_now();
+    [[maybe_unused]] double* __restrict bond_self = bond_self_.data();
     [[maybe_unused]] double* __restrict tau = s_.tau.data();
     [[maybe_unused]] const double* __restrict rad = s_.r.data();
     [[maybe_unused]] const double* __restrict u = u_.data();
@@ -792,6 +808,12 @@ class Kernel final : public Stepper {
             o.fx[b - lo] = g.nx;
             o.fy[b - lo] = g.ny;
           }
+          if constexpr (kStrain)
+            if (store_self) {
+              DDEM_IVDEP
+              for (std::size_t b = lo; b < hi; ++b)
+                bond_self_stiffness(o.fx[b - lo], o.fy[b - lo], kn, kt, bond_self + 6 * b);
+            }
           DDEM_IVDEP
           for (std::size_t b = lo; b < hi; ++b) {
             const std::size_t k = b - lo;
@@ -819,6 +841,7 @@ class Kernel final : public Stepper {
   std::vector<std::size_t> first_particle_, first_bond_;
   std::vector<std::int32_t> incoming_offset_, incoming_;
   bool current_self_ = false;            ///< block_jacobi, finite kinematics (current_update_matrices)
+  std::vector<double> bond_self_;        ///< its bonds' bond_self_stiffness, 6 per bond (refresh steps)
   std::vector<double> rest_x_, rest_y_;  ///< System::rest's n0: finite with rotation, small strain without
   // Small strain: the displacements x - x0 interleaved, (ux, uy) of particle i at 2i, the bond
   // loop's gathers (one load per end). Written by the kick beside System::x, y (and by

@@ -100,13 +100,17 @@ void System::rest_direction(std::size_t b, double& nx, double& ny) const {
 }
 
 std::vector<Mat3> System::self_stiffness() const {
-  std::vector<Mat3> self(n_particles(), Mat3{});
+  std::vector<std::array<double, 6>> sum(n_particles(), std::array<double, 6>{});
   for (std::size_t b = 0; b < n_bonds(); ++b) {
-    double nx, ny;
+    double nx, ny, k[6];
     rest_direction(b, nx, ny);
+    bond_self_stiffness(nx, ny, kn, kt, k);
     for (const auto p : {static_cast<std::size_t>(bi[b]), static_cast<std::size_t>(bj[b])})
-      add_self_stiffness(self[p], r[p] * r[p] / particle_area(p), nx, ny, kn, kt);
+      for (int c = 0; c < 6; ++c) sum[p][static_cast<std::size_t>(c)] += k[c];
   }
+  std::vector<Mat3> self(n_particles());
+  for (std::size_t p = 0; p < n_particles(); ++p)
+    self[p] = self_stiffness_matrix(r[p] * r[p] / particle_area(p), sum[p].data());
   return self;
 }
 
