@@ -30,28 +30,54 @@ Mat3 particle_stiffness(const Mat3& compliance) {
   return from_eigen(eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose());
 }
 
-void strain_update_matrices(StrainScheme scheme, const Mat3& compliance, const Mat3& self,
-                            double area, double beta, Mat3& m, Mat3& n) {
+namespace {
+// The upper triangle of a symmetric matrix, from the mean of it and its transpose (the products
+// that form it are symmetric to round-off only).
+void upper_triangle(const M3& a, double* u) {
+  u[0] = a(0, 0);
+  u[1] = 0.5 * (a(0, 1) + a(1, 0));
+  u[2] = 0.5 * (a(0, 2) + a(2, 0));
+  u[3] = a(1, 1);
+  u[4] = 0.5 * (a(1, 2) + a(2, 1));
+  u[5] = a(2, 2);
+}
+}  // namespace
+
+StrainUpdate strain_update(StrainScheme scheme, const Mat3& compliance, const Mat3& self,
+                           double area, double beta) {
   const M3 s = to_eigen(compliance);
+  StrainUpdate u{};
   switch (scheme) {
     case StrainScheme::lagged:
-      m = from_eigen(s / area);
-      n = from_eigen(M3::Zero());
-      return;
+      upper_triangle(s / area, u.m);
+      break;
     case StrainScheme::relaxed:
-      m = from_eigen(beta * s / area);
-      n = from_eigen((1 - beta) * M3::Identity());
-      return;
+      upper_triangle(beta * s / area, u.m);
+      break;
     case StrainScheme::equilibrated:  // its per-particle part; the stepper solves the coupling
     case StrainScheme::block_jacobi: {
       const M3 b = to_eigen(self);
       const M3 inv = (M3::Identity() + s * b).inverse();  // I + S B: eigenvalues >= 1
       const double w = scheme == StrainScheme::block_jacobi ? kBlockJacobiDamping : 1.0;
-      m = from_eigen(w * inv * s / area);
-      n = from_eigen(w * inv * s * b + (1 - w) * M3::Identity());
-      return;
+      upper_triangle(w * inv * s / area, u.m);
+      upper_triangle(area * b, u.x);
+      break;
     }
   }
+  return u;
+}
+
+double strain_update_carry(StrainScheme scheme, double beta) {
+  switch (scheme) {
+    case StrainScheme::relaxed:
+      return 1 - beta;
+    case StrainScheme::block_jacobi:
+      return 1 - kBlockJacobiDamping;
+    case StrainScheme::lagged:
+    case StrainScheme::equilibrated:
+      break;
+  }
+  return 0.0;
 }
 
 double lagged_spectral_radius(const Mat3& compliance, const Mat3& self) {

@@ -18,14 +18,16 @@
 // which makes the equilibrated scheme's balance the minimum of the energy (a symmetric problem).
 //
 // Strain update (item 4), applied once per step after the forces, for every particle:
-//   eps_i <- M_i tau_i + N_i eps_i,   tau_i = sum_c r sym(n (x) f_c) (the unnormalised stress sum)
-//   lagged:        eps = S_p sigma                 M = S_p / A_i,             N = 0
-//   relaxed:       eps += beta (S_p sigma - eps)   M = beta S_p / A_i,        N = (1 - beta) I
+//   eps_i <- M_i (tau_i + X_i eps_i) + c eps_i,   tau_i = sum_c r sym(n (x) f_c) (the
+//   unnormalised stress sum, A_i sigma_i), M_i and X_i symmetric, c the same for all particles:
+//   lagged:        eps = S_p sigma                 M = S_p / A_i,        X = 0,  c = 0
+//   relaxed:       eps += beta (S_p sigma - eps)   M = beta S_p / A_i,   X = 0,  c = 1 - beta
 //   block_jacobi:  (I + S_p B_i) eps* = S_p sigma^0, sigma^0 = sigma + B_i eps_old, damped:
 //                  eps = w eps* + (1 - w) eps_old, w = kBlockJacobiDamping:
-//                  M = w (I + S_p B_i)^-1 S_p / A_i,  N = w (I + S_p B_i)^-1 S_p B_i + (1 - w) I
+//                  M = w (I + S_p B_i)^-1 S_p / A_i,  X = A_i B_i (tau + X eps = A_i sigma^0),
+//                  c = 1 - w. M is symmetric: (I + S B)^-1 S = S (I + B S)^-1 = its transpose.
 //   equilibrated:  the strains of the static balance at every step, all particles together
-//                  (solve/strain_condensation.hpp); (M, N) are block_jacobi's, its diagonal part.
+//                  (solve/strain_condensation.hpp); (M, X) are block_jacobi's with w = 1.
 // where B_i = (r_i^2 / A_i) sum_c [kn n(x)n(x)n(x)n + kt sym(n(x)t)(x)sym(n(x)t)] is how
 // particle i's own strain enters its own stress (sigma_i = sigma_i^0 - B_i eps_i), PSD.
 #include <array>
@@ -105,9 +107,35 @@ inline Mat3 self_stiffness_matrix(double r2_over_area, const double* k) {
   return {w * k[0], w * k[1], w * k[2], w * k[1], w * k[3], w * k[4], w * k[2], w * k[4], w * k[5]};
 }
 
-/// The update matrices (M, N) of a scheme for one particle (see above).
-void strain_update_matrices(StrainScheme scheme, const Mat3& compliance, const Mat3& self,
-                            double area, double beta, Mat3& m, Mat3& n);
+/// A particle's strain update (see above): the upper triangles (00, 01, 02, 11, 12, 22) of its
+/// symmetric M and X; 96 bytes, where M and N as full matrices took 144 (the update reads them
+/// for every particle at every step).
+struct StrainUpdate {
+  double m[6];
+  double x[6];
+};
+
+/// The update (M, X) of a scheme for one particle of area A with self-stiffness B (see above).
+StrainUpdate strain_update(StrainScheme scheme, const Mat3& compliance, const Mat3& self,
+                           double area, double beta);
+
+/// The update's c of a scheme (see above), the same for every particle.
+double strain_update_carry(StrainScheme scheme, double beta);
+
+/// eps <- M (tau + X eps) + c eps for one particle: its Voigt strain e and stress sum t.
+inline void apply_strain_update(const StrainUpdate& u, double c, const double* t, double* e) {
+  const double* m = u.m;
+  const double* x = u.x;
+  const double y0 = t[0] + x[0] * e[0] + x[1] * e[1] + x[2] * e[2];
+  const double y1 = t[1] + x[1] * e[0] + x[3] * e[1] + x[4] * e[2];
+  const double y2 = t[2] + x[2] * e[0] + x[4] * e[1] + x[5] * e[2];
+  const double e0 = m[0] * y0 + m[1] * y1 + m[2] * y2 + c * e[0];
+  const double e1 = m[1] * y0 + m[3] * y1 + m[4] * y2 + c * e[1];
+  const double e2 = m[2] * y0 + m[4] * y1 + m[5] * y2 + c * e[2];
+  e[0] = e0;
+  e[1] = e1;
+  e[2] = e2;
+}
 
 /// Spectral radius of the lagged iteration's uniform mode for one particle, 2 S_p B_i: the
 /// hexagonal-packing estimate of design.md §3 item 4 (exact there).

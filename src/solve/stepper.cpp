@@ -481,8 +481,8 @@ class Kernel final : public Stepper {
         for (int c = 0; c < 6; ++c) sum[c] += kb[c];
       }
       const Mat3 self = self_stiffness_matrix(s_.r[p] * s_.r[p] / s_.particle_area(p), sum);
-      strain_update_matrices(StrainScheme::block_jacobi, s_.compliance, self, s_.particle_area(p),
-                             0.0, s_.strain_m[p], s_.strain_n[p]);
+      s_.strain_update[p] = strain_update(StrainScheme::block_jacobi, s_.compliance, self,
+                                          s_.particle_area(p), 0.0);
     }
   }
 
@@ -558,28 +558,20 @@ class Kernel final : public Stepper {
       a[3 * i + 2] = rad[i] * e[3 * i + 2];
     }
   }
-  // eps <- M tau + N eps for the particles [p0, p1). kFromDyads: right after a bond pass, whose
-  // sums of dyads become the stress sums first (scale_stress_sums).
+  // eps <- M (tau + X eps) + c eps for the particles [p0, p1) (apply_strain_update).
+  // kFromDyads: right after a bond pass, whose sums of dyads become the stress sums first
+  // (scale_stress_sums).
   template <bool kFromDyads = false>
   void update_strains(std::size_t p0, std::size_t p1) {
     if constexpr (kStrain) {
       double* e = s_.strain.data();
       double* tau = s_.tau.data();
       const double* rad = s_.r.data();
-      const Mat3* m = s_.strain_m.data();
-      const Mat3* nn = s_.strain_n.data();
+      const StrainUpdate* u = s_.strain_update.data();
+      const double c = s_.strain_carry;
       for (std::size_t i = p0; i < p1; ++i) {
-        double* ei = e + 3 * i;
-        double* ti = tau + 3 * i;
-        if constexpr (kFromDyads) scale_stress_sum(ti, rad[i]);
-        const Mat3& a = m[i];
-        const Mat3& b = nn[i];
-        const double e0 = a[0] * ti[0] + a[1] * ti[1] + a[2] * ti[2] + b[0] * ei[0] + b[1] * ei[1] + b[2] * ei[2];
-        const double e1 = a[3] * ti[0] + a[4] * ti[1] + a[5] * ti[2] + b[3] * ei[0] + b[4] * ei[1] + b[5] * ei[2];
-        const double e2 = a[6] * ti[0] + a[7] * ti[1] + a[8] * ti[2] + b[6] * ei[0] + b[7] * ei[1] + b[8] * ei[2];
-        ei[0] = e0;
-        ei[1] = e1;
-        ei[2] = e2;
+        if constexpr (kFromDyads) scale_stress_sum(tau + 3 * i, rad[i]);
+        apply_strain_update(u[i], c, tau + 3 * i, e + 3 * i);
       }
     }
   }
