@@ -263,10 +263,7 @@ class Kernel final : public Stepper {
         condensation_ = std::make_unique<StrainCondensation>(s_);
       if constexpr (!kSmall) current_self_ = s_.strain_scheme == StrainScheme::block_jacobi;
     }
-    if (current_self_) {
-      build_incidence();
-      bond_self_.resize(6 * s_.n_bonds());
-    }
+    if (current_self_) self_sum_.resize(6 * s_.n_particles());
     if constexpr (kRotation != kSmall) {  // small strain with rotation reads System::rest
       rest_x_.resize(s_.n_bonds());
       rest_y_.resize(s_.n_bonds());
@@ -294,7 +291,7 @@ class Kernel final : public Stepper {
   const Features& features() const override { return features_; }
   std::size_t own_bytes() const override {
     const auto b = [](const auto& v) { return v.size() * sizeof(v[0]); };
-    return b(offset_) + b(incidence_) + b(bond_self_) + b(first_particle_) + b(first_bond_) + b(incoming_offset_) +
+    return b(self_sum_) + b(first_particle_) + b(first_bond_) + b(incoming_offset_) +
            b(incoming_) + b(rest_x_) + b(rest_y_) + b(u_) + b(re_) +
            (condensation_ ? condensation_->bytes() : 0);
   }
@@ -428,23 +425,6 @@ class Kernel final : public Stepper {
           incoming_[static_cast<std::size_t>(next[j]++)] = static_cast<std::int32_t>(b);
         }
   }
-  void build_incidence() {
-    const std::size_t n = s_.n_particles(), nb = s_.n_bonds();
-    offset_.assign(n + 1, 0);
-    for (std::size_t b = 0; b < nb; ++b) {
-      ++offset_[static_cast<std::size_t>(s_.bi[b]) + 1];
-      ++offset_[static_cast<std::size_t>(s_.bj[b]) + 1];
-    }
-    for (std::size_t i = 0; i < n; ++i) offset_[i + 1] += offset_[i];
-    incidence_.resize(2 * nb);
-    std::vector<std::int32_t> next(offset_.begin(), offset_.end() - 1);
-    for (std::size_t b = 0; b < nb; ++b) {  // ascending b: each list comes out sorted
-      const auto e = static_cast<std::int32_t>(2 * b);  // 2b: end i, 2b + 1: end j
-      incidence_[static_cast<std::size_t>(next[static_cast<std::size_t>(s_.bi[b])]++)] = e;
-      incidence_[static_cast<std::size_t>(next[static_cast<std::size_t>(s_.bj[b])]++)] = e + 1;
-    }
-  }
-
   // block_jacobi under finite kinematics: its update matrices (physics/ddem.hpp) from the
   // self-stiffness B_i at the current bond directions, for the particles in [p0, p1), before
   // their update. With B_i of the rest directions the lagged map lost its stability at large
@@ -458,12 +438,14 @@ class Kernel final : public Stepper {
   // undamped update bounded; the damping (kBlockJacobiDamping, physics/ddem.hpp) does, and it
   // tolerates B_i that far (1 - w) from the current one, not the rest directions' (with those,
   // damped: x = NaN within 7e3 steps on the kt/kn 0 to 100, kn/Ep 1000 strips).
-  // The bond pass of a refresh step stores every bond's bond_self_stiffness at its current
-  // direction (bond_self_, from the pass's own geometry: once per bond, not once per end), and
-  // current_update_matrices sums them per particle in ascending bond order after the pass (the
-  // same sums whichever thread runs which particles).
-  // perf had put 17 % of the DDEM step (finite, kt = 0, 5e4 discs) into the refresh when each
-  // end computed its bond's geometry and part; callgrind: 45 % fewer instructions in it.
+  // The bond pass of a refresh step adds every bond's bond_self_stiffness at its current
+  // direction (from the pass's own geometry: once per bond, not once per end) to the sums of
+  // its two ends (self_sum_), in bond order as the forces, so the same sums whichever thread
+  // runs which particles; current_update_matrices forms B_i and the update from them after the
+  // pass. perf had put 17 % of the DDEM step (finite, kt = 0, 5e4 discs) into the refresh when
+  // each end computed its bond's geometry and part from incidence lists; callgrind: 45 % fewer
+  // instructions in it (with the parts stored per bond, which the sums replaced: the same
+  // arithmetic, 48 bytes per particle instead of 118 per particle and the lists' 24).
   // DEM / DDEM step, block_jacobi at 5e4 discs, finite kinematics, on a loaded VM: `ddem bench
   // --strain-schemes --seconds 1`, one run each, 3.94 -> 3.26 (kt = 0) and 3.16 -> 2.91 (kt/kn
   // 0.5) (its small-strain rows, whose step this does not change, moved 3.97 -> 3.19 and 2.70
@@ -471,16 +453,8 @@ class Kernel final : public Stepper {
   // interleaving, medians 3.84 -> 3.48 and 2.93 -> 2.79.
   bool refresh_now() const { return current_self_ && s_.step % kRefreshEvery == 0; }
   void current_update_matrices(std::size_t p0, std::size_t p1) {
-    const std::int32_t* off = offset_.data();
-    const std::int32_t* inc = incidence_.data();
-    const double* k = bond_self_.data();
     for (std::size_t p = p0; p < p1; ++p) {
-      double sum[6] = {0, 0, 0, 0, 0, 0};
-      for (std::int32_t e = off[p]; e < off[p + 1]; ++e) {
-        const double* kb = k + 6 * static_cast<std::size_t>(inc[e] >> 1);
-        for (int c = 0; c < 6; ++c) sum[c] += kb[c];
-      }
-      const Mat3 self = self_stiffness_matrix(s_.r[p] * s_.r[p] / s_.particle_area(p), sum);
+      const Mat3 self = self_stiffness_matrix(s_.r[p] * s_.r[p] / s_.particle_area(p), &self_sum_[6 * p]);
       s_.strain_update[p] = strain_update(StrainScheme::block_jacobi, s_.compliance, self,
                                           s_.particle_area(p), 0.0);
     }
@@ -687,9 +661,12 @@ class Kernel final : public Stepper {
     [[maybe_unused]] const double* __restrict sn = s_.sin_theta.data();
     [[maybe_unused]] double* __restrict tq = s_.torque.data();
     [[maybe_unused]] const double* __restrict re = re_.data();
-    // block_jacobi, finite kinematics: a refresh step stores the bonds' parts of B_i.
-    [[maybe_unused]] const bool store_self = refresh_now();
-    [[maybe_unused]] double* __restrict bond_self = bond_self_.data();
+    // block_jacobi, finite kinematics: a refresh step sums the bonds' parts of B_i per particle.
+    [[maybe_unused]] const bool refresh = refresh_now();
+    [[maybe_unused]] double* __restrict self = self_sum_.data();
+    [[maybe_unused]] const auto add_self = [&](std::int32_t p, const double* k) {
+      for (std::size_t c = 0; c < 6; ++c) self[6 * static_cast<std::size_t>(p) + c] += k[c];
+    };
     [[maybe_unused]] double* __restrict tau = s_.tau.data();
     [[maybe_unused]] const double* __restrict rad = s_.r.data();
     [[maybe_unused]] const double* __restrict u = u_.data();
@@ -757,17 +734,27 @@ class Kernel final : public Stepper {
       if constexpr (kStrain) add_dyad(tau + 3 * j, f.dyad);
     };
 
+    if constexpr (kStrain && !kSmall)
+      if (refresh) std::fill(self_sum_.begin() + 6 * p0, self_sum_.begin() + 6 * p1, 0.0);
     if constexpr (kBlock) {
       const std::int32_t* __restrict off = incoming_offset_.data();
       const std::int32_t* __restrict in = incoming_.data();
       for (std::size_t p = p0; p < p1; ++p) {
         Sums sum;
         for (std::int32_t k = off[p]; k < off[p + 1]; ++k) {  // end j: f_j = -f_i
-          const BondResponse f = response(static_cast<std::size_t>(in[k]));
+          const auto b = static_cast<std::size_t>(in[k]);
+          const BondResponse f = response(b);
           sum.fx -= f.fx;
           sum.fy -= f.fy;
           if constexpr (kRotation) sum.m += f.mj;
           if constexpr (kStrain) add_dyad(sum.t, f.dyad);
+          if constexpr (kStrain && !kSmall)
+            if (refresh) {
+              double kb[6];
+              const BondGeometry g = geometry(b);
+              bond_self_stiffness(g.nx, g.ny, kn, kt, kb);
+              add_self(static_cast<std::int32_t>(p), kb);
+            }
         }
         force[2 * p] = sum.fx;
         force[2 * p + 1] = sum.fy;
@@ -801,11 +788,13 @@ class Kernel final : public Stepper {
             o.fy[b - lo] = g.ny;
           }
           if constexpr (kStrain)
-            if (store_self) {
-              DDEM_IVDEP
-              for (std::size_t b = lo; b < hi; ++b)
-                bond_self_stiffness(o.fx[b - lo], o.fy[b - lo], kn, kt, bond_self + 6 * b);
-            }
+            if (refresh)
+              for (std::size_t b = lo; b < hi; ++b) {
+                double kb[6];
+                bond_self_stiffness(o.fx[b - lo], o.fy[b - lo], kn, kt, kb);
+                add_self(bi[b], kb);
+                if (!kBlock || static_cast<std::size_t>(bj[b]) < p1) add_self(bj[b], kb);  // else j's block
+              }
           DDEM_IVDEP
           for (std::size_t b = lo; b < hi; ++b) {
             const std::size_t k = b - lo;
@@ -824,16 +813,13 @@ class Kernel final : public Stepper {
   StepperOptions opt_;
   Features features_;
   std::unique_ptr<StrainCondensation> condensation_;  ///< equilibrated scheme only
-  // Incidence lists (block_jacobi under finite kinematics).
-  std::vector<std::int32_t> offset_;     ///< particle p's bond ends: incidence_[offset_[p], offset_[p + 1])
-  std::vector<std::int32_t> incidence_;  ///< 2b (end i of bond b) or 2b + 1 (end j), ascending b
   // Threads (build_blocks): block c holds particles [first_particle_[c], first_particle_[c + 1])
   // and bonds [first_bond_[c], first_bond_[c + 1]); particle p's incoming bonds are
   // incoming_[incoming_offset_[p], incoming_offset_[p + 1]).
   std::vector<std::size_t> first_particle_, first_bond_;
   std::vector<std::int32_t> incoming_offset_, incoming_;
   bool current_self_ = false;            ///< block_jacobi, finite kinematics (current_update_matrices)
-  std::vector<double> bond_self_;        ///< its bonds' bond_self_stiffness, 6 per bond (refresh steps)
+  std::vector<double> self_sum_;         ///< its particles' sums of bond_self_stiffness, 6 each (refresh steps)
   std::vector<double> rest_x_, rest_y_;  ///< System::rest's n0: finite with rotation, small strain without
   // Small strain: the displacements x - x0 interleaved, (ux, uy) of particle i at 2i, the bond
   // loop's gathers (one load per end). Written by the kick beside System::x, y (and by
