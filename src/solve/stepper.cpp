@@ -482,7 +482,7 @@ class Kernel final : public Stepper {
     const std::function<void(std::uint32_t)> particles = [&](std::uint32_t c) {
       const std::size_t p0 = first_particle_[c], p1 = first_particle_[c + 1];
       if constexpr (kStrain) {
-        if (refresh_now()) current_update_matrices(p0, p1);  // every bond's part is stored
+        if (refresh_now()) current_update_matrices(p0, p1);  // sums complete: all bonds jobs ran
         update_strains<true>(p0, p1);
       }
       if (fused) kick_drift(p0, p1);
