@@ -309,16 +309,6 @@ class Kernel final : public Stepper {
     if constexpr (kStrain) scale_stress_sums(0, n);
   }
 
-  void update_strains() override {
-    if constexpr (kStrain) {
-      if (condensation_) {
-        condensation_->correct(s_);
-        return;
-      }
-      update_strains(0, s_.n_particles());
-    }
-  }
-
   void advance(std::int64_t steps) override {
     if (team_) return advance_threads(steps);
     for (std::int64_t k = 0; k < steps; ++k) {
@@ -336,7 +326,7 @@ class Kernel final : public Stepper {
         } else {
           if (refresh_now()) current_update_matrices(0, s_.n_particles());
           // From the forces of the previous strains: lagged by a step.
-          update_strains<true>(0, s_.n_particles());
+          update_strains(0, s_.n_particles());
         }
       }
     }
@@ -442,20 +432,17 @@ class Kernel final : public Stepper {
   // direction (from the pass's own geometry: once per bond, not once per end) to the sums of
   // its two ends (self_sum_), in bond order as the forces, so the same sums whichever thread
   // runs which particles; current_update_matrices forms B_i and the update from them after the
-  // pass. perf had put 17 % of the DDEM step (finite, kt = 0, 5e4 discs) into the refresh when
-  // each end computed its bond's geometry and part from incidence lists; callgrind: 45 % fewer
-  // instructions in it (with the parts stored per bond, which the sums replaced: the same
-  // arithmetic, 48 bytes per particle instead of 118 per particle and the lists' 24).
-  // DEM / DDEM step, block_jacobi at 5e4 discs, finite kinematics, on a loaded VM: `ddem bench
-  // --strain-schemes --seconds 1`, one run each, 3.94 -> 3.26 (kt = 0) and 3.16 -> 2.91 (kt/kn
-  // 0.5) (its small-strain rows, whose step this does not change, moved 3.97 -> 3.19 and 2.70
-  // -> 2.56 in the same runs: the noise); four alternate runs each of a driver with the same
-  // interleaving, medians 3.84 -> 3.48 and 2.93 -> 2.79.
+  // pass. Before, each end computed its bond's geometry and part from incidence lists: perf
+  // (`perf record` of `ddem run` of the 5e4-disc bench strip as DDEM, finite, kt = 0) put 17 % of
+  // the step there. DEM / DDEM step, block_jacobi at 5e4 discs, finite kinematics, on a loaded
+  // VM: `ddem bench --strain-schemes --seconds 1`, one run each, 3.94 -> 3.26 (kt = 0) and 3.16
+  // -> 2.91 (kt/kn 0.5) (its small-strain rows, whose step this does not change, moved 3.97 ->
+  // 3.19 and 2.70 -> 2.56 in the same runs: the noise).
   bool refresh_now() const { return current_self_ && s_.step % kRefreshEvery == 0; }
   void current_update_matrices(std::size_t p0, std::size_t p1) {
     for (std::size_t p = p0; p < p1; ++p) {
       const Mat3 self = self_stiffness_matrix(s_.r[p] * s_.r[p] / s_.particle_area(p), &self_sum_[6 * p]);
-      s_.strain_update[p] = strain_update(StrainScheme::block_jacobi, s_.compliance, self,
+      s_.strain_updates[p] = strain_update(StrainScheme::block_jacobi, s_.compliance, self,
                                           s_.particle_area(p), 0.0);
     }
   }
@@ -483,7 +470,7 @@ class Kernel final : public Stepper {
       const std::size_t p0 = first_particle_[c], p1 = first_particle_[c + 1];
       if constexpr (kStrain) {
         if (refresh_now()) current_update_matrices(p0, p1);  // sums complete: all bonds jobs ran
-        update_strains<true>(p0, p1);
+        update_strains(p0, p1);
       }
       if (fused) kick_drift(p0, p1);
     };
@@ -503,13 +490,12 @@ class Kernel final : public Stepper {
   // each particle's sum is multiplied by its radius once after the pass (System::tau: r sym(n (x)
   // c) per bond): one product per particle instead of three per bond end and no radius gather.
   // After a bond pass, before anything reads tau: compute_forces() here, advance() in
-  // update_strains<true> or here. With re_ (scaled_strains) and the law on S = r_i e_i + r_j e_j
+  // update_strains or here. With re_ (scaled_strains) and the law on S = r_i e_i + r_j e_j
   // (EndStrains): DEM step over block_jacobi step at 5e4 discs, `ddem bench --strain-schemes
-  // --seconds 1` (ratios within one run, a loaded VM), before -> after: 4.92 -> 3.94 (finite,
-  // kt = 0), 2.83 -> 3.16 (finite, kt/kn 0.5), 4.89 -> 3.97 (small strain, kt = 0), 3.66 -> 2.70
-  // (small strain, kt/kn 0.5); seven alternate runs each of a driver with the same interleaving,
-  // medians: 4.4 -> 4.15, 2.9 -> 2.9, 3.74 -> 3.43, 2.97 -> 2.81. The rounding of the strain
-  // terms and the stress sums changes (round-off), not the model.
+  // --seconds 1` (ratios within one run, a loaded VM; one run of each binary, about +-15 %),
+  // before -> after: 4.92 -> 3.94 (finite, kt = 0), 2.83 -> 3.16 (finite, kt/kn 0.5), 4.89 ->
+  // 3.97 (small strain, kt = 0), 3.66 -> 2.70 (small strain, kt/kn 0.5). The rounding of the
+  // strain terms and the stress sums changes (round-off), not the model.
   static void scale_stress_sum(double* tau, double r) {
     tau[0] *= r;
     tau[1] *= r;
@@ -532,19 +518,17 @@ class Kernel final : public Stepper {
       a[3 * i + 2] = rad[i] * e[3 * i + 2];
     }
   }
-  // eps <- M (tau + X eps) + c eps for the particles [p0, p1) (apply_strain_update).
-  // kFromDyads: right after a bond pass, whose sums of dyads become the stress sums first
-  // (scale_stress_sums).
-  template <bool kFromDyads = false>
+  // eps <- M (tau + X eps) + c eps for the particles [p0, p1) (apply_strain_update), right after
+  // a bond pass, whose sums of dyads become the stress sums first (scale_stress_sums).
   void update_strains(std::size_t p0, std::size_t p1) {
     if constexpr (kStrain) {
       double* e = s_.strain.data();
       double* tau = s_.tau.data();
       const double* rad = s_.r.data();
-      const StrainUpdate* u = s_.strain_update.data();
+      const StrainUpdate* u = s_.strain_updates.data();
       const double c = s_.strain_carry;
       for (std::size_t i = p0; i < p1; ++i) {
-        if constexpr (kFromDyads) scale_stress_sum(tau + 3 * i, rad[i]);
+        scale_stress_sum(tau + 3 * i, rad[i]);
         apply_strain_update(u[i], c, tau + 3 * i, e + 3 * i);
       }
     }

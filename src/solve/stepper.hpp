@@ -58,10 +58,6 @@ class Stepper {
   virtual void advance(std::int64_t steps) = 0;
   /// Recomputes the forces (and moments) of the current configuration.
   virtual void compute_forces() = 0;
-  /// One strain update from the last force evaluation (DDEM only): eps <- M (tau + X eps) + c eps
-  /// (physics/ddem.hpp), or for the equilibrated scheme one defect correction of the coupled
-  /// balance.
-  virtual void update_strains() = 0;
   /// DDEM: brings the strains into balance with the configuration (to 1e-14 relative or the
   /// round-off floor, StrainCondensation::balance) and returns the residual left; DEM: -1.
   virtual double equilibrate() = 0;

@@ -73,10 +73,10 @@ System::System(const Sample& sample, const Material& material)
     for (std::size_t i = 0; i < n; ++i)
       lagged_rho = std::max(lagged_rho, lagged_spectral_radius(compliance, self[i]));
     relaxation = material.relaxation ? *material.relaxation : safe_relaxation(lagged_rho);
-    strain_update.resize(n);
+    strain_updates.resize(n);
     for (std::size_t i = 0; i < n; ++i)
-      strain_update[i] = ddem::strain_update(material.strain_scheme, compliance, self[i],
-                                             particle_area(i), relaxation);
+      strain_updates[i] = strain_update(material.strain_scheme, compliance, self[i],
+                                        particle_area(i), relaxation);
     strain_carry = strain_update_carry(material.strain_scheme, relaxation);
   }
 }
@@ -155,7 +155,7 @@ double System::bytes_per_particle() const {
       bytes(y) + bytes(vx) + bytes(vy) + bytes(f) + bytes(theta) + bytes(omega) +
       bytes(torque) + bytes(inv_inertia) + bytes(cos_theta) + bytes(sin_theta) + bytes(bi) +
       bytes(bj) + bytes(img_x) + bytes(img_y) + bytes(r0) + bytes(rest) + bytes(strain) +
-      bytes(tau) + bytes(strain_update);
+      bytes(tau) + bytes(strain_updates);
   return n_particles() ? total / static_cast<double>(n_particles()) : 0.0;
 }
 

@@ -60,8 +60,8 @@ struct System {
   // DDEM particle strains: only when the model is ddem (physics/ddem.hpp)
   std::vector<double> strain;          ///< Voigt strain, 3 per particle
   std::vector<double> tau;             ///< sum_c r sym(n (x) f_c), f_c the contact force (physics/ddem.hpp), of the last force evaluation, 3 per particle
-  std::vector<StrainUpdate> strain_update;  ///< eps <- M (tau + X eps) + c eps of the scheme
-  double strain_carry = 0;                  ///< its c (physics/ddem.hpp)
+  std::vector<StrainUpdate> strain_updates;  ///< eps <- M (tau + X eps) + c eps of the scheme
+  double strain_carry = 0;                   ///< its c (physics/ddem.hpp)
   StrainScheme strain_scheme = StrainScheme::block_jacobi;  ///< the material's (physics/ddem.hpp)
   Mat3 compliance{};                   ///< particle compliance S_p
   double area_factor = 1;              ///< A_i = area_factor pi r_i^2 t (1 or 1/(1-n))
