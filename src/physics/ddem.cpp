@@ -30,39 +30,23 @@ Mat3 particle_stiffness(const Mat3& compliance) {
   return from_eigen(eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose());
 }
 
-namespace {
-// The upper triangle of a symmetric matrix, from the mean of it and its transpose (the products
-// that form it are symmetric to round-off only).
-void upper_triangle(const M3& a, double* u) {
-  u[0] = a(0, 0);
-  u[1] = 0.5 * (a(0, 1) + a(1, 0));
-  u[2] = 0.5 * (a(0, 2) + a(2, 0));
-  u[3] = a(1, 1);
-  u[4] = 0.5 * (a(1, 2) + a(2, 1));
-  u[5] = a(2, 2);
-}
-}  // namespace
-
 StrainUpdate strain_update(StrainScheme scheme, const Mat3& compliance, const Mat3& self,
                            double area, double beta) {
-  const M3 s = to_eigen(compliance);
+  double s[6], b[6];
+  upper_triangle(compliance, s);
+  upper_triangle(self, b);
   StrainUpdate u{};
   switch (scheme) {
     case StrainScheme::lagged:
-      upper_triangle(s / area, u.m);
+      for (int k = 0; k < 6; ++k) u.m[k] = s[k] / area;
       break;
     case StrainScheme::relaxed:
-      upper_triangle(beta * s / area, u.m);
+      for (int k = 0; k < 6; ++k) u.m[k] = beta * s[k] / area;
       break;
     case StrainScheme::equilibrated:  // its per-particle part; the stepper solves the coupling
-    case StrainScheme::block_jacobi: {
-      const M3 b = to_eigen(self);
-      const M3 inv = (M3::Identity() + s * b).inverse();  // I + S B: eigenvalues >= 1
-      const double w = scheme == StrainScheme::block_jacobi ? kBlockJacobiDamping : 1.0;
-      upper_triangle(w * inv * s / area, u.m);
-      upper_triangle(area * b, u.x);
-      break;
-    }
+      return coupled_strain_update(s, b, area, 1.0);
+    case StrainScheme::block_jacobi:
+      return coupled_strain_update(s, b, area, kBlockJacobiDamping);
   }
   return u;
 }
