@@ -13,12 +13,10 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
-#include <sstream>
 
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include "approx.hpp"
+#include "command.hpp"
 #include "calibrate/calibrate.hpp"
 #include "calibrate/verify.hpp"
 #include "core/error.hpp"
@@ -102,41 +100,16 @@ CalibrationTarget target_from(const ElasticConstants& ec, Plane plane, double po
   return t;
 }
 
-std::string slurp(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-struct Run {
-  int code = -1;
-  std::string out, err;
-};
-
+std::string slurp(const std::string& path) { return ddem::test::read_text(path); }
+using Run = ddem::test::Command;
 Run run_cli(const std::string& args, const std::string& dir) {
-  const std::string o = dir + "/stdout.txt", e = dir + "/stderr.txt";
-  const std::string cmd = std::string(DDEM_BINARY) + " calibrate " + args + " > " + o + " 2> " + e;
-  const int status = std::system(cmd.c_str());
-  Run r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(o);
-  r.err = slurp(e);
-  return r;
+  return ddem::test::ddem("calibrate " + args, dir);
 }
-
-std::vector<std::string> lines(const std::string& text) {
-  std::vector<std::string> out;
-  std::istringstream s(text);
-  for (std::string l; std::getline(s, l);)
-    if (!l.empty()) out.push_back(l);
-  return out;
-}
+using ddem::test::lines;
 
 // A scratch folder holding a tables folder with phi-dem.json (the in-process DEM table).
 std::string scratch(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("ddem-test-calibrate-" + name + "-" +
-                                                  std::to_string(::getpid()));
+  const fs::path d = ddem::test::scratch("calibrate-" + name);
   fs::remove_all(d);
   fs::create_directories(d / "tables");
   std::ofstream(d / "tables" / "phi-dem.json")

@@ -4,54 +4,35 @@
 // edited or damaged manifest is an input error (one line naming the file and key, exit 2).
 #include <catch2/catch.hpp>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
-#include <sstream>
 #include <string>
-#include <sys/wait.h>
-#include <unistd.h>
 #include <vector>
 
 #include <nlohmann/json.hpp>
+
+#include "command.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
+// `ddem ARGS`, its exit code, stderr lines and stdout.
 struct Outcome {
   int exit_code;
   std::vector<std::string> err_lines;
   std::string out;
 };
-
-std::string read(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
-fs::path scratch() {
-  const fs::path d = fs::temp_directory_path() / ("ddem-test-run-" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d;
-}
-
-// `ddem ARGS`, its exit code, stderr lines and stdout.
-Outcome ddem(const std::string& args) {
-  const fs::path err = scratch() / "stderr.txt", out = scratch() / "stdout.txt";
-  const std::string cmd = std::string(DDEM_BINARY) + " " + args + " >" + out.string() + " 2>" + err.string();
-  const int status = std::system(cmd.c_str());
-  Outcome o{WIFEXITED(status) ? WEXITSTATUS(status) : -1, {}, read(out)};
-  std::istringstream lines(read(err));
-  for (std::string l; std::getline(lines, l);) o.err_lines.push_back(l);
-  return o;
+fs::path scratch() { return ddem::test::scratch("run"); }
+std::string read(const fs::path& p) { return ddem::test::read_text(p); }
+Outcome run_ddem(const std::string& args) {
+  const ddem::test::Command c = ddem::test::ddem(args, scratch());
+  return {c.code, ddem::test::lines(c.err), c.out};
 }
 
 Outcome run(const std::string& scene, const fs::path& out_dir) {
-  return ddem("run -q " + scene + " -o " + out_dir.string());
+  return run_ddem("run -q " + scene + " -o " + out_dir.string());
 }
 
 std::string scene(const std::string& name) {
@@ -135,7 +116,7 @@ TEST_CASE("wave-compare: a damaged export.json is one input-error line naming it
   fs::create_directories(work);
   const fs::path scene = work / "scene.json", exported = work / "export";
   fs::copy_file(fs::path(DDEM_SOURCE_DIR) / "tests/data/bad/export/ok.json", scene);
-  REQUIRE(ddem("export lammps " + scene.string() + " -o " + exported.string()).exit_code == 0);
+  REQUIRE(run_ddem("export lammps " + scene.string() + " -o " + exported.string()).exit_code == 0);
   const json manifest = json::parse(read(exported / "export.json"));
 
   struct Case {
@@ -160,7 +141,7 @@ TEST_CASE("wave-compare: a damaged export.json is one input-error line naming it
     json m = manifest;
     c.edit(m);
     std::ofstream(dir / "export.json") << m.dump(2);
-    const Outcome o = ddem("wave-compare " + dir.string());
+    const Outcome o = run_ddem("wave-compare " + dir.string());
     INFO([&] {
       std::string all;
       for (const auto& l : o.err_lines) all += l + "\n";
@@ -183,7 +164,7 @@ TEST_CASE("export of a calibrated.json whose scene.json is missing or a folder: 
   std::ofstream(calibrated) << R"({"ddem_calibration": {}})";
   for (const bool folder : {false, true}) {
     if (folder) fs::create_directories(work / "scene.json");
-    const Outcome o = ddem("export lammps " + calibrated.string() + " -o " + (work / "out").string());
+    const Outcome o = run_ddem("export lammps " + calibrated.string() + " -o " + (work / "out").string());
     INFO((o.err_lines.empty() ? std::string() : o.err_lines.front()));
     CHECK(o.exit_code == 2);
     REQUIRE(o.err_lines.size() == 1);

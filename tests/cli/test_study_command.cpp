@@ -21,6 +21,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "command.hpp"
 #include "io/study_json.hpp"
 
 namespace fs = std::filesystem;
@@ -28,30 +29,10 @@ using nlohmann::json;
 
 namespace {
 
-fs::path scratch() {
-  const fs::path d = fs::temp_directory_path() / ("ddem-test-study-" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d;
-}
-
-std::string read(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
-struct Outcome {
-  int code = -1;
-  std::string out, err;
-};
-
-Outcome run_ddem(const std::string& args) {
-  const fs::path out = scratch() / "stdout.txt", err = scratch() / "stderr.txt";
-  const std::string cmd = std::string(DDEM_BINARY) + " " + args + " >" + out.string() + " 2>" + err.string();
-  const int status = std::system(cmd.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read(out), read(err)};
-}
+fs::path scratch() { return ddem::test::scratch("study"); }
+std::string read(const fs::path& p) { return ddem::test::read_text(p); }
+using Outcome = ddem::test::Command;
+Outcome run_ddem(const std::string& args) { return ddem::test::ddem(args, scratch()); }
 
 // 36 points, a few seconds in all: long enough to be killed in the middle many times.
 const char* kStudy = R"({
