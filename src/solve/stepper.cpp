@@ -440,13 +440,10 @@ class Kernel final : public Stepper {
   // 3.19 and 2.70 -> 2.56 in the same runs: the noise).
   bool refresh_now() const { return current_self_ && s_.step % kRefreshEvery == 0; }
   void current_update_matrices(std::size_t p0, std::size_t p1) {
-    double compliance[6];
-    upper_triangle(s_.compliance, compliance);
     for (std::size_t p = p0; p < p1; ++p) {
-      const double area = s_.particle_area(p), w = s_.r[p] * s_.r[p] / area;
-      double self[6];  // self_stiffness_matrix's entries
-      for (std::size_t c = 0; c < 6; ++c) self[c] = w * self_sum_[6 * p + c];
-      s_.strain_updates[p] = coupled_strain_update(compliance, self, area, kBlockJacobiDamping);
+      const double area = s_.particle_area(p);
+      const Mat3 self = self_stiffness_matrix(s_.r[p] * s_.r[p] / area, &self_sum_[6 * p]);
+      s_.strain_updates[p] = strain_update(StrainScheme::block_jacobi, s_.compliance, self, area, 0.0);
     }
   }
 

@@ -196,9 +196,10 @@ TEST_CASE("ddem: the particle stiffness inverts the compliance, a pseudo-inverse
 }
 
 TEST_CASE("ddem: the coupled strain update solves (I + S B) M A / w = S, singular S included") {
-  // coupled_strain_update's closed form against its defining equation, for compliances of every
-  // reading (singular at nu_p = 0.5 in plane strain) and self-stiffnesses of 1 to 6 bonds in
-  // seeded random directions, bonds 1e-3 to 1e3 times stiffer than the particle. The residual of
+  // strain_update's closed form for block_jacobi (w = kBlockJacobiDamping) and equilibrated
+  // (w = 1) against its defining equation, for compliances of every reading (singular at
+  // nu_p = 0.5 in plane strain) and self-stiffnesses of 1 to 6 bonds in seeded random
+  // directions, bonds 1e-3 to 1e3 times stiffer than the particle: 216 cases. The residual of
   // an adjugate solve is round-off of the products: 1e-13 of |P| |M A / w| + |S| (the 3x3
   // products add at most three terms of that size).
   std::uint64_t state = 7;
@@ -206,13 +207,38 @@ TEST_CASE("ddem: the coupled strain update solves (I + S B) M A / w = S, singula
     state = state * 6364136223846793005ULL + 1442695040888963407ULL;
     return static_cast<double>(state >> 11) / 9007199254740992.0;
   };
+  const auto check = [](StrainScheme scheme, const Mat3& s, const Mat3& b, double area) {
+    const double w = scheme == StrainScheme::block_jacobi ? kBlockJacobiDamping : 1.0;
+    const StrainUpdate u = strain_update(scheme, s, b, area, 0.0);
+    const double* m = u.m;
+    const Mat3 mf = {m[0], m[1], m[2], m[1], m[3], m[4], m[2], m[4], m[5]};
+    Mat3 p{};
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) {
+        p[3 * r + c] = r == c ? 1.0 : 0.0;
+        for (int j = 0; j < 3; ++j) p[3 * r + c] += s[3 * r + j] * b[3 * j + c];
+      }
+    double p_max = 0, m_max = 0, s_max = 0;
+    for (int e = 0; e < 9; ++e) {
+      p_max = std::max(p_max, std::abs(p[e]));
+      m_max = std::max(m_max, std::abs(mf[e]) * area / w);
+      s_max = std::max(s_max, std::abs(s[e]));
+    }
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) {
+        double pm = 0;
+        for (int j = 0; j < 3; ++j) pm += p[3 * r + j] * mf[3 * j + c] * area / w;
+        CHECK(std::abs(pm - s[3 * r + c]) <= 1e-13 * (p_max * m_max + s_max));
+      }
+    const double bu[6] = {b[0], b[1], b[2], b[4], b[5], b[8]};
+    for (int e = 0; e < 6; ++e) CHECK(u.x[e] == area * bu[e]);
+  };
   int cases = 0;
   for (const Plane plane : {Plane::plane_strain, Plane::plane_stress})
     for (const double nu : {0.0, 0.3, 0.5})
       for (const double stiffer : {1e-3, 1.0, 1e3})
         for (int bonds = 1; bonds <= 6; ++bonds) {
-          const double ep = 3e9, kn = stiffer * ep, kt = 0.4 * kn, area = 2.5e-7, w = 0.9;
-          const Mat3 s = particle_compliance(ep, nu, plane);
+          const double ep = 3e9, kn = stiffer * ep, kt = 0.4 * kn, area = 2.5e-7;
           double k[6] = {0, 0, 0, 0, 0, 0};
           for (int c = 0; c < bonds; ++c) {
             const double a = 2 * M_PI * uniform();
@@ -220,34 +246,12 @@ TEST_CASE("ddem: the coupled strain update solves (I + S B) M A / w = S, singula
             bond_self_stiffness(std::cos(a), std::sin(a), kn, kt, kb);
             for (int e = 0; e < 6; ++e) k[e] += kb[e];
           }
-          const Mat3 b = self_stiffness_matrix(1.0, k);
-          double su[6];
-          upper_triangle(s, su);
-          const StrainUpdate u = coupled_strain_update(su, k, area, w);
-          const double* m = u.m;
-          const Mat3 mf = {m[0], m[1], m[2], m[1], m[3], m[4], m[2], m[4], m[5]};
-          Mat3 p{};
-          for (int r = 0; r < 3; ++r)
-            for (int c = 0; c < 3; ++c) {
-              p[3 * r + c] = r == c ? 1.0 : 0.0;
-              for (int j = 0; j < 3; ++j) p[3 * r + c] += s[3 * r + j] * b[3 * j + c];
-            }
-          double p_max = 0, m_max = 0, s_max = 0;
-          for (int e = 0; e < 9; ++e) {
-            p_max = std::max(p_max, std::abs(p[e]));
-            m_max = std::max(m_max, std::abs(mf[e]) * area / w);
-            s_max = std::max(s_max, std::abs(s[e]));
-          }
           INFO("nu_p " << nu << (plane == Plane::plane_strain ? " plane strain" : " plane stress")
                        << ", kn/Ep " << stiffer << ", " << bonds << " bonds");
-          for (int r = 0; r < 3; ++r)
-            for (int c = 0; c < 3; ++c) {
-              double pm = 0;
-              for (int j = 0; j < 3; ++j) pm += p[3 * r + j] * mf[3 * j + c] * area / w;
-              CHECK(std::abs(pm - s[3 * r + c]) <= 1e-13 * (p_max * m_max + s_max));
-            }
-          for (int e = 0; e < 6; ++e) CHECK(u.x[e] == area * k[e]);
-          ++cases;
+          for (const StrainScheme scheme : {StrainScheme::block_jacobi, StrainScheme::equilibrated}) {
+            check(scheme, particle_compliance(ep, nu, plane), self_stiffness_matrix(1.0, k), area);
+            ++cases;
+          }
         }
-  CHECK(cases == 108);
+  CHECK(cases == 216);
 }
