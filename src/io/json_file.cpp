@@ -29,6 +29,16 @@ void require_regular_file(const std::string& path, const std::string& expected) 
     throw InputError(file_problem(path, "not a regular file (a folder, device or pipe); give " + expected));
 }
 
+void require_referenced_file(const std::string& file, const std::string& pointer,
+                             const nlohmann::json& given, const std::string& path,
+                             const std::string& expected) {
+  try {
+    require_regular_file(path, expected);
+  } catch (const InputError& e) {
+    throw InputError(Problem{pointer, display_value(given), path + ": " + e.problems().front().rule, file});
+  }
+}
+
 // std::fopen/std::fread rather than iostreams: POSIX guarantees errno for them, so the message
 // can say *why* ("No such file or directory", "Permission denied", "Is a directory").
 // Only regular files are read (a FIFO, a device or /dev/zero would be read without bound), and

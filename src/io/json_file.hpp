@@ -20,6 +20,13 @@ constexpr std::uint64_t kMaxInputBytes = std::uint64_t{256} << 20;
 /// folder, device or pipe (whose open would block) is refused before it is opened.
 void require_regular_file(const std::string& path, const std::string& expected);
 
+/// require_regular_file for an input file that another names: `path`, given as the value `given`
+/// at `pointer` of `file`. Its problem is placed there, so the one line names both files:
+///   scene.json: /sample/file = "s.json": /data/s.json: cannot open: No such file or directory
+void require_referenced_file(const std::string& file, const std::string& pointer,
+                             const nlohmann::json& given, const std::string& path,
+                             const std::string& expected);
+
 /// The text of the input file at `path`, read by the rules below (one problem line naming the
 /// file when it cannot be read, is not a regular file (the rule asks for `expected`, e.g. "a CSV
 /// file") or is larger than kMaxInputBytes). Every input file is read through it.

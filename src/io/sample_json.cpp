@@ -387,13 +387,14 @@ void write_sample_json(const Sample& s, const std::string& path, const json& ext
 
 namespace ddem {
 
-SampleSpec read_sample_spec(const json& js, const std::string& base_dir,
+SampleSpec read_sample_spec(const json& js, const std::string& file, const std::string& base_dir,
                             std::vector<std::string>& input_files) {
   SampleSpec spec;
   if (js.contains("file")) {
     std::filesystem::path p(js["file"].get<std::string>());
     if (p.is_relative()) p = std::filesystem::path(base_dir) / p;
     const std::string path = p.lexically_normal().string();
+    require_referenced_file(file, "/sample/file", js["file"], path, "a sample JSON file");
     GivenSample g;
     g.sample = std::make_shared<const Sample>(read_sample_json(path));  // names its own file
     g.source = path;

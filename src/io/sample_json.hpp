@@ -49,12 +49,14 @@ Sample sample_from_json(const nlohmann::json& doc, const std::string& file);
 void write_sample_json(const Sample& s, const std::string& path,
                        const nlohmann::json& extra = nlohmann::json::object());
 
-/// The typed SampleSpec of a validated "sample" object of an input file (scene or study; its
-/// schema's $defs/sample: file | hex | random, optional tile). A relative "file" path is resolved against `base_dir` (the
-/// folder of the file that names it, never the working folder); the sample file is read and
-/// checked here (its lines name it) and its path appended to input_files.
-SampleSpec read_sample_spec(const nlohmann::json& js, const std::string& base_dir,
-                            std::vector<std::string>& input_files);
+/// The typed SampleSpec of the validated "sample" object `js` of the input file `file` (scene or
+/// study; its schema's $defs/sample: file | hex | random, optional tile). A relative "file" path
+/// is resolved against `base_dir` (the folder of the file that names it, never the working
+/// folder); the sample file is read and checked here and its path appended to input_files. A
+/// sample file that cannot be read is a problem at /sample/file of `file`; the problems of its
+/// text name the sample file.
+SampleSpec read_sample_spec(const nlohmann::json& js, const std::string& file,
+                            const std::string& base_dir, std::vector<std::string>& input_files);
 
 /// make_sample(spec) with its problems placed under `pointer` in `file` (a file sample's own
 /// problems already name the sample file).

@@ -76,7 +76,7 @@ SceneInput read_scene(const std::string& path, const ProgressLine& progress) {
   const std::string dir = std::filesystem::path(path).parent_path().string();
   Scene& sc = in.scene;
   in.input_files.push_back(path);
-  in.sample_spec = read_sample_spec(j["sample"], dir.empty() ? "." : dir, in.input_files);
+  in.sample_spec = read_sample_spec(j["sample"], path, dir.empty() ? "." : dir, in.input_files);
   sc.sample = build_sample(in.sample_spec, path, "/sample", progress);
 
   const json& m = j["material"];

@@ -141,7 +141,7 @@ StudyInput study_from_json(const json& raw, const std::string& file, const std::
   if (sj.contains("file") || sj.contains("hex")) {
     t.kind = SampleTemplate::Kind::fixed;
     in.input_files.push_back(file);
-    t.fixed = read_sample_spec(sj, base_dir, in.input_files);
+    t.fixed = read_sample_spec(sj, file, base_dir, in.input_files);
     const Sample built = build_sample(t.fixed, file, "/sample");
     t.rmin = INFINITY;
     t.rmax = 0;

@@ -179,9 +179,14 @@ add("scene", "amplitude-tears-bonds.json", patch(GOOD, "initial/displacement/0/p
     r"{case}: /initial: the initial fields strain bond \d+ .* by 0\.9\d*: more than 0\.5")
 add("scene", "amplitude-nonlinear-warning.json", patch(GOOD, "initial/displacement/0/pulse/amplitude", 1e-5), RUN, 0,
     r"{case}: warning: /initial: the initial fields strain bond \d+ .* more than 0\.01: with finite kinematics")
-add("scene", "sample-file-missing.json", patch(GOOD, "sample", {"file": "no-such-sample.json"}), RUN, 2, r"no-such-sample.json: cannot open")
-add("scene", "sample-file-folder.json", patch(GOOD, "sample", {"file": "."}), RUN, 2, r"not a regular file")
-add("scene", "sample-file-dev-zero.json", patch(GOOD, "sample", {"file": "/dev/zero"}), RUN, 2, r"/dev/zero: not a regular file")
+# A sample file that cannot be read: one line that names the file naming it, the pointer and
+# the sample file's resolved path.
+add("scene", "sample-file-missing.json", patch(GOOD, "sample", {"file": "no-such-sample.json"}), RUN, 2,
+    r'{case}: /sample/file = "no-such-sample.json": {dir}/no-such-sample.json: cannot open: No such file')
+add("scene", "sample-file-folder.json", patch(GOOD, "sample", {"file": "."}), RUN, 2,
+    r'{case}: /sample/file = ".": {dir}/?: not a regular file')
+add("scene", "sample-file-dev-zero.json", patch(GOOD, "sample", {"file": "/dev/zero"}), RUN, 2,
+    r'{case}: /sample/file = "/dev/zero": /dev/zero: not a regular file')
 add("scene", "sample-file-empty-name.json", patch(GOOD, "sample", {"file": ""}), RUN, 2, r"{case}: /sample/file")
 
 # --- waves -------------------------------------------------------------------------------------
@@ -292,6 +297,8 @@ add("study", "porosity-one.json", patch(STUDY, "axes/porosity", [1.0]), STUDY_RU
 add("study", "nu-above-half.json", patch(patch(STUDY, "axes/kn_over_ep", [1]), "axes/nu_p", [0.7]), STUDY_RUN, 2, r"{case}: /axes/nu_p")
 add("study", "syntax.json", '{"experiment": ', STUDY_RUN, 2, r"{case}:\d+:\d+: syntax error", raw=True)
 add("study", "top-array.json", [STUDY], STUDY_RUN, 2, r"{case}: .*object")
+add("study", "sample-file-missing.json", patch(STUDY, "sample", {"file": "no-such-sample.json"}), STUDY_RUN, 2,
+    r'{case}: /sample/file = "no-such-sample.json": {dir}/no-such-sample.json: cannot open: No such file')
 add("study", "onto-foreign-folder.json", STUDY, STUDY_RUN, 2, r"{out}: exists and was not written by ddem", setup="out-is-foreign-folder")
 
 # --- LAMMPS export (ddem export lammps, ddem wave-compare) ---------------------------------------
@@ -323,7 +330,7 @@ add("target", "porosity-one.json", patch(TARGET, "porosity", 1), TARGET_RUN, 2, 
 add("target", "model-misspelt.json", patch(TARGET, "model", "dme"), TARGET_RUN, 2, r"{case}: /model")
 add("target", "nothing-sets-kn.json", patch(TARGET, "E", DELETE), TARGET_RUN, 2, r"{case}: .*(E|c_l|c_s)")
 add("target", "sample-file-missing.json", patch(TARGET, "sample", {"file": "no-such-sample.json"}), TARGET_RUN, 2,
-    r"no-such-sample.json: cannot open")
+    r'{case}: /sample/file = "no-such-sample.json": {dir}/no-such-sample.json: cannot open: No such file')
 add("target", "infeasible.json", patch(patch(TARGET, "model", "dem"), "nu", 0.45), TARGET_RUN, 4, r"")
 add("target", "onto-itself.json", TARGET, ["calibrate", "-q", "{case}", "-o", "{case}", "--no-verify"], 2, r"{case}")
 
