@@ -33,6 +33,7 @@
 #include "io/provenance.hpp"
 #include "io/sample_json.hpp"
 #include "io/study_folder.hpp"
+#include "io/study_json.hpp"
 #include "io/target_json.hpp"
 
 namespace fs = std::filesystem;
@@ -197,9 +198,14 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
       o.extend = true;
       o.command = command;
       const StudyRunResult rr = run_study_folder(study, sdir, o);
-      if (!rr.table_written || rr.failed > 0)
-        throw NumericalError(std::to_string(rr.failed) + " computed table points failed; see " + sdir +
-                             "/journal.jsonl");
+      if (!rr.table_written || rr.failed > 0) {
+        // One reason on the line (a floppy network at that porosity, say), all in the journal.
+        std::string reason;
+        for (const auto& [key, row] : read_journal(sdir + "/journal.jsonl"))
+          if (!row.ok && reason.empty()) reason = " (e.g. " + row.reason + ")";
+        throw NumericalError(std::to_string(rr.failed) + " of " + std::to_string(rr.points) +
+                             " computed table points failed" + reason + "; see " + sdir + "/journal.jsonl");
+      }
       table = read_table(sdir + "/table.json");
       source = sdir + "/table.json";
     }
