@@ -55,13 +55,20 @@ struct Material {
   double inertia(double r) const;  ///< m r^2 / 2
 };
 
+/// The largest kt/kn and kn/Ep an input may give, in a scene's material or on a study's axes:
+/// the scene schema's maxima (schemas/scene.schema.json, $defs/material), stated here for the
+/// study axes (study/study.cpp check_axis_value); tests/io/test_schema_enums.cpp checks that
+/// the two agree.
+constexpr double kMaxKtOverKn = 1e6;
+constexpr double kMaxKnOverEp = 1e9;
+
 /// The dimensionless micro parameters of a bonded-disc model (the seed's Eqs. 4-5): what the
 /// micro-macro tables are functions of (with the sample's porosity) and what calibration finds.
 /// E = kn Phi_E(kt/kn, kn/Ep, nu_p, n), nu = Phi_nu(...): kn and the absolute particle size drop
 /// out, so one table serves every material.
 struct MicroParameters {
-  double kt_over_kn = 0;  ///< >= 0
-  /// kn / Ep, >= 0. 0 means rigid particles: the standard DEM (Ep -> infinity); > 0: DDEM with
+  double kt_over_kn = 0;  ///< in [0, kMaxKtOverKn]
+  /// kn / Ep, in [0, kMaxKnOverEp]. 0 means rigid particles: the standard DEM (Ep -> infinity); > 0: DDEM with
   /// Ep = kn / kn_over_ep.
   double kn_over_ep = 0;
   double nu_p = 0;  ///< DDEM particle Poisson's ratio in [0, 0.5], read in `plane`

@@ -192,7 +192,9 @@ void StrainCondensation::factorize(const System& s, bool current) {
   k.setFromTriplets(lower.begin(), lower.end());
   Eigen::SimplicialLLT<SpMat, Eigen::Lower, Eigen::NaturalOrdering<int>> factor(k);
   if (factor.info() != Eigen::Success)
-    throw std::runtime_error("StrainCondensation: Cholesky factorisation failed");
+    throw NumericalError("the strain stiffness K_ee of the particles (positive definite in exact arithmetic) "
+                         "failed its Cholesky factorisation: the material's stiffness ratios (kt/kn, kn/Ep, nu_p) "
+                         "are beyond double precision");
   // L (scalar, by column) into 3x3 blocks by block column. The symbolic factor of a matrix of
   // dense 3x3 blocks is itself block-structured; entries the scalar pattern lacks stay zero.
   const SpMat& l = factor.matrixL().nestedExpression();

@@ -122,7 +122,10 @@ std::string check_axis_value(std::string_view name, const AxisValue& v) {
   if (!d) return "must be a number";
   const double x = *d;
   if (!std::isfinite(x)) return "must be a finite number";
-  if (name == "kt_over_kn" || name == "kn_over_ep") return x >= 0 ? "" : "must be >= 0";
+  if (name == "kt_over_kn")
+    return x >= 0 && x <= kMaxKtOverKn ? "" : "must be in [0, " + format_number(kMaxKtOverKn) + "]";
+  if (name == "kn_over_ep")
+    return x >= 0 && x <= kMaxKnOverEp ? "" : "must be in [0, " + format_number(kMaxKnOverEp) + "] (0: rigid particles, DEM)";
   if (name == "nu_p") return x >= 0 && x <= 0.5 ? "" : "must be in [0, 0.5]";
   if (name == "porosity") return x > 0 && x < 1 ? "" : "must be in (0, 1)";
   if (name == "n_particles")

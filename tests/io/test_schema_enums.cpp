@@ -3,6 +3,7 @@
 // the parse result, so a value the schema allows but the parser lacks would be undefined
 // behaviour, and a renamed enumerator would silently change the files ddem writes.
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <filesystem>
 #include <functional>
 #include <map>
@@ -114,4 +115,20 @@ TEST_CASE("every enum value of every schema parses in C++ and prints back to its
     }
   }
   CHECK(checked >= 30);  // 23 enums with 2 to 7 values each today
+}
+
+TEST_CASE("the study axes' limits of kt/kn and kn/Ep are the scene schema's", "[io][schema]") {
+  // One statement per input model: a study point is a scene material, so its axis range must
+  // be the material's (physics/material.hpp kMaxKtOverKn, kMaxKnOverEp; study/study.cpp).
+  const json scene =
+      ddem::read_json_file((fs::path(DDEM_SOURCE_DIR) / "schemas" / "scene.schema.json").string());
+  const json& m = scene["$defs"]["material"]["properties"];
+  CHECK(m["kt_over_kn"]["maximum"].get<double>() == ddem::kMaxKtOverKn);
+  CHECK(m["kn_over_ep"]["maximum"].get<double>() == ddem::kMaxKnOverEp);
+  using ddem::check_axis_value;
+  CHECK(check_axis_value("kt_over_kn", ddem::kMaxKtOverKn).empty());
+  CHECK_FALSE(check_axis_value("kt_over_kn", std::nextafter(ddem::kMaxKtOverKn, 2e6)).empty());
+  CHECK(check_axis_value("kn_over_ep", ddem::kMaxKnOverEp).empty());
+  CHECK(check_axis_value("kn_over_ep", 0.0).empty());  // rigid particles: DEM
+  CHECK_FALSE(check_axis_value("kn_over_ep", std::nextafter(ddem::kMaxKnOverEp, 2e9)).empty());
 }

@@ -101,7 +101,7 @@ TEST_CASE("study: invalid axes and combinations are one line each") {
     REQUIRE(e.lines().size() == 3);
     CHECK(e.lines()[0] == "/axes/nu_p/0 = 0.7: must be in [0, 0.5]");
     CHECK(e.lines()[1] == "/axes/bogus: unknown axis");
-    CHECK(e.lines()[2] == "/axes/kn_over_ep/0 = -1: must be >= 0");
+    CHECK(e.lines()[2] == "/axes/kn_over_ep/0 = -1: must be in [0, 1e+09] (0: rigid particles, DEM)");
   }
   StudySpec h = hex_study();
   h.axes.push_back({"porosity", {0.1}});

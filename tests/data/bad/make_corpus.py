@@ -289,6 +289,11 @@ add("study", "unknown-experiment.json", patch(STUDY, "experiment", "bend"), STUD
 add("study", "unknown-axis.json", patch(STUDY, "axes/temperature", [1]), STUDY_RUN, 2, r"{case}: /axes/temperature")
 add("study", "empty-axis.json", patch(STUDY, "axes/kt_over_kn", []), STUDY_RUN, 2, r"{case}: /axes/kt_over_kn")
 add("study", "negative-kt.json", patch(STUDY, "axes/kt_over_kn", [-1]), STUDY_RUN, 2, r"{case}: /axes/kt_over_kn")
+# The axes of material parameters have the scene material's limits (physics/material.hpp).
+add("study", "kt-above-scene-limit.json", patch(STUDY, "axes/kt_over_kn", [0.5, 2e6]), STUDY_RUN, 2,
+    r"{case}: /axes/kt_over_kn/1 = 2e\+06: must be in \[0, 1e\+06\]")
+add("study", "kn-over-ep-above-scene-limit.json", patch(STUDY, "axes/kn_over_ep", [1e10]), STUDY_RUN, 2,
+    r"{case}: /axes/kn_over_ep/0 = 1e\+10: must be in \[0, 1e\+09\]")
 add("study", "duplicate-values.json", patch(STUDY, "axes/kt_over_kn", [0.5, 0.5]), STUDY_RUN, 2, r"{case}: /axes: points 0 and 1 are the same point")
 add("study", "realisations-zero.json", patch(STUDY, "realisations", 0), STUDY_RUN, 2, r"{case}: /realisations = 0")
 add("study", "realisations-huge.json", patch(STUDY, "realisations", 10**9), STUDY_RUN, 2, r"{case}: /realisations")
