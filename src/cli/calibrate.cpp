@@ -202,7 +202,10 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
         // One reason on the line (a floppy network at that porosity, say), all in the journal.
         std::string reason;
         for (const auto& [key, row] : read_journal(sdir + "/journal.jsonl"))
-          if (!row.ok && reason.empty()) reason = " (e.g. " + row.reason + ")";
+          if (!row.ok) {
+            reason = " (e.g. " + row.reason + ")";
+            break;
+          }
         throw NumericalError(std::to_string(rr.failed) + " of " + std::to_string(rr.points) +
                              " computed table points failed" + reason + "; see " + sdir + "/journal.jsonl");
       }

@@ -68,8 +68,8 @@ constexpr double kMaxKnOverEp = 1e9;
 /// out, so one table serves every material.
 struct MicroParameters {
   double kt_over_kn = 0;  ///< in [0, kMaxKtOverKn]
-  /// kn / Ep, in [0, kMaxKnOverEp]. 0 means rigid particles: the standard DEM (Ep -> infinity); > 0: DDEM with
-  /// Ep = kn / kn_over_ep.
+  /// kn / Ep, in [0, kMaxKnOverEp]. 0 means rigid particles: the standard DEM (Ep -> infinity);
+  /// > 0: DDEM with Ep = kn / kn_over_ep.
   double kn_over_ep = 0;
   double nu_p = 0;  ///< DDEM particle Poisson's ratio in [0, 0.5], read in `plane`
   Plane plane = Plane::plane_strain;
