@@ -375,6 +375,14 @@ struct StaticSolver::Impl {
     return static_cast<std::int32_t>((it - sdof.begin()) / (ns > 0 ? ns : 1));
   }
   void setup_strain(const System& sys);
+  // Why the network has more near-zero pivots than are deflated.
+  std::string floppy() const {
+    if (ns > 0)
+      return "the network is floppy (not rigid), or its particles are so much softer than its bonds "
+             "(DDEM: Ep far below kn and kt) that its stiffness is below their round-off";
+    return per == 2 ? "the network is floppy (not rigid) (kt = 0: a central-force network needs Z >= 4)"
+                    : "the network is floppy (not rigid)";
+  }
   std::vector<StaticSolution> solve(const std::vector<StaticLoad>& loads) const;
 };
 
@@ -721,9 +729,8 @@ void StaticSolver::Impl::find_null_space(const SpMat& k, const std::vector<doubl
   if (n_bad > most)
     throw NumericalError("static solver: " + std::to_string(n_bad) + " near-zero pivots over " +
                          std::to_string(modes.active_particles) +
-                         " particles: the network is floppy (not rigid), more mechanisms than the " +
-                         std::to_string(most) + " that are deflated" +
-                         (per == 2 ? " (kt = 0: a central-force network needs Z >= 4)" : ""));
+                         " particles: " + floppy() + "; more mechanisms than the " +
+                         std::to_string(most) + " that are deflated");
   Eigen::VectorXd d(nd);
   for (Eigen::Index i = 0; i < nd; ++i) d(i) = diag[static_cast<std::size_t>(i)];
   // K + eps D, regular whatever the mechanisms (its null-space eigenvalues are eps D).
@@ -740,7 +747,7 @@ void StaticSolver::Impl::find_null_space(const SpMat& k, const std::vector<doubl
     if (block > 2 * most + 8)
       throw NumericalError("static solver: more than " + std::to_string(2 * most) +
                            " mechanisms over " + std::to_string(modes.active_particles) +
-                           " particles: the network is floppy (not rigid)");
+                           " particles: " + floppy());
     const auto p = static_cast<Eigen::Index>(std::min<std::size_t>(block, n_dofs));
     if (static_cast<double>(nd) * static_cast<double>(p) > kMaxNullBasis)
       throw NumericalError("static solver: the network has more than " + std::to_string(n_bad) +
