@@ -158,7 +158,8 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
       std::size_t discs = spec.sample.n_particles;
       if (given) {
         // The given sample's own points: one realisation, no porosity axis (it is the file's).
-        const Sample sample = read_sample_json(t.sample_file);
+        const Sample sample = read_referenced(in.path, "/sample/file", t.sample_file, t.sample_file,
+                                              [&] { return read_sample_json(t.sample_file); });
         const double n = compute_stats(sample).porosity;
         if (std::abs(n - t.porosity) > 1e-3)
           throw InputError(Problem{"/porosity", format_number(t.porosity), "the sample file " + t.sample_file + " has porosity " + format_number(n), in.path});

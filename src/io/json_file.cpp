@@ -29,14 +29,14 @@ void require_regular_file(const std::string& path, const std::string& expected) 
     throw InputError(file_problem(path, "not a regular file (a folder, device or pipe); give " + expected));
 }
 
-void require_referenced_file(const std::string& file, const std::string& pointer,
-                             const nlohmann::json& given, const std::string& path,
-                             const std::string& expected) {
-  try {
-    require_regular_file(path, expected);
-  } catch (const InputError& e) {
-    throw InputError(Problem{pointer, display_value(given), path + ": " + e.problems().front().rule, file});
-  }
+InputError at_reference(const InputError& e, const std::string& file, const std::string& pointer,
+                        const nlohmann::json& given, const std::string& path) {
+  std::vector<Problem> placed;
+  for (const Problem& p : e.problems())
+    placed.push_back(p.file == path && p.where.empty()
+                         ? Problem{pointer, display_value(given), path + ": " + p.rule, file}
+                         : p);
+  return InputError(placed);
 }
 
 // std::fopen/std::fread rather than iostreams: POSIX guarantees errno for them, so the message

@@ -11,6 +11,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "core/error.hpp"
+
 namespace ddem {
 
 /// Largest input file ddem reads (256 MiB: a sample of about 4 million discs).
@@ -20,12 +22,22 @@ constexpr std::uint64_t kMaxInputBytes = std::uint64_t{256} << 20;
 /// folder, device or pipe (whose open would block) is refused before it is opened.
 void require_regular_file(const std::string& path, const std::string& expected);
 
-/// require_regular_file for an input file that another names: `path`, given as the value `given`
-/// at `pointer` of `file`. Its problem is placed there, so the one line names both files:
+/// `read` of an input file that another names: `path`, given as the value `given` at `pointer`
+/// of `file`. A problem with the whole of it (it cannot be opened or read, is not a regular file,
+/// is too large) is placed at that pointer, so its one line names both files:
 ///   scene.json: /sample/file = "s.json": /data/s.json: cannot open: No such file or directory
-void require_referenced_file(const std::string& file, const std::string& pointer,
-                             const nlohmann::json& given, const std::string& path,
-                             const std::string& expected);
+/// Problems inside it (its syntax, its content) name it alone, as `read` gave them.
+InputError at_reference(const InputError& e, const std::string& file, const std::string& pointer,
+                        const nlohmann::json& given, const std::string& path);
+template <class Read>
+auto read_referenced(const std::string& file, const std::string& pointer, const nlohmann::json& given,
+                     const std::string& path, Read read) -> decltype(read()) {
+  try {
+    return read();
+  } catch (const InputError& e) {
+    throw at_reference(e, file, pointer, given, path);
+  }
+}
 
 /// The text of the input file at `path`, read by the rules below (one problem line naming the
 /// file when it cannot be read, is not a regular file (the rule asks for `expected`, e.g. "a CSV

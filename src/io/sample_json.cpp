@@ -394,9 +394,9 @@ SampleSpec read_sample_spec(const json& js, const std::string& file, const std::
     std::filesystem::path p(js["file"].get<std::string>());
     if (p.is_relative()) p = std::filesystem::path(base_dir) / p;
     const std::string path = p.lexically_normal().string();
-    require_referenced_file(file, "/sample/file", js["file"], path, "a sample JSON file");
     GivenSample g;
-    g.sample = std::make_shared<const Sample>(read_sample_json(path));  // names its own file
+    g.sample = std::make_shared<const Sample>(
+        read_referenced(file, "/sample/file", js["file"], path, [&] { return read_sample_json(path); }));
     g.source = path;
     g.sha256 = file_fingerprint(path)["sha256"];
     input_files.push_back(path);

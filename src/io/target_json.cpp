@@ -108,7 +108,8 @@ TargetInput target_from_json(const json& raw, const std::string& file) {
     fs::path f = j["sample"]["file"].get<std::string>();
     if (f.is_relative()) f = fs::absolute(fs::path(file).parent_path() / f);
     t.sample_file = f.lexically_normal().string();
-    require_referenced_file(file, "/sample/file", j["sample"]["file"], t.sample_file, "a sample JSON file");
+    read_referenced(file, "/sample/file", j["sample"]["file"], t.sample_file,
+                    [&] { require_regular_file(t.sample_file, "a sample JSON file"); });
   } else if (j.contains("sample")) {
     const json& c = j["sample"]["random_cell"];
     CustomFamily f;

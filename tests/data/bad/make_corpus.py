@@ -187,6 +187,9 @@ add("scene", "sample-file-folder.json", patch(GOOD, "sample", {"file": "."}), RU
     r'{case}: /sample/file = ".": {dir}/?: not a regular file')
 add("scene", "sample-file-dev-zero.json", patch(GOOD, "sample", {"file": "/dev/zero"}), RUN, 2,
     r'{case}: /sample/file = "/dev/zero": /dev/zero: not a regular file')
+# A regular file whose read fails (EIO: the page at address 0 is not mapped).
+add("scene", "sample-file-unreadable.json", patch(GOOD, "sample", {"file": "/proc/self/mem"}), RUN, 2,
+    r'{case}: /sample/file = "/proc/self/mem": /proc/self/mem: cannot read')
 add("scene", "sample-file-empty-name.json", patch(GOOD, "sample", {"file": ""}), RUN, 2, r"{case}: /sample/file")
 
 # --- waves -------------------------------------------------------------------------------------
