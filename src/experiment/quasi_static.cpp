@@ -8,6 +8,7 @@
 
 #include "core/error.hpp"
 #include "core/format.hpp"
+#include "experiment/scene.hpp"
 #include "measure/stress.hpp"
 #include "solve/stepper.hpp"
 #include "solve/system.hpp"
@@ -134,10 +135,12 @@ struct Run {
 // the stiffness the leapfrog sees, so the stable step shrinks by sqrt(1 + alpha): at alpha = 0.7
 // a run at 0.8 of the undamped dt_cr blows up (0.8 sqrt(1.7) = 1.04 > 1; seen in this test's
 // development). critical_time_step includes that factor when told the damping.
-CriticalStep damped_critical_step(const System& s, const QuasiStaticOptions& o) {
+CriticalStep damped_critical_step(const System& s, const Material& material, const QuasiStaticOptions& o) {
   CriticalStepOptions co = o.critical_step;
   co.local_damping = o.local_damping;
-  return critical_time_step(s, co);
+  const CriticalStep critical = critical_time_step(s, co);
+  require_stable_step(critical, material);
+  return critical;
 }
 
 double wave_crossing_steps(double length, const Material& m, double dt) {
@@ -160,7 +163,7 @@ QuasiStaticResult quasi_static_periodic(const Sample& sample, const Material& ma
   free_sample.fixed.clear();  // the periodic cell has no held particles
   System s(free_sample, material);
   QuasiStaticResult r;
-  r.critical = damped_critical_step(s, o);
+  r.critical = damped_critical_step(s, material, o);
   r.dt = o.safety * r.critical.dt_cr;
 
   // The lateral servo's stiffness scale: the kinematic estimate bounds C_ll from above, so a
@@ -264,7 +267,7 @@ QuasiStaticResult quasi_static_platens(const Sample& sample, const Material& mat
   std::sort(held.fixed.begin(), held.fixed.end());
   System s(held, material);
   QuasiStaticResult r;
-  r.critical = damped_critical_step(s, o);
+  r.critical = damped_critical_step(s, material, o);
   r.dt = o.safety * r.critical.dt_cr;
   StepperOptions so;
   so.dt = r.dt;

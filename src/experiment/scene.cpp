@@ -69,6 +69,9 @@ double VelocityPulse::at(double t) const {
 }
 
 void require_stable_step(const CriticalStep& critical, const Material& material) {
+  // dt_cr = 2 / omega_max: stiffness over mass beyond double precision leaves no step (0 s).
+  if (!(critical.dt_cr > 0))
+    throw InputError(Problem{"/material/kn", format_number(material.kn), "the critical time step dt_cr = " + format_number(critical.dt_cr) + " s (omega_max = " + format_number(critical.omega_max) + " rad/s): the bonds' stiffness over the discs' masses overflows double precision; choose units that keep kn / (rho_p r^2) below 1e300"});
   if (critical.stable_step_exists) return;
   throw InputError(Problem{"/material/strain_scheme", std::string("\"") + std::string(to_string(material.strain_scheme)) + "\"", std::string("unstable at every time step on this sample (kn/Ep = ") + format_number(material.kn / material.ep) + " is above the scheme's limit); use equilibrated (stable at DEM's step for any kn/Ep)"});
 }
@@ -200,9 +203,6 @@ PreparedScene prepare_scene(Scene scene, std::unique_ptr<System> system) {
   cso.threads = scene.threads;
   p.critical = critical_time_step(s, cso);
   require_stable_step(p.critical, scene.material);
-  // dt_cr = 2 / omega_max: stiffness over mass beyond double precision leaves no step (0 s).
-  if (!(p.critical.dt_cr > 0))
-    throw InputError(Problem{"/material/kn", format_number(scene.material.kn), "the critical time step dt_cr = " + format_number(p.critical.dt_cr) + " s (omega_max = " + format_number(p.critical.omega_max) + " rad/s): the bonds' stiffness over the discs' masses overflows double precision; choose units that keep kn / (rho_p r^2) below 1e300"});
   if (scene.dt) {
     if (*scene.dt > p.critical.dt_cr)
       throw InputError(Problem{"/time/dt", format_number(*scene.dt), std::string("above the critical time step dt_cr = ") + format_number(p.critical.dt_cr) + " s (" + p.critical.method + "); use dt <= dt_cr, e.g. 0.8 dt_cr = " + format_number(0.8 * p.critical.dt_cr) + " s"});

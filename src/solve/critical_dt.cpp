@@ -507,7 +507,9 @@ SafetySearch search_stable_safety(const std::function<StepMapProbe(double)>& pro
 CriticalStep critical_time_step(const System& s, const CriticalStepOptions& o) {
   CriticalStep out = dem_critical_step(s, o);
   out.dt_cr_dem = out.dt_cr;
-  if (!s.has_strain() || !o.coupled || !std::isfinite(out.dt_cr)) return out;
+  // No step to probe when DEM's own is 0 (stiffness over mass beyond double precision: callers
+  // refuse dt_cr = 0) or infinite (nothing held by a bond).
+  if (!s.has_strain() || !o.coupled || !(out.dt_cr > 0 && std::isfinite(out.dt_cr))) return out;
   if (s.strain_scheme == StrainScheme::equilibrated) {
     out.omega_condensed = condensed_omega(s, o);
     return out;

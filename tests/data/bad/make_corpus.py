@@ -140,6 +140,9 @@ add("scene", "ddem-nu-above-half.json", patch(patch(GOOD, "material", DDEM), "ma
 add("scene", "ddem-without-nu.json", patch(patch(GOOD, "material", DDEM), "material/nu_p", DELETE), RUN, 2, r"{case}: /material")
 add("scene", "ddem-scheme-misspelt.json", patch(patch(GOOD, "material", DDEM), "material/strain_scheme", "jacobi"), RUN, 2, r"{case}: /material/strain_scheme")
 add("scene", "dem-with-nu.json", patch(GOOD, "material/nu_p", 0.3), RUN, 2, r"{case}: /material")
+# A lagged scheme's probes start from DEM's step: when that is 0, the refusal is DEM's, not a probe at dt = 0.
+add("scene", "ddem-stiffness-over-mass-overflow.json", patch(patch(GOOD, "material", DDEM), "material/rho_p", 1e-300), RUN, 2,
+    r"{case}: /material/kn = 1e\+10: the critical time step dt_cr = 0 s")
 add("scene", "relaxation-two.json", patch(patch(GOOD, "material", DDEM), "material/relaxation", 2), RUN, 2, r"{case}: /material/relaxation")
 add("scene", "steps-2p63.json", patch(GOOD, "time/steps", 2**63), RUN, 2, r"{case}: /time/steps")
 add("scene", "steps-above-limit.json", patch(GOOD, "time/steps", 10**12), RUN, 2, r"{case}: /time/steps = 1000000000000")
@@ -305,6 +308,11 @@ add("study", "porosity-one.json", patch(STUDY, "axes/porosity", [1.0]), STUDY_RU
 add("study", "nu-above-half.json", patch(patch(STUDY, "axes/kn_over_ep", [1]), "axes/nu_p", [0.7]), STUDY_RUN, 2, r"{case}: /axes/nu_p")
 add("study", "syntax.json", '{"experiment": ', STUDY_RUN, 2, r"{case}:\d+:\d+: syntax error", raw=True)
 add("study", "top-array.json", [STUDY], STUDY_RUN, 2, r"{case}: .*object")
+# Stiffness over mass beyond double precision (dt_cr = 0): each point is rejected (exit 5, the
+# reason in the journal), as a scene is refused, never stepped at dt = 0.
+for experiment in ("step_limit", "quasi_static"):
+    add("study", f"{experiment}-stiffness-over-mass-overflow.json",
+        patch(patch(STUDY, "experiment", experiment), "material/rho_p", 1e-300), STUDY_RUN, 5, r"1 point failed")
 add("study", "sample-file-missing.json", patch(STUDY, "sample", {"file": "no-such-sample.json"}), STUDY_RUN, 2,
     r'{case}: /sample/file = "no-such-sample.json": {dir}/no-such-sample.json: cannot open: No such file')
 add("study", "onto-foreign-folder.json", STUDY, STUDY_RUN, 2, r"{out}: exists and was not written by ddem", setup="out-is-foreign-folder")
