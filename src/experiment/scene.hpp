@@ -151,8 +151,8 @@ void check_initial_strain(const System& s, const Material& material,
 /// Throws InputError when no time step runs the system stably: dt_cr = 0 (the bonds' stiffness
 /// over the discs' masses beyond double precision, at /material/kn), or a lagged strain scheme
 /// unstable at every step (CriticalStep::stable_step_exists, at /material/strain_scheme). Such a
-/// scene is refused, not run into a blow-up; every caller of critical_time_step that then steps
-/// the system calls it (scenes, the step-limit and quasi-static experiments).
+/// scene is refused, not run into a blow-up. The experiments that step a system at its dt_cr
+/// call it (scenes, waves, the step-limit, quasi-static and strain-stability experiments).
 void require_stable_step(const CriticalStep& critical, const Material& material);
 
 /// Adds the particles the scene holds (its fixed edges and a driven edge) to scene.sample.fixed

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "experiment/scene.hpp"
 #include "sample/hex_lattice.hpp"
 #include "solve/critical_dt.hpp"
 #include "solve/stepper.hpp"
@@ -32,7 +33,9 @@ double strain_growth(const StrainStabilityCase& c, double kn_over_ep) {
   System s(make_hex_lattice(p), m);
   CriticalStepOptions dem_step;
   dem_step.coupled = false;  // dt_factor is relative to DEM's step (strain_stability.hpp)
-  const double dt = c.dt_factor * critical_time_step(s, dem_step).dt_cr;
+  const CriticalStep dem = critical_time_step(s, dem_step);
+  require_stable_step(dem, m);
+  const double dt = c.dt_factor * dem.dt_cr;
   auto stepper = make_stepper(s, StepperOptions{dt, 0, {}});
   const double e0 = 1e-6;
   for (std::size_t k = 0; k < s.strain.size(); ++k) s.strain[k] += e0 * std::sin(1.0 + 7.0 * k);
