@@ -377,11 +377,11 @@ struct StaticSolver::Impl {
   void setup_strain(const System& sys);
   // Why the network has more near-zero pivots than are deflated.
   std::string floppy() const {
-    if (ns > 0)
-      return "the network is floppy (not rigid), or its particles are so much softer than its bonds "
-             "(DDEM: Ep far below kn and kt) that its stiffness is below their round-off";
-    return per == 2 ? "the network is floppy (not rigid) (kt = 0: a central-force network needs Z >= 4)"
-                    : "the network is floppy (not rigid)";
+    return std::string("the network is floppy (not rigid") +
+           (per == 2 ? "; kt = 0: a central-force network needs Z >= 4)" : ")") +
+           (ns > 0 ? ", or its particles are so much softer than its bonds (DDEM: Ep far below kn and "
+                     "kt) that its stiffness is below their round-off"
+                   : "");
   }
   std::vector<StaticSolution> solve(const std::vector<StaticLoad>& loads) const;
 };
