@@ -218,6 +218,10 @@ int wave_compare(const WaveCompareArgs& args) {
   if (hl.time.size() != hd.time.size())
     throw InputError(file_problem(dump, std::to_string(hl.time.size()) + " samples, ddem's run has " +
                      std::to_string(hd.time.size()) + "; not this export's run"));
+  for (std::size_t t = 0; t < hd.time.size(); ++t)  // both step * dt: the same bits
+    if (hl.time[t] != hd.time[t])
+      throw InputError(file_problem(dump, "sample " + std::to_string(t) + " at t = " + format_number(hl.time[t]) +
+                       " s, ddem's run samples at t = " + format_number(hd.time[t]) + " s; not this export's run"));
   double max_diff = 0, max_u = 0;
   for (std::size_t t = 0; t < hd.time.size(); ++t)
     for (std::size_t k = 0; k < hd.particles.size(); ++k)

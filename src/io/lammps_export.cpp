@@ -236,10 +236,16 @@ ProbeHistory read_lammps_dump(const std::string& path, const System& reference,
                                std::string("expected ") + what + ", an integer in [0, " + std::to_string(hi) + "]", path});
     return v;
   };
+  long long last_step = -1;
+  std::vector<char> got(np);
   while (next()) {
     if (line.rfind("ITEM: TIMESTEP", 0) != 0) fail("expected ITEM: TIMESTEP");
     if (!next()) fail("truncated");
     const long long step = integer_line("the timestep", kMaxSteps);
+    if (step <= last_step)
+      fail("timestep " + std::to_string(step) + " after " + std::to_string(last_step) +
+           ": the steps of a dump increase");
+    last_step = step;
     if (!next() || line.rfind("ITEM: NUMBER OF ATOMS", 0) != 0) fail("expected ITEM: NUMBER OF ATOMS");
     if (!next()) fail("truncated");
     const auto count = static_cast<std::size_t>(
@@ -252,15 +258,21 @@ ProbeHistory read_lammps_dump(const std::string& path, const System& reference,
     const std::size_t base = h.values.size();
     h.values.resize(base + np * 4, std::nan(""));
     std::size_t seen = 0;
+    std::fill(got.begin(), got.end(), 0);
     for (std::size_t a = 0; a < count; ++a) {
       if (!next()) fail("truncated");
       std::istringstream row(line);
       long long id = 0;
       double xu = 0, yu = 0, vx = 0, vy = 0;
-      if (!(row >> id >> xu >> yu >> vx >> vy)) fail("malformed atom line");
+      if (!(row >> id >> xu >> yu >> vx >> vy) || !std::isfinite(xu) || !std::isfinite(yu) ||
+          !std::isfinite(vx) || !std::isfinite(vy))
+        fail(display_value(nlohmann::json(line)) + ": expected an atom line, id xu yu vx vy (finite numbers)");
       if (id < 1 || static_cast<std::size_t>(id) >= slot.size() || slot[static_cast<std::size_t>(id)] < 0) continue;
       const std::size_t i = static_cast<std::size_t>(id - 1);
-      double* v = &h.values[base + 4 * static_cast<std::size_t>(slot[static_cast<std::size_t>(id)])];
+      const auto k = static_cast<std::size_t>(slot[static_cast<std::size_t>(id)]);
+      if (got[k]) fail("atom " + std::to_string(id) + " appears twice in step " + std::to_string(step));
+      got[k] = 1;
+      double* v = &h.values[base + 4 * k];
       v[0] = xu - reference.x0[i];
       v[1] = yu - reference.y0[i];
       v[2] = vx;

@@ -18,7 +18,7 @@ Checks, at kt = 0 (the export carries normal springs only; docs/lammps.md):
     length, time step or start-up kick shows at the 1e-3 level and fails;
   * at kt/kn = 0.5 with --tangential granular (an approximation) the strip-fit c_s within 0.5 %;
   * kt > 0 without that option and DDEM scenes are refused: exit 2, one line per problem on
-    stderr, no output folder.
+    stderr, no output folder; so is a dump whose samples lie at other times than the run's.
 Skipped (exit 77) when lmp is not installed. Usage: check_lammps_export.py DDEM SOURCE_DIR
 """
 import json
@@ -73,6 +73,19 @@ def main():
                   f"(bound {bound:.3e} m, max |u| {h['max_abs_displacement']:.3e} m)")
             if not h["max_abs_difference"] <= bound or h["samples"] != manifest["steps"] + 1:
                 failures.append(f"{name}: histories differ by {h['max_abs_difference']} m > {bound} m")
+            # The same dump with every timestep one later (as many samples, other times): not this
+            # export's run. Exit 2, one line naming the dump, nothing written.
+            lines = (out / "probes.dump").read_text().splitlines()
+            shifted = tmp / "shifted.dump"
+            shifted.write_text("\n".join(str(int(l) + 1) if k > 0 and lines[k - 1] == "ITEM: TIMESTEP" else l
+                                         for k, l in enumerate(lines)) + "\n")
+            r = subprocess.run([ddem, "wave-compare", str(out), "--dump", str(shifted), "-o", str(tmp / "shifted")],
+                               capture_output=True, text=True)
+            err = r.stderr.strip().splitlines()
+            if r.returncode != 2 or len(err) != 1 or not err[0].startswith(f"{shifted}: sample 0 at t = ") \
+                    or "not this export's run" not in err[0] or os.path.exists(tmp / "shifted"):
+                failures.append(f"{name}: shifted dump: expected exit 2, one line, nothing written; got "
+                                f"{r.returncode}: {r.stderr}")
         # kt/kn = 0.5 through --tangential granular (the approximation, docs/lammps.md): the
         # strip-fit c_s by cross-correlation and first arrival within 0.5 % of ddem's (measured:
         # 0.08 % and 0.02 %; the waveform itself differs, so no history check).

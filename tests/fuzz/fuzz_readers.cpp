@@ -1,6 +1,7 @@
 // libFuzzer harness over every reader of a user's file (issue: reliability, fuzzing): scene,
-// sample, study, calibration target, table and study journal. Each input is written to a file
-// and handed to all six readers, as a user would hand it to ddem.
+// sample, study, calibration target, table, study journal and the LAMMPS dump that wave-compare
+// reads. Each input is written to a file and handed to all seven readers, as a user would hand
+// it to ddem.
 //
 // A finding is anything but the documented outcomes: a crash or sanitizer report (the build uses
 // AddressSanitizer and UBSan), an exception other than InputError / NumericalError, or an
@@ -22,10 +23,13 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
+#include "io/lammps_export.hpp"
 #include "io/sample_json.hpp"
 #include "io/scene_json.hpp"
 #include "io/study_json.hpp"
 #include "io/target_json.hpp"
+#include "sample/hex_lattice.hpp"
+#include "solve/system.hpp"
 
 namespace {
 
@@ -59,6 +63,21 @@ bool cheap_sample(const std::string& text) {
   if (doc.is_discarded() || !doc.is_object()) return true;
   const auto it = doc.find("sample");
   return it == doc.end() || sample_is_small(*it);
+}
+
+/// The dump reader's reference: a 4 x 4 hex cell, receivers 3 and 5 (ids 4 and 6).
+const ddem::System& dump_reference() {
+  static const ddem::System system = [] {
+    ddem::HexLatticeParams p;
+    p.radius = 1e-4;
+    p.nx = 4;
+    p.ny = 4;
+    ddem::Material m;
+    m.kn = 1e10;
+    m.rho_p = 2000;
+    return ddem::System(ddem::make_hex_lattice(p), m);
+  }();
+  return system;
 }
 
 [[noreturn]] void finding(const std::string& reader, const std::string& what) {
@@ -109,5 +128,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   read_with("target", [&] { ddem::read_target(path); });
   read_with("table", [&] { ddem::read_table(path); });
   read_with("journal", [&] { ddem::read_journal(path); });
+  read_with("lammps dump", [&] { ddem::read_lammps_dump(path, dump_reference(), {3, 5}, 1e-8); });
   return 0;
 }

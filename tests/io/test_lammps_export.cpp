@@ -153,6 +153,32 @@ TEST_CASE("lammps export: a dump read back as displacements of the probes; bad d
       CHECK_THAT(e.lines()[0], Catch::StartsWith(path + ":") && Catch::Contains("expected the"));
     }
   }
+  // Frames whose steps do not increase, a receiver twice in one frame (another one missing), a
+  // value that is not a finite number (a LAMMPS run that blew up): refused, naming the line.
+  const auto frame = [&](int step, const std::string& atoms, int count) {
+    return "ITEM: TIMESTEP\n" + std::to_string(step) + "\nITEM: NUMBER OF ATOMS\n" + std::to_string(count) +
+           "\nITEM: BOX BOUNDS sm pp pp\n0 1\n0 1\n0 1\nITEM: ATOMS id xu yu vx vy\n" + atoms;
+  };
+  const std::string atoms = "4 0 0 0 0\n6 0 0 0 0\n";
+  for (const auto& [bad, why] : std::vector<std::pair<std::string, std::string>>{
+           {frame(5, atoms, 2) + frame(5, atoms, 2), ":13: timestep 5 after 5: the steps of a dump increase"},
+           {frame(0, atoms, 2) + frame(-0, atoms, 2), "timestep 0 after 0"},
+           {frame(0, "4 0 0 0 0\n4 0 0 0 0\n", 2), ":11: atom 4 appears twice in step 0"},
+           {frame(0, "4 0 0 nan 0\n6 0 0 0 0\n", 2), ":10: \"4 0 0 nan 0\": expected an atom line"},
+           {frame(0, "4 0 1e999 0 0\n6 0 0 0 0\n", 2), "expected an atom line, id xu yu vx vy (finite numbers)"},
+           {frame(0, "4 0 0 0\n6 0 0 0 0\n", 2), "expected an atom line"}}) {
+    INFO(bad);
+    { std::ofstream o(path); o << bad; }
+    try {
+      read_lammps_dump(path, sys, {3, 5}, 1e-8);
+      FAIL("a bad dump was read");
+    } catch (const InputError& e) {
+      REQUIRE(e.lines().size() == 1);
+      CHECK_THAT(e.lines()[0], Catch::StartsWith(path + ":") && Catch::Contains(why));
+    }
+  }
+  { std::ofstream o(path); o << frame(0, atoms, 2) + frame(7, atoms, 2); }
+  CHECK(read_lammps_dump(path, sys, {3, 5}, 1e-8).time.size() == 2);  // the frames above, well formed
   std::filesystem::remove(path);
   CHECK_THROWS_WITH(read_lammps_dump(path, sys, {3}, 1e-8), Catch::Contains("run LAMMPS"));
   // A pipe in the dump's place is refused, not opened (which would wait for a writer forever).
