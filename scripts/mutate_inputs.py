@@ -126,7 +126,7 @@ def problems_of(code, stderr, scratch, kind):
         found.append("refused without a line naming in.json")
     if code in (2, 3) and out.exists():
         kept = {p.name for p in out.iterdir()}
-        if not (kind == "calibrate" and kept <= {"tables", "target.json"}):
+        if not (kind == "calibrate" and kept <= {"tables", "target.json", ".ddem-output"}):  # README: Calibration
             found.append(f"refused but left {sorted(kept)}")
     if code == 0 and out.exists():
         for f in out.rglob("*.json"):

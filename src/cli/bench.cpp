@@ -41,6 +41,7 @@
 #include "core/data_dir.hpp"
 #include "experiment/elastic_constants.hpp"
 #include "experiment/initial_fields.hpp"
+#include "io/json_file.hpp"
 #include "io/output_dir.hpp"
 #include "io/provenance.hpp"
 #include "io/sample_json.hpp"
@@ -370,7 +371,7 @@ int bench(const BenchArgs& a) {
                             {"stepper_isa", isa},
                             {"load_average", {{"start", load_start}, {"end", load_end}}},
                             {"provenance", provenance(command, inputs)}};
-      write_text_file(a.out, doc.dump(2) + "\n");
+      write_text_file(a.out, json_text(doc, 2) + "\n");
     }
     return kExitOk;
   };

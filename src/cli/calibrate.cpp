@@ -119,7 +119,7 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
     if (claimed) return;
     claim_folder(args.out, "calibration", true);
     const json marker = {{"ddem_calibration_folder", 1}, {"target_file", args.target}, {"target", in.resolved}};
-    write_text_file(args.out + "/target.json", marker.dump(2) + "\n");
+    write_text_file(args.out + "/target.json", json_text(marker, 2) + "\n");
     claimed = true;
   };
 
@@ -187,7 +187,7 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
       ensure_folder();
       std::error_code mk;
       fs::create_directories(cache, mk);
-      write_text_file(sfile, doc.dump(2) + "\n");
+      write_text_file(sfile, json_text(doc, 2) + "\n");
       if (!args.quiet)
         std::cerr << program << ": " << why << ": computing " << points << " table points of "
                   << discs << " discs into " << sdir << "\n";
@@ -254,14 +254,14 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
   ensure_folder();
   json marker = {{"ddem_calibration_folder", 1}, {"target_file", args.target}, {"target", in.resolved},
                  {"provenance", prov}};
-  write_text_file(args.out + "/target.json", marker.dump(2) + "\n");
+  write_text_file(args.out + "/target.json", json_text(marker, 2) + "\n");
   for (const auto& n : notes)
     if (!args.quiet) std::cerr << program << ": " << n << "\n";
 
   if (!r.feasible) {
     std::error_code ec;
     for (const char* f : {"calibrated.json", "scene.json"}) fs::remove(fs::path(args.out) / f, ec);
-    write_text_file(args.out + "/infeasible.json", infeasible_json(in, r, prov).dump(2) + "\n");
+    write_text_file(args.out + "/infeasible.json", json_text(infeasible_json(in, r, prov), 2) + "\n");
     std::cerr << program << ": " << in.path << ": no model reaches the target (best fit: "
               << to_string(r.model) << ", largest residual " << fmt("%.3g", r.answer.max_residual)
               << " tolerances)\n";
@@ -289,8 +289,8 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
   if (run_verify) v = verify(t, r, family, args.jobs, args.quiet);
 
   write_text_file(args.out + "/calibrated.json",
-                  calibrated_json(in, r, v ? &*v : nullptr, prov).dump(2) + "\n");
-  write_text_file(args.out + "/scene.json", calibrated_scene_json(in, r, family).dump(2) + "\n");
+                  json_text(calibrated_json(in, r, v ? &*v : nullptr, prov), 2) + "\n");
+  write_text_file(args.out + "/scene.json", json_text(calibrated_scene_json(in, r, family), 2) + "\n");
 
   // The summary.
   const Candidate& c = r.answer;

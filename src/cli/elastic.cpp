@@ -6,6 +6,7 @@
 
 #include "cli/commands.hpp"
 #include "experiment/elastic_constants.hpp"
+#include "io/json_file.hpp"
 #include "io/output_dir.hpp"
 #include "io/provenance.hpp"
 #include "io/progress.hpp"
@@ -76,7 +77,7 @@ int elastic(const ElasticArgs& args) {
   if (!args.out.empty()) {
     out["scene"] = in.resolved;
     out["provenance"] = provenance("ddem elastic " + args.scene, {{"files", file_fingerprints(in.input_files)}});
-    write_text_file(args.out, out.dump(2) + "\n");
+    write_text_file(args.out, json_text(out, 2) + "\n");
   }
   return kExitOk;
 }

@@ -140,7 +140,7 @@ int export_lammps(const ExportArgs& args) {
       {"probes", pr.probe_particles},
       {"prepare_seconds", prepare_seconds},
       {"provenance", prov}};
-  write_text_file(out.file(kLammpsManifest), manifest.dump(2) + "\n");
+  write_text_file(out.file(kLammpsManifest), json_text(manifest, 2) + "\n");
   out.commit();
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -235,7 +235,7 @@ int wave_compare(const WaveCompareArgs& args) {
   std::ostringstream csv;
   csv.precision(12);
   const nlohmann::json prov = provenance("ddem wave-compare " + args.dir, {{"files", file_fingerprints(inputs)}});
-  csv << "# " << prov.dump() << "\n"
+  csv << "# " << json_text(prov) << "\n"
       << "wave,estimator,receivers,c_ddem,c_lammps,relative_difference,c_predicted\n";
   auto row = [&](const std::string& est, const std::string& kind, bool valid_d, double cd,
                  bool valid_l, double cl) {
@@ -280,7 +280,7 @@ int wave_compare(const WaveCompareArgs& args) {
       {"export", m},
       {"provenance", prov}};
   result["export"].erase("probes");
-  write_text_file(target(json_name), result.dump(2) + "\n");
+  write_text_file(target(json_name), json_text(result, 2) + "\n");
   write_text_file(target(csv_name), csv.str());
   if (out) out->commit();
   const fs::path where = out ? fs::path(out->final_path()) : dir;

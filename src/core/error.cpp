@@ -4,11 +4,53 @@
 
 namespace ddem {
 namespace {
+// Length of the well-formed multi-byte UTF-8 sequence at text[k] (RFC 3629: no overlong forms,
+// no surrogates, nothing above U+10FFFF); 0 if the byte there does not start one.
+std::size_t utf8_length(const std::string& text, std::size_t k) {
+  const auto at = [&](std::size_t i) { return static_cast<unsigned char>(text[i]); };
+  const unsigned char b = at(k);
+  std::size_t n = 0;
+  unsigned char lo = 0x80, hi = 0xbf;  // the range of the second byte
+  if (b >= 0xc2 && b <= 0xdf) {
+    n = 2;
+  } else if (b >= 0xe0 && b <= 0xef) {
+    n = 3;
+    if (b == 0xe0) lo = 0xa0;  // overlong
+    if (b == 0xed) hi = 0x9f;  // surrogates
+  } else if (b >= 0xf0 && b <= 0xf4) {
+    n = 4;
+    if (b == 0xf0) lo = 0x90;  // overlong
+    if (b == 0xf4) hi = 0x8f;  // above U+10FFFF
+  } else {
+    return 0;
+  }
+  if (k + n > text.size() || at(k + 1) < lo || at(k + 1) > hi) return 0;
+  for (std::size_t i = 2; i < n; ++i)
+    if (at(k + i) < 0x80 || at(k + i) > 0xbf) return 0;
+  return n;
+}
+
 std::string one_line(const std::string& text) {
+  static const char hex[] = "0123456789abcdef";
   std::string out;
   out.reserve(text.size());
-  for (const char c : text) {
+  for (std::size_t k = 0; k < text.size();) {
+    const char c = text[k];
     const auto u = static_cast<unsigned char>(c);
+    if (u >= 0x80) {  // a UTF-8 character as it is; a byte outside one as \xNN
+      const std::size_t n = utf8_length(text, k);
+      if (n > 0) {
+        out.append(text, k, n);
+        k += n;
+      } else {
+        out += "\\x";
+        out += hex[u >> 4];
+        out += hex[u & 15];
+        ++k;
+      }
+      continue;
+    }
+    ++k;
     if (u >= 0x20 && u != 0x7f) {
       out += c;
     } else if (c == '\n') {
@@ -18,7 +60,6 @@ std::string one_line(const std::string& text) {
     } else if (c == '\t') {
       out += "\\t";
     } else {
-      static const char hex[] = "0123456789abcdef";
       out += "\\u00";
       out += hex[u >> 4];
       out += hex[u & 15];

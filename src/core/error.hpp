@@ -26,7 +26,9 @@ struct Problem {
 
   /// "file: where = value: rule" (parts that are empty left out; a text position joins the file
   /// name as "file:12:5"), on one line whatever the parts hold: control characters (a key or
-  /// file name with a newline, say) are shown escaped, as \n, \r, \t or \u00XX.
+  /// file name with a newline, say) are shown escaped, as \n, \r, \t or \u00XX, and bytes
+  /// that are not part of a UTF-8 character (a file name's, or a syntax error's last read) as
+  /// \xNN, so that the line is valid UTF-8.
   std::string line() const;
 };
 

@@ -287,9 +287,9 @@ void append_compact(const json& v, std::string& out, std::size_t limit) {
       if (s.size() > 4 * limit) {
         std::size_t cut = 4 * limit;
         while (cut > 0 && is_utf8_continuation(s[cut])) --cut;
-        out += json(s.substr(0, cut)).dump(-1, ' ', false, json::error_handler_t::replace);
+        out += json_text(json(s.substr(0, cut)));
       } else {
-        out += v.dump(-1, ' ', false, json::error_handler_t::replace);
+        out += json_text(v);
       }
       break;
     }
@@ -299,7 +299,7 @@ void append_compact(const json& v, std::string& out, std::size_t limit) {
       out += format_number(v);
       break;
     default:  // null, boolean, binary, discarded
-      out += v.dump(-1, ' ', false, json::error_handler_t::replace);
+      out += json_text(v);
       break;
   }
 }
@@ -340,6 +340,10 @@ std::string display_value(const nlohmann::json& value) {
     out += "...";
   }
   return out;
+}
+
+std::string json_text(const json& value, int indent) {
+  return value.dump(indent, ' ', false, json::error_handler_t::replace);
 }
 
 std::string escape_token(const std::string& key) {

@@ -60,6 +60,11 @@ constexpr std::size_t kDisplayWidth = 60;
 /// when longer (never inside a UTF-8 character).
 std::string display_value(const nlohmann::json& value);
 
+/// The text of a JSON document ddem writes (indent as nlohmann's dump: -1 one line). A string
+/// that is not valid UTF-8 (a file name's bytes: Linux allows any) is written with U+FFFD in
+/// place of each bad byte instead of failing. Every JSON file and line ddem writes goes through it.
+std::string json_text(const nlohmann::json& value, int indent = -1);
+
 /// JSON pointer escaping of one reference token (RFC 6901): "~" -> "~0", "/" -> "~1".
 std::string escape_token(const std::string& key);
 

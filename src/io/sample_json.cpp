@@ -328,11 +328,11 @@ void write_sample_json(const Sample& s, const std::string& path, const json& ext
   if (extra.is_object()) {
     for (const auto& [k, v] : extra.items()) {  // sorted by key (nlohmann::json's std::map)
       has_units = has_units || k == "units";
-      out += "  " + json(k).dump() + ": " + v.dump(-1, ' ', false, json::error_handler_t::replace) +
+      out += "  " + json_text(json(k)) + ": " + json_text(v) +
              ",\n";
     }
   }
-  out += "  \"origin\": " + json(s.origin).dump(-1, ' ', false, json::error_handler_t::replace) +
+  out += "  \"origin\": " + json_text(json(s.origin)) +
          ",\n";
   if (!has_units) out += "  \"units\": \"SI (m)\",\n";
   out += "  \"box\": {\"xlo\": ";
@@ -379,7 +379,7 @@ void write_sample_json(const Sample& s, const std::string& path, const json& ext
   put_scalar_array(out, "bond_yimage", iy, put_int, 20);
   put_scalar_array(
       out, "fixed", s.fixed, [](std::string& o, std::int32_t v) { o += std::to_string(v); }, 16);
-  out += "  \"stats\": " + stats.dump() + "\n}\n";
+  out += "  \"stats\": " + json_text(stats) + "\n}\n";
   write_text_file(path, out);
 }
 

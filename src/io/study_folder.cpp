@@ -67,7 +67,7 @@ std::string claim_study(const StudyInput& study, const std::string& dir, const j
               {"shard", shard},
               {"study", study.resolved},
               {"provenance", prov}};
-  write_text_file(marker, doc.dump(2) + "\n");
+  write_text_file(marker, json_text(doc, 2) + "\n");
   return digest;
 }
 
@@ -106,7 +106,7 @@ void write_table(const StudyInput& study, const std::map<std::string, PointRow>&
   // The builds whose points the table holds: a resumed or merged journal can mix them.
   prov["point_revisions"] = point_revisions(study, records);
   const Table t = table_from_records(study, records);
-  write_text_file(dir + "/table.json", table_json(t, study.resolved, prov, wall, jobs).dump(1) + "\n");
+  write_text_file(dir + "/table.json", json_text(table_json(t, study.resolved, prov, wall, jobs), 1) + "\n");
   write_text_file(dir + "/table.csv", table_csv(t, prov));
   write_text_file(dir + "/points.csv", points_csv(t, prov));
 }

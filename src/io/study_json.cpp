@@ -320,7 +320,7 @@ void Journal::record(const Point& point, const std::string& key, const PointOutc
                      {"values", values_json(o.values)}, {"reason", o.reason},
                      {"seconds", o.seconds},
                      {"revision", o.revision.empty() ? std::string(git_revision()) : o.revision}};
-  const std::string text = line.dump(-1, ' ', false, json::error_handler_t::replace) + "\n";
+  const std::string text = json_text(line) + "\n";
   const char* p = text.data();
   std::size_t left = text.size();
   while (left > 0) {
@@ -478,7 +478,7 @@ json table_json(const Table& t, const json& study, const json& provenance, doubl
 
 std::string table_csv(const Table& t, const json& provenance) {
   std::ostringstream o;
-  o << "# " << provenance.dump(-1, ' ', false, json::error_handler_t::replace) << "\n";
+  o << "# " << json_text(provenance) << "\n";
   for (const auto& a : t.axes) o << a << ",";
   for (const auto& c : t.columns) o << c.name << "," << c.name << "_sd," << c.name << "_se,";
   o << "n,failed,seconds\n";
@@ -511,7 +511,7 @@ std::string table_csv(const Table& t, const json& provenance) {
 
 std::string points_csv(const Table& t, const json& provenance) {
   std::ostringstream o;
-  o << "# " << provenance.dump(-1, ' ', false, json::error_handler_t::replace) << "\n";
+  o << "# " << json_text(provenance) << "\n";
   std::vector<std::string> axes = t.axes;
   if (t.realisations > 1) axes.push_back("realisation");
   for (const auto& a : axes) o << a << ",";

@@ -60,6 +60,27 @@ TEST_CASE("ddem run writes the resolved scene, summary, probes, energies and sna
   fs::remove_all(out);
 }
 
+TEST_CASE("file names that are not UTF-8: valid JSON outputs, problem lines with the bytes escaped") {
+  // Linux file names may hold any byte; JSON text must be UTF-8 (the provenance echoes the names).
+  const fs::path dir = scratch() / "names";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path in = dir / "g\xffod.json", out = dir / "o\xfeut";
+  fs::copy_file(scene("good.json"), in);
+  const Outcome o = run(in.string(), out);
+  INFO(o.out);
+  REQUIRE(o.exit_code == 0);
+  for (const char* f : {"summary.json", "scene.resolved.json"}) {
+    const json doc = json::parse(read(out / f));  // throws on a byte outside a UTF-8 character
+    CHECK(doc.dump().find("g\xef\xbf\xbdod.json") != std::string::npos);  // U+FFFD in its place
+  }
+  const Outcome missing = run((dir / "m\xff.json").string(), dir / "none");
+  REQUIRE(missing.exit_code == 2);
+  REQUIRE(missing.err_lines.size() == 1);
+  CHECK(missing.err_lines[0].find("m\\xff.json: cannot open") != std::string::npos);
+  fs::remove_all(dir);
+}
+
 TEST_CASE("bad scenes: one line per problem, exit code 2, no output folder") {
   struct Case {
     const char* file;

@@ -22,6 +22,12 @@ TEST_CASE("InputError: control characters from the input are shown escaped, one 
   CHECK(what == e.lines()[0] + "\n" + e.lines()[1] + "\n" + e.lines()[2]);
   // UTF-8 text is not control characters and stays readable.
   CHECK(InputError(Problem{"/π", "1", "unknown key", "f.json"}).lines()[0] == "f.json: /π = 1: unknown key");
+  // Bytes outside a UTF-8 character (Linux file names may hold any) as \xNN: the line stays
+  // valid UTF-8. A lone lead or continuation byte, an overlong form, a surrogate, a code point
+  // above U+10FFFF, a sequence cut by the end; the 2-, 3- and 4-byte characters beside them kept.
+  CHECK(InputError(file_problem("n\xff\x80.json", "cannot open")).lines()[0] == "n\\xff\\x80.json: cannot open");
+  CHECK(InputError(file_problem("\xc0\xaf \xed\xa0\x80 \xf4\x90\x80\x80 é€😀 \xe2\x82", "r")).lines()[0] ==
+        "\\xc0\\xaf \\xed\\xa0\\x80 \\xf4\\x90\\x80\\x80 é€😀 \\xe2\\x82: r");
 }
 
 TEST_CASE("Problem::line: the parts that are there, joined as FILE: WHERE = VALUE: RULE", "[core]") {

@@ -85,7 +85,8 @@ const ddem::System& dump_reference() {
   std::abort();
 }
 
-/// Every problem line must be one non-empty line that starts with a file name and ": ".
+/// Every problem line must be one non-empty line of valid UTF-8 that starts with a file name and
+/// ": ".
 void check_lines(const std::string& reader, const ddem::InputError& e) {
   if (e.lines().empty()) finding(reader, "InputError without a problem line");
   for (const auto& line : e.lines()) {
@@ -94,6 +95,11 @@ void check_lines(const std::string& reader, const ddem::InputError& e) {
     const auto colon = line.find(": ");
     if (colon == std::string::npos || colon == 0)
       finding(reader, "problem line does not start with 'FILE: ': " + line);
+    try {
+      (void)nlohmann::json(line).dump();  // throws on a byte outside a UTF-8 character
+    } catch (const nlohmann::json::exception&) {
+      finding(reader, "problem line is not valid UTF-8: " + line);
+    }
   }
 }
 
