@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Fuzzes every reader of a user's file (scene, sample, study, target, table, journal:
+# Fuzzes every reader of a user's file (scene, sample, study, target, table, journal, LAMMPS dump:
 # tests/fuzz/fuzz_readers.cpp) with clang's libFuzzer, AddressSanitizer and UBSan, for SECONDS.
 # Usage: bash scripts/fuzz.sh SECONDS [BUILD_DIR]      (default BUILD_DIR: build-fuzz)
 #   BUILD_DIR may be a clang sanitizer build configured with -DDDEM_FUZZ=ON (CI reuses its own);
