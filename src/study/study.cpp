@@ -174,6 +174,21 @@ std::vector<Point> expand(const StudySpec& spec) {
     if (spec.design->samples < 1) problems.push_back({"/design/latin_hypercube/samples", "", "must be >= 1"});
   }
   if (spec.realisations < 1) problems.push_back({"/realisations", "", "must be >= 1"});
+  {  // counted before anything is built
+    double count = static_cast<double>(spec.realisations);
+    std::string factors;
+    for (const StudyAxis* a : axes) {
+      count *= static_cast<double>(a->values.size());
+      factors += std::to_string(a->values.size()) + " " + a->name + " x ";
+    }
+    if (spec.design) {
+      count *= static_cast<double>(spec.design->samples);
+      factors += std::to_string(spec.design->samples) + " design samples x ";
+    }
+    if (count > kMaxStudyPoints)
+      problems.push_back({"", factors + std::to_string(spec.realisations) + " realisations = " + format_number(count) +
+                                  " points", "at most " + format_number(kMaxStudyPoints) + " in one study; split it"});
+  }
 
   // What the experiment and the sample template allow.
   auto varied = [&](std::string_view name) {

@@ -146,9 +146,14 @@ struct Point {
   StrainScheme strain_scheme = StrainScheme::block_jacobi;
 };
 
+/// Most points one study expands to (grid values x design samples x realisations): a point takes
+/// about 2 KB before it runs (an elastic study of 2e5 points: 0.39 GB), so 2 GB at most; a
+/// grid of 1000 values on each of four axes would otherwise take the memory before any check.
+constexpr double kMaxStudyPoints = 1e6;
+
 /// The points of a study in their canonical order. Throws InputError (lines "/axes/NAME/K = v:
 /// rule", "/design/...") for values an axis does not take or combinations the experiment cannot
-/// run (e.g. a porosity axis on a fixed sample).
+/// run (e.g. a porosity axis on a fixed sample), and for more than kMaxStudyPoints points.
 std::vector<Point> expand(const StudySpec& spec);
 
 /// Canonical text of a point, and its key (the first 16 hex digits of its SHA-256).

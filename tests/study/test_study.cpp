@@ -107,6 +107,17 @@ TEST_CASE("study: invalid axes and combinations are one line each") {
   h.axes.push_back({"porosity", {0.1}});
   h.realisations = 3;
   CHECK_THROWS_WITH(expand(h), Catch::Contains("/axes/porosity: needs a generated (random) sample"));
+  // More than kMaxStudyPoints points: refused before they are built (1e12 would take the memory).
+  StudySpec big = small_cells();
+  big.axes = {{"kt_over_kn", std::vector<AxisValue>(1000, 0.5)}, {"porosity", std::vector<AxisValue>(1000, 0.1)}};
+  big.realisations = 2;
+  try {
+    expand(big);
+    FAIL("no error");
+  } catch (const InputError& e) {
+    REQUIRE(e.lines().size() == 1);
+    CHECK(e.lines()[0] == "1000 porosity x 1000 kt_over_kn x 2 realisations = 2e+06 points: at most 1e+06 in one study; split it");
+  }
 }
 
 TEST_CASE("study: results do not depend on the job count") {

@@ -303,6 +303,12 @@ add("study", "kn-over-ep-above-scene-limit.json", patch(STUDY, "axes/kn_over_ep"
 add("study", "duplicate-values.json", patch(STUDY, "axes/kt_over_kn", [0.5, 0.5]), STUDY_RUN, 2, r"{case}: /axes: points 0 and 1 are the same point")
 add("study", "realisations-zero.json", patch(STUDY, "realisations", 0), STUDY_RUN, 2, r"{case}: /realisations = 0")
 add("study", "realisations-huge.json", patch(STUDY, "realisations", 10**9), STUDY_RUN, 2, r"{case}: /realisations")
+# 1000 x 1000 x 1000 grid values x 1000 realisations: 1e12 points, counted before they are built
+# (took 16 GB in a minute, still expanding, before the limit).
+add("study", "points-huge.json", patch(patch(patch(patch(STUDY, "axes/kt_over_kn", [k / 1000 for k in range(1000)]),
+                                                   "axes/kn_over_ep", [1 + k for k in range(1000)]),
+                                             "axes/nu_p", [k / 2000 for k in range(1000)]), "realisations", 1000),
+    STUDY_RUN, 2, r"{case}: 1000 kt_over_kn x 1000 kn_over_ep x 1000 nu_p x 1000 realisations = 1e\+12 points: at most 1e\+06")
 add("study", "n-particles-huge.json", patch(STUDY, "sample/random_cell/n_particles", 10**12), STUDY_RUN, 2, r"{case}: /sample/random_cell/n_particles")
 add("study", "porosity-one.json", patch(STUDY, "axes/porosity", [1.0]), STUDY_RUN, 2, r"{case}: /axes/porosity")
 add("study", "nu-above-half.json", patch(patch(STUDY, "axes/kn_over_ep", [1]), "axes/nu_p", [0.7]), STUDY_RUN, 2, r"{case}: /axes/nu_p")
