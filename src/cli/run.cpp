@@ -24,7 +24,7 @@ class Writer final : public SceneObserver {
   void snapshot(const System& s, std::size_t index) override {
     char name[64];
     std::snprintf(name, sizeof name, "snapshot_%04zu.vtp", index);
-    write_vtp_snapshot(s, dir_.file(name), vtk_);
+    write_text_file(dir_.file(name), vtp_snapshot(s, vtk_));
     entries.emplace_back(s.time, name);
     if (csv_) {
       std::snprintf(name, sizeof name, "snapshot_%04zu.csv", index);
@@ -122,7 +122,7 @@ int run(const RunArgs& args) {
   if (!result.probes.particles.empty())
     write_text_file(out->file("probes.csv"), probes_csv(result.probes));
   if (!result.energy.empty()) write_text_file(out->file("energy.csv"), energy_csv(result.energy));
-  if (!writer.entries.empty()) write_pvd(out->file("snapshots.pvd"), writer.entries);
+  if (!writer.entries.empty()) write_text_file(out->file("snapshots.pvd"), pvd_collection(writer.entries));
   if (wave) {
     nlohmann::json wj = wave_json(*wave);
     wj["provenance"] = prov;

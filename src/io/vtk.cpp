@@ -1,30 +1,12 @@
 #include "io/vtk.hpp"
 
-#include <cstdio>
-#include <fstream>
-#include <stdexcept>
+#include <sstream>
 
 namespace ddem {
 namespace {
 
-class Out {
- public:
-  explicit Out(const std::string& path) : f_(path) {
-    if (!f_) throw std::runtime_error("cannot write " + path);
-    f_.precision(10);
-  }
-  template <class T>
-  Out& operator<<(const T& v) {
-    f_ << v;
-    return *this;
-  }
-
- private:
-  std::ofstream f_;
-};
-
 template <class F>
-void data_array(Out& o, const char* name, int components, std::size_t n, F value) {
+void data_array(std::ostream& o, const char* name, int components, std::size_t n, F value) {
   o << "<DataArray type=\"Float64\" Name=\"" << name << "\" NumberOfComponents=\"" << components
     << "\" format=\"ascii\">\n";
   for (std::size_t i = 0; i < n; ++i) {
@@ -35,13 +17,14 @@ void data_array(Out& o, const char* name, int components, std::size_t n, F value
 
 }  // namespace
 
-void write_vtp_snapshot(const System& s, const std::string& path, const VtkOptions& options) {
+std::string vtp_snapshot(const System& s, const VtkOptions& options) {
   std::vector<std::size_t> lines;
   if (options.bonds)
     for (std::size_t b = 0; b < s.n_bonds(); ++b)
       if (s.img_x[b] == 0 && s.img_y[b] == 0) lines.push_back(b);
   const std::size_t n = s.n_particles();
-  Out o(path);
+  std::ostringstream o;  // ParaView's ASCII format, 10 digits
+  o.precision(10);
   o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" "
        "byte_order=\"LittleEndian\">\n<PolyData>\n"
     << "<Piece NumberOfPoints=\"" << n << "\" NumberOfLines=\"" << lines.size() << "\">\n";
@@ -87,14 +70,17 @@ void write_vtp_snapshot(const System& s, const std::string& path, const VtkOptio
     o << "</DataArray>\n</Lines>\n";
   }
   o << "</Piece>\n</PolyData>\n</VTKFile>\n";
+  return o.str();
 }
 
-void write_pvd(const std::string& path, const std::vector<std::pair<double, std::string>>& entries) {
-  Out o(path);
+std::string pvd_collection(const std::vector<std::pair<double, std::string>>& entries) {
+  std::ostringstream o;
+  o.precision(10);
   o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\">\n<Collection>\n";
   for (const auto& [t, file] : entries)
     o << "<DataSet timestep=\"" << t << "\" file=\"" << file << "\"/>\n";
   o << "</Collection>\n</VTKFile>\n";
+  return o.str();
 }
 
 }  // namespace ddem

@@ -22,9 +22,11 @@ struct VtkOptions {
   bool strain = false;  ///< DDEM particle strain and stress
 };
 
-void write_vtp_snapshot(const System& system, const std::string& path, const VtkOptions& options);
+/// The text of a snapshot's .vtp file (written with write_text_file, io/output_dir.hpp, as every
+/// output: whole or not at all).
+std::string vtp_snapshot(const System& system, const VtkOptions& options);
 
-/// entries: (time, file name relative to the .pvd's folder)
-void write_pvd(const std::string& path, const std::vector<std::pair<double, std::string>>& entries);
+/// The text of the .pvd collection; entries: (time, file name relative to the .pvd's folder).
+std::string pvd_collection(const std::vector<std::pair<double, std::string>>& entries);
 
 }  // namespace ddem
