@@ -112,6 +112,25 @@ double dot(const std::vector<double>& a, const std::vector<double>& b) {
 // A portable, seeded start vector in [-1/2, 1/2).
 double unit_random(std::uint64_t& state) { return unit_interval(splitmix64(state)) - 0.5; }
 
+// Where the residual criterion does not converge within the iterations allowed (the clustered
+// top of a large perfect lattice: 3000 x 3000 hex discs, kt/kn 0.5; 1000 x 1000 needed 1321
+// iterations), an upper estimate that needs no gap. Kuczynski & Wozniakowski (SIAM J. Matrix
+// Anal. Appl. 13, 1992, Theorem 4.2): for a start uniform on the unit sphere of R^N and a
+// symmetric positive semidefinite A, the largest Ritz value after k steps is below
+// (1 - eps) lambda_max with probability at most 1.648 sqrt(N) exp(-sqrt(eps) (2k - 1)),
+// whatever the spectrum. So theta / (1 - eps_k), with eps_k where that equals kLanczosFailure,
+// is above lambda_max with probability >= 1 - kLanczosFailure, and at most eps_k above it: at
+// N = 2.7e7 dofs after 3000 steps eps_k = 1.5e-5, where Gershgorin's bound was 37 % above
+// omega_max there. (The start has independent uniform components rather than normal ones; its
+// projection on a fixed unit vector has the spherical start's small-ball probability to a
+// factor of order 1, which a failure probability of 1e-6 leaves far below any concern.)
+constexpr double kLanczosFailure = 1e-6;
+double probable_bound(double theta, int steps, double free_dofs) {
+  const double root = std::log(1.648 * std::sqrt(free_dofs) / kLanczosFailure) / (2.0 * steps - 1);
+  const double eps = root * root;
+  return eps < 1 ? theta / (1 - eps) : std::numeric_limits<double>::infinity();
+}
+
 }  // namespace
 
 double omega_max_squared_bound(const System& s) {
@@ -203,16 +222,22 @@ namespace {
 // residual is below tolerance x theta. No reorthogonalisation: in floating point the Ritz values
 // stay within the spectrum up to O(eps |A|) (Paige), so the largest one cannot overshoot; lost
 // orthogonality only adds copies of converged values.
+// Not converged: `probable` is probable_bound at the last check (+inf if none).
 template <class Apply>
 double largest_eigenvalue(const Dofs& d, const CriticalStepOptions& o, Apply apply_op,
-                          int& iterations, bool& converged) {
+                          int& iterations, bool& converged, double& probable) {
   const std::size_t n = d.inv_sqrt_mass.size();
   std::vector<double> v(n), prev(n, 0.0), w(n);
   std::uint64_t state = o.seed;
-  for (std::size_t k = 0; k < n; ++k) v[k] = d.inv_sqrt_mass[k] > 0 ? unit_random(state) : 0;
+  double free = 0;  // the dofs the operator acts on (fixed ones are zero)
+  for (std::size_t k = 0; k < n; ++k) {
+    v[k] = d.inv_sqrt_mass[k] > 0 ? unit_random(state) : 0;
+    free += d.inv_sqrt_mass[k] > 0;
+  }
   double norm = std::sqrt(dot(v, v));
   iterations = 0;
   converged = false;
+  probable = std::numeric_limits<double>::infinity();
   if (!(norm > 0)) return 0;
   for (double& e : v) e /= norm;
   std::vector<double> alpha, beta;  // T_k: diagonal alpha, off-diagonal beta
@@ -231,6 +256,7 @@ double largest_eigenvalue(const Dofs& d, const CriticalStepOptions& o, Apply app
       next_check = it + std::max(8, it / 8);  // O(k^2) per check: little beside the iterations
       const RitzPair top = top_ritz_pair(alpha, beta, exhausted ? 0.0 : b);
       lambda = top.theta + top.residual;
+      probable = probable_bound(top.theta, it, free);
       if (o.progress && it >= 256) {
         char line[128];
         std::snprintf(line, sizeof line, "Lanczos iteration %d: relative residual %.2g, converged below %.2g",
@@ -254,14 +280,17 @@ CriticalStep dem_critical_step(const System& s, const CriticalStepOptions& o) {
   const double bound = omega_max_squared_bound(s);
   out.omega_bound = std::sqrt(bound);
   const Dofs d = make_dofs(s);
-  double lambda = 0;
+  double lambda = 0, probable = 0;
   if (bound > 0)
     lambda = largest_eigenvalue(
         d, o, [&](const std::vector<double>& v, std::vector<double>& w) { apply(s, d, v, w); },
-        out.iterations, out.converged);
+        out.iterations, out.converged, probable);
   if (out.converged && lambda <= bound * (1 + 1e-12)) {
     out.method = "lanczos";
     out.omega_max = std::sqrt(lambda);
+  } else if (probable < bound) {
+    out.method = "lanczos_bound";
+    out.omega_max = std::sqrt(probable);
   } else {
     out.method = "gershgorin_bound";
     out.omega_max = out.omega_bound;
@@ -318,6 +347,7 @@ double condensed_omega(const System& s, const CriticalStepOptions& o) {
   std::vector<double> q(d.inv_sqrt_mass.size()), f, tau, eps(s.strain.size(), 0.0);
   int iterations = 0;
   bool converged = false;
+  double probable = 0;
   const double lambda = largest_eigenvalue(
       d, o,
       [&](const std::vector<double>& v, std::vector<double>& w) {
@@ -328,7 +358,7 @@ double condensed_omega(const System& s, const CriticalStepOptions& o) {
         linear_forces(s, d, q, eps, f, tau);
         for (std::size_t k = 0; k < q.size(); ++k) w[k] = -f[k] * d.inv_sqrt_mass[k];
       },
-      iterations, converged);
+      iterations, converged, probable);
   return std::sqrt(std::max(lambda, 0.0));
 }
 

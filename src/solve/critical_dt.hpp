@@ -7,7 +7,11 @@
 // omega_max^2 is estimated by the Lanczos iteration (critical_dt.cpp): the largest Ritz value
 // plus the residual norm of its Ritz pair, so the estimate errs upward, by at most the
 // tolerance; it is checked against a guaranteed upper bound (Gershgorin's circle theorem on the
-// same matrix). If the iteration does not converge the bound is used instead.
+// same matrix). If the iteration does not converge within its steps (the clustered top of a
+// large perfect lattice), the largest Ritz value over (1 - eps): above omega_max^2 with
+// probability 1 - 1e-6 over the random start whatever the spectrum, eps ~ 1.5e-5 after 3000
+// steps (Kuczynski & Wozniakowski; method "lanczos_bound"); the Gershgorin bound only where that
+// is larger.
 //
 // Cundall local damping with coefficient alpha scales a force by up to (1 + alpha) while it
 // decelerates a particle, so the damped scheme's step is dt_cr / sqrt(1 + alpha): with
@@ -74,7 +78,7 @@ struct CriticalStep {
   double dt_cr = 0;               ///< 2 / (omega_max sqrt(1 + alpha)) (s)
   double omega_max = 0;           ///< rad/s, from the method below
   double omega_bound = 0;         ///< guaranteed upper bound (Gershgorin), rad/s
-  std::string method;             ///< "lanczos", "gershgorin_bound" or "step_map_probe"
+  std::string method;             ///< "lanczos", "lanczos_bound", "gershgorin_bound" or "step_map_probe"
   int iterations = 0;
   bool converged = false;
   double dt_cr_dem = 0;           ///< DEM's step of the same bonded network (s)

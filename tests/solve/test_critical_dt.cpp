@@ -100,6 +100,33 @@ TEST_CASE("critical time step of a periodic hexagonal packing") {
   }
 }
 
+TEST_CASE("Lanczos cut short: the probabilistic bound, above the closed form and within its eps") {
+  // A 60 x 60 periodic hex cell, whose top modes cluster (the residual criterion needs more
+  // steps than allowed here). Kuczynski & Wozniakowski: theta_k >= (1 - eps_k) lambda_max except
+  // with probability 1e-6, eps_k = (ln(1.648 sqrt(N) / 1e-6) / (2k - 1))^2, N free dofs; and
+  // theta_k <= lambda_max always. So lambda_max <= estimate <= lambda_max / (1 - eps_k).
+  const Sample cell = test::hex_cell(60);
+  for (const double a : {0.0, 0.5}) {
+    const System s(cell, material(a));
+    const double expected = std::max(6 + 2 * a, 24 * a);  // omega_max^2 m / kn, as above
+    const double dofs = static_cast<double>(s.n_particles()) * (a > 0 ? 3 : 2);
+    for (const int k : {40, 120}) {
+      CriticalStepOptions o;
+      o.max_iterations = k;
+      const CriticalStep cs = critical_time_step(s, o);
+      const double got = cs.omega_max * cs.omega_max * s.mass[0] / s.kn;
+      const double root = std::log(1.648 * std::sqrt(dofs) / 1e-6) / (2.0 * k - 1), eps = root * root;
+      INFO("kt/kn " << a << ", " << k << " steps: " << cs.method << ", omega_max^2 m / kn " << got
+                    << " against " << expected << ", eps " << eps);
+      REQUIRE(cs.method == "lanczos_bound");
+      REQUIRE(cs.iterations == k);
+      REQUIRE(got >= expected * (1 - 1e-12));
+      REQUIRE(got <= expected / (1 - eps) * (1 + 1e-12));
+      REQUIRE(cs.omega_max < cs.omega_bound);
+    }
+  }
+}
+
 TEST_CASE("on a long periodic chain the estimate is never below a tightly converged one") {
   // The seed strip tiled 20 times along its period: the top modes come in near-degenerate
   // clusters, where the top Ritz value creeps up for hundreds of iterations after the default
