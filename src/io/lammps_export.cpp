@@ -266,7 +266,8 @@ ProbeHistory read_lammps_dump(const std::string& path, const System& reference,
       double xu = 0, yu = 0, vx = 0, vy = 0;
       if (!(row >> id >> xu >> yu >> vx >> vy) || !std::isfinite(xu) || !std::isfinite(yu) ||
           !std::isfinite(vx) || !std::isfinite(vy))
-        fail(display_value(nlohmann::json(line)) + ": expected an atom line, id xu yu vx vy (finite numbers)");
+        throw InputError(Problem{std::to_string(line_no), display_value(nlohmann::json(line)),
+                                 "expected an atom line, id xu yu vx vy (finite numbers)", path});
       if (id < 1 || static_cast<std::size_t>(id) >= slot.size() || slot[static_cast<std::size_t>(id)] < 0) continue;
       const std::size_t i = static_cast<std::size_t>(id - 1);
       const auto k = static_cast<std::size_t>(slot[static_cast<std::size_t>(id)]);

@@ -328,12 +328,10 @@ void write_sample_json(const Sample& s, const std::string& path, const json& ext
   if (extra.is_object()) {
     for (const auto& [k, v] : extra.items()) {  // sorted by key (nlohmann::json's std::map)
       has_units = has_units || k == "units";
-      out += "  " + json_text(json(k)) + ": " + json_text(v) +
-             ",\n";
+      out += "  " + json_text(json(k)) + ": " + json_text(v) + ",\n";
     }
   }
-  out += "  \"origin\": " + json_text(json(s.origin)) +
-         ",\n";
+  out += "  \"origin\": " + json_text(json(s.origin)) + ",\n";
   if (!has_units) out += "  \"units\": \"SI (m)\",\n";
   out += "  \"box\": {\"xlo\": ";
   put(out, s.box.xlo);

@@ -113,15 +113,16 @@ double dot(const std::vector<double>& a, const std::vector<double>& b) {
 double unit_random(std::uint64_t& state) { return unit_interval(splitmix64(state)) - 0.5; }
 
 // Where the residual criterion does not converge within the iterations allowed (the clustered
-// top of a large perfect lattice: 3000 x 3000 hex discs, kt/kn 0.5; 1000 x 1000 needed 1321
-// iterations), an upper estimate that needs no gap. Kuczynski & Wozniakowski (SIAM J. Matrix
+// top of a large perfect lattice: periodic hex cells at kt/kn 0.5 needed 204, 582 and 1321
+// iterations at 100, 300 and 1000 discs a side, so a few thousand a side exceed the 3000
+// allowed), an upper estimate that needs no gap. Kuczynski & Wozniakowski (SIAM J. Matrix
 // Anal. Appl. 13, 1992, Theorem 4.2): for a start uniform on the unit sphere of R^N and a
 // symmetric positive semidefinite A, the largest Ritz value after k steps is below
 // (1 - eps) lambda_max with probability at most 1.648 sqrt(N) exp(-sqrt(eps) (2k - 1)),
 // whatever the spectrum. So theta / (1 - eps_k), with eps_k where that equals kLanczosFailure,
 // is above lambda_max with probability >= 1 - kLanczosFailure, and at most eps_k above it: at
-// N = 2.7e7 dofs after 3000 steps eps_k = 1.5e-5, where Gershgorin's bound was 37 % above
-// omega_max there. (The start has independent uniform components rather than normal ones; its
+// N = 2.7e7 dofs after 3000 steps eps_k = 1.5e-5, where Gershgorin's bound is 37 % above
+// omega_max on such a lattice. (The start has independent uniform components rather than normal ones; its
 // projection on a fixed unit vector has the spherical start's small-ball probability to a
 // factor of order 1, which a failure probability of 1e-6 leaves far below any concern.)
 constexpr double kLanczosFailure = 1e-6;

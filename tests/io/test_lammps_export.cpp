@@ -164,7 +164,7 @@ TEST_CASE("lammps export: a dump read back as displacements of the probes; bad d
            {frame(5, atoms, 2) + frame(5, atoms, 2), ":13: timestep 5 after 5: the steps of a dump increase"},
            {frame(0, atoms, 2) + frame(-0, atoms, 2), "timestep 0 after 0"},
            {frame(0, "4 0 0 0 0\n4 0 0 0 0\n", 2), ":11: atom 4 appears twice in step 0"},
-           {frame(0, "4 0 0 nan 0\n6 0 0 0 0\n", 2), ":10: \"4 0 0 nan 0\": expected an atom line"},
+           {frame(0, "4 0 0 nan 0\n6 0 0 0 0\n", 2), ":10 = \"4 0 0 nan 0\": expected an atom line"},
            {frame(0, "4 0 1e999 0 0\n6 0 0 0 0\n", 2), "expected an atom line, id xu yu vx vy (finite numbers)"},
            {frame(0, "4 0 0 0\n6 0 0 0 0\n", 2), "expected an atom line"}}) {
     INFO(bad);
