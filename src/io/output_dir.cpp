@@ -243,7 +243,15 @@ void check_output_file(const std::string& path, const std::vector<std::string>& 
   require_folder(parent_of(p), path);
   std::error_code ec;
   const fs::file_status st = fs::symlink_status(p, ec);
-  if (!fs::exists(st)) return;
+  if (!fs::exists(st)) {
+    // Whether this name can be written there (its length, the folder's permissions, a
+    // read-only file system), before any computation: the file is created and removed at once.
+    const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (fd < 0) fail(path, "cannot write: " + os_reason(errno));
+    ::close(fd);
+    ::unlink(path.c_str());
+    return;
+  }
   if (!fs::is_regular_file(st))
     fail(path, "exists and is not a regular file; ddem replaces only files it wrote");
   if (holds_input(p, inputs)) fail(path, "is an input of this command; choose another output");
@@ -253,7 +261,9 @@ void check_output_file(const std::string& path, const std::vector<std::string>& 
 }
 
 void write_text_file(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp." + unique_suffix();
+  // A short temporary name beside it, whatever the length of the file's own (one of 255 bytes
+  // is allowed; that name plus a suffix was not).
+  const std::string tmp = (parent_of(fs::path(path)) / (".ddem-" + unique_suffix() + ".tmp")).string();
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
   if (fd < 0) fail(path, "cannot write: " + os_reason(errno));
   const char* p = text.data();

@@ -81,6 +81,23 @@ TEST_CASE("file names that are not UTF-8: valid JSON outputs, problem lines with
   fs::remove_all(dir);
 }
 
+TEST_CASE("an output file name of 255 bytes is written; a longer one is refused before computing") {
+  const fs::path dir = scratch() / "long-names";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path longest = dir / (std::string(250, 'c') + ".json");  // NAME_MAX on Linux file systems
+  const Outcome ok = run_ddem("elastic " + scene("good.json") + " -o " + longest.string());
+  CHECK(ok.exit_code == 0);  // its temporary name beside it is short (it was longest + a suffix)
+  CHECK(fs::is_regular_file(longest));
+  const Outcome refused = run_ddem("elastic " + scene("good.json") + " -o " + (dir / (std::string(256, 'c') + ".json")).string());
+  REQUIRE(refused.exit_code == 2);
+  REQUIRE(refused.err_lines.size() == 1);
+  CHECK(refused.err_lines[0].find("cannot write: File name too long") != std::string::npos);
+  CHECK(refused.out.empty());  // nothing computed
+  CHECK(std::distance(fs::directory_iterator(dir), fs::directory_iterator()) == 1);  // nothing left behind
+  fs::remove_all(dir);
+}
+
 TEST_CASE("bad scenes: one line per problem, exit code 2, no output folder") {
   struct Case {
     const char* file;

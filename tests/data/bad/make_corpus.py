@@ -248,6 +248,10 @@ add("output", "name-too-long.json", GOOD, ["run", "-q", "{case}", "-o", "{out}" 
 add("output", "sample-onto-scene.json", GOOD, ["sample", "{case}", "-o", "{case}"], 2, r"{case}: (is an input|exists and was not written by ddem)")
 add("output", "elastic-onto-scene.json", GOOD, ["elastic", "{case}", "-o", "{case}"], 2, r"{case}: (is an input|exists and was not written by ddem)")
 add("output", "elastic-onto-foreign.json", GOOD, ["elastic", "{case}", "-o", "{out}"], 2, r"{out}: exists and was not written by ddem", setup="out-is-file")
+# A single output file whose name cannot be created: refused before computing (bench ran its
+# minutes first, then failed to write).
+add("output", "bench-name-too-long", None, ["bench", "--quick", "-o", "{out}" + "x" * 300 + ".json"], 2, r"File name too long")
+add("output", "elastic-name-too-long.json", GOOD, ["elastic", "{case}", "-o", "{out}" + "x" * 300 + ".json"], 2, r"cannot write: File name too long")
 add("output", "bench-onto-foreign.json", None, ["bench", "--quick", "-o", "{out}"], 2, r"{out}: exists and was not written by ddem", setup="out-is-file")
 (HERE / "output" / "output").mkdir(parents=True, exist_ok=True)
 (HERE / "output" / "output" / "README").write_text("A folder ddem did not write: a run must refuse to replace it.\n")
