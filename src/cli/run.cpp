@@ -19,22 +19,34 @@ namespace {
 
 class Writer final : public SceneObserver {
  public:
-  Writer(const OutputDir& dir, const VtkOptions& vtk, bool csv, bool quiet)
-      : dir_(dir), vtk_(vtk), csv_(csv), quiet_(quiet) {}
+  // snapshots: how many the run writes.
+  Writer(const OutputDir& dir, const VtkOptions& vtk, bool csv, bool quiet, std::size_t snapshots)
+      : dir_(dir), vtk_(vtk), csv_(csv), quiet_(quiet), snapshots_(snapshots) {}
   void snapshot(const System& s, std::size_t index) override {
     char name[64];
     std::snprintf(name, sizeof name, "snapshot_%04zu.vtp", index);
-    write_text_file(dir_.file(name), vtp_snapshot(s, vtk_));
-    entries.emplace_back(s.time, name);
+    const std::string vtp = vtp_snapshot(s, vtk_);
+    std::string csv;
     if (csv_) {
-      std::snprintf(name, sizeof name, "snapshot_%04zu.csv", index);
       std::ostringstream o;
       o.precision(10);
       o << "# t = " << s.time << " s\nx,y,r,ux,uy,vx,vy\n";
       for (std::size_t i = 0; i < s.n_particles(); ++i)
         o << s.x0[i] << "," << s.y0[i] << "," << s.r[i] << "," << s.x[i] - s.x0[i] << ","
           << s.y[i] - s.y0[i] << "," << s.full_vx(i) << "," << s.full_vy(i) << "\n";
-      write_text_file(dir_.file(name), o.str());
+      csv = o.str();
+    }
+    // The first snapshot's size times their number: the disk must hold them (a 1e6-disc sample
+    // takes ~0.25 GB a snapshot, and 10000 are allowed).
+    if (index == 0)
+      require_space(dir_.final_path(), static_cast<double>(vtp.size() + csv.size()) * static_cast<double>(snapshots_),
+                    "the " + std::to_string(snapshots_) + " snapshots (" + std::to_string(vtp.size() + csv.size()) +
+                        " bytes the first)");
+    write_text_file(dir_.file(name), vtp);
+    entries.emplace_back(s.time, name);
+    if (csv_) {
+      std::snprintf(name, sizeof name, "snapshot_%04zu.csv", index);
+      write_text_file(dir_.file(name), csv);
     }
   }
   void progress(std::int64_t step, std::int64_t total) override {
@@ -48,6 +60,7 @@ class Writer final : public SceneObserver {
   const OutputDir& dir_;
   VtkOptions vtk_;
   bool csv_, quiet_;
+  std::size_t snapshots_;
 };
 
 std::string default_out(const std::string& scene) {
@@ -94,7 +107,7 @@ int run(const RunArgs& args) {
               << prepared.critical.dt_cr << " s), " << prepared.steps << " steps\n";
     return kExitOk;
   }
-  Writer writer(*out, vtk, in.resolved["outputs"]["snapshot_csv"], args.quiet);
+  Writer writer(*out, vtk, in.resolved["outputs"]["snapshot_csv"], args.quiet, prepared.snapshot_steps.size());
   std::optional<WaveResult> wave;
   if (plan) {
     try {

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/stat.h>
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -10,6 +11,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <iterator>
 #include <fstream>
 #include <system_error>
 
@@ -258,6 +260,23 @@ void check_output_file(const std::string& path, const std::vector<std::string>& 
   if (!written_by_ddem(path))
     fail(path, "exists and was not written by ddem (no ddem provenance in it); choose another "
                "output file");
+}
+
+void require_space(const std::string& dir, double bytes, const std::string& what) {
+  struct statvfs fs_info {};
+  if (::statvfs(dir.c_str(), &fs_info) != 0 && ::statvfs(parent_of(fs::path(dir)).c_str(), &fs_info) != 0)
+    return;  // unknown: the writes will tell
+  const double free = static_cast<double>(fs_info.f_bavail) * static_cast<double>(fs_info.f_frsize);
+  if (bytes <= free) return;
+  const auto text = [](double b) {  // 3 digits in the unit that fits
+    static const char* const unit[] = {"bytes", "kB", "MB", "GB", "TB", "PB"};
+    std::size_t k = 0;
+    for (; b >= 1000 && k + 1 < std::size(unit); ++k) b /= 1000;
+    char buf[48];
+    std::snprintf(buf, sizeof buf, k ? "%.3g %s" : "%.0f %s", b, unit[k]);
+    return std::string(buf);
+  };
+  fail(dir, what + " need about " + text(bytes) + "; its file system has " + text(free) + " free");
 }
 
 void write_text_file(const std::string& path, const std::string& text) {

@@ -63,6 +63,12 @@ void claim_folder(const std::string& dir, const std::string& kind, bool create);
 /// file exists it is a regular file that ddem wrote and none of `inputs`. Throws InputError.
 void check_output_file(const std::string& path, const std::vector<std::string>& inputs = {});
 
+/// Checks that the file system holding `dir` (or its parent folder, for a folder not made yet)
+/// has `bytes` free for `what` (e.g. "the 10000 snapshots"), so that a run whose outputs cannot
+/// fit stops at its start instead of when the disk fills. Throws InputError naming dir, the need
+/// and what is free.
+void require_space(const std::string& dir, double bytes, const std::string& what);
+
 /// Writes `text` to `path` atomically (a uniquely named temporary file beside it, flushed, then
 /// renamed). Throws InputError with the path and the OS reason when the environment fails.
 void write_text_file(const std::string& path, const std::string& text);
