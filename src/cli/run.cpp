@@ -107,6 +107,8 @@ int run(const RunArgs& args) {
               << prepared.critical.dt_cr << " s), " << prepared.steps << " steps\n";
     return kExitOk;
   }
+  // The histories are written at the end, as CSV: at most 20 characters a double (12 digits).
+  require_space(out->final_path(), 2.5 * prepared.history_bytes, "the probe and energy histories");
   Writer writer(*out, vtk, in.resolved["outputs"]["snapshot_csv"], args.quiet, prepared.snapshot_steps.size());
   std::optional<WaveResult> wave;
   if (plan) {

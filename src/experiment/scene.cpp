@@ -243,6 +243,7 @@ PreparedScene prepare_scene(Scene scene, std::unique_ptr<System> system) {
           ? static_cast<double>(sizeof(EnergySample)) *
                 (std::floor(steps_d / static_cast<double>(scene.energy_every)) + 2)
           : 0.0;
+  p.history_bytes = probe_bytes + energy_bytes;
   if (probe_bytes + energy_bytes > kMaxHistoryBytes) {
     const bool probes = probe_bytes >= energy_bytes;
     throw InputError(Problem{probes ? "/probes/every" : "/outputs/energy_every", format_number(static_cast<double>(probes ? scene.probe_every : scene.energy_every)), "the run would record " + format_number(probe_bytes + energy_bytes) + " bytes of histories (" + (probes ? std::to_string(p.probe_particles.size()) + " probes" : std::string("energies")) + " over " + std::to_string(p.steps) + " steps); at most " + format_number(kMaxHistoryBytes) + ": sample less often"});

@@ -132,6 +132,7 @@ struct PreparedScene {
   std::int64_t steps = 0;
   std::vector<std::int64_t> snapshot_steps;
   std::vector<std::int32_t> probe_particles;
+  double history_bytes = 0;  ///< the probe and energy histories the run records, in memory
   std::vector<std::int32_t> driven;  ///< particles moved by the velocity pulse
   /// Physics that is valid input but probably not what the user meant, at the scene file's
   /// pointers (no file): the CLI prints them as warnings.
