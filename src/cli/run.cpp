@@ -19,9 +19,11 @@ namespace {
 
 class Writer final : public SceneObserver {
  public:
-  // snapshots: how many the run writes.
-  Writer(const OutputDir& dir, const VtkOptions& vtk, bool csv, bool quiet, std::size_t snapshots)
-      : dir_(dir), vtk_(vtk), csv_(csv), quiet_(quiet), snapshots_(snapshots) {}
+  // snapshots: how many the run writes; history_bytes: what the CSV histories written after them
+  // take at most.
+  Writer(const OutputDir& dir, const VtkOptions& vtk, bool csv, bool quiet, std::size_t snapshots,
+         double history_bytes)
+      : dir_(dir), vtk_(vtk), csv_(csv), quiet_(quiet), snapshots_(snapshots), history_bytes_(history_bytes) {}
   void snapshot(const System& s, std::size_t index) override {
     char name[64];
     std::snprintf(name, sizeof name, "snapshot_%04zu.vtp", index);
@@ -36,12 +38,12 @@ class Writer final : public SceneObserver {
           << s.y[i] - s.y0[i] << "," << s.full_vx(i) << "," << s.full_vy(i) << "\n";
       csv = o.str();
     }
-    // The first snapshot's size times their number: the disk must hold them (a 1e6-disc sample
-    // takes ~0.25 GB a snapshot, and 10000 are allowed).
-    if (index == 0)
-      require_space(dir_.final_path(), static_cast<double>(vtp.size() + csv.size()) * static_cast<double>(snapshots_),
-                    "the " + std::to_string(snapshots_) + " snapshots (" + std::to_string(vtp.size() + csv.size()) +
-                        " bytes the first)");
+    // This snapshot's size times the number still to write, and the histories: the disk must
+    // hold them (a 1e6-disc sample takes ~0.25 GB a snapshot, and 10000 are allowed).
+    const std::size_t left = snapshots_ - index, bytes = vtp.size() + csv.size();
+    require_space(dir_.final_path(), static_cast<double>(bytes) * static_cast<double>(left) + history_bytes_,
+                  "the " + std::to_string(left) + " snapshots still to write (" + std::to_string(bytes) +
+                      " bytes this one) and the histories");
     write_text_file(dir_.file(name), vtp);
     entries.emplace_back(s.time, name);
     if (csv_) {
@@ -61,6 +63,7 @@ class Writer final : public SceneObserver {
   VtkOptions vtk_;
   bool csv_, quiet_;
   std::size_t snapshots_;
+  double history_bytes_;
 };
 
 std::string default_out(const std::string& scene) {
@@ -108,8 +111,10 @@ int run(const RunArgs& args) {
     return kExitOk;
   }
   // The histories are written at the end, as CSV: at most 20 characters a double (12 digits).
-  require_space(out->final_path(), 2.5 * prepared.history_bytes, "the probe and energy histories");
-  Writer writer(*out, vtk, in.resolved["outputs"]["snapshot_csv"], args.quiet, prepared.snapshot_steps.size());
+  const double history_bytes = 2.5 * prepared.history_bytes;
+  require_space(out->final_path(), history_bytes, "the probe and energy histories");
+  Writer writer(*out, vtk, in.resolved["outputs"]["snapshot_csv"], args.quiet, prepared.snapshot_steps.size(),
+                history_bytes);
   std::optional<WaveResult> wave;
   if (plan) {
     try {
