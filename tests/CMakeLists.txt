@@ -27,7 +27,10 @@ function(ddem_test_stage stage)
     DDEM_BINARY="$<TARGET_FILE:ddem>")
   add_dependencies(test_${stage} ddem)
   ddem_settings(test_${stage})
-  catch_discover_tests(test_${stage} TEST_PREFIX "${stage}: " PROPERTIES TIMEOUT 900)
+  # --warn NoTests: a CTest entry that matches no case fails (exit 2) instead of passing with
+  # "No test cases matched" (a case named with a ";" was split into two such entries).
+  catch_discover_tests(test_${stage} TEST_PREFIX "${stage}: " EXTRA_ARGS --warn NoTests
+                       PROPERTIES TIMEOUT 900)
 endfunction()
 
 foreach(stage core sample physics solve measure experiment study calibrate io cli)

@@ -90,7 +90,7 @@ TEST_CASE("lammps export: masses, K = kn t / 2, one bond type per rest length, g
   CHECK(f.input.find("pair_style none") != std::string::npos);
 }
 
-TEST_CASE("lammps export: kt > 0 refused unless granular; DDEM refused") {
+TEST_CASE("lammps export: kt > 0 refused unless granular, DDEM refused") {
   const PreparedScene p = hex_scene(0.5, 1);
   const auto problems = lammps_export_problems(p);
   REQUIRE(problems.size() == 1);
@@ -112,7 +112,7 @@ TEST_CASE("lammps export: kt > 0 refused unless granular; DDEM refused") {
   CHECK(ddem_problems[0].line().find("/material/model = \"ddem\"") == 0);
 }
 
-TEST_CASE("lammps export: a dump read back as displacements of the probes; bad dumps refused") {
+TEST_CASE("lammps export: a dump read back as displacements of the probes, bad dumps refused") {
   const PreparedScene p = hex_scene(0, 1);
   const System& sys = *p.system;
   const std::string path = std::filesystem::temp_directory_path() /

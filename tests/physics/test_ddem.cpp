@@ -43,7 +43,7 @@ TEST_CASE("ddem: the per-particle lagged spectral radius is the hexagonal closed
       }
 }
 
-TEST_CASE("ddem: lagged is stable below its critical kn/Ep and diverges above, for any dt; "
+TEST_CASE("ddem: lagged is stable below its critical kn/Ep and diverges above, for any dt, "
           "block_jacobi is stable far beyond", "[slow]") {
   for (const Plane plane : {Plane::plane_stress, Plane::plane_strain})
     for (const double a : {0.0, 0.5, 1.0})

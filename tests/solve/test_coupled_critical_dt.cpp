@@ -144,7 +144,7 @@ TEST_CASE("seed strip, DDEM kt/kn 0, kn/Ep 5, nu_p 0.45, block_jacobi: bounded a
   REQUIRE(growth(e, 0.8 * ce.dt_cr, 3000) < 50);
 }
 
-TEST_CASE("a lagged scheme above its kn/Ep limit: no stable time step; below it, one") {
+TEST_CASE("a lagged scheme above its kn/Ep limit: no stable time step, below it, one") {
   // The plain lagged update diverges at any step once kn/Ep exceeds its limit (~0.5 at kt/kn 0:
   // results/stability/ddem-coupling; between 0.8 and 1 on this hex cell at nu_p 0.3): every
   // probe down to 1/64 of DEM's step grows, and callers refuse the system

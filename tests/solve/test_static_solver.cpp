@@ -156,7 +156,7 @@ TEST_CASE("static solver: dangling discs are removed iteratively and reported") 
   }
 }
 
-TEST_CASE("static solver: a load-free mechanism is deflated and reported; the moduli are unchanged") {
+TEST_CASE("static solver: a load-free mechanism is deflated and reported, the moduli are unchanged") {
   // kt = 0 and a pair of discs (A, B) bonded to each other and each to one lattice disc: a
   // three-bar chain between lattice discs 0 and 1, with one zero-energy mode (kt = 0) that no
   // degree rule sees (A and B have two bonds each). It carries no load: the lattice's moduli.

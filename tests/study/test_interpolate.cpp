@@ -223,7 +223,7 @@ TEST_CASE("interpolation: outside the table is an error naming the axis and its 
   CHECK_THROWS_WITH(g.at(0, {0.25, 0.5, 0.1}), Catch::Contains("porosity = 0.25"));
 }
 
-TEST_CASE("interpolation: a failed node is an error that says so; a partial grid is refused") {
+TEST_CASE("interpolation: a failed node is an error that says so, a partial grid is refused") {
   Table t = grid_table({0, 0.5, 1}, {1.0}, {0.1}, [](double a, double, double) { return a; });
   t.rows[1].mean = {std::nan("")};
   t.rows[1].failures = {"numerical failure: floppy"};
