@@ -13,6 +13,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <optional>
+#include <string>
 #include <system_error>
 
 #include "core/error.hpp"
@@ -66,14 +68,46 @@ bool holds_input(const fs::path& path, const std::vector<std::string>& inputs) {
   return false;
 }
 
-/// Removes the partial folders "<base>.partial.<pid>.<n>" of processes no longer running, if
-/// they carry the marker (ddem's own).
+std::string unique_suffix() {
+  static std::atomic<unsigned long> counter{0};
+  return std::to_string(::getpid()) + "." + std::to_string(counter++);
+}
+
+// The value of the marker's line "<key>: <value>" (nullopt without a marker, "" without the line).
+std::optional<std::string> marker_line(const std::string& dir, const std::string& key) {
+  std::error_code ec;
+  const fs::path m = fs::path(dir) / kOutputMarker;
+  if (!fs::is_directory(dir, ec) || !fs::is_regular_file(m, ec)) return std::nullopt;
+  std::ifstream f(m, std::ios::binary);
+  std::string line;
+  while (std::getline(f, line))
+    if (line.rfind(key + ": ", 0) == 0) return line.substr(key.size() + 2);
+  return std::string();
+}
+
+// The kind its marker names ("output" for markers written before kinds existed); "" without one.
+std::string folder_kind(const std::string& dir) {
+  const std::optional<std::string> kind = marker_line(dir, "kind");
+  if (!kind) return "";
+  return kind->empty() ? "output" : *kind;
+}
+
+/// A partial folder's name beside the output folder: ".ddem-<pid>.<n>.partial", short whatever
+/// the output's name (a legal name of 255 bytes has no room for a suffix). Its marker names
+/// the output it is for ("for: <name>"), which is how remove_stale_partials knows it.
+constexpr const char* kPartialPrefix = ".ddem-";
+constexpr const char* kPartialSuffix = ".partial";
+
+/// Removes the partial folders of `dir` (their marker's "for:" line names it) left by processes
+/// no longer running, if they are ddem's (the marker says kind: output).
 void remove_stale_partials(const fs::path& dir) {
-  const std::string prefix = dir.filename().string() + ".partial.";
+  const std::string prefix = kPartialPrefix, suffix = kPartialSuffix;
   std::error_code ec;
   for (fs::directory_iterator it(parent_of(dir), ec), end; !ec && it != end; it.increment(ec)) {
     const std::string name = it->path().filename().string();
-    if (name.rfind(prefix, 0) != 0) continue;
+    if (name.size() <= prefix.size() + suffix.size() || name.rfind(prefix, 0) != 0 ||
+        name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
+      continue;
     const std::string rest = name.substr(prefix.size());
     const std::size_t dot = rest.find('.');
     if (dot == 0 || dot == std::string::npos) continue;
@@ -84,37 +118,23 @@ void remove_stale_partials(const fs::path& dir) {
       continue;
     }
     if (pid <= 0 || (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH)) continue;
-    if (!is_ddem_folder(it->path().string())) continue;
+    const std::string p = it->path().string();
+    if (folder_kind(p) != "output" || marker_line(p, "for") != dir.filename().string()) continue;
     std::error_code rm;
     fs::remove_all(it->path(), rm);
   }
 }
 
-std::string unique_suffix() {
-  static std::atomic<unsigned long> counter{0};
-  return std::to_string(::getpid()) + "." + std::to_string(counter++);
-}
-
-void write_marker(const std::string& dir, const std::string& kind) {
+// `output_name`: a partial folder's final name (its marker's "for:" line), else empty.
+void write_marker(const std::string& dir, const std::string& kind, const std::string& output_name = "") {
   const std::string m = dir + "/" + kOutputMarker;
   std::ofstream f(m, std::ios::binary);
   f << (kind == "output" ? "This folder was written by ddem; ddem may replace it.\n"
                          : "This folder is written by ddem, run after run; ddem keeps it.\n")
     << "kind: " << kind << "\n";
+  if (!output_name.empty()) f << "for: " << output_name << "\n";
   f.close();
   if (!f) fail(m, "cannot write: " + os_reason(errno));
-}
-
-// The kind its marker names ("output" for markers written before kinds existed); "" without one.
-std::string folder_kind(const std::string& dir) {
-  std::error_code ec;
-  const fs::path m = fs::path(dir) / kOutputMarker;
-  if (!fs::is_directory(dir, ec) || !fs::is_regular_file(m, ec)) return "";
-  std::ifstream f(m, std::ios::binary);
-  std::string line;
-  while (std::getline(f, line))
-    if (line.rfind("kind: ", 0) == 0) return line.substr(6);
-  return "output";
 }
 
 // A study or calibration folder made before markers existed: its study.json or target.json
@@ -203,10 +223,10 @@ OutputDir::OutputDir(std::string dir, const std::vector<std::string>& inputs)
   if (holds_input(path, inputs))
     fail(dir_, "holds an input of this command; choose another output folder");
   remove_stale_partials(path);
-  partial_ = dir_ + ".partial." + unique_suffix();
+  partial_ = (parent_of(path) / (kPartialPrefix + unique_suffix() + kPartialSuffix)).string();
   if (::mkdir(partial_.c_str(), 0777) != 0)
-    fail(partial_, "cannot create the output folder: " + os_reason(errno));
-  write_marker(partial_, "output");
+    fail(dir_, "cannot create the output folder (first as " + partial_ + "): " + os_reason(errno));
+  write_marker(partial_, "output", name);
 }
 
 OutputDir::~OutputDir() {

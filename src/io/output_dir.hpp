@@ -6,13 +6,15 @@
 //    puts a marker file (kOutputMarker) into every folder it creates. Anything else at that path
 //    (a file, a folder without the marker, a folder holding one of the command's inputs) is an
 //    input error naming the path, raised when the OutputDir is constructed: before computing.
-//  * Files are written into a partial folder beside it with a unique name,
-//    "<dir>.partial.<pid>.<n>"; commit() moves it into place atomically (rename without
+//  * Files are written into a partial folder beside it with a unique short name,
+//    ".ddem-<pid>.<n>.partial" (so an output name of any legal length works), whose marker names
+//    the output it is for; commit() moves it into place atomically (rename without
 //    replacing when <dir> is new, an exchange of the two folders when it replaces ddem's older
 //    output). Two runs writing to one path concurrently each commit a whole folder; the last one
 //    wins, the results are never mixed. An uncommitted partial folder is removed by its
 //    destructor; the partial folders of killed processes (their pid no longer running) are removed
-//    by the next run into the same path. Nothing but ddem's own marked folders is ever deleted.
+//    by the next run into the same path (the one their marker names). Nothing but ddem's own
+//    marked folders is ever deleted.
 //  * A single output file (`-o FILE`) may replace an existing file only if ddem wrote it (its
 //    text carries ddem's provenance, see io/provenance.hpp) and it is none of the inputs.
 //  * Folders that ddem keeps writing into across runs (a study's journal, a calibration's cached

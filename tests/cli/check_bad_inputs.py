@@ -85,7 +85,7 @@ def main():
                         problems.append(f"{t} changed")
                 if snapshot(str(corpus)) != corpus_before:
                     problems.append("the corpus folder changed")
-                left = [p for p in os.listdir(scratch) if ".partial." in p or ".tmp." in p or (p.startswith(".ddem-") and p.endswith(".tmp"))]
+                left = [p for p in os.listdir(scratch) if ".partial." in p or ".tmp." in p or (p.startswith(".ddem-") and (p.endswith(".tmp") or p.endswith(".partial")))]
                 if left:
                     problems.append(f"left behind: {left}")
             if problems:

@@ -3,6 +3,9 @@
 // `ddem wave-compare DIR`, which reads back the export.json that `ddem export lammps` wrote: an
 // edited or damaged manifest is an input error (one line naming the file and key, exit 2).
 #include <catch2/catch.hpp>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -38,6 +41,24 @@ Outcome run(const std::string& scene, const fs::path& out_dir) {
 std::string scene(const std::string& name) {
   return std::string(DDEM_SOURCE_DIR) + "/tests/data/scenes/" + name;
 }
+
+// The partial folders (io/output_dir.hpp: ".ddem-<pid>.<n>.partial") in `dir`.
+std::vector<std::string> partials_in(const fs::path& dir) {
+  std::vector<std::string> found;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string n = e.path().filename().string();
+    if (n.find(".partial") != std::string::npos) found.push_back(n);
+  }
+  return found;
+}
+
+// A partial folder ".ddem-<pid>.<n>.partial" as a killed run leaves it: its marker, one file.
+void leave_partial(const fs::path& dir, long pid, int n, const std::string& marker) {
+  const fs::path p = dir / (".ddem-" + std::to_string(pid) + "." + std::to_string(n) + ".partial");
+  fs::create_directories(p);
+  if (!marker.empty()) std::ofstream(p / ".ddem-output") << marker;
+  std::ofstream(p / "summary.json") << "{}";
+}
 }  // namespace
 
 TEST_CASE("ddem run writes the resolved scene, summary, probes, energies and snapshots") {
@@ -49,7 +70,7 @@ TEST_CASE("ddem run writes the resolved scene, summary, probes, energies and sna
   for (const char* f : {"scene.resolved.json", "summary.json", "probes.csv", "energy.csv",
                         "snapshot_0000.vtp", "snapshot_0001.vtp", "snapshots.pvd"})
     REQUIRE(fs::exists(out / f));
-  REQUIRE_FALSE(fs::exists(out.string() + ".partial"));
+  CHECK(partials_in(out.parent_path()).empty());
   const std::string summary = read(out / "summary.json");
   REQUIRE(summary.find("\"particle_steps_per_second\"") != std::string::npos);
   REQUIRE(summary.find("\"git_revision\"") != std::string::npos);
@@ -81,7 +102,7 @@ TEST_CASE("file names that are not UTF-8: valid JSON outputs, problem lines with
   fs::remove_all(dir);
 }
 
-TEST_CASE("an output file name of 255 bytes is written; a longer one is refused before computing") {
+TEST_CASE("an output file name of 255 bytes is written, a longer one is refused before computing") {
   const fs::path dir = scratch() / "long-names";
   fs::remove_all(dir);
   fs::create_directories(dir);
@@ -95,6 +116,38 @@ TEST_CASE("an output file name of 255 bytes is written; a longer one is refused 
   CHECK(refused.err_lines[0].find("cannot write: File name too long") != std::string::npos);
   CHECK(refused.out.empty());  // nothing computed
   CHECK(std::distance(fs::directory_iterator(dir), fs::directory_iterator()) == 1);  // nothing left behind
+  fs::remove_all(dir);
+}
+
+TEST_CASE("an output folder name of 255 bytes is written, a killed run's partial folder goes with the next run into its folder") {
+  const fs::path dir = scratch() / "long-folder";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path longest = dir / std::string(255, 'd');  // NAME_MAX: no room for a suffix
+  const Outcome ok = run(scene("good.json"), longest);
+  INFO(ok.out);
+  REQUIRE(ok.exit_code == 0);
+  CHECK(fs::is_regular_file(longest / "summary.json"));
+  CHECK(partials_in(dir).empty());
+
+  // Partial folders of a process no longer running (a child that has exited and been reaped)
+  // and of this one (running), for "out" and for another output, and one without a marker.
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  REQUIRE(child > 0);
+  ::waitpid(child, nullptr, 0);
+  leave_partial(dir, child, 0, "kind: output\nfor: out\n");       // removed
+  leave_partial(dir, child, 1, "kind: output\nfor: other\n");     // kept: another output's
+  leave_partial(dir, child, 2, "");                                // kept: not ddem's (no marker)
+  leave_partial(dir, ::getpid(), 0, "kind: output\nfor: out\n");  // kept: its process runs
+  const Outcome again = run(scene("good.json"), dir / "out");
+  REQUIRE(again.exit_code == 0);
+  const std::string dead = ".ddem-" + std::to_string(child);
+  CHECK_FALSE(fs::exists(dir / (dead + ".0.partial")));
+  CHECK(fs::exists(dir / (dead + ".1.partial")));
+  CHECK(fs::exists(dir / (dead + ".2.partial")));
+  CHECK(fs::exists(dir / (".ddem-" + std::to_string(::getpid()) + ".0.partial")));
+  CHECK(partials_in(dir).size() == 3);
   fs::remove_all(dir);
 }
 
@@ -141,7 +194,7 @@ TEST_CASE("bad scenes: one line per problem, exit code 2, no output folder") {
       REQUIRE(o.err_lines[k].find(c.expected[k]) != std::string::npos);
     }
     REQUIRE_FALSE(fs::exists(out));
-    REQUIRE_FALSE(fs::exists(out.string() + ".partial"));
+    REQUIRE(partials_in(out.parent_path()).empty());
     if (std::string(c.file) == "bad-unknown-key.json")  // the list names the valid keys
       for (const char* key : {" kn,", " kt_over_kn,", " rho_p,", " thickness"})
         REQUIRE(o.err_lines[0].find(key) != std::string::npos);
