@@ -177,6 +177,7 @@ StudyRunResult merge_study_folders(const std::vector<std::string>& dirs, const s
   if (dirs.empty()) throw InputError(Problem{"", "", "ddem study merge: no study folders given"});
   std::optional<StudyInput> study;
   std::string digest;
+  json inputs;  // the input files as the first folder's run fingerprinted them
   std::map<std::string, PointRow> all;
   for (const auto& d : dirs) {
     const json marker = read_json_file(d + "/study.json");
@@ -186,6 +187,14 @@ StudyRunResult merge_study_folders(const std::vector<std::string>& dirs, const s
       study = study_from_json(marker["study"], marker.value("study_file", d + "/study.json"),
                               marker.value("base_dir", "."));
       digest = study_digest(study->points);
+      const json* files = nullptr;
+      if (marker.contains("provenance") && marker["provenance"].is_object() &&
+          marker["provenance"].contains("inputs") && marker["provenance"]["inputs"].is_object() &&
+          marker["provenance"]["inputs"].contains("files"))
+        files = &marker["provenance"]["inputs"]["files"];
+      inputs = {{"study", study->path},
+                {"files", files ? *files : file_fingerprints(study->input_files)},
+                {"merged", dirs}};
     }
     if (marker["digest"] != digest)
       throw InputError(file_problem(d, std::string("holds another study than ") + dirs.front() + " (digests differ)"));
@@ -198,7 +207,9 @@ StudyRunResult merge_study_folders(const std::vector<std::string>& dirs, const s
       }
     }
   }
-  const json prov = study_provenance(*study, command);
+  // The inputs as the shards' runs read them: the study file may have moved (folders copied
+  // back from a cluster) or changed since; its points are in the folders' study.json.
+  const json prov = provenance(command, inputs);
   claim_study(*study, out, prov, "merged");
   const Lock lock(out + "/.lock");
   {

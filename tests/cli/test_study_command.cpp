@@ -174,10 +174,18 @@ TEST_CASE("ddem study: killed with SIGKILL at random moments and resumed, the ta
   REQUIRE(shard0.code == 0);
   CHECK_THAT(shard0.out, Catch::Contains("no table yet"));
   REQUIRE(run_ddem("study -q --shard 1/2 " + study.string() + " -o " + s1.string()).code == 0);
+  // The study file need not be where the shards read it (folders copied back from a cluster):
+  // the merged table's provenance carries the input files as the shards' runs fingerprinted them.
+  const fs::path moved = study.string() + ".moved";
+  fs::rename(study, moved);
   const Outcome m = run_ddem("study merge " + s0.string() + " " + s1.string() + " -o " + merged.string());
+  fs::rename(moved, study);
   INFO(m.out << m.err);
   REQUIRE(m.code == 0);
   CHECK(values_of(ref / "table.json") == values_of(merged / "table.json"));
+  const json merged_inputs = json::parse(read(merged / "table.json"))["provenance"]["inputs"];
+  CHECK(merged_inputs["files"] == json::parse(read(s0 / "study.json"))["provenance"]["inputs"]["files"]);
+  CHECK(merged_inputs["merged"] == json::array({s0.string(), s1.string()}));
 
   // Queries interpolate inside the table and refuse outside it.
   const Outcome q = run_ddem("table query " + (ref / "table.json").string() +
