@@ -127,7 +127,8 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
   const auto t_tables = Clock::now();
   const std::string dir = args.tables.empty() ? tables_dir() : args.tables;
   const bool want_dem = t.model != ModelChoice::ddem, want_ddem = t.model != ModelChoice::dem;
-  std::vector<std::string> inputs = {args.target};
+  // The input files' fingerprints, each taken as it is read (io/scene_json.hpp's SceneInput::files).
+  json prints = json::array({file_fingerprint(args.target)});
   LoadedTable dem, ddem;
   std::vector<std::string> notes;
   auto load = [&](bool is_dem) {
@@ -213,7 +214,7 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
       table = read_table(sdir + "/table.json");
       source = sdir + "/table.json";
     }
-    inputs.push_back(source);
+    prints.push_back(file_fingerprint(source));
     lt.table = std::move(table);
     lt.source = source;
     lt.grid = std::make_unique<GridInterpolator>(lt.table);
@@ -249,7 +250,7 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
   }
   const CalibrationResult& r = *result;
   const double tables_seconds = since(t_tables) - inversion_seconds;
-  const json prov = provenance(command, {{"target", args.target}, {"files", file_fingerprints(inputs)}});
+  const json prov = provenance(command, {{"target", args.target}, {"files", prints}});
 
   ensure_folder();
   json marker = {{"ddem_calibration_folder", 1}, {"target_file", args.target}, {"target", in.resolved},

@@ -76,7 +76,7 @@ int elastic(const ElasticArgs& args) {
   }
   if (!args.out.empty()) {
     out["scene"] = in.resolved;
-    out["provenance"] = provenance("ddem elastic " + args.scene, {{"files", file_fingerprints(in.input_files)}});
+    out["provenance"] = provenance("ddem elastic " + args.scene, {{"files", in.files}});
     write_text_file(args.out, json_text(out, 2) + "\n");
   }
   return kExitOk;

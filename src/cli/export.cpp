@@ -91,7 +91,12 @@ std::string readme(const std::string& scene, const LammpsFiles& f, const Prepare
 int export_lammps(const ExportArgs& args) {
   const auto start = std::chrono::steady_clock::now();
   const std::string scene = scene_of(args.input);
+  // Fingerprints as read (io/scene_json.hpp): the calibrated.json before the scene is planned.
+  const std::optional<nlohmann::json> calibrated =
+      scene != args.input ? std::optional(file_fingerprint(args.input)) : std::nullopt;
   Planned p = plan(scene);
+  nlohmann::json prints = p.in.files;
+  if (calibrated) prints.push_back(*calibrated);
   const double prepare_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const LammpsTangential tangential =
@@ -101,8 +106,7 @@ int export_lammps(const ExportArgs& args) {
   std::vector<std::string> inputs = p.in.input_files;
   if (scene != args.input) inputs.push_back(args.input);
   OutputDir out(args.out, inputs);
-  const nlohmann::json prov = provenance("ddem export lammps " + args.input,
-                                         {{"files", file_fingerprints(inputs)}});
+  const nlohmann::json prov = provenance("ddem export lammps " + args.input, {{"files", prints}});
   const LammpsFiles files = lammps_files(
       p.prepared(), "# ddem export lammps " + args.input + " (ddem git " +
                         prov.value("git_revision", std::string("unknown")) + ")",
@@ -205,6 +209,9 @@ int wave_compare(const WaveCompareArgs& args) {
   lammps_run.dt = pr.dt;
   lammps_run.steps = pr.steps;
   lammps_run.probes = read_lammps_dump(dump, *pr.system, pr.probe_particles, pr.dt);
+  nlohmann::json prints = p.in.files;  // as read, before ddem's run
+  prints.push_back(file_fingerprint(manifest_path));
+  prints.push_back(file_fingerprint(dump));
   // measure_wave reads the sample and receiver options of the scene the plan was made from.
   const WaveTest measured{pr.scene, *p.in.wave};
   const WaveResult lw = measure_wave(measured, wp, lammps_run);
@@ -234,7 +241,7 @@ int wave_compare(const WaveCompareArgs& args) {
   nlohmann::json rows = nlohmann::json::array();
   std::ostringstream csv;
   csv.precision(12);
-  const nlohmann::json prov = provenance("ddem wave-compare " + args.dir, {{"files", file_fingerprints(inputs)}});
+  const nlohmann::json prov = provenance("ddem wave-compare " + args.dir, {{"files", prints}});
   csv << "# " << json_text(prov) << "\n"
       << "wave,estimator,receivers,c_ddem,c_lammps,relative_difference,c_predicted\n";
   auto row = [&](const std::string& est, const std::string& kind, bool valid_d, double cd,

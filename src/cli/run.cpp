@@ -125,7 +125,7 @@ int run(const RunArgs& args) {
   }
   const SceneResult result = wave ? wave->run : run_scene(prepared, &writer);
 
-  const nlohmann::json prov = provenance("ddem run " + args.scene, {{"files", file_fingerprints(in.input_files)}});
+  const nlohmann::json prov = provenance("ddem run " + args.scene, {{"files", in.files}});
   nlohmann::json resolved = in.resolved;
   resolved["derived"] = {{"kt", prepared.scene.material.kt},
                          {"dt", prepared.dt},

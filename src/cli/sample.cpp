@@ -36,7 +36,7 @@ int sample(const SampleArgs& args) {
             << "\n  built in " << seconds << " s\n";
   if (!args.out.empty()) {
     write_sample_json(s, args.out,
-                      {{"provenance", provenance("ddem sample " + args.scene, {{"sample", in.resolved["sample"]}, {"files", file_fingerprints(in.input_files)}})},
+                      {{"provenance", provenance("ddem sample " + args.scene, {{"sample", in.resolved["sample"]}, {"files", in.files}})},
                        {"rho_particle", rho_p}});
     std::cout << "  written to " << args.out << "\n";
   }

@@ -8,6 +8,7 @@
 #include "core/format.hpp"
 #include "io/json_file.hpp"
 #include "io/json_schema.hpp"
+#include "io/provenance.hpp"
 #include "io/sample_json.hpp"
 
 namespace ddem {
@@ -77,6 +78,7 @@ SceneInput read_scene(const std::string& path, const ProgressLine& progress) {
   Scene& sc = in.scene;
   in.input_files.push_back(path);
   in.sample_spec = read_sample_spec(j["sample"], path, dir.empty() ? "." : dir, in.input_files);
+  in.files = file_fingerprints(in.input_files);
   sc.sample = build_sample(in.sample_spec, path, "/sample", progress);
 
   const json& m = j["material"];

@@ -3,19 +3,23 @@
 // `ddem wave-compare DIR`, which reads back the export.json that `ddem export lammps` wrote: an
 // edited or damaged manifest is an input error (one line naming the file and key, exit 2).
 #include <catch2/catch.hpp>
+#include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "command.hpp"
+#include "io/provenance.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -148,6 +152,48 @@ TEST_CASE("an output folder name of 255 bytes is written, a killed run's partial
   CHECK(fs::exists(dir / (dead + ".2.partial")));
   CHECK(fs::exists(dir / (".ddem-" + std::to_string(::getpid()) + ".0.partial")));
   CHECK(partials_in(dir).size() == 3);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("a scene removed while it runs: the run completes, its provenance is the file as read") {
+  const fs::path dir = scratch() / "removed";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path sc = dir / "long.json", out = dir / "out";
+  // 1600 discs, 4e4 steps (about 2 s), a snapshot at t = 0: it appears once stepping has begun.
+  const std::string text = R"({"sample": {"hex": {"nx": 40, "ny": 40, "radius": 1e-4}},
+    "material": {"kn": 1e10, "kt_over_kn": 0.5, "rho_p": 2000},
+    "initial": {"displacement": [{"pulse": {"component": "y", "amplitude": 1e-7, "wavelength": 1.2e-3}}]},
+    "time": {"steps": 40000}, "outputs": {"snapshots": [0], "energy_every": 0}})";
+  std::ofstream(sc) << text;
+  const std::string sha = ddem::file_fingerprint(sc.string())["sha256"];
+  const pid_t pid = ::fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    const int null = ::open("/dev/null", O_WRONLY);
+    ::dup2(null, 1);
+    ::dup2(null, 2);
+    ::execl(DDEM_BINARY, DDEM_BINARY, "run", "-q", sc.c_str(), "-o", out.c_str(), nullptr);
+    ::_exit(127);
+  }
+  const fs::path first = dir / (".ddem-" + std::to_string(pid) + ".0.partial") / "snapshot_0000.vtp";
+  int status = 0;
+  bool ended = false;
+  while (!ended && !fs::exists(first)) {
+    ended = ::waitpid(pid, &status, WNOHANG) == pid;
+    if (!ended) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  fs::remove(sc);
+  if (!ended) ended = ::waitpid(pid, &status, WNOHANG) == pid;
+  INFO("the run ended before the scene was removed: make it longer");
+  REQUIRE_FALSE(ended);
+  ::waitpid(pid, &status, 0);
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 0);  // was exit 2: "cannot read it for its fingerprint", the run lost
+  const json files = json::parse(read(out / "summary.json"))["provenance"]["inputs"]["files"];
+  REQUIRE(files.size() == 1);
+  CHECK(files[0]["sha256"] == sha);
+  CHECK(files[0]["bytes"] == text.size());
   fs::remove_all(dir);
 }
 
