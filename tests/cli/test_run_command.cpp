@@ -46,6 +46,14 @@ std::string scene(const std::string& name) {
   return std::string(DDEM_SOURCE_DIR) + "/tests/data/scenes/" + name;
 }
 
+// An empty folder of the scratch area, made anew.
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = scratch() / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
 // The partial folders (io/output_dir.hpp: ".ddem-<pid>.<n>.partial") in `dir`.
 std::vector<std::string> partials_in(const fs::path& dir) {
   std::vector<std::string> found;
@@ -87,9 +95,7 @@ TEST_CASE("ddem run writes the resolved scene, summary, probes, energies and sna
 
 TEST_CASE("file names that are not UTF-8: valid JSON outputs, problem lines with the bytes escaped") {
   // Linux file names may hold any byte; JSON text must be UTF-8 (the provenance echoes the names).
-  const fs::path dir = scratch() / "names";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = fresh_dir("names");
   const fs::path in = dir / "g\xffod.json", out = dir / "o\xfeut";
   fs::copy_file(scene("good.json"), in);
   const Outcome o = run(in.string(), out);
@@ -107,9 +113,7 @@ TEST_CASE("file names that are not UTF-8: valid JSON outputs, problem lines with
 }
 
 TEST_CASE("an output file name of 255 bytes is written, a longer one is refused before computing") {
-  const fs::path dir = scratch() / "long-names";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = fresh_dir("long-names");
   const fs::path longest = dir / (std::string(250, 'c') + ".json");  // NAME_MAX on Linux file systems
   const Outcome ok = run_ddem("elastic " + scene("good.json") + " -o " + longest.string());
   CHECK(ok.exit_code == 0);  // its temporary name beside it is short (it was longest + a suffix)
@@ -124,9 +128,7 @@ TEST_CASE("an output file name of 255 bytes is written, a longer one is refused 
 }
 
 TEST_CASE("an output folder name of 255 bytes is written, a killed run's partial folder goes with the next run into its folder") {
-  const fs::path dir = scratch() / "long-folder";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = fresh_dir("long-folder");
   const fs::path longest = dir / std::string(255, 'd');  // NAME_MAX: no room for a suffix
   const Outcome ok = run(scene("good.json"), longest);
   INFO(ok.out);
@@ -156,9 +158,7 @@ TEST_CASE("an output folder name of 255 bytes is written, a killed run's partial
 }
 
 TEST_CASE("a scene removed while it runs: the run completes, its provenance is the file as read") {
-  const fs::path dir = scratch() / "removed";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = fresh_dir("removed");
   const fs::path sc = dir / "long.json", out = dir / "out";
   // 1600 discs, 4e4 steps (about 2 s), a snapshot at t = 0: it appears once stepping has begun.
   const std::string text = R"({"sample": {"hex": {"nx": 40, "ny": 40, "radius": 1e-4}},
