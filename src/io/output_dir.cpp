@@ -222,6 +222,14 @@ OutputDir::OutputDir(std::string dir, const std::vector<std::string>& inputs)
   }
   if (holds_input(path, inputs))
     fail(dir_, "holds an input of this command; choose another output folder");
+  if (!fs::exists(st)) {
+    // The name itself is tried first (too long for the file system, say): the partial folder's
+    // short name would not show it before the move into place, at the end of the computation.
+    if (::mkdir(dir_.c_str(), 0777) == 0)
+      ::rmdir(dir_.c_str());
+    else if (errno != EEXIST)  // EEXIST: made meanwhile by another run; commit() decides
+      fail(dir_, "cannot create the output folder: " + os_reason(errno));
+  }
   remove_stale_partials(path);
   partial_ = (parent_of(path) / (kPartialPrefix + unique_suffix() + kPartialSuffix)).string();
   if (::mkdir(partial_.c_str(), 0777) != 0)

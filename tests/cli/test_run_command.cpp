@@ -135,6 +135,12 @@ TEST_CASE("an output folder name of 255 bytes is written, a killed run's partial
   REQUIRE(ok.exit_code == 0);
   CHECK(fs::is_regular_file(longest / "summary.json"));
   CHECK(partials_in(dir).empty());
+  const Outcome refused = run(scene("good.json"), dir / std::string(256, 'd'));
+  REQUIRE(refused.exit_code == 2);  // before computing: the name is tried, not only the partial's
+  REQUIRE(refused.err_lines.size() == 1);
+  CHECK(refused.err_lines[0].find("cannot create the output folder: File name too long") != std::string::npos);
+  CHECK(refused.out.empty());
+  CHECK(std::distance(fs::directory_iterator(dir), fs::directory_iterator()) == 1);  // nothing left
 
   // Partial folders of a process no longer running (a child that has exited and been reaped)
   // and of this one (running), for "out" and for another output, and one without a marker.
