@@ -371,7 +371,7 @@ int bench(const BenchArgs& a) {
                             {"stepper_isa", isa},
                             {"load_average", {{"start", load_start}, {"end", load_end}}},
                             {"provenance", provenance(command, inputs)}};
-      write_text_file(a.out, json_text(doc, 2) + "\n");
+      write_json_file(a.out, doc);
     }
     return kExitOk;
   };

@@ -119,7 +119,7 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
     if (claimed) return;
     claim_folder(args.out, "calibration", true);
     const json marker = {{"ddem_calibration_folder", 1}, {"target_file", args.target}, {"target", in.resolved}};
-    write_text_file(args.out + "/target.json", json_text(marker, 2) + "\n");
+    write_json_file(args.out + "/target.json", marker);
     claimed = true;
   };
 
@@ -188,7 +188,7 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
       ensure_folder();
       std::error_code mk;
       fs::create_directories(cache, mk);
-      write_text_file(sfile, json_text(doc, 2) + "\n");
+      write_json_file(sfile, doc);
       if (!args.quiet)
         std::cerr << program << ": " << why << ": computing " << points << " table points of "
                   << discs << " discs into " << sdir << "\n";
@@ -255,14 +255,14 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
   ensure_folder();
   json marker = {{"ddem_calibration_folder", 1}, {"target_file", args.target}, {"target", in.resolved},
                  {"provenance", prov}};
-  write_text_file(args.out + "/target.json", json_text(marker, 2) + "\n");
+  write_json_file(args.out + "/target.json", marker);
   for (const auto& n : notes)
     if (!args.quiet) std::cerr << program << ": " << n << "\n";
 
   if (!r.feasible) {
     std::error_code ec;
     for (const char* f : {"calibrated.json", "scene.json"}) fs::remove(fs::path(args.out) / f, ec);
-    write_text_file(args.out + "/infeasible.json", json_text(infeasible_json(in, r, prov), 2) + "\n");
+    write_json_file(args.out + "/infeasible.json", infeasible_json(in, r, prov));
     std::cerr << program << ": " << in.path << ": no model reaches the target (best fit: "
               << to_string(r.model) << ", largest residual " << fmt("%.3g", r.answer.max_residual)
               << " tolerances)\n";
@@ -289,9 +289,8 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
   const PackingFamily family = packing_family(r.model == Model::dem ? dem.table : ddem.table);
   if (run_verify) v = verify(t, r, family, args.jobs, args.quiet);
 
-  write_text_file(args.out + "/calibrated.json",
-                  json_text(calibrated_json(in, r, v ? &*v : nullptr, prov), 2) + "\n");
-  write_text_file(args.out + "/scene.json", json_text(calibrated_scene_json(in, r, family), 2) + "\n");
+  write_json_file(args.out + "/calibrated.json", calibrated_json(in, r, v ? &*v : nullptr, prov));
+  write_json_file(args.out + "/scene.json", calibrated_scene_json(in, r, family));
 
   // The summary.
   const Candidate& c = r.answer;

@@ -77,7 +77,7 @@ int elastic(const ElasticArgs& args) {
   if (!args.out.empty()) {
     out["scene"] = in.resolved;
     out["provenance"] = provenance("ddem elastic " + args.scene, {{"files", in.files}});
-    write_text_file(args.out, json_text(out, 2) + "\n");
+    write_json_file(args.out, out);
   }
   return kExitOk;
 }

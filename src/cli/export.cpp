@@ -144,7 +144,7 @@ int export_lammps(const ExportArgs& args) {
       {"probes", pr.probe_particles},
       {"prepare_seconds", prepare_seconds},
       {"provenance", prov}};
-  write_text_file(out.file(kLammpsManifest), json_text(manifest, 2) + "\n");
+  write_json_file(out.file(kLammpsManifest), manifest);
   out.commit();
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -287,7 +287,7 @@ int wave_compare(const WaveCompareArgs& args) {
       {"export", m},
       {"provenance", prov}};
   result["export"].erase("probes");
-  write_text_file(target(json_name), json_text(result, 2) + "\n");
+  write_json_file(target(json_name), result);
   write_text_file(target(csv_name), csv.str());
   if (out) out->commit();
   const fs::path where = out ? fs::path(out->final_path()) : dir;

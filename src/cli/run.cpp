@@ -135,10 +135,10 @@ int run(const RunArgs& args) {
                          {"probe_particles", prepared.probe_particles},
                          {"sample_origin", prepared.scene.sample.origin}};
   resolved["provenance"] = prov;
-  write_text_file(out->file("scene.resolved.json"), json_text(resolved, 2) + "\n");
+  write_json_file(out->file("scene.resolved.json"), resolved);
   nlohmann::json summary = summary_json(result);
   summary["provenance"] = prov;
-  write_text_file(out->file("summary.json"), json_text(summary, 2) + "\n");
+  write_json_file(out->file("summary.json"), summary);
   if (!result.probes.particles.empty())
     write_text_file(out->file("probes.csv"), probes_csv(result.probes));
   if (!result.energy.empty()) write_text_file(out->file("energy.csv"), energy_csv(result.energy));
@@ -146,7 +146,7 @@ int run(const RunArgs& args) {
   if (wave) {
     nlohmann::json wj = wave_json(*wave);
     wj["provenance"] = prov;
-    write_text_file(out->file("wave.json"), json_text(wj, 2) + "\n");
+    write_json_file(out->file("wave.json"), wj);
   }
   out->commit();
 

@@ -15,6 +15,7 @@
 
 #include "core/error.hpp"
 #include "io/json_schema.hpp"
+#include "io/output_dir.hpp"
 
 namespace ddem {
 
@@ -344,6 +345,10 @@ std::string display_value(const nlohmann::json& value) {
 
 std::string json_text(const json& value, int indent) {
   return value.dump(indent, ' ', false, json::error_handler_t::replace);
+}
+
+void write_json_file(const std::string& path, const json& value, int indent) {
+  write_text_file(path, json_text(value, indent) + "\n");
 }
 
 std::string escape_token(const std::string& key) {

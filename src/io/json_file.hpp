@@ -65,6 +65,10 @@ std::string display_value(const nlohmann::json& value);
 /// place of each bad byte instead of failing. Every JSON file and line ddem writes goes through it.
 std::string json_text(const nlohmann::json& value, int indent = -1);
 
+/// Writes a JSON file ddem produces: json_text(value, indent) and a newline, through
+/// write_text_file (io/output_dir.hpp: whole or not at all, one line naming the file on failure).
+void write_json_file(const std::string& path, const nlohmann::json& value, int indent = 2);
+
 /// JSON pointer escaping of one reference token (RFC 6901): "~" -> "~0", "/" -> "~1".
 std::string escape_token(const std::string& key);
 

@@ -68,9 +68,16 @@ bool holds_input(const fs::path& path, const std::vector<std::string>& inputs) {
   return false;
 }
 
-std::string unique_suffix() {
+/// ddem's temporary names beside an output: ".ddem-<pid>.<n><suffix>", short whatever the
+/// output's own name (a legal name of 255 bytes leaves no room for a suffix): a file's
+/// ".tmp" (write_text_file), a folder's ".partial" (OutputDir).
+constexpr const char* kTemporaryPrefix = ".ddem-";
+constexpr const char* kPartialSuffix = ".partial";
+std::string temporary_beside(const fs::path& output, const std::string& suffix) {
   static std::atomic<unsigned long> counter{0};
-  return std::to_string(::getpid()) + "." + std::to_string(counter++);
+  return (parent_of(output) / (kTemporaryPrefix + std::to_string(::getpid()) + "." +
+                               std::to_string(counter++) + suffix))
+      .string();
 }
 
 // The value of the marker's line "<key>: <value>" (nullopt without a marker, "" without the line).
@@ -92,16 +99,11 @@ std::string folder_kind(const std::string& dir) {
   return kind->empty() ? "output" : *kind;
 }
 
-/// A partial folder's name beside the output folder: ".ddem-<pid>.<n>.partial", short whatever
-/// the output's name (a legal name of 255 bytes has no room for a suffix). Its marker names
-/// the output it is for ("for: <name>"), which is how remove_stale_partials knows it.
-constexpr const char* kPartialPrefix = ".ddem-";
-constexpr const char* kPartialSuffix = ".partial";
-
-/// Removes the partial folders of `dir` (their marker's "for:" line names it) left by processes
-/// no longer running, if they are ddem's (the marker says kind: output).
+/// Removes the partial folders of `dir` (temporary_beside's ".partial" names whose marker's
+/// "for:" line names it) left by processes no longer running, if they are ddem's (the marker
+/// says kind: output).
 void remove_stale_partials(const fs::path& dir) {
-  const std::string prefix = kPartialPrefix, suffix = kPartialSuffix;
+  const std::string prefix = kTemporaryPrefix, suffix = kPartialSuffix;
   std::error_code ec;
   for (fs::directory_iterator it(parent_of(dir), ec), end; !ec && it != end; it.increment(ec)) {
     const std::string name = it->path().filename().string();
@@ -231,7 +233,7 @@ OutputDir::OutputDir(std::string dir, const std::vector<std::string>& inputs)
       fail(dir_, "cannot create the output folder: " + os_reason(errno));
   }
   remove_stale_partials(path);
-  partial_ = (parent_of(path) / (kPartialPrefix + unique_suffix() + kPartialSuffix)).string();
+  partial_ = temporary_beside(path, kPartialSuffix);
   if (::mkdir(partial_.c_str(), 0777) != 0)
     fail(dir_, "cannot create the output folder (first as " + partial_ + "): " + os_reason(errno));
   write_marker(partial_, "output", name);
@@ -308,9 +310,7 @@ void require_space(const std::string& dir, double bytes, const std::string& what
 }
 
 void write_text_file(const std::string& path, const std::string& text) {
-  // A short temporary name beside it, whatever the length of the file's own (one of 255 bytes
-  // is allowed; that name plus a suffix was not).
-  const std::string tmp = (parent_of(fs::path(path)) / (".ddem-" + unique_suffix() + ".tmp")).string();
+  const std::string tmp = temporary_beside(path, ".tmp");
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
   if (fd < 0) fail(path, "cannot write: " + os_reason(errno));
   const char* p = text.data();

@@ -67,7 +67,7 @@ std::string claim_study(const StudyInput& study, const std::string& dir, const j
               {"shard", shard},
               {"study", study.resolved},
               {"provenance", prov}};
-  write_text_file(marker, json_text(doc, 2) + "\n");
+  write_json_file(marker, doc);
   return digest;
 }
 
@@ -106,7 +106,7 @@ void write_table(const StudyInput& study, const std::map<std::string, PointRow>&
   // The builds whose points the table holds: a resumed or merged journal can mix them.
   prov["point_revisions"] = point_revisions(study, records);
   const Table t = table_from_records(study, records);
-  write_text_file(dir + "/table.json", json_text(table_json(t, study.resolved, prov, wall, jobs), 1) + "\n");
+  write_json_file(dir + "/table.json", table_json(t, study.resolved, prov, wall, jobs), 1);
   write_text_file(dir + "/table.csv", table_csv(t, prov));
   write_text_file(dir + "/points.csv", points_csv(t, prov));
 }
@@ -187,13 +187,9 @@ StudyRunResult merge_study_folders(const std::vector<std::string>& dirs, const s
       study = study_from_json(marker["study"], marker.value("study_file", d + "/study.json"),
                               marker.value("base_dir", "."));
       digest = study_digest(study->points);
-      const json* files = nullptr;
-      if (marker.contains("provenance") && marker["provenance"].is_object() &&
-          marker["provenance"].contains("inputs") && marker["provenance"]["inputs"].is_object() &&
-          marker["provenance"]["inputs"].contains("files"))
-        files = &marker["provenance"]["inputs"]["files"];
+      const json::json_pointer recorded("/provenance/inputs/files");
       inputs = {{"study", study->path},
-                {"files", files ? *files : file_fingerprints(study->input_files)},
+                {"files", marker.contains(recorded) ? marker.at(recorded) : file_fingerprints(study->input_files)},
                 {"merged", dirs}};
     }
     if (marker["digest"] != digest)
