@@ -177,8 +177,11 @@ StudyRunResult merge_study_folders(const std::vector<std::string>& dirs, const s
   if (dirs.empty()) throw InputError(Problem{"", "", "ddem study merge: no study folders given"});
   std::optional<StudyInput> study;
   std::string digest;
-  json inputs;  // the input files as the first folder's run fingerprinted them
+  // The input files as the first folder's run fingerprinted them; a folder whose run read other
+  // bytes (the same points: an edited description, say) is listed with its own in other_files.
+  json inputs;
   std::map<std::string, PointRow> all;
+  const json::json_pointer recorded("/provenance/inputs/files");
   for (const auto& d : dirs) {
     const json marker = read_json_file(d + "/study.json");
     if (!marker.contains("digest") || !marker.contains("study"))
@@ -187,10 +190,11 @@ StudyRunResult merge_study_folders(const std::vector<std::string>& dirs, const s
       study = study_from_json(marker["study"], marker.value("study_file", d + "/study.json"),
                               marker.value("base_dir", "."));
       digest = study_digest(study->points);
-      const json::json_pointer recorded("/provenance/inputs/files");
       inputs = {{"study", study->path},
                 {"files", marker.contains(recorded) ? marker.at(recorded) : file_fingerprints(study->input_files)},
                 {"merged", dirs}};
+    } else if (marker.contains(recorded) && marker.at(recorded) != inputs["files"]) {
+      inputs["other_files"][d] = marker.at(recorded);
     }
     if (marker["digest"] != digest)
       throw InputError(file_problem(d, std::string("holds another study than ") + dirs.front() + " (digests differ)"));

@@ -173,7 +173,15 @@ TEST_CASE("ddem study: killed with SIGKILL at random moments and resumed, the ta
   const Outcome shard0 = run_ddem("study -q --shard 0/2 " + study.string() + " -o " + s0.string());
   REQUIRE(shard0.code == 0);
   CHECK_THAT(shard0.out, Catch::Contains("no table yet"));
+  // The second shard reads other bytes with the same points (its description edited).
+  const std::string study_text = read(study);
+  {
+    json edited = json::parse(study_text);
+    edited["description"] = "resume test, edited between the shards";
+    std::ofstream(study, std::ios::trunc) << edited.dump(2);
+  }
   REQUIRE(run_ddem("study -q --shard 1/2 " + study.string() + " -o " + s1.string()).code == 0);
+  std::ofstream(study, std::ios::trunc) << study_text;
   // The study file need not be where the shards read it (folders copied back from a cluster):
   // the merged table's provenance carries the input files as the shards' runs fingerprinted them.
   const fs::path moved = study.string() + ".moved";
@@ -186,6 +194,10 @@ TEST_CASE("ddem study: killed with SIGKILL at random moments and resumed, the ta
   const json merged_inputs = json::parse(read(merged / "table.json"))["provenance"]["inputs"];
   CHECK(merged_inputs["files"] == json::parse(read(s0 / "study.json"))["provenance"]["inputs"]["files"]);
   CHECK(merged_inputs["merged"] == json::array({s0.string(), s1.string()}));
+  // The shard that read other bytes is listed with them, the one that read the first's is not.
+  const json s1_files = json::parse(read(s1 / "study.json"))["provenance"]["inputs"]["files"];
+  CHECK(s1_files != merged_inputs["files"]);
+  CHECK(merged_inputs["other_files"] == json({{s1.string(), s1_files}}));
 
   // Queries interpolate inside the table and refuse outside it.
   const Outcome q = run_ddem("table query " + (ref / "table.json").string() +
