@@ -62,3 +62,11 @@ if(EXISTS ${PROJECT_SOURCE_DIR}/results/tables)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/results/tables/ DESTINATION share/ddem/tables
           FILES_MATCHING PATTERN "*.json" PATTERN "*.csv")
 endif()
+# studies/bench/ab-stepper.sh: another revision's stepper against this one, in one process.
+set(DDEM_AB_BASE "" CACHE FILEPATH "A revision's solve/stepper.cpp in namespace ddem::ab_base (set by ab-stepper.sh)")
+if(DDEM_AB_BASE)
+  add_executable(ab_stepper EXCLUDE_FROM_ALL ${PROJECT_SOURCE_DIR}/studies/bench/ab_stepper.cpp ${DDEM_AB_BASE})
+  target_include_directories(ab_stepper PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(ab_stepper PRIVATE ddem_experiment)
+  ddem_settings(ab_stepper)
+endif()
