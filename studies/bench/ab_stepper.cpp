@@ -80,7 +80,10 @@ int main(int argc, char** argv) {
     // Steps per round: as many as the base takes in one slice.
     std::int64_t steps = 0;
     const auto start = Clock::now();
-    while (since(start) < slice) stepper[0]->advance(1), ++steps;
+    while (since(start) < slice) {
+      stepper[0]->advance(1);
+      ++steps;
+    }
     stepper[1]->advance(steps);
     std::vector<double> rate[2], ratio;
     for (int r = 0; r < rounds; ++r) {
