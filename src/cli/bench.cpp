@@ -292,21 +292,33 @@ nlohmann::json time_static(const std::string& name, const Sample& sample, bool d
                 "value", target, false);
 }
 
-nlohmann::json time_critical_step(const Case& c) {
-  const System s(c.sample, bench_material(kKtOverKn, false, Kinematics::finite));
+// The critical step as a scene gets it (critical_time_step). DEM: the Lanczos iteration. DDEM,
+// the default block_jacobi scheme: that, then the step-map probes of its lagged update
+// (solve/critical_dt.hpp), most of a DDEM scene's time at 5e4 discs; judged against the same
+// target as DEM's at 1e6 discs, though measured at 5e4 (1e6 would take minutes).
+nlohmann::json time_critical_step(const Case& c, bool ddem) {
+  const System s(c.sample, bench_material(kKtOverKn, ddem, Kinematics::finite));
   const auto t0 = Clock::now();
   const CriticalStep cs = critical_time_step(s);
   const double t = seconds_since(t0);
-  std::printf("dt_cr %-17s %8zu discs: %.2f s (%s, %d iterations, omega_max / bound %.4f)\n",
-              c.name.c_str(), s.n_particles(), t, cs.method.c_str(), cs.iterations,
-              cs.omega_max / cs.omega_bound);
+  std::printf("dt_cr %-17s %-4s %8zu discs: %.2f s (%s, %d iterations, omega_max / bound %.4f",
+              c.name.c_str(), ddem ? "ddem" : "dem", s.n_particles(), t, cs.method.c_str(),
+              cs.iterations, cs.omega_max / cs.omega_bound);
+  if (ddem) std::printf(", %d step-map probes: %.3g of DEM's step", cs.probe_runs, cs.probe_safety);
+  std::printf(")\n");
   std::fflush(stdout);
-  return judged({{"figure", "critical_step_seconds"}, {"case", c.name},
-                 {"particles", s.n_particles()}, {"kt_over_kn", kKtOverKn},
-                 {"method", cs.method}, {"iterations", cs.iterations},
-                 {"converged", cs.converged}, {"dt_cr", cs.dt_cr},
-                 {"omega_max_over_bound", cs.omega_max / cs.omega_bound}, {"value", t}},
-                "value", kCriticalStepSeconds, false);
+  nlohmann::json row = {{"figure", "critical_step_seconds"}, {"case", c.name},
+                        {"model", ddem ? "ddem" : "dem"}, {"particles", s.n_particles()},
+                        {"kt_over_kn", kKtOverKn}, {"method", cs.method},
+                        {"iterations", cs.iterations}, {"converged", cs.converged},
+                        {"dt_cr", cs.dt_cr}, {"omega_max_over_bound", cs.omega_max / cs.omega_bound},
+                        {"value", t}};
+  if (ddem) {
+    row["strain_scheme"] = to_string(s.strain_scheme);
+    row["probe_runs"] = cs.probe_runs;
+    row["probe_safety"] = cs.probe_safety;
+  }
+  return judged(row, "value", kCriticalStepSeconds, false);
 }
 
 void print_judged(const nlohmann::json& rows, const nlohmann::json& derived) {
@@ -439,7 +451,9 @@ int bench(const BenchArgs& a) {
       }
   nlohmann::json derived = judge_rates(rows, medium, large);
   for (auto& r : static_rows()) derived.push_back(std::move(r));
-  derived.push_back(time_critical_step(cases.back()));
+  derived.push_back(time_critical_step(cases.back(), false));
+  for (const Case& c : cases)
+    if (c.name == medium) derived.push_back(time_critical_step(c, true));
   return finish("ddem bench", rows, derived, {{"seed_sample", seed_print}});
 }
 
