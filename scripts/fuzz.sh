@@ -55,9 +55,18 @@ echo "fuzz: ${seconds} s over the readers ($(ls "$work/seeds" | wc -l) seeds)"
 # an input slower than 10 s or above 2 GiB (a scene whose sample is a large random packing is
 # legitimately slow to build) is saved as timeout-* / oom-* in $work and reported, not fatal.
 # Look at those too: an unbounded loop or allocation shows up there.
+# libFuzzer's fork mode exits with the code of the last job it collected, so a last job that hit
+# an ignored timeout (-timeout_exitcode, 70) or memory limit (71) ends the run with that code
+# although nothing fatal was found: those two codes pass, any other non-zero code fails.
+rc=0
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  "$build/tests/fuzz_readers" -fork=1 -ignore_timeouts=1 -ignore_ooms=1 \
+  "$build/tests/fuzz_readers" -fork=1 -ignore_timeouts=1 -ignore_ooms=1 -timeout_exitcode=70 \
   -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=16384 \
-  -dict="$work/readers.dict" -artifact_prefix="$work/" "$work/corpus" "$work/seeds" tests/data/fuzz
+  -dict="$work/readers.dict" -artifact_prefix="$work/" "$work/corpus" "$work/seeds" tests/data/fuzz \
+  || rc=$?
+if [ "$rc" -ne 0 ] && [ "$rc" -ne 70 ] && [ "$rc" -ne 71 ]; then
+  echo "fuzz: FINDING (libFuzzer exit $rc): the input is saved in $work/" >&2
+  exit 1
+fi
 slow=$(find "$work" -maxdepth 1 \( -name 'timeout-*' -o -name 'oom-*' \) | wc -l)
 echo "fuzz: no finding in ${seconds} s; slow or large inputs saved so far: ${slow} (in $work)"
