@@ -14,6 +14,7 @@
 // kMaxParticles, and would only be reported as a timeout).
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -33,9 +34,25 @@
 
 namespace {
 
-/// Largest number allowed anywhere under a scene's or study's sample (a count, a tile factor) for
-/// the input to be read as a scene; larger ones are still read by the other readers.
-constexpr double kMaxSampleNumber = 4000;
+/// Largest product of the numbers >= 1 under a scene's or study's sample (its counts and tile
+/// factors multiply: hex nx x ny, tile x and y; seeds left out) for the input to be read as a
+/// scene; larger ones are still read by the other readers. 1e5: a hex lattice that large builds
+/// in about 0.2 s under the sanitizers; one of 4000 x 3000 discs, each factor within the former
+/// bound of 4000 per number, took 23 s (a timeout).
+constexpr double kMaxSampleProduct = 1e5;
+
+/// The product of the numbers >= 1 in v, keys naming a seed left out.
+double sample_product(const nlohmann::json& v) {
+  if (v.is_number()) return std::max(1.0, v.get<double>());
+  double product = 1;
+  if (v.is_object()) {
+    for (auto it = v.begin(); it != v.end(); ++it)
+      if (it.key().find("seed") == std::string::npos) product *= sample_product(it.value());
+  } else if (v.is_array()) {
+    for (const auto& item : v) product *= sample_product(item);
+  }
+  return product;
+}
 
 /// A private folder for the input file, made once per process.
 const std::string& work_dir() {
@@ -47,22 +64,12 @@ const std::string& work_dir() {
   return dir;
 }
 
-bool sample_is_small(const nlohmann::json& v) {
-  if (v.is_number()) return v.get<double>() <= kMaxSampleNumber;
-  if (v.is_object() || v.is_array()) {
-    for (const auto& item : v) {
-      if (!sample_is_small(item)) return false;
-    }
-  }
-  return true;
-}
-
 /// Whether building this document's sample is cheap (or it has none, or it is not JSON).
 bool cheap_sample(const std::string& text) {
   const auto doc = nlohmann::json::parse(text, nullptr, false);
   if (doc.is_discarded() || !doc.is_object()) return true;
   const auto it = doc.find("sample");
-  return it == doc.end() || sample_is_small(*it);
+  return it == doc.end() || sample_product(*it) <= kMaxSampleProduct;
 }
 
 /// The dump reader's reference: a 4 x 4 hex cell, receivers 3 and 5 (ids 4 and 6).
