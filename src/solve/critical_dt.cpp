@@ -407,13 +407,23 @@ StepMapProbe step_map_probe(const System& system, double dt, int steps, std::uin
   options.threads = threads;
   auto stepper = make_stepper(s, options);
   for (double& e : s.strain) e += 1e-6 * unit_random(state);
+  // The state's norm at every step, in four partial sums per term: with one, each addition
+  // waited for the last (perf put 9.5 % of a probe of the 5e4-disc bench strip as DDEM there).
+  const auto sum_of = [](std::size_t n, auto&& term) {
+    double part[4] = {0, 0, 0, 0};
+    std::size_t i = 0;
+    for (; i + 4 <= n; i += 4)
+      for (std::size_t k = 0; k < 4; ++k) part[k] += term(i + k);
+    for (; i < n; ++i) part[0] += term(i);
+    return (part[0] + part[1]) + (part[2] + part[3]);
+  };
   auto norm = [&]() {
-    double v2 = 0, e2 = 0;
-    for (std::size_t i = 0; i < s.n_particles(); ++i) {
-      v2 += s.mass[i] * (s.vx[i] * s.vx[i] + s.vy[i] * s.vy[i]);
-      if (s.has_rotation() && s.inv_inertia[i] > 0) v2 += s.omega[i] * s.omega[i] / s.inv_inertia[i];
-    }
-    for (const double e : s.strain) e2 += e * e;
+    const double *m = s.mass.data(), *vx = s.vx.data(), *vy = s.vy.data();
+    const double *om = s.omega.data(), *ii = s.inv_inertia.data(), *e = s.strain.data();
+    double v2 = sum_of(s.n_particles(), [&](std::size_t i) { return m[i] * (vx[i] * vx[i] + vy[i] * vy[i]); });
+    if (s.has_rotation())
+      v2 += sum_of(s.n_particles(), [&](std::size_t i) { return ii[i] > 0 ? om[i] * om[i] / ii[i] : 0.0; });
+    const double e2 = sum_of(s.strain.size(), [&](std::size_t k) { return e[k] * e[k]; });
     return std::sqrt(v2) + std::sqrt(e2);
   };
   auto rescale = [&](double c) {
