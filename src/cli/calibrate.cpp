@@ -127,8 +127,8 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
   const auto t_tables = Clock::now();
   const std::string dir = args.tables.empty() ? tables_dir() : args.tables;
   const bool want_dem = t.model != ModelChoice::ddem, want_ddem = t.model != ModelChoice::dem;
-  // The input files' fingerprints, each taken as it is read (io/scene_json.hpp's SceneInput::files).
-  json prints = json::array({file_fingerprint(args.target)});
+  // The input files' fingerprints, of the bytes parsed (io/scene_json.hpp's SceneInput::files).
+  json prints = json::array({in.file});
   LoadedTable dem, ddem;
   std::vector<std::string> notes;
   auto load = [&](bool is_dem) {
@@ -142,7 +142,8 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
       notes.push_back("no " + name + ".json in " + dir + ": that model is not tried");
       return;
     }
-    Table table = read_table(path);
+    json print;
+    Table table = read_table(path, &print);
     std::string source = path;
     const bool given = !t.sample_file.empty();
     if (t.custom_family || given || !covers(table, t.porosity)) {
@@ -170,7 +171,7 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
         doc["realisations"] = 1;
         discs = sample.size();
       }
-      const StudyInput study = study_from_json(doc, sfile, cache);
+      StudyInput study = study_from_json(doc, sfile, cache);
       const std::size_t points = study.points.size();
       if (static_cast<double>(points) * static_cast<double>(discs) > kMaxMissingWork) {
         const std::string msg = why + " needs " + std::to_string(points) + " table points of " +
@@ -189,6 +190,7 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
       std::error_code mk;
       fs::create_directories(cache, mk);
       write_json_file(sfile, doc);
+      study.files.insert(study.files.begin(), file_fingerprint(sfile));  // as read_study lists it
       if (!args.quiet)
         std::cerr << program << ": " << why << ": computing " << points << " table points of "
                   << discs << " discs into " << sdir << "\n";
@@ -211,10 +213,10 @@ int calibrate(const CalibrateArgs& args, const std::string& program) {
         throw NumericalError(std::to_string(rr.failed) + " of " + std::to_string(rr.points) +
                              " computed table points failed" + reason + "; see " + sdir + "/journal.jsonl");
       }
-      table = read_table(sdir + "/table.json");
+      table = read_table(sdir + "/table.json", &print);
       source = sdir + "/table.json";
     }
-    prints.push_back(file_fingerprint(source));
+    prints.push_back(std::move(print));
     lt.table = std::move(table);
     lt.source = source;
     lt.grid = std::make_unique<GridInterpolator>(lt.table);

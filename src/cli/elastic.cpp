@@ -37,7 +37,7 @@ void print_readings(const char* what, const PlaneReadings& r, double kn) {
 
 int elastic(const ElasticArgs& args) {
   const SceneInput in = read_scene(args.scene, late_progress("ddem elastic: sample"));
-  if (!args.out.empty()) check_output_file(args.out, in.input_files);
+  if (!args.out.empty()) check_output_file(args.out, fingerprint_paths(in.files));
   const Sample& s = in.scene.sample;
   const Material& m = in.scene.material;
   nlohmann::json out;

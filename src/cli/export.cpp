@@ -49,8 +49,8 @@ Planned plan(const std::string& scene) {
 }
 
 /// A calibrated.json stands for the scene ddem calibrate wrote beside it.
-std::string scene_of(const std::string& input) {
-  const nlohmann::json j = read_json_file(input);
+std::string scene_of(const std::string& input, nlohmann::json& print) {
+  const nlohmann::json j = read_json_file(input, &print);
   if (!j.is_object() || !j.contains("ddem_calibration")) return input;
   const fs::path scene = fs::path(input).parent_path() / "scene.json";
   std::error_code ec;
@@ -90,21 +90,18 @@ std::string readme(const std::string& scene, const LammpsFiles& f, const Prepare
 
 int export_lammps(const ExportArgs& args) {
   const auto start = std::chrono::steady_clock::now();
-  const std::string scene = scene_of(args.input);
-  // Fingerprints as read (io/scene_json.hpp): the calibrated.json before the scene is planned.
-  const std::optional<nlohmann::json> calibrated =
-      scene != args.input ? std::optional(file_fingerprint(args.input)) : std::nullopt;
+  nlohmann::json input_print;
+  const std::string scene = scene_of(args.input, input_print);
   Planned p = plan(scene);
-  nlohmann::json prints = p.in.files;
-  if (calibrated) prints.push_back(*calibrated);
+  nlohmann::json prints = p.in.files;  // as read (io/scene_json.hpp)
+  if (scene != args.input) prints.push_back(input_print);  // the calibrated.json
   const double prepare_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const LammpsTangential tangential =
       args.tangential == "granular" ? LammpsTangential::granular : LammpsTangential::refuse;
   const auto problems = lammps_export_problems(p.prepared(), tangential);
   if (!problems.empty()) throw InputError(problems).in_file(scene);
-  std::vector<std::string> inputs = p.in.input_files;
-  if (scene != args.input) inputs.push_back(args.input);
+  std::vector<std::string> inputs = fingerprint_paths(prints);
   OutputDir out(args.out, inputs);
   const nlohmann::json prov = provenance("ddem export lammps " + args.input, {{"files", prints}});
   const LammpsFiles files = lammps_files(
@@ -129,7 +126,7 @@ int export_lammps(const ExportArgs& args) {
       // Relative to the export folder, so the folder and its scene can move together.
       {"scene", fs::relative(fs::absolute(scene), fs::absolute(out.final_path())).generic_string()},
       {"scene_as_given", scene},
-      {"scene_sha256", file_fingerprint(scene)["sha256"]},
+      {"scene_sha256", p.in.files[0]["sha256"]},  // the scene as read
       {"wave", p.wave.has_value()},
       {"n_particles", pr.system->n_particles()},
       {"n_bonds", pr.system->n_bonds()},
@@ -167,7 +164,8 @@ int export_lammps(const ExportArgs& args) {
 int wave_compare(const WaveCompareArgs& args) {
   const fs::path dir(args.dir);
   const std::string manifest_path = (dir / kLammpsManifest).string();
-  const nlohmann::json m = read_json_file(manifest_path);
+  nlohmann::json manifest_print;
+  const nlohmann::json m = read_json_file(manifest_path, &manifest_print);
   if (!m.is_object() || !m.contains("ddem_lammps_export") || !m.contains("scene"))
     throw InputError(file_problem(manifest_path, "not a ddem LAMMPS export (ddem export lammps writes it)"));
   check_schema(m, "lammps_export", manifest_path);  // the keys read below, typed and bounded
@@ -187,7 +185,7 @@ int wave_compare(const WaveCompareArgs& args) {
       m["steps"].get<std::int64_t>() != pr.steps || m["dt"].get<double>() != pr.dt)
     throw InputError(file_problem(manifest_path, "receivers, dt or steps differ from the scene's plan; export again"));
   const std::string dump = args.dump.empty() ? (dir / kLammpsDump).string() : args.dump;
-  std::vector<std::string> inputs = p.in.input_files;
+  std::vector<std::string> inputs = fingerprint_paths(p.in.files);
   inputs.push_back(manifest_path);
   inputs.push_back(dump);
   std::optional<OutputDir> out;
@@ -210,8 +208,8 @@ int wave_compare(const WaveCompareArgs& args) {
   lammps_run.steps = pr.steps;
   lammps_run.probes = read_lammps_dump(dump, *pr.system, pr.probe_particles, pr.dt);
   nlohmann::json prints = p.in.files;  // as read, before ddem's run
-  prints.push_back(file_fingerprint(manifest_path));
-  prints.push_back(file_fingerprint(dump));
+  prints.push_back(manifest_print);
+  prints.push_back(file_fingerprint(dump));  // streamed by its reader, so read again here
   // measure_wave reads the sample and receiver options of the scene the plan was made from.
   const WaveTest measured{pr.scene, *p.in.wave};
   const WaveResult lw = measure_wave(measured, wp, lammps_run);

@@ -85,7 +85,7 @@ int run(const RunArgs& args) {
   // The output folder is checked (and its partial folder made) before any computation; --check
   // writes nothing.
   std::optional<OutputDir> out;
-  if (!args.check) out.emplace(args.out.empty() ? default_out(args.scene) : args.out, in.input_files);
+  if (!args.check) out.emplace(args.out.empty() ? default_out(args.scene) : args.out, fingerprint_paths(in.files));
   const VtkOptions vtk{in.resolved["outputs"]["vtk_bonds"], in.resolved["outputs"]["particle_strain"]};
   // A wave test's plan prepares the scene (one System, one critical step); a plain run
   // prepares it directly.

@@ -15,7 +15,7 @@ namespace ddem::cli {
 int sample(const SampleArgs& args) {
   const auto start = std::chrono::steady_clock::now();
   const SceneInput in = read_scene(args.scene, late_progress("ddem sample"));
-  if (!args.out.empty()) check_output_file(args.out, in.input_files);
+  if (!args.out.empty()) check_output_file(args.out, fingerprint_paths(in.files));
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const Sample& s = in.scene.sample;

@@ -16,6 +16,7 @@
 #include "core/error.hpp"
 #include "io/json_schema.hpp"
 #include "io/output_dir.hpp"
+#include "io/provenance.hpp"
 
 namespace ddem {
 
@@ -307,8 +308,9 @@ void append_compact(const json& v, std::string& out, std::size_t limit) {
 
 }  // namespace
 
-nlohmann::json read_json_file(const std::string& path) {
+nlohmann::json read_json_file(const std::string& path, nlohmann::json* fingerprint) {
   const std::string text = read_input_text(path, "a JSON file");
+  if (fingerprint) *fingerprint = fingerprint_of(path, text);
   try {
     DuplicateKeys duplicates;
     json doc = json::parse(text, std::ref(duplicates));

@@ -49,7 +49,8 @@ std::string read_input_text(const std::string& path, const std::string& expected
 /// file cannot be opened or read, is not a regular file, is larger than kMaxInputBytes, or is
 /// not valid JSON (including numbers that overflow a double).
 /// Note: nlohmann::json keeps object keys sorted, and a repeated key keeps its last value.
-nlohmann::json read_json_file(const std::string& path);
+/// fingerprint: when given, set to the fingerprint of the bytes parsed (io/provenance.hpp).
+nlohmann::json read_json_file(const std::string& path, nlohmann::json* fingerprint = nullptr);
 
 /// Longest text display_value returns, in bytes.
 constexpr std::size_t kDisplayWidth = 60;

@@ -53,13 +53,16 @@ nlohmann::json file_fingerprint(const std::string& path) {
   std::ostringstream bytes;
   bytes << f.rdbuf();
   if (!f && !f.eof()) throw InputError(file_problem(path, "cannot read it for its fingerprint"));
-  const std::string text = bytes.str();
-  return {{"path", path}, {"bytes", text.size()}, {"sha256", sha256_hex(text)}};
+  return fingerprint_of(path, bytes.str());
 }
 
-nlohmann::json file_fingerprints(const std::vector<std::string>& paths) {
-  nlohmann::json out = nlohmann::json::array();
-  for (const auto& p : paths) out.push_back(file_fingerprint(p));
+nlohmann::json fingerprint_of(const std::string& path, std::string_view bytes) {
+  return {{"path", path}, {"bytes", bytes.size()}, {"sha256", sha256_hex(bytes)}};
+}
+
+std::vector<std::string> fingerprint_paths(const nlohmann::json& prints) {
+  std::vector<std::string> out;
+  for (const auto& p : prints) out.push_back(p.at("path").get<std::string>());
   return out;
 }
 

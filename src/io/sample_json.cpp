@@ -287,8 +287,8 @@ Sample sample_from_json(const json& doc, const std::string& file) {
   return s;
 }
 
-Sample read_sample_json(const std::string& path) {
-  return sample_from_json(read_json_file(path), path);
+Sample read_sample_json(const std::string& path, json* fingerprint) {
+  return sample_from_json(read_json_file(path, fingerprint), path);
 }
 
 void write_sample_json(const Sample& s, const std::string& path, const json& extra) {
@@ -386,18 +386,19 @@ void write_sample_json(const Sample& s, const std::string& path, const json& ext
 namespace ddem {
 
 SampleSpec read_sample_spec(const json& js, const std::string& file, const std::string& base_dir,
-                            std::vector<std::string>& input_files) {
+                            json& files) {
   SampleSpec spec;
   if (js.contains("file")) {
     std::filesystem::path p(js["file"].get<std::string>());
     if (p.is_relative()) p = std::filesystem::path(base_dir) / p;
     const std::string path = p.lexically_normal().string();
     GivenSample g;
-    g.sample = std::make_shared<const Sample>(
-        read_referenced(file, "/sample/file", js["file"], path, [&] { return read_sample_json(path); }));
+    json print;
+    g.sample = std::make_shared<const Sample>(read_referenced(
+        file, "/sample/file", js["file"], path, [&] { return read_sample_json(path, &print); }));
     g.source = path;
-    g.sha256 = file_fingerprint(path)["sha256"];
-    input_files.push_back(path);
+    g.sha256 = print["sha256"];
+    files.push_back(std::move(print));
     spec.source = std::move(g);
   } else if (js.contains("hex")) {
     const json& h = js["hex"];

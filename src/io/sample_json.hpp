@@ -34,7 +34,8 @@ namespace ddem {
 /// fixed in range and unique, array lengths consistent.
 /// The result satisfies check_sample: bonds normalised (normalise_bonds: a bond written [j, i]
 /// is accepted and flipped), fixed sorted. origin is the file's "origin", else "file PATH".
-Sample read_sample_json(const std::string& path);
+/// fingerprint: when given, set to that of the bytes parsed (io/provenance.hpp).
+Sample read_sample_json(const std::string& path, nlohmann::json* fingerprint = nullptr);
 
 /// The same checks on a parsed document; `file` names it in the messages.
 Sample sample_from_json(const nlohmann::json& doc, const std::string& file);
@@ -52,11 +53,12 @@ void write_sample_json(const Sample& s, const std::string& path,
 /// The typed SampleSpec of the validated "sample" object `js` of the input file `file` (scene or
 /// study; its schema's $defs/sample: file | hex | random, optional tile). A relative "file" path
 /// is resolved against `base_dir` (the folder of the file that names it, never the working
-/// folder); the sample file is read and checked here and its path appended to input_files. A
+/// folder); the sample file is read and checked here and its fingerprint (of the bytes parsed:
+/// io/provenance.hpp) appended to `files`, a JSON array. A
 /// sample file that cannot be read is a problem at /sample/file of `file`; the problems of its
 /// text name the sample file.
 SampleSpec read_sample_spec(const nlohmann::json& js, const std::string& file,
-                            const std::string& base_dir, std::vector<std::string>& input_files);
+                            const std::string& base_dir, nlohmann::json& files);
 
 /// make_sample(spec) with its problems placed under `pointer` in `file` (a file sample's own
 /// problems already name the sample file).

@@ -44,8 +44,10 @@ Field field_of(const json& f, const Sample& sample) {
 }  // namespace
 
 SceneInput read_scene(const std::string& path, const ProgressLine& progress) {
-  const json raw = read_json_file(path);
   SceneInput in;
+  json print;
+  const json raw = read_json_file(path, &print);
+  in.files.push_back(std::move(print));
   in.path = path;
   in.resolved = validated(raw, "scene", path);
   const json& j = in.resolved;
@@ -76,9 +78,7 @@ SceneInput read_scene(const std::string& path, const ProgressLine& progress) {
 
   const std::string dir = std::filesystem::path(path).parent_path().string();
   Scene& sc = in.scene;
-  in.input_files.push_back(path);
-  in.sample_spec = read_sample_spec(j["sample"], path, dir.empty() ? "." : dir, in.input_files);
-  in.files = file_fingerprints(in.input_files);
+  in.sample_spec = read_sample_spec(j["sample"], path, dir.empty() ? "." : dir, in.files);
   sc.sample = build_sample(in.sample_spec, path, "/sample", progress);
 
   const json& m = j["material"];

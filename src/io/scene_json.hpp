@@ -23,11 +23,11 @@ struct SceneInput {
   nlohmann::json resolved;  ///< the scene with every default filled in
   std::string path;
   SampleSpec sample_spec;  ///< what scene.sample was built from
-  std::vector<std::string> input_files;  ///< files read: the scene, then its sample file if any
-  /// Their fingerprints (io/provenance.hpp), taken as they were read, before the sample is built
-  /// or anything computed: a file edited or removed during a long run changes neither the
-  /// provenance of its outputs nor the outcome.
-  nlohmann::json files;
+  /// The files read, the scene then its sample file if any, as fingerprints (io/provenance.hpp)
+  /// of the bytes parsed, before the sample is built or anything computed: a file edited or
+  /// removed during a long run changes neither the provenance of its outputs nor the outcome.
+  /// Their paths: fingerprint_paths(files).
+  nlohmann::json files = nlohmann::json::array();
 };
 
 /// progress: the sample's build (make_sample), the one long part of reading a scene.

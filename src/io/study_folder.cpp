@@ -118,7 +118,7 @@ class NullSink : public PointSink {
 };
 
 json study_provenance(const StudyInput& study, const std::string& command) {
-  return provenance(command, {{"study", study.path}, {"files", file_fingerprints(study.input_files)}});
+  return provenance(command, {{"study", study.path}, {"files", study.files}});
 }
 
 }  // namespace
@@ -191,7 +191,7 @@ StudyRunResult merge_study_folders(const std::vector<std::string>& dirs, const s
                               marker.value("base_dir", "."));
       digest = study_digest(study->points);
       inputs = {{"study", study->path},
-                {"files", marker.contains(recorded) ? marker.at(recorded) : file_fingerprints(study->input_files)},
+                {"files", marker.contains(recorded) ? marker.at(recorded) : study->files},
                 {"merged", dirs}};
     } else if (marker.contains(recorded) && marker.at(recorded) != inputs["files"]) {
       inputs["other_files"][d] = marker.at(recorded);

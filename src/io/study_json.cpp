@@ -140,8 +140,7 @@ StudyInput study_from_json(const json& raw, const std::string& file, const std::
     }
   if (sj.contains("file") || sj.contains("hex")) {
     t.kind = SampleTemplate::Kind::fixed;
-    in.input_files.push_back(file);
-    t.fixed = read_sample_spec(sj, file, base_dir, in.input_files);
+    t.fixed = read_sample_spec(sj, file, base_dir, in.files);
     const Sample built = build_sample(t.fixed, file, "/sample");
     t.rmin = INFINITY;
     t.rmax = 0;
@@ -149,8 +148,6 @@ StudyInput study_from_json(const json& raw, const std::string& file, const std::
       t.rmin = std::min(t.rmin, r);
       t.rmax = std::max(t.rmax, r);
     }
-  } else {
-    in.input_files.insert(in.input_files.begin(), file);
   }
   if (sj.contains("tile")) {
     t.tile_x = sj["tile"][0];
@@ -233,7 +230,11 @@ StudyInput study_from_json(const json& raw, const std::string& file, const std::
 
 StudyInput read_study(const std::string& path) {
   const std::string dir = std::filesystem::path(path).parent_path().string();
-  return study_from_json(read_json_file(path), path, dir.empty() ? "." : dir);
+  json print;
+  const json doc = read_json_file(path, &print);
+  StudyInput in = study_from_json(doc, path, dir.empty() ? "." : dir);
+  in.files.insert(in.files.begin(), std::move(print));
+  return in;
 }
 
 // --- journal ---------------------------------------------------------------------------------
@@ -543,8 +544,8 @@ std::string points_csv(const Table& t, const json& provenance) {
   return o.str();
 }
 
-Table read_table(const std::string& path) {
-  const json j = read_json_file(path);
+Table read_table(const std::string& path, json* fingerprint) {
+  const json j = read_json_file(path, fingerprint);
   if (!j.is_object() || j.value("table", "") != "ddem study table")
     throw InputError(file_problem(path, "not a ddem table (written by ddem study)"));
   check_schema(j, "table", path);  // the keys read below, typed and bounded: one line each

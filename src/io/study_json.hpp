@@ -31,7 +31,9 @@ struct StudyInput {
   std::vector<Point> points;
   nlohmann::json resolved;  ///< the study with every default filled in and the axes expanded
   std::string path;
-  std::vector<std::string> input_files;  ///< the study file, then its sample file if any
+  /// The files read, the study file (read_study) then its sample file if any, as fingerprints of
+  /// the bytes parsed (io/provenance.hpp).
+  nlohmann::json files = nlohmann::json::array();
 };
 
 /// Reads, validates and expands a study file (InputError, one line per problem).
@@ -86,6 +88,7 @@ std::string points_csv(const Table& table, const nlohmann::json& provenance);
 
 /// Reads a table written by table_json (for queries and calibration). InputError for a file that
 /// is not one.
-Table read_table(const std::string& path);
+/// fingerprint: when given, set to that of the bytes parsed (io/provenance.hpp).
+Table read_table(const std::string& path, nlohmann::json* fingerprint = nullptr);
 
 }  // namespace ddem

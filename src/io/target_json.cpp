@@ -145,7 +145,13 @@ TargetInput target_from_json(const json& raw, const std::string& file) {
   return in;
 }
 
-TargetInput read_target(const std::string& path) { return target_from_json(read_json_file(path), path); }
+TargetInput read_target(const std::string& path) {
+  json print;
+  const json doc = read_json_file(path, &print);
+  TargetInput in = target_from_json(doc, path);
+  in.file = std::move(print);
+  return in;
+}
 
 json calibrated_json(const TargetInput& in, const CalibrationResult& r, const Verification* v,
                      const json& provenance) {

@@ -19,6 +19,7 @@ struct TargetInput {
   CalibrationTarget target;
   nlohmann::json resolved;  ///< the target with every default filled in
   std::string path;
+  nlohmann::json file;  ///< read_target: the fingerprint of the bytes parsed (io/provenance.hpp)
 };
 
 TargetInput read_target(const std::string& path);
