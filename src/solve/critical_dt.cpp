@@ -341,8 +341,10 @@ void linear_forces(const System& s, const Dofs& d, const std::vector<double>& q,
   }
 }
 
-// omega*_max of the condensed system M^{-1/2} K* M^{-1/2}.
-double condensed_omega(const System& s, const CriticalStepOptions& o) {
+// omega*_max of the condensed system M^{-1/2} K* M^{-1/2}; not converged, erring upward as
+// DEM's estimate does (dem_critical_step): the probable bound, at most DEM's omega_max (K* <=
+// K_xx), which the caller passes.
+double condensed_omega(const System& s, const CriticalStepOptions& o, double dem_omega_max) {
   const Dofs d = make_dofs(s);
   const StrainCondensation cond(s);
   std::vector<double> q(d.inv_sqrt_mass.size()), f, tau, eps(s.strain.size(), 0.0);
@@ -360,7 +362,8 @@ double condensed_omega(const System& s, const CriticalStepOptions& o) {
         for (std::size_t k = 0; k < q.size(); ++k) w[k] = -f[k] * d.inv_sqrt_mass[k];
       },
       iterations, converged, probable);
-  return std::sqrt(std::max(lambda, 0.0));
+  if (converged) return std::sqrt(std::max(lambda, 0.0));
+  return std::min(std::sqrt(std::max(lambda, probable)), dem_omega_max);
 }
 
 }  // namespace
@@ -552,7 +555,7 @@ CriticalStep critical_time_step(const System& s, const CriticalStepOptions& o) {
   // refuse dt_cr = 0) or infinite (nothing held by a bond).
   if (!s.has_strain() || !o.coupled || !(out.dt_cr > 0 && std::isfinite(out.dt_cr))) return out;
   if (s.strain_scheme == StrainScheme::equilibrated) {
-    out.omega_condensed = condensed_omega(s, o);
+    out.omega_condensed = condensed_omega(s, o, out.omega_max);
     return out;
   }
   // Lagged schemes: the largest stable safety of DEM's (undamped) step, bracketed by probes.

@@ -22,7 +22,8 @@
 //    K* = K_xx - K_xe (K_ee)^{-1} K_ex is below DEM's K_xx (a Schur complement of a PSD matrix),
 //    so omega*_max <= omega_max and DEM's dt_cr is safe (and is used: DDEM never allows a larger
 //    step than DEM with the same kn). omega_condensed reports omega*_max (Lanczos on
-//    M^{-1/2} K* M^{-1/2}, strains balanced by solve/strain_condensation.hpp).
+//    M^{-1/2} K* M^{-1/2}, strains balanced by solve/strain_condensation.hpp), erring upward as
+//    DEM's estimate: not converged, the probable bound, at most DEM's omega_max.
 //  - block_jacobi, relaxed, lagged: the lagged strain update makes the one-step map of the
 //    state (x, v, eps) non-symmetric and its stability limit can lie below DEM's (the seed strip
 //    at kt/kn 0, kn/Ep 5, nu_p 0.45 blows up at 0.8 of DEM's dt_cr). The limit is measured on

@@ -88,6 +88,16 @@ TEST_CASE("equilibrated DDEM: condensed omega_max against a dense eigen solve, b
     REQUIRE(lam_star <= lam_dem * (1 + 1e-12));  // the Schur complement is below DEM's K
     REQUIRE(cs.dt_cr == cs.dt_cr_dem);           // DEM's step stands for equilibrated
     REQUIRE(cs.dt_cr <= 2 / std::sqrt(lam_star));
+    // Stopped before it converges, the estimate still errs upward: the probable bound (as
+    // DEM's), at most DEM's omega_max of the same options.
+    for (const int iterations : {3, 6, 12}) {
+      CriticalStepOptions few;
+      few.max_iterations = iterations;
+      const CriticalStep early = critical_time_step(s, few);
+      INFO(iterations << " iterations: omega* " << early.omega_condensed << ", DEM " << early.omega_max);
+      CHECK(early.omega_condensed >= std::sqrt(lam_star) * (1 - 1e-12));
+      CHECK(early.omega_condensed <= early.omega_max);
+    }
   }
 }
 
