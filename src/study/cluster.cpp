@@ -1,9 +1,14 @@
 #include "study/cluster.hpp"
 
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <exception>
+#include <mutex>
 #include <stdexcept>
+#include <thread>
+#include <utility>
 
 #ifdef DDEM_WITH_MPI
 #include <mpi.h>
@@ -75,8 +80,15 @@ std::size_t unpack(const std::vector<char>& b, PointOutcome& o) {
 
 void cluster_init(int* argc, char*** argv) {
   if (g_started || !launched_by_mpirun()) return;
-  MPI_Init(argc, argv);
+  // Funneled: rank 0 runs its own points on a thread of their own while its main thread makes
+  // every MPI call (run_points_on_cluster), and a point may start threads (the stepper's).
+  int provided = 0;
+  MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided);
   g_started = true;
+  if (provided < MPI_THREAD_FUNNELED) {
+    std::fprintf(stderr, "ddem: this MPI library does not support threads (MPI_THREAD_FUNNELED)\n");
+    cluster_abort(1);
+  }
 }
 
 void cluster_finalize() {
@@ -152,8 +164,8 @@ RunnerReport run_points_on_cluster(const std::vector<Point>& points,
   };
   // Rank 0 deals the undealt units of the sample a rank last got, else of the sample of the
   // first undealt unit (unit order starts every sample before continuing any): to another
-  // rank all of that sample's undealt units at once (rank 0 answers only between its own
-  // points, so a rank given one short unit at a time would wait for it), to itself one.
+  // rank all of that sample's undealt units at once (one message per sample, not per unit), to
+  // itself one.
   std::vector<char> dealt(todo.size(), 0);
   std::vector<std::string> last_of(static_cast<std::size_t>(size));
   std::size_t first_undealt = 0, n_dealt = 0;
@@ -177,8 +189,8 @@ RunnerReport run_points_on_cluster(const std::vector<Point>& points,
   };
 
   if (rank != 0) {
-    // The request for the next unit goes out before this one runs, so that rank 0 (which
-    // answers between its own points) has dealt it by the time it is needed.
+    // The request for the next unit goes out before this one runs, so that rank 0 has dealt it
+    // by the time it is needed.
     // Units come in batches (an empty batch: stop).
     auto receive = [&]() {
       MPI_Status st;
@@ -207,13 +219,20 @@ RunnerReport run_points_on_cluster(const std::vector<Point>& points,
   Progress prog;
   for (const auto& u : todo) prog.total += u.size();
   int stopped = 0;
+  auto last_report = Clock::now();
+  auto report_progress = [&] {
+    last_report = Clock::now();
+    prog.elapsed = std::chrono::duration<double>(last_report - start).count();
+    prog.eta = prog.done ? prog.elapsed / static_cast<double>(prog.done) *
+                               static_cast<double>(prog.total - prog.done)
+                         : 0;
+    if (progress) progress(prog);
+  };
   auto record = [&](std::size_t k, const PointOutcome& o) {
     sink.record(points[k], point_key(points[k]), o);
     ++prog.done;
     if (!o.ok) ++prog.failed;
-    prog.elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-    prog.eta = prog.elapsed / static_cast<double>(prog.done) * static_cast<double>(prog.total - prog.done);
-    if (progress) progress(prog);
+    report_progress();
   };
   auto serve = [&](bool block) {
     for (;;) {
@@ -242,15 +261,51 @@ RunnerReport run_points_on_cluster(const std::vector<Point>& points,
       if (block) return;
     }
   };
+  // Rank 0's own unit runs on a thread while this one answers the other ranks, journals the
+  // outcomes (its own unit's as they come) and reports progress every options.heartbeat, so a
+  // long point here neither keeps a rank waiting for work nor leaves the study silent.
+  auto run_own_unit = [&](std::size_t u) {
+    std::mutex mutex;
+    std::vector<std::pair<std::size_t, PointOutcome>> finished;
+    bool ended = false;
+    std::exception_ptr error;
+    std::thread worker([&] {
+      try {
+        run_unit(u, [&](std::size_t k, const PointOutcome& o) {
+          const std::lock_guard<std::mutex> lock(mutex);
+          finished.emplace_back(k, o);
+        });
+      } catch (...) {
+        error = std::current_exception();
+      }
+      const std::lock_guard<std::mutex> lock(mutex);
+      ended = true;
+    });
+    try {
+      for (bool last = false; !last;) {
+        std::vector<std::pair<std::size_t, PointOutcome>> now;
+        {
+          const std::lock_guard<std::mutex> lock(mutex);
+          now.swap(finished);
+          last = ended;
+        }
+        for (const auto& [k, o] : now) record(k, o);
+        serve(false);
+        if (Clock::now() - last_report >= options.heartbeat) report_progress();
+        if (!last) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      }
+    } catch (...) {
+      cluster_abort(1);  // as below, with the worker (whose state is this frame's) still running
+    }
+    worker.join();
+    if (error) std::rethrow_exception(error);
+  };
   try {
     for (;;) {
       serve(false);
       const std::vector<long long> mine = deal(0);
       if (mine.empty()) break;
-      run_unit(static_cast<std::size_t>(mine.front()), [&](std::size_t k, const PointOutcome& o) {
-        record(k, o);
-        serve(false);  // keep the other ranks fed while this unit runs
-      });
+      run_own_unit(static_cast<std::size_t>(mine.front()));
     }
     while (stopped < size - 1 || prog.done < prog.total) serve(true);
   } catch (...) {

@@ -7,10 +7,13 @@
 // (study/runner.hpp) to the ranks that ask, a sample's undealt units at a time, preferring the
 // sample a rank already holds (a rank keeps its last sample, so its chunks share one build);
 // ranks ask for the next batch before running the current one. Rank 0 works on units itself,
-// one at a time, between messages, so N ranks use N cores (measured: 40 points of 8 packings of
-// 8000 discs, 2 ranks on 2 cores, 17.8 s against 21.5 s for one job: rank 0 answers only
-// between its own points, so a rank can wait for it while it builds a packing). Each finished point is sent to rank 0 at once and journaled
-// there. The points and their keys are the same as a local run's, so the table is identical.
+// one at a time, on a thread of its own, while its main thread answers the other ranks,
+// journals and reports progress (every RunnerOptions::heartbeat), so N ranks use N cores and no
+// rank waits for rank 0's point. Before, rank 0 answered only between its own points: 2 points
+// of 40 000-disc packings, 2 ranks on 2 cores, took 30 s (rank 1 got its unit only when rank 0's
+// first point ended) against 20 s now. Each finished point is sent to rank 0 at once and
+// journaled there. The points and their keys are the same as a local run's, so the table is
+// identical. MPI is started funneled (MPI_THREAD_FUNNELED): only a main thread calls it.
 #include "study/runner.hpp"
 
 namespace ddem {
