@@ -234,14 +234,12 @@ RunnerReport run_points_on_cluster(const std::vector<Point>& points,
     if (!o.ok) ++prog.failed;
     report_progress();
   };
-  auto serve = [&](bool block) {
+  // Answers every message waiting, then returns.
+  auto serve = [&] {
     for (;;) {
       int flag = 0;
       MPI_Status st;
-      if (block)
-        MPI_Probe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &st), flag = 1;
-      else
-        MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st);
+      MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st);
       if (!flag) return;
       if (st.MPI_TAG == kTagRequest) {
         MPI_Recv(nullptr, 0, MPI_CHAR, st.MPI_SOURCE, kTagRequest, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
@@ -258,12 +256,18 @@ RunnerReport run_points_on_cluster(const std::vector<Point>& points,
         const std::size_t k = unpack(b, o);
         record(k, o);
       }
-      if (block) return;
     }
   };
   // Rank 0's own unit runs on a thread while this one answers the other ranks, journals the
   // outcomes (its own unit's as they come) and reports progress every options.heartbeat, so a
-  // long point here neither keeps a rank waiting for work nor leaves the study silent.
+  // long point here neither keeps a rank waiting for work nor leaves the study silent; so it
+  // does after its last unit, until the other ranks' points are in. Polled (2 ms): a blocking
+  // probe would give no heartbeat (and spins in OpenMPI).
+  auto tend = [&] {
+    serve();
+    if (Clock::now() - last_report >= options.heartbeat) report_progress();
+  };
+  const auto poll = std::chrono::milliseconds(2);
   auto run_own_unit = [&](std::size_t u) {
     std::mutex mutex;
     std::vector<std::pair<std::size_t, PointOutcome>> finished;
@@ -290,9 +294,8 @@ RunnerReport run_points_on_cluster(const std::vector<Point>& points,
           last = ended;
         }
         for (const auto& [k, o] : now) record(k, o);
-        serve(false);
-        if (Clock::now() - last_report >= options.heartbeat) report_progress();
-        if (!last) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        tend();
+        if (!last) std::this_thread::sleep_for(poll);
       }
     } catch (...) {
       cluster_abort(1);  // as below, with the worker (whose state is this frame's) still running
@@ -302,12 +305,15 @@ RunnerReport run_points_on_cluster(const std::vector<Point>& points,
   };
   try {
     for (;;) {
-      serve(false);
+      serve();
       const std::vector<long long> mine = deal(0);
       if (mine.empty()) break;
       run_own_unit(static_cast<std::size_t>(mine.front()));
     }
-    while (stopped < size - 1 || prog.done < prog.total) serve(true);
+    while (stopped < size - 1 || prog.done < prog.total) {
+      tend();
+      std::this_thread::sleep_for(poll);
+    }
   } catch (...) {
     cluster_abort(1);  // e.g. the journal cannot be written: no rank may go on
   }
