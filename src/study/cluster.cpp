@@ -98,7 +98,10 @@ void cluster_finalize() {
 
 void cluster_abort(int code) {
   if (g_started) MPI_Abort(MPI_COMM_WORLD, code);
-  std::exit(code);
+  // Not std::exit: rank 0 may abort with its point still running on another thread, which
+  // static destructors would pull from under it.
+  std::fflush(nullptr);
+  std::_Exit(code);
 }
 
 int cluster_rank() {
@@ -201,16 +204,20 @@ RunnerReport run_points_on_cluster(const std::vector<Point>& points,
       MPI_Recv(batch.data(), count, MPI_LONG_LONG, 0, kTagUnit, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
       return batch;
     };
-    MPI_Send(nullptr, 0, MPI_CHAR, 0, kTagRequest, MPI_COMM_WORLD);
-    std::vector<long long> batch = receive();
-    while (!batch.empty()) {
+    try {
       MPI_Send(nullptr, 0, MPI_CHAR, 0, kTagRequest, MPI_COMM_WORLD);
-      for (const long long u : batch)
-        run_unit(static_cast<std::size_t>(u), [&](std::size_t k, const PointOutcome& o) {
-          std::vector<char> b = pack(k, o);
-          MPI_Send(b.data(), static_cast<int>(b.size()), MPI_CHAR, 0, kTagResult, MPI_COMM_WORLD);
-        });
-      batch = receive();
+      std::vector<long long> batch = receive();
+      while (!batch.empty()) {
+        MPI_Send(nullptr, 0, MPI_CHAR, 0, kTagRequest, MPI_COMM_WORLD);
+        for (const long long u : batch)
+          run_unit(static_cast<std::size_t>(u), [&](std::size_t k, const PointOutcome& o) {
+            std::vector<char> b = pack(k, o);
+            MPI_Send(b.data(), static_cast<int>(b.size()), MPI_CHAR, 0, kTagResult, MPI_COMM_WORLD);
+          });
+        batch = receive();
+      }
+    } catch (...) {
+      cluster_abort(1);  // e.g. out of memory in a point: rank 0 would wait for it forever
     }
     return RunnerReport{};
   }
