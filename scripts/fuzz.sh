@@ -7,9 +7,10 @@
 # Seeds: the repository's input files (tests/data, studies, the sample in data/ is too large and
 # left out) and earlier findings (tests/data/fuzz/). A dictionary of every key and enum value of
 # schemas/ steers the mutations. New inputs go to BUILD_DIR/fuzz/corpus, never into the tree.
-# A finding (crash, sanitizer report, timeout, memory blow-up, a problem line that is not one
-# line naming its file) is written to BUILD_DIR/fuzz/ and the script exits 1: turn it into a case
-# of tests/data/bad (make_corpus.py) or keep it in tests/data/fuzz/, and fix the reader.
+# A finding (crash, sanitizer report, unexpected exception, a problem line that is not one line
+# naming its file) is written to BUILD_DIR/fuzz/ and the script exits 1: turn it into a case of
+# tests/data/bad (make_corpus.py) or keep it in tests/data/fuzz/, and fix the reader. A timeout
+# or memory blow-up is saved there too and counted, not fatal (below).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:?usage: bash scripts/fuzz.sh SECONDS [BUILD_DIR]}

@@ -349,8 +349,8 @@ int bench(const BenchArgs& a) {
   std::printf("load average at start: %s\n", load_start.c_str());
   std::vector<Case> cases;
   const std::string seed_path = a.seed_sample.empty() ? data_file("seed682.json") : a.seed_sample;
-  cases.push_back({"seed682", read_sample_json(seed_path)});
-  nlohmann::json seed_print = file_fingerprint(seed_path);
+  nlohmann::json seed_print;
+  cases.push_back({"seed682", read_sample_json(seed_path, &seed_print)});
   if (a.seed_sample.empty()) seed_print["path"] = "seed682.json in ddem's data folder";
   const RandomPackingParams rp = periodic_cell(1.003e-4, 1.449e-4, 0.1013, 2500, 2026);  // a square cell
   const auto t0 = Clock::now();

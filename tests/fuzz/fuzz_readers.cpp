@@ -35,19 +35,34 @@
 namespace {
 
 /// Largest product of the numbers >= 1 under a scene's or study's sample (its counts and tile
-/// factors multiply: hex nx x ny, tile x and y; seeds left out) for the input to be read as a
-/// scene; larger ones are still read by the other readers. 1e5: a hex lattice that large builds
-/// in about 0.2 s under the sanitizers; one of 4000 x 3000 discs, each factor within the former
-/// bound of 4000 per number, took 23 s (a timeout).
+/// factors multiply: hex nx x ny, tile x and y; seeds and lengths left out), times a random
+/// packing's area over a disc's of radius rmin, for the input to be read as a scene; larger ones
+/// are still read by the other readers. An over-estimate of the disc count (other numbers >= 1,
+/// such as bond_tolerance_rmin, count too). 1e5: a hex lattice that large builds in about 0.2 s under the
+/// sanitizers; one of 4000 x 3000 discs, each factor within the former bound of 4000 per number,
+/// took 23 s (a timeout).
 constexpr double kMaxSampleProduct = 1e5;
 
-/// The product of the numbers >= 1 in v, keys naming a seed left out.
+/// The product of the numbers >= 1 in v (seeds and lengths left out) and of each random
+/// packing's area / (pi rmin^2) where it does not give n_particles.
 double sample_product(const nlohmann::json& v) {
   if (v.is_number()) return std::max(1.0, v.get<double>());
   double product = 1;
   if (v.is_object()) {
-    for (auto it = v.begin(); it != v.end(); ++it)
-      if (it.key().find("seed") == std::string::npos) product *= sample_product(it.value());
+    const auto number = [&v](const char* key) {
+      const auto it = v.find(key);
+      return it != v.end() && it->is_number() ? it->get<double>() : 0.0;
+    };
+    const double rmin = number("rmin");
+    const double area = std::max(number("lx") * number("ly"), number("length") * number("height"));
+    if (rmin > 0 && area > 0 && !v.contains("n_particles"))  // a given count is counted as such
+      product *= std::max(1.0, area / (3.14159 * rmin * rmin));
+    for (auto it = v.begin(); it != v.end(); ++it) {
+      const std::string& k = it.key();
+      const bool length = k == "radius" || k == "rmin" || k == "rmax" || k == "lx" || k == "ly" ||
+                          k == "length" || k == "height";  // counted through the area above
+      if (k.find("seed") == std::string::npos && !length) product *= sample_product(it.value());
+    }
   } else if (v.is_array()) {
     for (const auto& item : v) product *= sample_product(item);
   }
