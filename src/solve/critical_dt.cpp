@@ -411,7 +411,8 @@ StepMapProbe step_map_probe(const System& system, double dt, int steps, std::uin
   auto stepper = make_stepper(s, options);
   for (double& e : s.strain) e += 1e-6 * unit_random(state);
   // The state's norm at every step, in four partial sums per term: with one, each addition
-  // waited for the last (perf put 9.5 % of a probe of the 5e4-disc bench strip as DDEM there).
+  // waited for the last (`perf record` of `ddem run` of the seed strip tiled 20 times as DDEM,
+  // block_jacobi, kn/Ep 1, 5 probes: 9.5 % of the samples here, 5.5 % with four).
   const auto sum_of = [](std::size_t n, auto&& term) {
     double part[4] = {0, 0, 0, 0};
     std::size_t i = 0;

@@ -229,10 +229,7 @@ RunnerReport run_points_on_cluster(const std::vector<Point>& points,
   auto last_report = Clock::now();
   auto report_progress = [&] {
     last_report = Clock::now();
-    prog.elapsed = std::chrono::duration<double>(last_report - start).count();
-    prog.eta = prog.done ? prog.elapsed / static_cast<double>(prog.done) *
-                               static_cast<double>(prog.total - prog.done)
-                         : 0;
+    prog.at(std::chrono::duration<double>(last_report - start).count());
     if (progress) progress(prog);
   };
   auto record = [&](std::size_t k, const PointOutcome& o) {

@@ -142,10 +142,7 @@ RunnerReport run_points(const std::vector<Point>& points, const std::set<std::st
   std::mutex mutex;
   std::exception_ptr error;
   auto report_progress = [&] {  // under the mutex
-    prog.elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-    prog.eta = prog.done ? prog.elapsed / static_cast<double>(prog.done) *
-                               static_cast<double>(prog.total - prog.done)
-                         : 0;
+    prog.at(std::chrono::duration<double>(Clock::now() - start).count());
     if (progress) progress(prog);
   };
   auto finish = [&](const Point& p, const PointOutcome& o) {

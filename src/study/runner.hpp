@@ -39,6 +39,12 @@ struct Progress {
   std::size_t total = 0;   ///< points this run has to do (not counting those already done)
   double elapsed = 0;      ///< s
   double eta = 0;          ///< s, estimated from the mean time per finished point; 0 unknown
+
+  /// Sets elapsed, and eta from it (the local runner and the MPI one).
+  void at(double seconds) {
+    elapsed = seconds;
+    eta = done ? elapsed / static_cast<double>(done) * static_cast<double>(total - done) : 0;
+  }
 };
 
 /// Receives progress (from one thread at a time) after each point, and every
