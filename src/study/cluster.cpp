@@ -269,7 +269,7 @@ RunnerReport run_points_on_cluster(const std::vector<Point>& points,
   // probe would give no heartbeat (and spins in OpenMPI).
   auto tend = [&] {
     serve();
-    if (Clock::now() - last_report >= options.heartbeat) report_progress();
+    if (prog.done < prog.total && Clock::now() - last_report >= options.heartbeat) report_progress();
   };
   const auto poll = std::chrono::milliseconds(2);
   auto run_own_unit = [&](std::size_t u) {

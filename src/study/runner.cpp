@@ -198,8 +198,11 @@ RunnerReport run_points(const std::vector<Point>& points, const std::set<std::st
   for (unsigned t = 0; t < jobs; ++t) threads.emplace_back(worker);
   {
     std::unique_lock<std::mutex> lock(mutex);
+    // A heartbeat only while points are left: after the last point's own report, a worker
+    // still on its way out must not repeat it (under AddressSanitizer one did, and the last two
+    // reports both said done).
     while (!ended.wait_for(lock, options.heartbeat, [&] { return running == 0; }))
-      if (!error) report_progress();
+      if (!error && prog.done < prog.total) report_progress();
   }
   for (auto& t : threads) t.join();
   if (error) std::rethrow_exception(error);
