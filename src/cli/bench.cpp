@@ -293,9 +293,10 @@ nlohmann::json time_static(const std::string& name, const Sample& sample, bool d
 }
 
 // The critical step as a scene gets it (critical_time_step). DEM: the Lanczos iteration. DDEM,
-// the default block_jacobi scheme: that, then the step-map probes of its lagged update
-// (solve/critical_dt.hpp), most of a DDEM scene's time at 5e4 discs; judged against the same
-// target as DEM's at 1e6 discs, though measured at 5e4 (1e6 would take minutes).
+// the default block_jacobi scheme: that, then the Lanczos iteration on its lagged update's
+// period-doubling operator, one solve by a sparse Cholesky factor per step
+// (solve/critical_dt.hpp); judged against the same target as DEM's at 1e6 discs, though
+// measured at 5e4.
 nlohmann::json time_critical_step(const Case& c, bool ddem) {
   const System s(c.sample, bench_material(kKtOverKn, ddem, Kinematics::finite));
   const auto t0 = Clock::now();
@@ -304,7 +305,7 @@ nlohmann::json time_critical_step(const Case& c, bool ddem) {
   std::printf("dt_cr %-17s %-4s %8zu discs: %.2f s (%s, %d iterations, omega_max / bound %.4f",
               c.name.c_str(), ddem ? "ddem" : "dem", s.n_particles(), t, cs.method.c_str(),
               cs.iterations, cs.omega_max / cs.omega_bound);
-  if (ddem) std::printf(", %d step-map probes: %.3g of DEM's step", cs.probe_runs, cs.probe_safety);
+  if (ddem) std::printf(", %.4g of DEM's step", cs.dt_cr / cs.dt_cr_dem);
   std::printf(")\n");
   std::fflush(stdout);
   nlohmann::json row = {{"figure", "critical_step_seconds"}, {"case", c.name},
@@ -315,8 +316,7 @@ nlohmann::json time_critical_step(const Case& c, bool ddem) {
                         {"value", t}};
   if (ddem) {
     row["strain_scheme"] = to_string(s.strain_scheme);
-    row["probe_runs"] = cs.probe_runs;
-    row["probe_safety"] = cs.probe_safety;
+    row["dt_cr_dem"] = cs.dt_cr_dem;
   }
   return judged(row, "value", kCriticalStepSeconds, false);
 }

@@ -200,7 +200,6 @@ PreparedScene prepare_scene(Scene scene, std::unique_ptr<System> system) {
   System& s = *p.system;
   CriticalStepOptions cso = scene.critical_step;
   cso.local_damping = scene.local_damping;
-  cso.threads = scene.threads;
   p.critical = critical_time_step(s, cso);
   require_stable_step(p.critical, scene.material);
   if (scene.dt) {

@@ -5,11 +5,12 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <vector>
 
-#include "core/format.hpp"
+#include "core/error.hpp"
 #include "core/random.hpp"
-#include "solve/stepper.hpp"
+#include "physics/ddem.hpp"
 #include "solve/strain_condensation.hpp"
 
 namespace ddem {
@@ -341,29 +342,68 @@ void linear_forces(const System& s, const Dofs& d, const std::vector<double>& q,
   }
 }
 
-// omega*_max of the condensed system M^{-1/2} K* M^{-1/2}; not converged, erring upward as
-// DEM's estimate does (dem_critical_step): the probable bound, at most DEM's omega_max (K* <=
-// K_xx), which the caller passes.
-double condensed_omega(const System& s, const CriticalStepOptions& o, double dem_omega_max) {
-  const Dofs d = make_dofs(s);
-  const StrainCondensation cond(s);
+// The largest eigenvalue of M^{-1/2} (K_xx + K_xe E) M^{-1/2}, where E maps positions q to the
+// strains eps = c D^{1/2} F^{-1} D^{1/2} tau(q, 0) through the matrix F factored by `cond`
+// (solve/strain_condensation.hpp). From linear_forces: tau(q, 0) = -K_ex q, and the forces of
+// (q, eps) are -(K_xx q + K_xe eps), twice per Lanczos iteration.
+//  - equilibrated (F = K, c = 1): the balanced strains, K_xx + K_xe E = K*, the condensed
+//    stiffness;
+//  - the lagged schemes' period doubling (F = P, c = -beta; lagged_limit_omega below).
+double strain_coupled_lambda(const System& s, const Dofs& d, const CriticalStepOptions& o,
+                             const StrainCondensation& cond, double c, int& iterations,
+                             bool& converged, double& probable) {
   std::vector<double> q(d.inv_sqrt_mass.size()), f, tau, eps(s.strain.size(), 0.0);
-  int iterations = 0;
-  bool converged = false;
-  double probable = 0;
-  const double lambda = largest_eigenvalue(
+  return largest_eigenvalue(
       d, o,
       [&](const std::vector<double>& v, std::vector<double>& w) {
         for (std::size_t k = 0; k < q.size(); ++k) q[k] = v[k] * d.inv_sqrt_mass[k];
         std::fill(eps.begin(), eps.end(), 0.0);
         linear_forces(s, d, q, eps, f, tau);
         cond.balanced_strains(tau, eps);
+        if (c != 1)
+          for (double& e : eps) e *= c;
         linear_forces(s, d, q, eps, f, tau);
         for (std::size_t k = 0; k < q.size(); ++k) w[k] = -f[k] * d.inv_sqrt_mass[k];
       },
       iterations, converged, probable);
+}
+
+// omega*_max of the condensed system M^{-1/2} K* M^{-1/2}; not converged, erring upward as
+// DEM's estimate does (dem_critical_step): the probable bound, at most DEM's omega_max (K* <=
+// K_xx), which the caller passes.
+double condensed_omega(const System& s, const CriticalStepOptions& o, double dem_omega_max) {
+  int iterations = 0;
+  bool converged = false;
+  double probable = 0;
+  const double lambda = strain_coupled_lambda(s, make_dofs(s), o, StrainCondensation(s), 1.0,
+                                              iterations, converged, probable);
   if (converged) return std::sqrt(std::max(lambda, 0.0));
   return std::min(std::sqrt(std::max(lambda, probable)), dem_omega_max);
+}
+
+// The lagged schemes' limit (critical_dt.hpp): omega_max of M^{-1/2} K_eff M^{-1/2},
+// K_eff = K_xx + beta K^_xe P^{-1} K^_ex, P = 2 P_s - beta K, where a scheme's update in the
+// strains' compliance form z (eps = D^{1/2} z) is z <- z + beta P_s^{-1} (D^{1/2} tau - z)
+// (block_jacobi: P_s = I + blockdiag(H^), beta = kBlockJacobiDamping; relaxed: P_s = I, beta
+// its relaxation; lagged: P_s = I, beta = 1). Not converged: the probable bound. No value
+// (nullopt) where P is not positive definite: the strain update diverges with the positions held
+// (an eigenvalue of its iteration at or below -1), at any step.
+std::optional<double> lagged_limit_omega(const System& s, const CriticalStepOptions& o,
+                                         int& iterations, bool& converged) {
+  const bool own = s.strain_scheme == StrainScheme::block_jacobi;
+  const double beta = own ? kBlockJacobiDamping
+                          : s.strain_scheme == StrainScheme::relaxed ? s.relaxation : 1.0;
+  std::optional<StrainCondensation> cond;
+  try {
+    cond.emplace(s, StrainCondensation::Preconditioner::factor,
+                 StrainMatrix{2 - beta, -beta, own ? 2.0 : 0.0});
+  } catch (const NumericalError&) {
+    return std::nullopt;
+  }
+  double probable = 0;
+  const double lambda = strain_coupled_lambda(s, make_dofs(s), o, *cond, -beta, iterations,
+                                              converged, probable);
+  return std::sqrt(std::max(lambda, converged ? 0.0 : probable));
 }
 
 }  // namespace
@@ -373,209 +413,30 @@ void linear_forces(const System& s, const std::vector<double>& q, const std::vec
   linear_forces(s, make_dofs(s), q, eps, f, tau);
 }
 
-StepMapProbe step_map_probe(const System& system, double dt, int steps, std::uint64_t seed,
-                            int threads) {
-  System s = system;
-  s.kinematics = Kinematics::small_strain;
-  if (s.rest.size() != s.n_bonds()) {
-    s.rest.resize(s.n_bonds());
-    for (std::size_t b = 0; b < s.n_bonds(); ++b) {
-      double nx, ny;
-      s.rest_direction(b, nx, ny);
-      const double ri = s.r[static_cast<std::size_t>(s.bi[b])], rj = s.r[static_cast<std::size_t>(s.bj[b])];
-      s.rest[b] = TangentialRest{nx, ny, contact_arm_i(ri, rj, s.r0[b]), contact_arm_j(ri, rj, s.r0[b])};
-    }
-  }
-  s.set_cell(CellGradient{});
-  s.step = 0;
-  s.time = 0;
-  // A seeded random state (the map is linear: the amplitude is arbitrary).
-  std::uint64_t state = seed;
-  double rmin = INFINITY;
-  for (const double r : s.r) rmin = std::min(rmin, r);
-  for (std::size_t i = 0; i < s.n_particles(); ++i) {
-    const bool free = s.inv_mass[i] > 0;
-    s.x[i] = s.x0[i] + (free ? 1e-6 * rmin * unit_random(state) : 0.0);
-    s.y[i] = s.y0[i] + (free ? 1e-6 * rmin * unit_random(state) : 0.0);
-    s.vx[i] = s.vy[i] = 0;
-    if (s.has_rotation()) {
-      s.theta[i] = free ? 1e-6 * unit_random(state) : 0.0;
-      s.omega[i] = 0;
-      s.cos_theta[i] = 1;
-      s.sin_theta[i] = 0;
-    }
-  }
-  std::fill(s.strain.begin(), s.strain.end(), 0.0);
-  StepperOptions options{dt};
-  options.threads = threads;
-  auto stepper = make_stepper(s, options);
-  for (double& e : s.strain) e += 1e-6 * unit_random(state);
-  // The state's norm at every step, in four partial sums per term: with one, each addition
-  // waited for the last (`perf record` of `ddem run` of the seed strip tiled 20 times as DDEM,
-  // block_jacobi, kn/Ep 1, 5 probes: 9.5 % of the samples here, 5.5 % with four).
-  const auto sum_of = [](std::size_t n, auto&& term) {
-    double part[4] = {0, 0, 0, 0};
-    std::size_t i = 0;
-    for (; i + 4 <= n; i += 4)
-      for (std::size_t k = 0; k < 4; ++k) part[k] += term(i + k);
-    for (; i < n; ++i) part[0] += term(i);
-    return (part[0] + part[1]) + (part[2] + part[3]);
-  };
-  auto norm = [&]() {
-    const double *m = s.mass.data(), *vx = s.vx.data(), *vy = s.vy.data();
-    const double *om = s.omega.data(), *ii = s.inv_inertia.data(), *e = s.strain.data();
-    double v2 = sum_of(s.n_particles(), [&](std::size_t i) { return m[i] * (vx[i] * vx[i] + vy[i] * vy[i]); });
-    if (s.has_rotation())
-      v2 += sum_of(s.n_particles(), [&](std::size_t i) { return ii[i] > 0 ? om[i] * om[i] / ii[i] : 0.0; });
-    const double e2 = sum_of(s.strain.size(), [&](std::size_t k) { return e[k] * e[k]; });
-    return std::sqrt(v2) + std::sqrt(e2);
-  };
-  auto rescale = [&](double c) {
-    for (std::size_t i = 0; i < s.n_particles(); ++i) {
-      s.x[i] = s.x0[i] + c * (s.x[i] - s.x0[i]);
-      s.y[i] = s.y0[i] + c * (s.y[i] - s.y0[i]);
-      s.vx[i] *= c;
-      s.vy[i] *= c;
-      if (s.has_rotation()) {
-        s.theta[i] *= c;
-        s.omega[i] *= c;
-        s.torque[i] *= c;
-      }
-    }
-    for (double& e : s.strain) e *= c;
-    for (double& t : s.tau) t *= c;
-    for (double& f : s.f) f *= c;
-  };
-  const int window = 200;
-  const int windows = std::max(4, steps / window);
-  std::vector<double> log_max;
-  double log_scale = 0;
-  // Growth per step from the window halfway through those run to the last.
-  const auto rate = [&] {
-    const std::size_t b = log_max.size() - 1, a = b / 2;
-    return b > a ? (log_max[b] - log_max[a]) / (static_cast<double>(b - a) * window) : 0.0;
-  };
-  for (int w = 0; w < windows; ++w) {
-    double top = 0;
-    for (int k = 0; k < window; ++k) {
-      stepper->advance(1);
-      top = std::max(top, norm());
-    }
-    if (!std::isfinite(top)) return {true, INFINITY};
-    log_max.push_back(log_scale + std::log(top));
-    if (log_max.back() - log_max.front() > std::log(1e6)) return {true, rate()};  // plainly growing
-    if (top > 0) {
-      rescale(1 / top);
-      log_scale += std::log(top);
-    }
-  }
-  return {log_max.back() - log_max[log_max.size() / 2] > std::log(1.05), rate()};
-}
-
-bool step_map_unstable(const System& system, double dt, int steps, std::uint64_t seed, int threads) {
-  return step_map_probe(system, dt, steps, seed, threads).unstable;
-}
-
-SafetySearch search_stable_safety(const std::function<StepMapProbe(double)>& probe) {
-  constexpr double kLowest = 1.0 / 64, kHighest = 0.99, kResolution = 1.01;
-  // A stable probe runs all its steps; one above the limit stops once it has grown, the sooner
-  // the further above it (the 5e4-disc strip below: 1 to 2 s against a stable probe's 17 to
-  // 24). So the search starts at the top and brackets the limit with as few stable probes as it
-  // can. The next safety probed:
-  //  - the root of the line through the growth rates of the two lowest unstable safeties. The
-  //    rate grows with the step above the limit as the square root of the excess (where two
-  //    eigenvalues meet on the unit circle) or linearly (where one crosses it), concavely, so
-  //    the root lies at or below the limit: mostly a stable probe just below it. Where that
-  //    root tells nothing new (at or below lo x 1.01), the root of the line through the squared
-  //    rates, at or above the limit for rates between the two laws (exact for the square root).
-  //    A root above hi / 1.01 is probed there (then done if stable), but not twice in a row;
-  //  - without such a root (two rates rising with the step, above lo x 1.01): 1 % below the
-  //    lowest unstable safety, then steps that square each time, until a probe is stable, and
-  //    the geometric middle of the bracket once one is.
-  // On synthetic probes (tests/solve/test_coupled_critical_dt.cpp) with square-root or linear
-  // rates this takes at most 2 stable probes for any limit in [0.02, 0.99], where bisection of
-  // [1/64, 0.99] takes 4.7 on average and up to 9.
-  // Every probe keeps the bracket [lo stable, hi unstable] and the search ends at the 1 %
-  // of a bisection (with the stability taken as monotone in the step, as by any bisection),
-  // found with fewer stable probes. `ddem run --check` of studies/bench/scene-5e4-kt0.json's
-  // strip as DDEM (block_jacobi, kn/Ep 5, nu_p 0.25): 10 probes, 6 of them stable, 113 s,
-  // against bisection of [1/64, 0.99]; now 7 probes, 1 stable, 35 s. The seed strip tiled 10
-  // times at (kt/kn, kn/Ep, nu_p) (0, 5, 0.3), (0, 5, 0.45), (0.5, 50, 0.3): 3 to 3.4x faster.
-  SafetySearch out;
-  const StepMapProbe top = probe(kHighest);
-  if (!top.unstable) {
-    out.safety = kHighest;  // the largest safety probed; the limit may lie between it and 1
-  } else {
-    double hi = kHighest, lo = 0, ratio = kResolution;
-    double hi_rate = top.rate, above = 0, above_rate = 0;  // u1, its rate; u2, its rate
-    bool moved = false;  // the last probe was a root above hi / 1.01, moved down to it
-    while (lo == 0 ? hi > kLowest : hi / lo > kResolution * (1 + 1e-12)) {
-      const double least = (lo > 0 ? lo : kLowest) * kResolution;  // a root at or below it tells nothing new
-      double s = 0;
-      if (above > 0 && std::isfinite(above_rate) && hi_rate > 0 && above_rate > hi_rate) {
-        s = hi - hi_rate * (above - hi) / (above_rate - hi_rate);
-        if (!(s > least))
-          s = hi - hi_rate * hi_rate * (above - hi) / (above_rate * above_rate - hi_rate * hi_rate);
-      }
-      // A root above hi / 1.01 is probed there, but not twice in a row (no descent by 1 % steps).
-      const bool move = s >= hi / kResolution;
-      if (move) s = moved ? 0 : hi / kResolution;
-      moved = move && s > 0;
-      if (!(s > least)) {
-        moved = false;
-        if (lo > 0) {
-          s = std::sqrt(lo * hi);
-        } else {
-          s = std::max(hi / ratio, kLowest);
-          ratio *= ratio;
-        }
-      }
-      const StepMapProbe p = probe(s);
-      if (p.unstable) {
-        above = hi;
-        above_rate = hi_rate;
-        hi = s;
-        hi_rate = p.rate;
-      } else {
-        lo = s;
-      }
-    }
-    if (lo == 0) {
-      out.stable_exists = false;  // unstable at every step tried: above the scheme's limit
-      lo = kLowest;
-    }
-    out.safety = lo;
-  }
-  return out;
-}
-
 CriticalStep critical_time_step(const System& s, const CriticalStepOptions& o) {
   CriticalStep out = dem_critical_step(s, o);
   out.dt_cr_dem = out.dt_cr;
-  // No step to probe when DEM's own is 0 (stiffness over mass beyond double precision: callers
+  // Nothing to add where DEM's step is 0 (stiffness over mass beyond double precision: callers
   // refuse dt_cr = 0) or infinite (nothing held by a bond).
   if (!s.has_strain() || !o.coupled || !(out.dt_cr > 0 && std::isfinite(out.dt_cr))) return out;
   if (s.strain_scheme == StrainScheme::equilibrated) {
     out.omega_condensed = condensed_omega(s, o, out.omega_max);
     return out;
   }
-  // Lagged schemes: the largest stable safety of DEM's (undamped) step, bracketed by probes.
-  const double dt_dem = 2.0 / out.omega_max;
-  auto probe = [&](double safety) {
-    ++out.probe_runs;
-    if (o.progress)
-      o.progress("step-map probe " + std::to_string(out.probe_runs) + " (" +
-                 std::to_string(o.probe_steps) + " steps at " + format_number(safety) +
-                 " of DEM's step)");
-    return step_map_probe(s, safety * dt_dem, o.probe_steps, o.seed, o.threads);
-  };
-  const SafetySearch found = search_stable_safety(probe);
-  out.probe_safety = found.safety;
-  out.stable_step_exists = found.stable_exists;
-  if (out.probe_safety < 1) {
-    out.method = "step_map_probe";
-    out.dt_cr *= out.probe_safety;
-    out.omega_max /= out.probe_safety;
+  // Lagged schemes: the period-doubling limit (critical_dt.hpp), never above DEM's step.
+  int iterations = 0;
+  bool converged = false;
+  const std::optional<double> omega = lagged_limit_omega(s, o, iterations, converged);
+  out.iterations += iterations;
+  out.converged = out.converged && converged;
+  if (!omega) {
+    out.stable_step_exists = false;
+    return out;
+  }
+  if (*omega > out.omega_max) {
+    out.method = converged ? "lagged_lanczos" : "lagged_lanczos_bound";
+    out.dt_cr *= out.omega_max / *omega;
+    out.omega_max = *omega;
   }
   return out;
 }

@@ -24,20 +24,37 @@
 //    step than DEM with the same kn). omega_condensed reports omega*_max (Lanczos on
 //    M^{-1/2} K* M^{-1/2}, strains balanced by solve/strain_condensation.hpp), erring upward as
 //    DEM's estimate: not converged, the probable bound, at most DEM's omega_max.
-//  - block_jacobi, relaxed, lagged: the lagged strain update makes the one-step map of the
-//    state (x, v, eps) non-symmetric and its stability limit can lie below DEM's (the seed strip
-//    at kt/kn 0, kn/Ep 5, nu_p 0.45 blows up at 0.8 of DEM's dt_cr). The limit is measured on
-//    the operator the stepper applies: the linearised (small-strain) copy of the system is
-//    advanced by the stepper itself from a seeded random state, renormalised every window (the
-//    map is linear), and a safety s of DEM's step is unstable when the velocity norm's window
-//    maximum grows by more than 5 % over the second half of the probe (a per-step growth of
-//    ~1e-5: far below any blow-up within a run). A search on s in [1/64, 0.99] from the top,
-//    guided by the probes' growth rates, brackets the limit to 1 % (critical_dt.cpp); dt_cr is
-//    the stable end (method "step_map_probe"), 0.99 of DEM's step at most: the extreme-case
-//    sweep (studies/extreme-cases/) measured limits down to 0.991 of DEM's step on random
-//    packings where the probe found 0.99 stable, so DEM's own step is not claimed.
+//  - block_jacobi, relaxed, lagged: the strain update lags the forces by a step, which makes
+//    the one-step map of the state (x, v, eps) non-symmetric, and its stability limit can lie
+//    below DEM's (the seed strip at kt/kn 0, kn/Ep 5, nu_p 0.45 blows up at 0.8 of DEM's dt_cr).
+//    In the strains' compliance form z (eps = D^{1/2} z, solve/strain_condensation.hpp, whose
+//    balance is K z = D^{1/2} tau0) each scheme is a preconditioned Richardson step on the
+//    balance, z <- z + beta P_s^{-1} (D^{1/2} tau - z): block_jacobi P_s = I + blockdiag(H^),
+//    beta = kBlockJacobiDamping; relaxed P_s = I, beta its relaxation; lagged P_s = I, beta = 1.
+//    The stepper computes the forces f = -(K_xx x + K_xe eps) and the update from the same
+//    (x_n, eps_n), then the leapfrog. For an eigenvalue lambda of the linearised map, with
+//    Z = (lambda - 1) P_s + beta K and K^_ex = D^{1/2} K_ex:
+//      z = -beta Z^{-1} K^_ex x,   ((lambda - 1)^2 / lambda) M x = -dt^2 K_lambda x,
+//      K_lambda = K_xx - beta K^_xe Z^{-1} K^_ex.
+//    On the unit circle, lambda = e^{i theta}, the left factor is -4 sin^2(theta / 2) M, real,
+//    while Im(x* K_lambda x) = beta sin(theta) w* P_s w with w = Z^{-1} K^_ex x (P_s positive
+//    definite): so an eigenvalue reaches the unit circle only at
+//    lambda = -1 or 1 (or on a mode that does not touch the strains, which is DEM's). At 1 the
+//    condition is K* x = 0 (the condensed stiffness: rigid motions, at any step). At small steps
+//    the lag damps every coupled mode (lambda = e^{s dt}: M s^2 + (dt / beta) R s + K* = 0 to
+//    first order, R = K^_xe K^{-1} P_s K^{-1} K^_ex positive semidefinite), and the
+//    strain update alone, at fixed positions, converges where P = 2 P_s - beta K is positive
+//    definite. So the step is stable up to the first dt at which -1 is an eigenvalue:
+//      dt^2 K_eff x = 4 M x,   K_eff = K_{-1} = K_xx + beta K^_xe P^{-1} K^_ex  (>= K_xx; Z = -P),
+//    dt_cr = 2 / omega_max, omega_max^2 the largest eigenvalue of M^{-1/2} K_eff M^{-1/2}: the
+//    Lanczos iteration as for DEM, each step with one solve by a sparse Cholesky factor of P
+//    (method "lagged_lanczos"; not converged, the probable bound as for DEM,
+//    "lagged_lanczos_bound"), never above DEM's step. Where P is not positive definite the
+//    update diverges with the positions held (lagged above its kn/Ep limit, exact on a hex
+//    lattice: experiment/strain_stability.hpp): no step is stable. Checked against the
+//    stepper's own map (tests/solve/test_coupled_critical_dt.cpp: dense eigenvalues of the map,
+//    and long runs of the linearised stepper 1 % below and above the limit).
 #include <cstdint>
-#include <functional>
 #include <string>
 #include <vector>
 
@@ -50,7 +67,7 @@ struct CriticalStepOptions {
   int max_iterations = 3000;
   /// Stop when the Ritz pair's residual is below this (relative). The estimate theta + residual
   /// is then at most (1 + tolerance) theta, so dt_cr is at most tolerance / 2 below the limit:
-  /// 5e-6 at 1e-5, far inside the default safety 0.8 and the probes' 1 % bracket. A tighter
+  /// 5e-6 at 1e-5, far inside the default safety 0.8. A tighter
   /// tolerance resolves the clustered top of long periodic chains for nothing: the seed strip
   /// tiled 1000 times (682 000 discs, kt = 0) took 2377 iterations (23 s) at 1e-7, 229 (1.2 s)
   /// at 1e-5; tiled 73 times 1671 against 102. On the strip tiled 1 to 73 times (both
@@ -62,16 +79,9 @@ struct CriticalStepOptions {
   /// DDEM: account for the strain update (above). false: DEM's step of the same network (the
   /// strain stability study measures against it).
   bool coupled = true;
-  int probe_steps = 8000;   ///< steps of one step-map probe (lagged schemes)
-  /// Stepper threads of the probes (StepperOptions::threads: the same result for any count).
-  /// The probes cost most of a large lagged-scheme scene: 7 probes of up to 8000 steps, one of
-  /// them stable (the costly kind), took 35 s for studies/bench/scene-5e4-kt0.json's strip as
-  /// DDEM (block_jacobi, kn/Ep 5; critical_dt.cpp).
-  int threads = 1;
   /// Where a long estimate stands, one line at a time: at the Lanczos checks from iteration 256
-  /// on (its residual against the tolerance) and before every step-map probe (which safety);
-  /// empty: silent. `ddem run` prints them after its first 2 s (a lagged DDEM scheme's probes
-  /// take ~35 s at 5e4 discs).
+  /// on (its residual against the tolerance); empty: silent. `ddem run` prints them after its
+  /// first 2 s.
   ProgressLine progress;
 };
 
@@ -79,42 +89,20 @@ struct CriticalStep {
   double dt_cr = 0;               ///< 2 / (omega_max sqrt(1 + alpha)) (s)
   double omega_max = 0;           ///< rad/s, from the method below
   double omega_bound = 0;         ///< guaranteed upper bound (Gershgorin), rad/s
-  std::string method;             ///< "lanczos", "lanczos_bound", "gershgorin_bound" or "step_map_probe"
+  /// "lanczos", "lanczos_bound", "gershgorin_bound"; lagged DDEM schemes below DEM's step:
+  /// "lagged_lanczos" or "lagged_lanczos_bound"
+  std::string method;
   int iterations = 0;
   bool converged = false;
   double dt_cr_dem = 0;           ///< DEM's step of the same bonded network (s)
   double omega_condensed = 0;     ///< equilibrated DDEM: omega*_max of the condensed system
-  double probe_safety = 1;        ///< lagged DDEM schemes: dt_cr / dt_cr_dem from the probe
-  int probe_runs = 0;             ///< lagged DDEM schemes: probes run by the search
-  /// false: unstable even at 1/64 of DEM's step (a lagged scheme above its kn/Ep limit): no
-  /// time step runs this system; callers refuse it (experiment/scene.hpp require_stable_step).
+  /// false: a lagged scheme whose strain update diverges at fixed positions (above its kn/Ep
+  /// limit): no time step runs this system; callers refuse it (experiment/scene.hpp
+  /// require_stable_step).
   bool stable_step_exists = true;
 };
 
 CriticalStep critical_time_step(const System& system, const CriticalStepOptions& options = {});
-
-/// Whether the stepper's one-step map at dt = safety * dem_dt_cr grows on the linearised copy of
-/// `system` (above; exposed for tests).
-bool step_map_unstable(const System& system, double dt, int steps, std::uint64_t seed = 1,
-                       int threads = 1);
-/// The same probe with its growth rate: per step, of the natural log of the norm's window
-/// maximum, from the middle window of those it ran to the last (+inf if the state overflowed).
-struct StepMapProbe {
-  bool unstable = false;
-  double rate = 0;
-};
-StepMapProbe step_map_probe(const System& system, double dt, int steps, std::uint64_t seed = 1,
-                            int threads = 1);
-
-/// The lagged schemes' search (critical_dt.cpp; exposed for tests): the largest safety in
-/// [1/64, 0.99] at which `probe` (of a safety) is stable, to 1 %: `safety` was probed stable and
-/// one at most 1 % above it unstable (unless safety = 0.99). stable_exists = false: unstable at
-/// every safety tried down to 1/64 (safety is then 1/64).
-struct SafetySearch {
-  double safety = 0;
-  bool stable_exists = true;
-};
-SafetySearch search_stable_safety(const std::function<StepMapProbe(double)>& probe);
 
 /// The Lanczos check (critical_dt.cpp; exposed for tests): the largest eigenvalue theta of the
 /// tridiagonal T (diagonal alpha, off-diagonal beta, one shorter) and the residual norm of its

@@ -506,7 +506,7 @@ class Kernel final : public Stepper {
   }
   // DDEM: re_ = r e of the particles [p0, p1), what the bond law takes (EndStrains::of_scaled),
   // from System::strain before every bond pass (by the kick, or by compute_forces), so that
-  // strains set between calls (the equilibrated scheme's balance, a probe's rescaling) are
+  // strains set between calls (the equilibrated scheme's balance, a test's rescaling) are
   // always the ones the pass sees.
   void scaled_strains(std::size_t p0, std::size_t p1) {
     const double* e = s_.strain.data();

@@ -110,7 +110,8 @@ Eigen::SparseMatrix<double> strain_hessian(const System& s, bool current, bool d
   return h;
 }
 
-StrainCondensation::StrainCondensation(const System& s, Preconditioner kind) : kind_(kind) {
+StrainCondensation::StrainCondensation(const System& s, Preconditioner kind, StrainMatrix matrix)
+    : kind_(kind), matrix_(matrix) {
   if (!s.has_strain()) throw std::logic_error("StrainCondensation: needs a ddem system");
   const std::size_t n = s.n_particles();
   root_.resize(n);
@@ -167,7 +168,8 @@ StrainCondensation::StrainCondensation(const System& s, Preconditioner kind) : k
 
 void StrainCondensation::factorize(const System& s, bool current) {
   const std::size_t n = n_particles();
-  // K = I + R H R with R = blockdiag(D_i^{1/2}), assembled in the permuted order (lower part).
+  // K = I + R H R with R = blockdiag(D_i^{1/2}) (in general matrix_'s combination of I, R H R
+  // and its diagonal blocks), assembled in the permuted order (lower part).
   const int dim = static_cast<int>(3 * n);
   std::vector<Eigen::Triplet<double>> rt;
   rt.reserve(9 * n);
@@ -182,15 +184,18 @@ void StrainCondensation::factorize(const System& s, bool current) {
   lower.reserve(static_cast<std::size_t>(rhr.nonZeros()) / 2 + 3 * n);
   const auto at = [this](int k) { return 3 * slot_[static_cast<std::size_t>(k / 3)] + k % 3; };
   for (int c = 0; c < dim; ++c) {
-    lower.emplace_back(at(c), at(c), 1.0);
+    lower.emplace_back(at(c), at(c), matrix_.identity);
     for (SpMat::InnerIterator it(rhr, c); it; ++it) {
       const int a = at(static_cast<int>(it.row())), b = at(c);
-      if (a >= b) lower.emplace_back(a, b, it.value());
+      const bool own = it.row() / 3 == c / 3;
+      if (a >= b) lower.emplace_back(a, b, (matrix_.hessian + (own ? matrix_.own_blocks : 0.0)) * it.value());
     }
   }
   SpMat k(dim, dim);
   k.setFromTriplets(lower.begin(), lower.end());
   Eigen::SimplicialLLT<SpMat, Eigen::Lower, Eigen::NaturalOrdering<int>> factor(k);
+  if (factor.info() != Eigen::Success && !matrix_.is_balance())
+    throw NumericalError("a DDEM strain matrix is not positive definite");
   if (factor.info() != Eigen::Success)
     throw NumericalError("the strain stiffness K_ee of the particles (positive definite in exact arithmetic) "
                          "failed its Cholesky factorisation: the material's stiffness ratios (kt/kn, kn/Ep, nu_p) "

@@ -47,6 +47,15 @@
 
 namespace ddem {
 
+/// The symmetric strain matrix a StrainCondensation factorises, in the compliance form above:
+/// identity I + hessian H^ + own_blocks blockdiag(H^), H^ = D^{1/2} H D^{1/2}. The default is the
+/// balance's K = I + H^; critical_dt factorises the lagged schemes' period-doubling matrix
+/// (solve/critical_dt.hpp). balance(), correct() and residual() need the default.
+struct StrainMatrix {
+  double identity = 1, hessian = 1, own_blocks = 0;
+  bool is_balance() const { return identity == 1 && hessian == 1 && own_blocks == 0; }
+};
+
 class StrainCondensation {
  public:
   /// What stands for K^{-1}: its sparse Cholesky factor (the equilibrated scheme: exact in the
@@ -54,9 +63,11 @@ class StrainCondensation {
   /// of the other schemes, which need no factor of their own).
   enum class Preconditioner { factor, block_diagonal };
 
-  /// Assembles and factorises K for a DDEM system (rest geometry). Throws std::logic_error for a
-  /// system without strains.
-  explicit StrainCondensation(const System& s, Preconditioner kind = Preconditioner::factor);
+  /// Assembles and factorises K (or `matrix`) for a DDEM system (rest geometry). Throws
+  /// std::logic_error for a system without strains, NumericalError where the matrix fails its
+  /// Cholesky factorisation (not positive definite to double precision).
+  explicit StrainCondensation(const System& s, Preconditioner kind = Preconditioner::factor,
+                              StrainMatrix matrix = {});
 
   /// Factorises K again at the current bond directions (finite kinematics; the same pattern and
   /// order): balance() does it when the rest-geometry factor has become a poor preconditioner.
@@ -86,8 +97,9 @@ class StrainCondensation {
   /// kinematics; of the order of the bond rotations times the last correction for finite ones.
   double residual(const System& s);
 
-  /// eps = (I + D H)^{-1} D tau0 for an arbitrary tau0 (3 per particle): the balanced strains of
-  /// a strain-free stress sum (critical_dt uses it for the condensed operator).
+  /// eps = D^{1/2} F^{-1} D^{1/2} tau0 for an arbitrary tau0 (3 per particle), F the matrix
+  /// factored: with K, eps = (I + D H)^{-1} D tau0, the balanced strains of a strain-free stress
+  /// sum (critical_dt uses it for the condensed operators).
   void balanced_strains(const std::vector<double>& tau0, std::vector<double>& eps) const;
 
   std::size_t n_particles() const { return root_.size(); }
@@ -116,6 +128,7 @@ class StrainCondensation {
   std::vector<std::int32_t> row_;
   std::vector<double> off_;
   Preconditioner kind_;
+  StrainMatrix matrix_;
   long factor_nonzeros_ = 0;
   double floor_ = 0;  ///< round-off floor of the balance residual (absolute, z units)
   std::vector<double> z_, w_;  ///< permuted order

@@ -1,8 +1,10 @@
 // DDEM critical step from the coupled system (solve/critical_dt.hpp): the condensed stiffness
-// of the equilibrated scheme against a dense eigen solve, and for every scheme a run at the
-// reported dt_cr that stays bounded; the seed strip that blew up at DEM's step with
-// block_jacobi is bounded at the default safety; a lagged scheme above its kn/Ep limit has no
-// stable step.
+// of the equilibrated scheme against a dense eigen solve; the lagged schemes' period-doubling
+// limit against the dense eigenvalues of their one-step map and against long runs of the
+// stepper (tests/solve/step_map_probe.hpp); for every scheme a run at the reported dt_cr that
+// stays bounded; the seed strip that blew up at DEM's step with block_jacobi is bounded at the
+// default safety; a lagged scheme above its kn/Ep limit has no stable step, exactly where the
+// hex lattice's closed form puts it.
 #include <catch2/catch.hpp>
 #include <Eigen/Dense>
 #include <cmath>
@@ -10,10 +12,12 @@
 #include <vector>
 
 #include "approx.hpp"
+#include "experiment/strain_stability.hpp"
 #include "fixtures.hpp"
 #include "measure/energy.hpp"
 #include "solve/critical_dt.hpp"
 #include "solve/stepper.hpp"
+#include "step_map_probe.hpp"
 
 using namespace ddem;
 
@@ -121,31 +125,88 @@ TEST_CASE("DDEM: every scheme bounded at its reported dt_cr on hex and random sa
       }
 }
 
+// Spectral radius of the lagged schemes' one-step map at dt, built densely from its definition
+// (physics/ddem.hpp, the stepper's order): from (q_n, v_{n-1/2}, eps_n), the forces and stress
+// sums of (q_n, eps_n) (linear_forces), eps_{n+1} = M (tau + X eps) + c eps, then the leapfrog.
+// Independent of the period-doubling analysis, which only says where this radius passes 1.
+// Velocities are carried as dt v and strains as r eps (lengths, like q): the rigid motions of
+// the periodic cell make Jordan blocks at 1, whose computed eigenvalues move by ~sqrt(eps) of
+// the map's scale, which this keeps at order 1.
+double map_spectral_radius(const System& s, double dt) {
+  const int per = s.has_rotation() ? 3 : 2;
+  const auto n = static_cast<int>(s.n_particles());
+  const int nq = per * n, ne = 3 * n, dim = 2 * nq + ne;
+  Eigen::MatrixXd a(dim, dim);
+  std::vector<double> q(static_cast<std::size_t>(nq)), e(static_cast<std::size_t>(ne)), f, tau;
+  for (int c = 0; c < dim; ++c) {
+    Eigen::VectorXd z = Eigen::VectorXd::Zero(dim);
+    z[c] = 1;
+    for (int i = 0; i < nq; ++i) q[static_cast<std::size_t>(i)] = z[i];
+    for (int k = 0; k < ne; ++k) e[static_cast<std::size_t>(k)] = z[2 * nq + k] / s.r[static_cast<std::size_t>(k / 3)];
+    linear_forces(s, q, e, f, tau);
+    std::vector<double> next = e;
+    for (int i = 0; i < n; ++i)
+      apply_strain_update(s.strain_updates[static_cast<std::size_t>(i)], s.strain_carry,
+                          &tau[3 * static_cast<std::size_t>(i)], &next[3 * static_cast<std::size_t>(i)]);
+    Eigen::VectorXd out(dim);
+    for (int i = 0; i < nq; ++i) {
+      const auto p = static_cast<std::size_t>(i / per);
+      const double inv_m = per == 3 && i % 3 == 2 ? s.inv_inertia[p] : s.inv_mass[p];
+      const double dv = z[nq + i] + dt * dt * f[static_cast<std::size_t>(i)] * inv_m;  // dt v
+      out[nq + i] = dv;
+      out[i] = z[i] + dv;
+    }
+    for (int k = 0; k < ne; ++k) out[2 * nq + k] = next[static_cast<std::size_t>(k)] * s.r[static_cast<std::size_t>(k / 3)];
+    a.col(c) = out;
+  }
+  return Eigen::EigenSolver<Eigen::MatrixXd>(a, false).eigenvalues().cwiseAbs().maxCoeff();
+}
+
+TEST_CASE("lagged DDEM schemes: dt_cr where the one-step map's spectral radius passes 1") {
+  // Below dt_cr every eigenvalue of the map lies on or inside the unit circle (to 1e-6: the
+  // rigid motions' Jordan blocks at 1 and the Lanczos estimate, which errs downward in dt by at
+  // most 5e-6); 1 % above it one lies outside by far more (an eigenvalue leaves through -1 as
+  // fast as the square root of the excess, or linearly). Random cell of 60 discs at the seed
+  // case's stiff coupling, where every scheme's limit lies below DEM's step.
+  for (const auto scheme : {StrainScheme::block_jacobi, StrainScheme::relaxed})
+    for (const double a : {0.0, 0.5}) {
+      System s(test::small_random(3, 60), dd_material(a, 5.0, 0.45, scheme));
+      const CriticalStep cs = critical_time_step(s);
+      const double below = map_spectral_radius(s, cs.dt_cr * (1 - 1e-6));
+      const double above = map_spectral_radius(s, cs.dt_cr * 1.01);
+      INFO(to_string(scheme) << " kt/kn " << a << ": dt_cr " << cs.dt_cr / cs.dt_cr_dem << " of DEM's ("
+                             << cs.method << "), spectral radius " << below << " below, " << above
+                             << " 1 % above");
+      REQUIRE(cs.method == "lagged_lanczos");
+      REQUIRE(cs.dt_cr < cs.dt_cr_dem);
+      CHECK(below <= 1 + 1e-6);
+      CHECK(above > 1 + 1e-3);
+    }
+  // The plain lagged update below its kn/Ep limit (soft particles: its limit is DEM's step here,
+  // or just below).
+  System s(test::small_random(3, 60), dd_material(0.0, 0.3, 0.3, StrainScheme::lagged));
+  const CriticalStep cs = critical_time_step(s);
+  INFO("lagged kn/Ep 0.3: dt_cr " << cs.dt_cr / cs.dt_cr_dem << " of DEM's (" << cs.method << ")");
+  REQUIRE(cs.stable_step_exists);
+  CHECK(map_spectral_radius(s, cs.dt_cr * (1 - 1e-6)) <= 1 + 1e-6);
+  CHECK(map_spectral_radius(s, cs.dt_cr * 1.01) > 1 + 1e-3);
+}
+
 TEST_CASE("seed strip, DDEM kt/kn 0, kn/Ep 5, nu_p 0.45, block_jacobi: bounded at 0.8 dt_cr",
           "[slow]") {
   // The case that blew up at step 560 at 0.8 of DEM's dt_cr (issue 11). The coupled dt_cr is
-  // below DEM's (0.86 of it with block_jacobi's damping, 0.770 without: physics/ddem.hpp);
-  // at 0.8 of it the run stays bounded over 3000 steps; at 0.95 of DEM's step the step map
-  // grows (so the coupled step is needed, and the check can fail).
+  // below DEM's (0.8657 of it with block_jacobi's damping, 0.770 without: physics/ddem.hpp);
+  // the stepper's linearised map is stable at dt_cr over 8000 steps and grows 1 % above it and
+  // at 0.95 of DEM's step; at 0.8 dt_cr a run stays bounded over 3000 steps.
   System s(test::seed_sample(), dd_material(0.0, 5.0, 0.45, StrainScheme::block_jacobi));
   const CriticalStep cs = critical_time_step(s);
-  WARN("seed strip block_jacobi: dt_cr " << cs.dt_cr << " = " << cs.probe_safety
+  WARN("seed strip block_jacobi: dt_cr " << cs.dt_cr << " = " << cs.dt_cr / cs.dt_cr_dem
                                          << " of DEM's " << cs.dt_cr_dem << " (" << cs.method
-                                         << ", " << cs.probe_runs << " probes)");
+                                         << ", " << cs.iterations << " iterations)");
   REQUIRE(cs.dt_cr < cs.dt_cr_dem);
-  // The probes on two stepper threads (a scene's time.threads): the same probes, the same step.
-  CriticalStepOptions two;
-  two.threads = 2;
-  const CriticalStep c2 = critical_time_step(s, two);
-  REQUIRE(c2.probe_runs == cs.probe_runs);
-  REQUIRE(c2.dt_cr == cs.dt_cr);
-  REQUIRE(step_map_unstable(s, 0.95 * cs.dt_cr_dem, 8000));
-  // The search's bracket (critical_dt.cpp): stable at dt_cr, unstable 1 % above it, and an
-  // unstable probe's growth rate is positive (the search's secant reads it).
-  REQUIRE_FALSE(step_map_unstable(s, cs.dt_cr, 8000));
-  const StepMapProbe above = step_map_probe(s, 1.01 * (1 + 1e-9) * cs.dt_cr, 8000);
-  REQUIRE(above.unstable);
-  REQUIRE(above.rate > 0);
+  REQUIRE(test::step_map_grows(s, 0.95 * cs.dt_cr_dem, 8000));
+  REQUIRE_FALSE(test::step_map_grows(s, cs.dt_cr, 8000));
+  REQUIRE(test::step_map_grows(s, 1.01 * cs.dt_cr, 8000));
   REQUIRE(growth(s, 0.8 * cs.dt_cr, 3000) < 50);
   // The equilibrated scheme runs the same case at 0.8 of DEM's step.
   System e(test::seed_sample(), dd_material(0.0, 5.0, 0.45, StrainScheme::equilibrated));
@@ -155,80 +216,31 @@ TEST_CASE("seed strip, DDEM kt/kn 0, kn/Ep 5, nu_p 0.45, block_jacobi: bounded a
 }
 
 TEST_CASE("a lagged scheme above its kn/Ep limit: no stable time step, below it, one") {
-  // The plain lagged update diverges at any step once kn/Ep exceeds its limit (~0.5 at kt/kn 0:
-  // results/stability/ddem-coupling; between 0.8 and 1 on this hex cell at nu_p 0.3): every
-  // probe down to 1/64 of DEM's step grows, and callers refuse the system
-  // (experiment/scene.hpp require_stable_step). Below the limit the same cell runs at 0.99 of
-  // DEM's step. (The seed-strip test above exercises a limit inside the bisection.)
-  System above(test::hex_cell(8), dd_material(0.0, 5.0, 0.3, StrainScheme::lagged));
-  CriticalStepOptions with_progress;
-  std::vector<std::string> lines;
-  with_progress.progress = [&](const std::string& line) { lines.push_back(line); };
-  const CriticalStep ca = critical_time_step(above, with_progress);
-  INFO("kn/Ep 5: probe_safety " << ca.probe_safety << ", " << ca.probe_runs << " probes");
-  REQUIRE_FALSE(ca.stable_step_exists);
-  REQUIRE(ca.probe_safety == 1.0 / 64);
-  // Progress: one line before every probe, the last at the smallest safety.
-  REQUIRE(lines.size() == static_cast<std::size_t>(ca.probe_runs));
-  CHECK(lines.front().find("step-map probe 1 (8000 steps at 0.99 of DEM's step)") != std::string::npos);
-  CHECK(lines.back().find("at 0.015625 of DEM's step") != std::string::npos);
-  REQUIRE(step_map_unstable(above, ca.dt_cr_dem / 64, 8000));
-  System below(test::hex_cell(8), dd_material(0.0, 0.5, 0.3, StrainScheme::lagged));
-  const CriticalStep cb = critical_time_step(below);
-  REQUIRE(cb.stable_step_exists);
-  REQUIRE(cb.probe_safety == 0.99);
-  REQUIRE_FALSE(step_map_unstable(below, cb.dt_cr, 8000));
-}
-
-TEST_CASE("the lagged schemes' search: a 1 % bracket of the limit for any growth law") {
-  // A synthetic probe: unstable above the limit L, its growth rate one of the shapes the search
-  // may read (the square root and the line it is built for, a convex law, none, an overflow, a
-  // NaN, one that falls as the step grows). The bracket must hold for every one: the safety
-  // found is at or below L and within 1 % of it. Stable probes run all their steps, so their
-  // number is the search's cost: with a root to follow (square root, line) at most 2, where
-  // bisection of [1/64, 0.99] takes 4.7 on average and up to 9 over these limits; without
-  // (no usable rate), at most 9 as by bisection.
-  struct Law {
-    const char* name;
-    double (*rate)(double s, double limit);
-    int most_stable;  ///< stable probes allowed
-  };
-  const Law laws[] = {
-      {"square root", [](double s, double l) { return 0.5 * std::sqrt(s - l); }, 2},
-      {"linear", [](double s, double l) { return 2 * (s - l); }, 2},
-      {"convex", [](double s, double l) { return 3 * (s - l) * (s - l); }, 9},
-      {"no rate", [](double, double) { return 0.0; }, 9},
-      {"overflow", [](double, double) { return static_cast<double>(INFINITY); }, 9},
-      {"nan", [](double, double) { return static_cast<double>(NAN); }, 9},
-      {"falling", [](double s, double l) { return 1 / (s - l); }, 9},
-  };
-  for (const Law& law : laws) {
-    int most = 0, most_probes = 0;
-    for (double limit = 0.02; limit < 0.99; limit *= 1.013) {
-      int probes = 0, stable = 0;
-      const SafetySearch r = search_stable_safety([&](double s) {
-        ++probes;
-        const bool unstable = s > limit;
-        stable += unstable ? 0 : 1;
-        return StepMapProbe{unstable, unstable ? law.rate(s, limit) : 0.0};
-      });
-      INFO(law.name << ", limit " << limit << ": safety " << r.safety << ", " << probes
-                    << " probes, " << stable << " stable");
-      REQUIRE(r.stable_exists);
-      REQUIRE(r.safety <= limit);
-      REQUIRE(r.safety * 1.01 * (1 + 1e-12) >= limit);
-      most = std::max(most, stable);
-      most_probes = std::max(most_probes, probes);
+  // The plain lagged update diverges at any step once kn/Ep exceeds its limit, where its
+  // period-doubling matrix P = 2 I - K of the strains stops being positive definite. On a hex
+  // lattice that limit is the closed form of experiment/strain_stability.hpp (the uniform
+  // strain mode's spectral radius reaches 1): 1 % either side of it, for kt/kn 0 and 0.5 and
+  // both plane readings. Above it the stepper's map grows even at 1/64 of DEM's step; below
+  // it the map is stable 0.1 % below the reported dt_cr, DEM's step there (at DEM's limit
+  // itself, to the Lanczos tolerance, the leapfrog's top pair of eigenvalues meets at -1, and
+  // the probe's 5 % criterion reads the beat of the nearly coinciding pair as growth: the
+  // map's dense spectral radius there is 1 + 2e-8 on this cell, and 1.028 at 1.0001 dt_cr).
+  for (const double a : {0.0, 0.5})
+    for (const Plane plane : {Plane::plane_strain, Plane::plane_stress}) {
+      const double limit = lagged_critical_kn_over_ep(a, 0.3, plane);
+      const auto material = [&](double kn_over_ep) {
+        return test::ddem_material(a, kn_over_ep, 0.3, plane, StrainScheme::lagged);
+      };
+      System above(test::hex_cell(8), material(1.01 * limit));
+      System below(test::hex_cell(8), material(0.99 * limit));
+      const CriticalStep ca = critical_time_step(above), cb = critical_time_step(below);
+      INFO("kt/kn " << a << ", " << to_string(plane) << ": limit kn/Ep " << limit << ", below it dt_cr "
+                    << cb.dt_cr / cb.dt_cr_dem << " of DEM's (" << cb.method << ")");
+      REQUIRE_FALSE(ca.stable_step_exists);
+      REQUIRE(cb.stable_step_exists);
+      if (a == 0 && plane == Plane::plane_strain) {
+        REQUIRE(test::step_map_grows(above, ca.dt_cr_dem / 64, 8000));
+        REQUIRE_FALSE(test::step_map_grows(below, 0.999 * cb.dt_cr, 8000));
+      }
     }
-    INFO(law.name << ": at most " << most << " stable probes of " << most_probes);
-    CHECK(most <= law.most_stable);
-  }
-  // Stable at 0.99: one probe. Unstable down to 1/64: no stable step.
-  int probes = 0;
-  SafetySearch r = search_stable_safety([&](double) { return ++probes, StepMapProbe{false, 0.0}; });
-  REQUIRE(r.safety == 0.99);
-  REQUIRE(probes == 1);
-  r = search_stable_safety([&](double s) { return StepMapProbe{true, 2 * s}; });
-  REQUIRE_FALSE(r.stable_exists);
-  REQUIRE(r.safety == 1.0 / 64);
 }
