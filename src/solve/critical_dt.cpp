@@ -420,7 +420,7 @@ CriticalStep critical_time_step(const System& s, const CriticalStepOptions& o) {
   // refuse dt_cr = 0) or infinite (nothing held by a bond).
   if (!s.has_strain() || !o.coupled || !(out.dt_cr > 0 && std::isfinite(out.dt_cr))) return out;
   if (s.strain_scheme == StrainScheme::equilibrated) {
-    out.omega_condensed = condensed_omega(s, o, out.omega_max);
+    if (o.condensed) out.omega_condensed = condensed_omega(s, o, out.omega_max);
     return out;
   }
   // Lagged schemes: the period-doubling limit (critical_dt.hpp), never above DEM's step.

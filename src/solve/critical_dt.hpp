@@ -21,9 +21,12 @@
 //  - equilibrated scheme: the stepper integrates the condensed system, whose stiffness
 //    K* = K_xx - K_xe (K_ee)^{-1} K_ex is below DEM's K_xx (a Schur complement of a PSD matrix),
 //    so omega*_max <= omega_max and DEM's dt_cr is safe (and is used: DDEM never allows a larger
-//    step than DEM with the same kn). omega_condensed reports omega*_max (Lanczos on
-//    M^{-1/2} K* M^{-1/2}, strains balanced by solve/strain_condensation.hpp), erring upward as
-//    DEM's estimate: not converged, the probable bound, at most DEM's omega_max.
+//    step than DEM with the same kn). On request (options.condensed) omega_condensed reports
+//    omega*_max (Lanczos on M^{-1/2} K* M^{-1/2}, strains balanced by
+//    solve/strain_condensation.hpp), erring upward as DEM's estimate: not converged, the
+//    probable bound, at most DEM's omega_max. Scenes do not ask for it, as it sets nothing: on
+//    the 5e4-disc bench strip it took 12 s (365 iterations, one Cholesky solve each), against
+//    0.1 s for DEM's step.
 //  - block_jacobi, relaxed, lagged: the strain update lags the forces by a step, which makes
 //    the one-step map of the state (x, v, eps) non-symmetric, and its stability limit can lie
 //    below DEM's (the seed strip at kt/kn 0, kn/Ep 5, nu_p 0.45 blows up at 0.8 of DEM's dt_cr).
@@ -79,6 +82,8 @@ struct CriticalStepOptions {
   /// DDEM: account for the strain update (above). false: DEM's step of the same network (the
   /// strain stability study measures against it).
   bool coupled = true;
+  /// Equilibrated DDEM: also compute omega_condensed (informational, above).
+  bool condensed = false;
   /// Where a long estimate stands, one line at a time: at the Lanczos checks from iteration 256
   /// on (its residual against the tolerance); empty: silent. `ddem run` prints them after its
   /// first 2 s.
@@ -95,7 +100,7 @@ struct CriticalStep {
   int iterations = 0;
   bool converged = false;
   double dt_cr_dem = 0;           ///< DEM's step of the same bonded network (s)
-  double omega_condensed = 0;     ///< equilibrated DDEM: omega*_max of the condensed system
+  double omega_condensed = 0;     ///< equilibrated DDEM, options.condensed: omega*_max of K*
   /// false: a lagged scheme whose strain update diverges at fixed positions (above its kn/Ep
   /// limit): no time step runs this system; callers refuse it (experiment/scene.hpp
   /// require_stable_step).

@@ -50,7 +50,10 @@ double growth(System s, double dt, int steps) {
 TEST_CASE("equilibrated DDEM: condensed omega_max against a dense eigen solve, below DEM's") {
   for (const double a : {0.0, 0.5}) {
     System s(test::small_random(3, 60), dd_material(a, 5.0, 0.3, StrainScheme::equilibrated));
-    const CriticalStep cs = critical_time_step(s);
+    CriticalStepOptions condensed;
+    condensed.condensed = true;
+    const CriticalStep cs = critical_time_step(s, condensed);
+    REQUIRE(critical_time_step(s).omega_condensed == 0);  // only on request
     const int per = s.has_rotation() ? 3 : 2;
     const auto nq = static_cast<int>(per * s.n_particles()), ne = static_cast<int>(3 * s.n_particles());
     // Dense Hessian of W = U_bonds + sum A_i eps.C_p.eps / 2 from the linear operator.
@@ -95,7 +98,7 @@ TEST_CASE("equilibrated DDEM: condensed omega_max against a dense eigen solve, b
     // Stopped before it converges, the estimate still errs upward: the probable bound (as
     // DEM's), at most DEM's omega_max of the same options.
     for (const int iterations : {3, 6, 12}) {
-      CriticalStepOptions few;
+      CriticalStepOptions few = condensed;
       few.max_iterations = iterations;
       const CriticalStep early = critical_time_step(s, few);
       INFO(iterations << " iterations: omega* " << early.omega_condensed << ", DEM " << early.omega_max);
