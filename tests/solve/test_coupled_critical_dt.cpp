@@ -128,13 +128,15 @@ TEST_CASE("DDEM: every scheme bounded at its reported dt_cr on hex and random sa
       }
 }
 
+namespace {
 // Spectral radius of the lagged schemes' one-step map at dt, built densely from its definition
 // (physics/ddem.hpp, the stepper's order): from (q_n, v_{n-1/2}, eps_n), the forces and stress
 // sums of (q_n, eps_n) (linear_forces), eps_{n+1} = M (tau + X eps) + c eps, then the leapfrog.
 // Independent of the period-doubling analysis, which only says where this radius passes 1.
 // Velocities are carried as dt v and strains as r eps (lengths, like q): the rigid motions of
 // the periodic cell make Jordan blocks at 1, whose computed eigenvalues move by ~sqrt(eps) of
-// the map's scale, which this keeps at order 1.
+// the map's scale, which this keeps at order 1. A held disc stays where it is (the stepper never
+// moves it).
 double map_spectral_radius(const System& s, double dt) {
   const int per = s.has_rotation() ? 3 : 2;
   const auto n = static_cast<int>(s.n_particles());
@@ -156,43 +158,56 @@ double map_spectral_radius(const System& s, double dt) {
       const auto p = static_cast<std::size_t>(i / per);
       const double inv_m = per == 3 && i % 3 == 2 ? s.inv_inertia[p] : s.inv_mass[p];
       const double dv = z[nq + i] + dt * dt * f[static_cast<std::size_t>(i)] * inv_m;  // dt v
-      out[nq + i] = dv;
-      out[i] = z[i] + dv;
+      out[nq + i] = inv_m > 0 ? dv : 0.0;  // a held particle stays where it is
+      out[i] = inv_m > 0 ? z[i] + dv : z[i];
     }
     for (int k = 0; k < ne; ++k) out[2 * nq + k] = next[static_cast<std::size_t>(k)] * s.r[static_cast<std::size_t>(k / 3)];
     a.col(c) = out;
   }
   return Eigen::EigenSolver<Eigen::MatrixXd>(a, false).eigenvalues().cwiseAbs().maxCoeff();
 }
+}  // namespace
 
 TEST_CASE("lagged DDEM schemes: dt_cr where the one-step map's spectral radius passes 1") {
   // Below dt_cr every eigenvalue of the map lies on or inside the unit circle (to 1e-6: the
   // rigid motions' Jordan blocks at 1 and the Lanczos estimate, which errs downward in dt by at
   // most 5e-6); 1 % above it one lies outside by far more (an eigenvalue leaves through -1 as
-  // fast as the square root of the excess, or linearly). Random cell of 60 discs at the seed
-  // case's stiff coupling, where every scheme's limit lies below DEM's step.
-  for (const auto scheme : {StrainScheme::block_jacobi, StrainScheme::relaxed})
-    for (const double a : {0.0, 0.5}) {
-      System s(test::small_random(3, 60), dd_material(a, 5.0, 0.45, scheme));
-      const CriticalStep cs = critical_time_step(s);
-      const double below = map_spectral_radius(s, cs.dt_cr * (1 - 1e-6));
-      const double above = map_spectral_radius(s, cs.dt_cr * 1.01);
-      INFO(to_string(scheme) << " kt/kn " << a << ": dt_cr " << cs.dt_cr / cs.dt_cr_dem << " of DEM's ("
-                             << cs.method << "), spectral radius " << below << " below, " << above
-                             << " 1 % above");
-      REQUIRE(cs.method == "lagged_lanczos");
-      REQUIRE(cs.dt_cr < cs.dt_cr_dem);
-      CHECK(below <= 1 + 1e-6);
-      CHECK(above > 1 + 1e-3);
-    }
-  // The plain lagged update below its kn/Ep limit (soft particles: its limit is DEM's step here,
-  // or just below).
-  System s(test::small_random(3, 60), dd_material(0.0, 0.3, 0.3, StrainScheme::lagged));
-  const CriticalStep cs = critical_time_step(s);
-  INFO("lagged kn/Ep 0.3: dt_cr " << cs.dt_cr / cs.dt_cr_dem << " of DEM's (" << cs.method << ")");
-  REQUIRE(cs.stable_step_exists);
-  CHECK(map_spectral_radius(s, cs.dt_cr * (1 - 1e-6)) <= 1 + 1e-6);
-  CHECK(map_spectral_radius(s, cs.dt_cr * 1.01) > 1 + 1e-3);
+  // fast as the square root of the excess, or linearly). Random cells of 50 to 60 discs at stiff
+  // couplings, where every scheme's limit lies below DEM's step (down to 0.55 of it), a hex
+  // strip with held discs, and the plain lagged update below its kn/Ep limit.
+  struct Case {
+    const char* name;
+    Sample sample;
+    double a, kn_over_ep, nu_p;
+    StrainScheme scheme;
+    std::vector<std::int32_t> held;
+  };
+  const Case cases[] = {
+      {"random", test::small_random(3, 60), 0.0, 5.0, 0.45, StrainScheme::block_jacobi, {}},
+      {"random", test::small_random(3, 60), 0.5, 5.0, 0.45, StrainScheme::block_jacobi, {}},
+      {"random", test::small_random(3, 60), 0.0, 5.0, 0.45, StrainScheme::relaxed, {}},
+      {"random", test::small_random(3, 60), 0.5, 5.0, 0.45, StrainScheme::relaxed, {}},
+      {"random", test::small_random(5, 50), 0.0, 1000.0, 0.49, StrainScheme::block_jacobi, {}},
+      {"random", test::small_random(5, 50), 100.0, 1000.0, 0.49, StrainScheme::block_jacobi, {}},
+      {"random", test::small_random(5, 50), 100.0, 1000.0, 0.3, StrainScheme::relaxed, {}},
+      {"random", test::small_random(5, 50), 0.5, 5.0, 0.5, StrainScheme::block_jacobi, {}},  // S_p singular
+      {"random", test::small_random(3, 60), 0.0, 0.3, 0.3, StrainScheme::lagged, {}},
+      {"hex strip, 4 discs held", test::hex_strip(8, 6), 0.5, 5.0, 0.45, StrainScheme::block_jacobi, {0, 1, 2, 3}},
+  };
+  for (const Case& c : cases) {
+    System s(c.sample, dd_material(c.a, c.kn_over_ep, c.nu_p, c.scheme));
+    s.hold(c.held);
+    const CriticalStep cs = critical_time_step(s);
+    const double below = map_spectral_radius(s, cs.dt_cr * (1 - 1e-6));
+    const double above = map_spectral_radius(s, cs.dt_cr * 1.01);
+    INFO(c.name << ", " << to_string(c.scheme) << " kt/kn " << c.a << " kn/Ep " << c.kn_over_ep
+                << " nu_p " << c.nu_p << ": dt_cr " << cs.dt_cr / cs.dt_cr_dem << " of DEM's ("
+                << cs.method << "), spectral radius " << below << " below, " << above << " 1 % above");
+    REQUIRE(cs.stable_step_exists);
+    REQUIRE(cs.method == "lagged_lanczos");
+    CHECK(below <= 1 + 1e-6);
+    CHECK(above > 1 + 1e-3);
+  }
 }
 
 TEST_CASE("seed strip, DDEM kt/kn 0, kn/Ep 5, nu_p 0.45, block_jacobi: bounded at 0.8 dt_cr",
