@@ -294,9 +294,8 @@ nlohmann::json time_static(const std::string& name, const Sample& sample, bool d
 
 // The critical step as a scene gets it (critical_time_step). DEM: the Lanczos iteration. DDEM,
 // the default block_jacobi scheme: that, then the Lanczos iteration on its lagged update's
-// period-doubling operator, one solve by a sparse Cholesky factor per step
-// (solve/critical_dt.hpp); judged against the same target as DEM's at 1e6 discs, though
-// measured at 5e4.
+// period-doubling operator (solve/critical_dt.hpp); judged against the same target as DEM's at
+// 1e6 discs, though measured at 5e4.
 nlohmann::json time_critical_step(const Case& c, bool ddem) {
   const System s(c.sample, bench_material(kKtOverKn, ddem, Kinematics::finite));
   const auto t0 = Clock::now();

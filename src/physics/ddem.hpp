@@ -69,6 +69,13 @@ Mat3 particle_compliance(double ep, double nu_p, Plane plane);
 /// plane strain, volumetric strain then carrying no energy). Strain energy A eps.C_p.eps / 2.
 Mat3 particle_stiffness(const Mat3& compliance);
 
+/// y = a x for a 3x3 matrix a (row-major).
+inline void mat3_times(const Mat3& a, const double* x, double* y) {
+  y[0] = a[0] * x[0] + a[1] * x[1] + a[2] * x[2];
+  y[1] = a[3] * x[0] + a[4] * x[1] + a[5] * x[2];
+  y[2] = a[6] * x[0] + a[7] * x[1] + a[8] * x[2];
+}
+
 /// n.eps.n and t.eps.n of a Voigt strain e for the unit bond direction n.
 inline double strain_nn(double nx, double ny, const double* e) {
   return e[0] * nx * nx + e[1] * ny * ny + e[2] * nx * ny;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -342,26 +343,22 @@ void linear_forces(const System& s, const Dofs& d, const std::vector<double>& q,
   }
 }
 
-// The largest eigenvalue of M^{-1/2} (K_xx + K_xe E) M^{-1/2}, where E maps positions q to the
-// strains eps = c D^{1/2} F^{-1} D^{1/2} tau(q, 0) through the matrix F factored by `cond`
-// (solve/strain_condensation.hpp). From linear_forces: tau(q, 0) = -K_ex q, and the forces of
-// (q, eps) are -(K_xx q + K_xe eps), twice per Lanczos iteration.
-//  - equilibrated (F = K, c = 1): the balanced strains, K_xx + K_xe E = K*, the condensed
-//    stiffness;
-//  - the lagged schemes' period doubling (F = P, c = -beta; lagged_limit_omega below).
+// The largest eigenvalue of M^{-1/2} (K_xx + K_xe E) M^{-1/2}, where E maps positions q to
+// strains through their stress sums: eps = respond(tau(q, 0)), tau(q, 0) = -K_ex q (from
+// linear_forces, whose forces of (q, eps) are -(K_xx q + K_xe eps)), twice per Lanczos step.
+//  - equilibrated: the balanced strains, K_xx + K_xe E = K*, the condensed stiffness;
+//  - the lagged schemes' period doubling: K_eff (LagInverse below).
+template <class Respond>
 double strain_coupled_lambda(const System& s, const Dofs& d, const CriticalStepOptions& o,
-                             const StrainCondensation& cond, double c, int& iterations,
-                             bool& converged, double& probable) {
+                             Respond respond, int& iterations, bool& converged, double& probable) {
   std::vector<double> q(d.inv_sqrt_mass.size()), f, tau, eps(s.strain.size(), 0.0);
+  const std::vector<double> none(s.strain.size(), 0.0);
   return largest_eigenvalue(
       d, o,
       [&](const std::vector<double>& v, std::vector<double>& w) {
         for (std::size_t k = 0; k < q.size(); ++k) q[k] = v[k] * d.inv_sqrt_mass[k];
-        std::fill(eps.begin(), eps.end(), 0.0);
-        linear_forces(s, d, q, eps, f, tau);
-        cond.balanced_strains(tau, eps);
-        if (c != 1)
-          for (double& e : eps) e *= c;
+        linear_forces(s, d, q, none, f, tau);
+        respond(tau, eps);
         linear_forces(s, d, q, eps, f, tau);
         for (std::size_t k = 0; k < q.size(); ++k) w[k] = -f[k] * d.inv_sqrt_mass[k];
       },
@@ -372,37 +369,182 @@ double strain_coupled_lambda(const System& s, const Dofs& d, const CriticalStepO
 // DEM's estimate does (dem_critical_step): the probable bound, at most DEM's omega_max (K* <=
 // K_xx), which the caller passes.
 double condensed_omega(const System& s, const CriticalStepOptions& o, double dem_omega_max) {
+  const StrainCondensation cond(s);
   int iterations = 0;
   bool converged = false;
   double probable = 0;
-  const double lambda = strain_coupled_lambda(s, make_dofs(s), o, StrainCondensation(s), 1.0,
-                                              iterations, converged, probable);
+  const double lambda = strain_coupled_lambda(
+      s, make_dofs(s), o,
+      [&](const std::vector<double>& tau, std::vector<double>& eps) { cond.balanced_strains(tau, eps); },
+      iterations, converged, probable);
   if (converged) return std::sqrt(std::max(lambda, 0.0));
   return std::min(std::sqrt(std::max(lambda, probable)), dem_omega_max);
 }
 
-// The lagged schemes' limit (critical_dt.hpp): omega_max of M^{-1/2} K_eff M^{-1/2},
-// K_eff = K_xx + beta K^_xe P^{-1} K^_ex, P = 2 P_s - beta K, where a scheme's update in the
-// strains' compliance form z (eps = D^{1/2} z) is z <- z + beta P_s^{-1} (D^{1/2} tau - z)
-// (block_jacobi: P_s = I + blockdiag(H^), beta = kBlockJacobiDamping; relaxed: P_s = I, beta
-// its relaxation; lagged: P_s = I, beta = 1). Not converged: the probable bound. No value
-// (nullopt) where P is not positive definite: the strain update diverges with the positions held
-// (an eigenvalue of its iteration at or below -1), at any step.
+// block_jacobi's strain response at lambda = -1 (critical_dt.hpp): eps = beta R P^{-1} R (-tau),
+// R = D^{1/2} (strain_scaling_roots), P = (2 - beta) D - beta W in the compliance form, with
+// D = I + blockdiag(H^) (block_jacobi's P_s) and W the off-diagonal part of H^. -D < W < D
+// (D -+ W are I plus sums of squares over the bonds), so D^{-1} P lies in (2 - 2 beta, 2)
+// whatever the coupling (the damping's doing, physics/ddem.hpp), and P^{-1} is replaced by a
+// Chebyshev polynomial S of degree k in D^{-1} P times D^{-1} on that interval (Saad, Iterative
+// Methods for Sparse Linear Systems, 2nd ed., Algorithm 12.1): S is symmetric and
+// (1 - eps) P^{-1} <= S <= (1 + eps) P^{-1} with eps = 1 / T_k((hi + lo) / (hi - lo)), so with
+// the response scaled by 1 / (1 - eps) the operator K_xx + beta K^_xe S K^_ex / (1 - eps) is at
+// or above K_eff, and its omega_max too. At beta = 0.9, k = 23 for eps = 1e-6. No factor:
+// memory and time linear in the discs (one pass over the bonds per degree), where a sparse
+// Cholesky factor of P took 6x the memory at 5e4 discs (368 against 63 MB for `ddem run
+// --check` of the bench strip) and grows as n log n.
+class BlockJacobiResponse {
+ public:
+  static constexpr double kEps = 1e-6;
+
+  BlockJacobiResponse(const System& s, const Dofs& d) : s_(s), root_(strain_scaling_roots(s)) {
+    const std::size_t n = s.n_particles();
+    // Per bond end, R_p r_p g for g = g_nn and g_tn (physics/ddem.hpp): H^ is the sum over the
+    // bonds of kn a a^T + kt c c^T with a = (its two ends' R r g_nn), c likewise.
+    tangential_ = s.kt != 0;
+    an_.resize(6 * s.n_bonds());
+    if (tangential_) at_.resize(6 * s.n_bonds());
+    own_.assign(n, Mat3{});
+    for (std::size_t b = 0; b < s.n_bonds(); ++b) {
+      const TangentialRest& rest = d.rest(s, b);
+      const double nx = rest.n0x, ny = rest.n0y;
+      const double gn[3] = {nx * nx, ny * ny, nx * ny};
+      const double gt[3] = {-nx * ny, nx * ny, 0.5 * (nx * nx - ny * ny)};
+      for (std::size_t end = 0; end < 2; ++end) {
+        const auto p = static_cast<std::size_t>(end == 0 ? s.bi[b] : s.bj[b]);
+        double* a = &an_[6 * b + 3 * end];
+        mat3_times(root_[p], gn, a);
+        for (std::size_t k = 0; k < 3; ++k) a[k] *= s.r[p];
+        double* c = tangential_ ? &at_[6 * b + 3 * end] : nullptr;
+        if (c) {
+          mat3_times(root_[p], gt, c);
+          for (std::size_t k = 0; k < 3; ++k) c[k] *= s.r[p];
+        }
+        for (std::size_t u = 0; u < 3; ++u)  // blockdiag(H^)
+          for (std::size_t v = 0; v < 3; ++v)
+            own_[p][3 * u + v] += s.kn * a[u] * a[v] + (c ? s.kt * c[u] * c[v] : 0.0);
+      }
+    }
+    inv_.resize(n);
+    using M3 = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
+    for (std::size_t i = 0; i < n; ++i)
+      Eigen::Map<M3>(inv_[i].data()) = (Eigen::Matrix3d::Identity() + Eigen::Map<const M3>(own_[i].data())).inverse();
+    const double lo = 2 - 2 * kBlockJacobiDamping, hi = 2;
+    theta_ = (hi + lo) / 2;
+    delta_ = (hi - lo) / 2;
+    const double spread = std::acosh(theta_ / delta_);
+    degree_ = static_cast<int>(std::ceil(std::acosh(1 / kEps) / spread));
+    scale_ = kBlockJacobiDamping / (1 - 1 / std::cosh(degree_ * spread));
+    x_.resize(3 * n);
+    r_.resize(3 * n);
+    p_.resize(3 * n);
+    u_.resize(3 * n);
+  }
+
+  // eps = beta R S R (-tau) / (1 - eps): the Chebyshev iteration on P x = R (-tau) from x = 0,
+  // per degree one pass over the bonds (u = H^ p) and one over the particles.
+  void operator()(const std::vector<double>& tau, std::vector<double>& eps) {
+    const std::size_t n = s_.n_particles();
+    const double beta = kBlockJacobiDamping, sigma = theta_ / delta_;
+    double rho = 1 / sigma;
+    for (std::size_t i = 0; i < n; ++i) {
+      mat3_times(root_[i], &tau[3 * i], &r_[3 * i]);
+      for (std::size_t c = 0; c < 3; ++c) r_[3 * i + c] = -r_[3 * i + c];
+      mat3_times(inv_[i], &r_[3 * i], &p_[3 * i]);
+      for (std::size_t c = 0; c < 3; ++c) p_[3 * i + c] /= theta_;
+    }
+    std::fill(x_.begin(), x_.end(), 0.0);
+    for (int k = 1; k < degree_; ++k) {
+      hessian(p_.data(), u_.data());
+      const double next = 1 / (2 * sigma - rho);
+      const double keep = next * rho, step = 2 * next / delta_;
+      rho = next;
+      for (std::size_t i = 0; i < n; ++i) {
+        double* pi = &p_[3 * i];
+        double* ri = &r_[3 * i];
+        double own[3], t[3];
+        mat3_times(own_[i], pi, own);
+        for (std::size_t c = 0; c < 3; ++c) {
+          x_[3 * i + c] += pi[c];
+          ri[c] -= (2 - beta) * pi[c] - beta * u_[3 * i + c] + 2 * own[c];  // r -= P p
+        }
+        mat3_times(inv_[i], ri, t);
+        for (std::size_t c = 0; c < 3; ++c) pi[c] = keep * pi[c] + step * t[c];
+      }
+    }
+    for (std::size_t m = 0; m < x_.size(); ++m) x_[m] += p_[m];
+    eps.resize(3 * n);
+    for (std::size_t i = 0; i < n; ++i) {
+      mat3_times(root_[i], &x_[3 * i], &eps[3 * i]);
+      for (std::size_t c = 0; c < 3; ++c) eps[3 * i + c] *= scale_;
+    }
+  }
+
+ private:
+  // w = H^ z over the bonds.
+  void hessian(const double* z, double* w) const {
+    std::fill(w, w + 3 * s_.n_particles(), 0.0);
+    const double kn = s_.kn, kt = s_.kt;
+    for (std::size_t b = 0; b < s_.n_bonds(); ++b) {
+      const auto i = 3 * static_cast<std::size_t>(s_.bi[b]), j = 3 * static_cast<std::size_t>(s_.bj[b]);
+      const double* a = &an_[6 * b];
+      const double sn = kn * (a[0] * z[i] + a[1] * z[i + 1] + a[2] * z[i + 2] + a[3] * z[j] + a[4] * z[j + 1] + a[5] * z[j + 2]);
+      for (std::size_t c = 0; c < 3; ++c) {
+        w[i + c] += sn * a[c];
+        w[j + c] += sn * a[3 + c];
+      }
+      if (!tangential_) continue;
+      const double* t = &at_[6 * b];
+      const double st = kt * (t[0] * z[i] + t[1] * z[i + 1] + t[2] * z[i + 2] + t[3] * z[j] + t[4] * z[j + 1] + t[5] * z[j + 2]);
+      for (std::size_t c = 0; c < 3; ++c) {
+        w[i + c] += st * t[c];
+        w[j + c] += st * t[3 + c];
+      }
+    }
+  }
+
+  const System& s_;
+  std::vector<Mat3> root_;       ///< R_i
+  bool tangential_ = false;
+  std::vector<double> an_, at_;  ///< per bond: its ends' R r g_nn (and R r g_tn), 6 each
+  std::vector<Mat3> own_, inv_;  ///< blockdiag(H^) and D^{-1}
+  double theta_ = 0, delta_ = 0, scale_ = 1;  ///< scale_: beta / (1 - eps)
+  int degree_ = 0;
+  std::vector<double> x_, r_, p_, u_;  ///< the Chebyshev iteration's
+};
+
+// The lagged schemes' limit (critical_dt.hpp): omega_max of M^{-1/2} K_eff M^{-1/2} by the
+// Lanczos iteration, the strains' response through BlockJacobiResponse (block_jacobi, at or
+// above K_eff's) or through a sparse Cholesky factor of P = (2 - beta) I - beta H^ (relaxed,
+// lagged: their P has no bound on its conditioning, and the factor also tells whether it is
+// positive definite; a Chebyshev polynomial needed hundreds of degrees per step just below the
+// lagged kn/Ep limit, 521 s at 5e4 discs, against seconds with the factor). Not converged: the
+// probable bound. No value (nullopt) where P is not positive definite: the strain update
+// diverges with the positions held (an eigenvalue of its iteration at or below -1), at any step.
 std::optional<double> lagged_limit_omega(const System& s, const CriticalStepOptions& o,
                                          int& iterations, bool& converged) {
-  const bool own = s.strain_scheme == StrainScheme::block_jacobi;
-  const double beta = own ? kBlockJacobiDamping
-                          : s.strain_scheme == StrainScheme::relaxed ? s.relaxation : 1.0;
-  std::optional<StrainCondensation> cond;
-  try {
-    cond.emplace(s, StrainCondensation::Preconditioner::factor,
-                 StrainMatrix{2 - beta, -beta, own ? 2.0 : 0.0});
-  } catch (const NumericalError&) {
-    return std::nullopt;
+  const Dofs d = make_dofs(s);
+  double probable = 0, lambda = 0;
+  if (s.strain_scheme == StrainScheme::block_jacobi) {
+    BlockJacobiResponse respond(s, d);
+    lambda = strain_coupled_lambda(s, d, o, std::ref(respond), iterations, converged, probable);
+  } else {
+    const double beta = s.strain_scheme == StrainScheme::relaxed ? s.relaxation : 1.0;
+    std::optional<StrainCondensation> cond;
+    try {
+      cond.emplace(s, StrainCondensation::Preconditioner::factor, StrainMatrix{2 - beta, -beta, 0.0});
+    } catch (const NumericalError&) {
+      return std::nullopt;
+    }
+    lambda = strain_coupled_lambda(
+        s, d, o,
+        [&](const std::vector<double>& tau, std::vector<double>& eps) {
+          cond->balanced_strains(tau, eps);
+          for (double& e : eps) e *= -beta;
+        },
+        iterations, converged, probable);
   }
-  double probable = 0;
-  const double lambda = strain_coupled_lambda(s, make_dofs(s), o, *cond, -beta, iterations,
-                                              converged, probable);
   return std::sqrt(std::max(lambda, converged ? 0.0 : probable));
 }
 

@@ -50,9 +50,12 @@
 //    definite. So the step is stable up to the first dt at which -1 is an eigenvalue:
 //      dt^2 K_eff x = 4 M x,   K_eff = K_{-1} = K_xx + beta K^_xe P^{-1} K^_ex  (>= K_xx; Z = -P),
 //    dt_cr = 2 / omega_max, omega_max^2 the largest eigenvalue of M^{-1/2} K_eff M^{-1/2}: the
-//    Lanczos iteration as for DEM, each step with one solve by a sparse Cholesky factor of P
-//    (method "lagged_lanczos"; not converged, the probable bound as for DEM,
-//    "lagged_lanczos_bound"), never above DEM's step. Where P is not positive definite the
+//    Lanczos iteration as for DEM, each step applying P^{-1}: block_jacobi by a Chebyshev
+//    polynomial on the interval its damping guarantees, the error bound added upward (23 passes
+//    over the bonds, no factor: memory and time linear in the discs); relaxed and lagged by a
+//    sparse Cholesky factor of P (critical_dt.cpp lagged_limit_omega says why) (method
+//    "lagged_lanczos"; not converged, the probable bound as for DEM, "lagged_lanczos_bound"),
+//    never above DEM's step. Where P is not positive definite the
 //    update diverges with the positions held (lagged above its kn/Ep limit, exact on a hex
 //    lattice: experiment/strain_stability.hpp): no step is stable. Checked against the
 //    stepper's own map (tests/solve/test_coupled_critical_dt.cpp: dense eigenvalues of the map,

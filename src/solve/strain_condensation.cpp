@@ -23,11 +23,6 @@ Mat3 from_eigen(const M3& m) {
   Eigen::Map<M3>(out.data()) = m;
   return out;
 }
-inline void mul(const Mat3& a, const double* x, double* y) {
-  y[0] = a[0] * x[0] + a[1] * x[1] + a[2] * x[2];
-  y[1] = a[3] * x[0] + a[4] * x[1] + a[5] * x[2];
-  y[2] = a[6] * x[0] + a[7] * x[1] + a[8] * x[2];
-}
 
 // The particle graph, one edge per bonded pair.
 CsrGraph particle_graph(const System& s) {
@@ -75,7 +70,34 @@ std::vector<idx_t> particle_order(const System& s) {
   std::vector<idx_t> amd(p.indices().data(), p.indices().data() + p.indices().size());
   return factor_blocks(g, amd) < factor_blocks(g, nd) ? amd : nd;
 }
+
+// S_p's square root and the pseudo-inverse of that root (symmetric PSD, by eigen-decomposition;
+// nu_p = 0.5 in plane strain leaves one zero eigenvalue, whose root and inverse root are 0).
+struct UnitRoots {
+  M3 root, pinv;
+};
+UnitRoots unit_roots(const Mat3& compliance) {
+  const Eigen::Matrix3d sp_sym = Eigen::Map<const M3>(compliance.data());
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(sp_sym);
+  const double top = es.eigenvalues().cwiseAbs().maxCoeff();
+  Eigen::Vector3d root_l, pinv_l;
+  for (int k = 0; k < 3; ++k) {
+    const double l = es.eigenvalues()[k];
+    const bool zero = !(l > 1e-12 * top);
+    root_l[k] = zero ? 0.0 : std::sqrt(l);
+    pinv_l[k] = zero ? 0.0 : 1.0 / std::sqrt(l);
+  }
+  const Eigen::Matrix3d v = es.eigenvectors();
+  return {v * root_l.asDiagonal() * v.transpose(), v * pinv_l.asDiagonal() * v.transpose()};
+}
 }  // namespace
+
+std::vector<Mat3> strain_scaling_roots(const System& s) {
+  const M3 root = unit_roots(s.compliance).root;
+  std::vector<Mat3> out(s.n_particles());
+  for (std::size_t i = 0; i < out.size(); ++i) out[i] = from_eigen(root / std::sqrt(s.particle_area(i)));
+  return out;
+}
 
 Eigen::SparseMatrix<double> strain_hessian(const System& s, bool current, bool diagonal_only) {
   std::vector<Eigen::Triplet<double>> t;
@@ -114,28 +136,10 @@ StrainCondensation::StrainCondensation(const System& s, Preconditioner kind, Str
     : kind_(kind), matrix_(matrix) {
   if (!s.has_strain()) throw std::logic_error("StrainCondensation: needs a ddem system");
   const std::size_t n = s.n_particles();
-  root_.resize(n);
+  root_ = strain_scaling_roots(s);
+  const UnitRoots unit = unit_roots(s.compliance);
   pinv_root_.resize(n);
-  const M3 sp = Eigen::Map<const M3>(s.compliance.data());
-  // S_p is symmetric PSD; its square root and pseudo-inverse root by eigen-decomposition.
-  const Eigen::Matrix3d sp_sym = sp;
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(sp_sym);
-  const double top = es.eigenvalues().cwiseAbs().maxCoeff();
-  Eigen::Vector3d root_l, pinv_l;
-  for (int k = 0; k < 3; ++k) {
-    const double l = es.eigenvalues()[k];
-    const bool zero = !(l > 1e-12 * top);  // nu_p = 0.5, plane strain: one zero eigenvalue
-    root_l[k] = zero ? 0.0 : std::sqrt(l);
-    pinv_l[k] = zero ? 0.0 : 1.0 / std::sqrt(l);
-  }
-  const Eigen::Matrix3d v = es.eigenvectors();
-  const M3 root = v * root_l.asDiagonal() * v.transpose();
-  const M3 pinv = v * pinv_l.asDiagonal() * v.transpose();
-  for (std::size_t i = 0; i < n; ++i) {
-    const double a = s.particle_area(i);
-    root_[i] = from_eigen(root / std::sqrt(a));
-    pinv_root_[i] = from_eigen(pinv * std::sqrt(a));
-  }
+  for (std::size_t i = 0; i < n; ++i) pinv_root_[i] = from_eigen(unit.pinv * std::sqrt(s.particle_area(i)));
   // Elimination order: particle order[k] takes block slot k (block diagonal: any order).
   slot_.assign(n, 0);
   if (kind_ == Preconditioner::factor) {
@@ -284,7 +288,7 @@ void StrainCondensation::solve_in_place(double* w) const {
 
 void StrainCondensation::load(const System& s) {
   for (std::size_t i = 0; i < n_particles(); ++i)
-    mul(pinv_root_[i], &s.strain[3 * i], &z_[3 * static_cast<std::size_t>(slot_[i])]);
+    mat3_times(pinv_root_[i], &s.strain[3 * i], &z_[3 * static_cast<std::size_t>(slot_[i])]);
 }
 
 double StrainCondensation::correct(System& s) {
@@ -295,9 +299,9 @@ double StrainCondensation::correct(System& s) {
   double* z = z_.data();
   for (std::size_t i = 0; i < n; ++i) {
     const std::size_t q = 3 * static_cast<std::size_t>(slot_[i]);
-    mul(pinv_root_[i], &s.strain[3 * i], z + q);
+    mat3_times(pinv_root_[i], &s.strain[3 * i], z + q);
     double d[3];
-    mul(root_[i], &s.tau[3 * i], d);
+    mat3_times(root_[i], &s.tau[3 * i], d);
     for (int k = 0; k < 3; ++k) w[q + static_cast<std::size_t>(k)] = d[k] - z[q + static_cast<std::size_t>(k)];
   }
   solve_in_place(w);
@@ -306,7 +310,7 @@ double StrainCondensation::correct(System& s) {
     const std::size_t q = 3 * static_cast<std::size_t>(slot_[i]);
     for (int k = 0; k < 3; ++k) z[q + static_cast<std::size_t>(k)] += w[q + static_cast<std::size_t>(k)];
     double e[3];
-    mul(root_[i], z + q, e);
+    mat3_times(root_[i], z + q, e);
     for (int k = 0; k < 3; ++k) {
       change = std::max(change, std::abs(e[k] - s.strain[3 * i + static_cast<std::size_t>(k)]));
       s.strain[3 * i + static_cast<std::size_t>(k)] = e[k];
@@ -320,7 +324,7 @@ double StrainCondensation::imbalance(const System& s, const double* z, double* r
   for (std::size_t i = 0; i < n_particles(); ++i) {
     const std::size_t q = 3 * static_cast<std::size_t>(slot_[i]);
     double d[3];
-    mul(root_[i], &s.tau[3 * i], d);
+    mat3_times(root_[i], &s.tau[3 * i], d);
     for (std::size_t k = 0; k < 3; ++k) {
       r[q + k] = d[k] - z[q + k];
       worst = std::max(worst, std::abs(r[q + k]));
@@ -331,7 +335,7 @@ double StrainCondensation::imbalance(const System& s, const double* z, double* r
 
 void StrainCondensation::store(System& s, const double* z) const {
   for (std::size_t i = 0; i < n_particles(); ++i)
-    mul(root_[i], z + 3 * static_cast<std::size_t>(slot_[i]), &s.strain[3 * i]);
+    mat3_times(root_[i], z + 3 * static_cast<std::size_t>(slot_[i]), &s.strain[3 * i]);
 }
 
 int StrainCondensation::balance(System& s, const std::function<void()>& evaluate,
@@ -431,11 +435,11 @@ void StrainCondensation::balanced_strains(const std::vector<double>& tau0,
   const std::size_t n = n_particles();
   std::vector<double> b(3 * n);
   for (std::size_t i = 0; i < n; ++i)
-    mul(root_[i], &tau0[3 * i], &b[3 * static_cast<std::size_t>(slot_[i])]);
+    mat3_times(root_[i], &tau0[3 * i], &b[3 * static_cast<std::size_t>(slot_[i])]);
   solve_in_place(b.data());
   eps.resize(3 * n);
   for (std::size_t i = 0; i < n; ++i)
-    mul(root_[i], &b[3 * static_cast<std::size_t>(slot_[i])], &eps[3 * i]);
+    mat3_times(root_[i], &b[3 * static_cast<std::size_t>(slot_[i])], &eps[3 * i]);
 }
 
 long StrainCondensation::factor_nonzeros() const { return factor_nonzeros_; }

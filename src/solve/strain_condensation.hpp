@@ -49,8 +49,8 @@ namespace ddem {
 
 /// The symmetric strain matrix a StrainCondensation factorises, in the compliance form above:
 /// identity I + hessian H^ + own_blocks blockdiag(H^), H^ = D^{1/2} H D^{1/2}. The default is the
-/// balance's K = I + H^; critical_dt factorises the lagged schemes' period-doubling matrix
-/// (solve/critical_dt.hpp). balance(), correct() and residual() need the default.
+/// balance's K = I + H^; critical_dt factorises the relaxed and lagged schemes' period-doubling
+/// matrix (solve/critical_dt.hpp). balance(), correct() and residual() need the default.
 struct StrainMatrix {
   double identity = 1, hessian = 1, own_blocks = 0;
   bool is_balance() const { return identity == 1 && hessian == 1 && own_blocks == 0; }
@@ -134,6 +134,10 @@ class StrainCondensation {
   std::vector<double> z_, w_;  ///< permuted order
   std::vector<double> r_, p_, q_;  ///< balance(): residual, direction, K p (permuted order)
 };
+
+/// D_i^{1/2} = (S_p / A_i)^{1/2} of every particle (above; 0 on S_p's null space), the scaling
+/// eps = D^{1/2} z of the compliance form.
+std::vector<Mat3> strain_scaling_roots(const System& s);
 
 /// Hessian of the bond energy in the particle strains, H (3n x 3n), at the rest geometry or
 /// (current, finite kinematics) at the current bond directions; diagonal_only: its 3x3
