@@ -4,8 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <limits>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -347,7 +347,7 @@ void linear_forces(const System& s, const Dofs& d, const std::vector<double>& q,
 // strains through their stress sums: eps = respond(tau(q, 0)), tau(q, 0) = -K_ex q (from
 // linear_forces, whose forces of (q, eps) are -(K_xx q + K_xe eps)), twice per Lanczos step.
 //  - equilibrated: the balanced strains, K_xx + K_xe E = K*, the condensed stiffness;
-//  - the lagged schemes' period doubling: K_eff (LagInverse below).
+//  - the lagged schemes' period doubling: K_eff (lagged_limit_omega below).
 template <class Respond>
 double strain_coupled_lambda(const System& s, const Dofs& d, const CriticalStepOptions& o,
                              Respond respond, int& iterations, bool& converged, double& probable) {
@@ -518,8 +518,8 @@ class BlockJacobiResponse {
 // Lanczos iteration, the strains' response through BlockJacobiResponse (block_jacobi, at or
 // above K_eff's) or through a sparse Cholesky factor of P = (2 - beta) I - beta H^ (relaxed,
 // lagged: their P has no bound on its conditioning, and the factor also tells whether it is
-// positive definite; a Chebyshev polynomial needed hundreds of degrees per step just below the
-// lagged kn/Ep limit, 521 s at 5e4 discs, against seconds with the factor). Not converged: the
+// positive definite; a Chebyshev polynomial needed 200 degrees per step 0.1 % below the lagged
+// kn/Ep limit of a 5e4-disc hex cell, 521 s, against 67 s with the factor). Not converged: the
 // probable bound. No value (nullopt) where P is not positive definite: the strain update
 // diverges with the positions held (an eigenvalue of its iteration at or below -1), at any step.
 std::optional<double> lagged_limit_omega(const System& s, const CriticalStepOptions& o,
