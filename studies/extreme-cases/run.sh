@@ -9,7 +9,7 @@
 #   finite-amplitude shear pulses (1.3 % strain) on random strips at the default safety,
 #   every strain scheme (ddem-strip-waves.json: nonlinear, which the linear step-map sweeps
 #   cannot see), and block_jacobi across the stiff-coupling boundary (ddem-strip-coupling.json).
-# Run:    bash studies/extreme-cases/run.sh   (after bash scripts/setup.sh; 9.5 min on 2 cores at e8e7d73,
+# Run:    bash studies/extreme-cases/run.sh   (after bash scripts/setup.sh; 10 min on 2 cores at 08492e7,
 #         most of them the finite-amplitude wave studies, whose stiff runs take 1e5 steps).
 #         Every study starts afresh (--fresh): a resumed journal would keep an older build's points.
 # Writes: results/stability/extreme-cases.csv (one row per case, with its class) and
