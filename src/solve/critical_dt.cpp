@@ -533,7 +533,7 @@ std::optional<double> lagged_limit_omega(const System& s, const CriticalStepOpti
     const double beta = s.strain_scheme == StrainScheme::relaxed ? s.relaxation : 1.0;
     std::optional<StrainCondensation> cond;
     try {
-      cond.emplace(s, StrainCondensation::Preconditioner::factor, StrainMatrix{2 - beta, -beta, 0.0});
+      cond.emplace(s, StrainCondensation::Preconditioner::factor, StrainMatrix{2 - beta, -beta});
     } catch (const NumericalError&) {
       return std::nullopt;
     }

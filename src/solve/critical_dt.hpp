@@ -100,8 +100,8 @@ struct CriticalStep {
   /// "lanczos", "lanczos_bound", "gershgorin_bound"; lagged DDEM schemes below DEM's step:
   /// "lagged_lanczos" or "lagged_lanczos_bound"
   std::string method;
-  int iterations = 0;
-  bool converged = false;
+  int iterations = 0;             ///< Lanczos iterations: DEM's, plus a lagged scheme's own
+  bool converged = false;         ///< every Lanczos iteration run converged
   double dt_cr_dem = 0;           ///< DEM's step of the same bonded network (s)
   double omega_condensed = 0;     ///< equilibrated DDEM, options.condensed: omega*_max of K*
   /// false: a lagged scheme whose strain update diverges at fixed positions (above its kn/Ep

@@ -172,8 +172,8 @@ StrainCondensation::StrainCondensation(const System& s, Preconditioner kind, Str
 
 void StrainCondensation::factorize(const System& s, bool current) {
   const std::size_t n = n_particles();
-  // K = I + R H R with R = blockdiag(D_i^{1/2}) (in general matrix_'s combination of I, R H R
-  // and its diagonal blocks), assembled in the permuted order (lower part).
+  // K = I + R H R with R = blockdiag(D_i^{1/2}) (in general matrix_'s combination of I and
+  // R H R), assembled in the permuted order (lower part).
   const int dim = static_cast<int>(3 * n);
   std::vector<Eigen::Triplet<double>> rt;
   rt.reserve(9 * n);
@@ -191,8 +191,7 @@ void StrainCondensation::factorize(const System& s, bool current) {
     lower.emplace_back(at(c), at(c), matrix_.identity);
     for (SpMat::InnerIterator it(rhr, c); it; ++it) {
       const int a = at(static_cast<int>(it.row())), b = at(c);
-      const bool own = it.row() / 3 == c / 3;
-      if (a >= b) lower.emplace_back(a, b, (matrix_.hessian + (own ? matrix_.own_blocks : 0.0)) * it.value());
+      if (a >= b) lower.emplace_back(a, b, matrix_.hessian * it.value());
     }
   }
   SpMat k(dim, dim);

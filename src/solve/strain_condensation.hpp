@@ -48,12 +48,12 @@
 namespace ddem {
 
 /// The symmetric strain matrix a StrainCondensation factorises, in the compliance form above:
-/// identity I + hessian H^ + own_blocks blockdiag(H^), H^ = D^{1/2} H D^{1/2}. The default is the
-/// balance's K = I + H^; critical_dt factorises the relaxed and lagged schemes' period-doubling
-/// matrix (solve/critical_dt.hpp). balance(), correct() and residual() need the default.
+/// identity I + hessian H^, H^ = D^{1/2} H D^{1/2}. The default is the balance's K = I + H^;
+/// critical_dt factorises the relaxed and lagged schemes' period-doubling matrix
+/// (solve/critical_dt.hpp). balance(), correct() and residual() need the default.
 struct StrainMatrix {
-  double identity = 1, hessian = 1, own_blocks = 0;
-  bool is_balance() const { return identity == 1 && hessian == 1 && own_blocks == 0; }
+  double identity = 1, hessian = 1;
+  bool is_balance() const { return identity == 1 && hessian == 1; }
 };
 
 class StrainCondensation {
