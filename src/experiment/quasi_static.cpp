@@ -164,7 +164,7 @@ QuasiStaticResult quasi_static_periodic(const Sample& sample, const Material& ma
   System s(free_sample, material);
   QuasiStaticResult r;
   r.critical = damped_critical_step(s, material, o);
-  r.dt = o.safety * r.critical.dt_cr;
+  r.dt = scaled_step(o.safety, r.critical.dt_cr, "options/safety");
 
   // The lateral servo's stiffness scale: the kinematic estimate bounds C_ll from above, so a
   // gain <= 1 never overshoots the static correction. It is the rigid-particle (dem) estimate
@@ -268,7 +268,7 @@ QuasiStaticResult quasi_static_platens(const Sample& sample, const Material& mat
   System s(held, material);
   QuasiStaticResult r;
   r.critical = damped_critical_step(s, material, o);
-  r.dt = o.safety * r.critical.dt_cr;
+  r.dt = scaled_step(o.safety, r.critical.dt_cr, "options/safety");
   StepperOptions so;
   so.dt = r.dt;
   so.local_damping = o.local_damping;

@@ -76,6 +76,14 @@ void require_stable_step(const CriticalStep& critical, const Material& material)
   throw InputError(Problem{"/material/strain_scheme", std::string("\"") + std::string(to_string(material.strain_scheme)) + "\"", std::string("unstable at every time step on this sample (kn/Ep = ") + format_number(material.kn / material.ep) + " is above the scheme's limit); use equilibrated (stable at DEM's step for any kn/Ep)"});
 }
 
+double scaled_step(double safety, double dt_cr, const std::string& path) {
+  const double dt = safety * dt_cr;
+  // A safety so small that dt underflows (5e-324 of dt_cr): no step to take.
+  if (!(dt > 0) && dt_cr > 0)
+    throw InputError(Problem{path, format_number(safety), "gives dt = safety x dt_cr = 0 s (dt_cr = " + format_number(dt_cr) + " s): below the smallest double; use a larger safety (default 0.8)"});
+  return dt;
+}
+
 void check_initial_strain(const System& s, const Material& material,
                           std::vector<Problem>& warnings) {
   if (material.kinematics != Kinematics::finite) return;  // small strain: linear at any amplitude
@@ -207,7 +215,7 @@ PreparedScene prepare_scene(Scene scene, std::unique_ptr<System> system) {
       throw InputError(Problem{"/time/dt", format_number(*scene.dt), std::string("above the critical time step dt_cr = ") + format_number(p.critical.dt_cr) + " s (" + p.critical.method + "); use dt <= dt_cr, e.g. 0.8 dt_cr = " + format_number(0.8 * p.critical.dt_cr) + " s"});
     p.dt = *scene.dt;
   } else {
-    p.dt = scene.safety * p.critical.dt_cr;
+    p.dt = scaled_step(scene.safety, p.critical.dt_cr, "/time/safety");
   }
   if (!std::isfinite(p.dt))
     throw InputError(Problem{"/time", "", "no free particle is held by a bond (every particle fixed, or no bonds), so there is no critical time step to set dt; give time.dt"});

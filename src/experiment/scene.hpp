@@ -149,6 +149,9 @@ constexpr double kInitialStrainLimit = 0.5;
 void check_initial_strain(const System& s, const Material& material,
                           std::vector<Problem>& warnings);
 
+/// safety x dt_cr; InputError at `path` where it underflows to 0 s (a positive dt_cr).
+double scaled_step(double safety, double dt_cr, const std::string& path);
+
 /// Throws InputError when no time step runs the system stably: dt_cr = 0 (the bonds' stiffness
 /// over the discs' masses beyond double precision, at /material/kn), or a lagged strain scheme
 /// unstable at every step (CriticalStep::stable_step_exists, at /material/strain_scheme). Such a
