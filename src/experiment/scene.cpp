@@ -78,9 +78,9 @@ void require_stable_step(const CriticalStep& critical, const Material& material)
 
 double scaled_step(double safety, double dt_cr, const std::string& path) {
   const double dt = safety * dt_cr;
-  // A safety so small that dt underflows (5e-324 of dt_cr): no step to take.
+  // A fraction so small that dt underflows (5e-324 of dt_cr): no step to take.
   if (!(dt > 0) && dt_cr > 0)
-    throw InputError(Problem{path, format_number(safety), "gives dt = safety x dt_cr = 0 s (dt_cr = " + format_number(dt_cr) + " s): below the smallest double; use a larger safety (default 0.8)"});
+    throw InputError(Problem{path, format_number(safety), "gives dt = " + format_number(safety) + " x dt_cr = 0 s (dt_cr = " + format_number(dt_cr) + " s): below the smallest double; use a larger fraction of dt_cr"});
   return dt;
 }
 

@@ -149,7 +149,9 @@ constexpr double kInitialStrainLimit = 0.5;
 void check_initial_strain(const System& s, const Material& material,
                           std::vector<Problem>& warnings);
 
-/// safety x dt_cr; InputError at `path` where it underflows to 0 s (a positive dt_cr).
+/// safety x dt_cr; InputError at `path` where it underflows to 0 s (a positive dt_cr). Every
+/// step set as a fraction of dt_cr from an input goes through it (scenes, quasi-static, strain
+/// stability).
 double scaled_step(double safety, double dt_cr, const std::string& path);
 
 /// Throws InputError when no time step runs the system stably: dt_cr = 0 (the bonds' stiffness

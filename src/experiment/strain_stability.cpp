@@ -35,7 +35,7 @@ double strain_growth(const StrainStabilityCase& c, double kn_over_ep) {
   dem_step.coupled = false;  // dt_factor is relative to DEM's step (strain_stability.hpp)
   const CriticalStep dem = critical_time_step(s, dem_step);
   require_stable_step(dem, m);
-  const double dt = c.dt_factor * dem.dt_cr;
+  const double dt = scaled_step(c.dt_factor, dem.dt_cr, "/stability/dt_factor");
   auto stepper = make_stepper(s, StepperOptions{dt, 0, {}});
   const double e0 = 1e-6;
   for (std::size_t k = 0; k < s.strain.size(); ++k) s.strain[k] += e0 * std::sin(1.0 + 7.0 * k);

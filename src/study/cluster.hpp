@@ -11,9 +11,10 @@
 // journals and reports progress (every RunnerOptions::heartbeat), so N ranks use N cores and no
 // rank waits for rank 0's point. Before, rank 0 answered only between its own points: a study of
 // 2 points (random_cell of 40 000 discs, kt/kn 0, realisations 2) under `mpirun -np 2` on 2
-// cores took 30 s (rank 1 got its unit only when rank 0's first point ended) against 20 s now. Each finished point is sent to rank 0 at once and
-// journaled there. The points and their keys are the same as a local run's, so the table is
-// identical. MPI is started funneled (MPI_THREAD_FUNNELED): only a main thread calls it.
+// cores took 30 s (rank 1 got its unit only when rank 0's first point ended) against 20 s now.
+// Each finished point is sent to rank 0 at once and journaled there. The points and their keys
+// are the same as a local run's, so the table is identical. MPI is started funneled
+// (MPI_THREAD_FUNNELED): only a main thread calls it.
 #include "study/runner.hpp"
 
 namespace ddem {

@@ -133,7 +133,7 @@ add("scene", "negative-kt.json", patch(GOOD, "material/kt_over_kn", -0.5), RUN, 
 add("scene", "zero-density.json", patch(GOOD, "material/rho_p", 0), RUN, 2, r"{case}: /material/rho_p")
 add("scene", "zero-thickness.json", patch(GOOD, "material/thickness", 0), RUN, 2, r"{case}: /material/thickness")
 add("scene", "safety-above-one.json", patch(GOOD, "time/safety", 1.5), RUN, 2, r"{case}: /time/safety = 1.5")
-add("scene", "safety-underflows.json", patch(GOOD, "time/safety", 5e-324), RUN, 2, r"{case}: /time/safety = .*gives dt = safety x dt_cr = 0 s")
+add("scene", "safety-underflows.json", patch(GOOD, "time/safety", 5e-324), RUN, 2, r"{case}: /time/safety = .*gives dt = .* x dt_cr = 0 s")
 add("scene", "negative-dt.json", patch(GOOD, "time/dt", -1e-9), RUN, 2, r"{case}: /time/dt")
 add("scene", "dt-above-critical.json", patch(GOOD, "time/dt", 1e-3), RUN, 2, r"{case}: /time/dt = 0.001: above the critical")
 add("scene", "model-misspelt.json", patch(GOOD, "material/model", "ddme"), RUN, 2, r"{case}: /material/model")
